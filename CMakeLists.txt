@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(sprawl_sim VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the simulator's hot path is the product.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SPRAWL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SPRAWL_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+# All dependencies come from Debian packages (scripts/install_deps.sh).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Bullet in double precision only: the float64 config sets -DBT_USE_DOUBLE_PRECISION
+# and names the *-float64 libraries. Mixing float headers with float64 libraries breaks
+# the ABI (btScalar changes size), so refuse anything else.
+find_package(Bullet REQUIRED CONFIGS BulletConfig-float64.cmake)
+if(NOT BULLET_DEFINITIONS MATCHES "BT_USE_DOUBLE_PRECISION")
+  message(FATAL_ERROR "Bullet must be the double-precision build (BulletConfig-float64.cmake); "
+                      "BULLET_DEFINITIONS='${BULLET_DEFINITIONS}' lacks BT_USE_DOUBLE_PRECISION")
+endif()
+# The Debian config gives paths relative to BULLET_ROOT_DIR.
+set(_bullet_inc "${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR}")
+set(_bullet_libs "")
+foreach(_lib IN LISTS BULLET_LIBRARIES)
+  find_library(_path_${_lib} NAMES ${_lib} HINTS "${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS}" REQUIRED)
+  list(APPEND _bullet_libs "${_path_${_lib}}")
+endforeach()
+add_library(bullet_float64 INTERFACE)
+target_include_directories(bullet_float64 SYSTEM INTERFACE "${_bullet_inc}")
+target_compile_definitions(bullet_float64 INTERFACE BT_USE_DOUBLE_PRECISION)
+target_link_libraries(bullet_float64 INTERFACE ${_bullet_libs})
+
+add_library(sprawl_warnings INTERFACE)
+target_compile_options(sprawl_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+
+add_subdirectory(core)
+add_subdirectory(physics_bullet)
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/doe/CMakeLists.txt")
+  add_subdirectory(doe)
+endif()
+add_subdirectory(apps)
+
+if(SPRAWL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(SPRAWL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

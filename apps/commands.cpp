@@ -1,0 +1,179 @@
+#include "apps/commands.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sys/stat.h>
+
+#include "core/metrics.h"
+#include "core/robot_model.h"
+#include "core/trajectory_io.h"
+#include "physics_bullet/robot_sim.h"
+#include "physics_bullet/run.h"
+
+#ifndef SPRAWL_DATA_DIR
+#define SPRAWL_DATA_DIR ""
+#endif
+
+namespace sprawl::cli {
+namespace {
+
+bool file_exists(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+struct SimulateArgs {
+  std::string design, out, trajectory;
+  std::vector<std::string> sets;
+  double duration = 0;
+};
+
+struct StepArgs {
+  std::string design, out, series;
+  std::vector<std::string> sets;
+  int leg = 0;
+  double deflection_deg = 20.0, duration = 0.4;
+  bool gravity = false;
+};
+
+// Owned by register_commands, read by run_selected (CLI11 binds options to addresses).
+SimulateArgs g_sim;
+StepArgs g_step;
+CLI::App* g_sim_cmd = nullptr;
+CLI::App* g_step_cmd = nullptr;
+
+void add_design_options(CLI::App* cmd, std::string& design, std::vector<std::string>& sets) {
+  cmd->add_option("DESIGN", design,
+                  "design file (JSON; omitted keys keep their defaults). Default: data/designs/sprawlita.json");
+  cmd->add_option("--set", sets, "PATH=VALUE override, repeatable, e.g. --set hip.stiffness=0.094")
+      ->type_name("PATH=VALUE");
+}
+
+int run_simulate() {
+  std::string source;
+  std::vector<std::string> sets = g_sim.sets;
+  if (g_sim.duration > 0) sets.push_back("simulation.duration=" + std::to_string(g_sim.duration));
+  const Scenario s = resolve_design(g_sim.design, sets, &source);
+  const RunResult r = run_scenario(s);
+  nlohmann::ordered_json summary;
+  summary["design"] = source;
+  const nlohmann::ordered_json metrics = run_summary(r, s);
+  for (auto it = metrics.begin(); it != metrics.end(); ++it) summary[it.key()] = *it;
+  summary["scenario"] = scenario_to_json(s);
+  if (!g_sim.trajectory.empty()) {
+    std::ofstream out(g_sim.trajectory);
+    if (!out) throw InputError(g_sim.trajectory, "--trajectory", "cannot write the trajectory file");
+    write_trajectory_csv(r.trajectory, out);
+  }
+  write_output(g_sim.out, summary.dump(2) + "\n");
+  std::cerr << "sprawl simulate: " << r.metrics.status << ", speed " << r.metrics.speed << " m/s, "
+            << (r.metrics.period1 ? "period-1" : "not period-1") << ", " << r.trajectory.steps << " steps in "
+            << r.wall_time_s << " s\n";
+  return 0;
+}
+
+int run_step_response() {
+  std::string source;
+  Scenario s = resolve_design(g_step.design, g_step.sets, &source);
+  if (g_step.leg < 0 || g_step.leg >= kLegs)
+    throw InputError("--leg", "--leg", "got " + std::to_string(g_step.leg) + ", expected 0..5 (L1 R1 L2 R2 L3 R3)");
+  if (!(g_step.duration > 0)) throw InputError("--duration", "--duration", "expected a positive number [s]");
+  if (!g_step.gravity) s.environment.gravity = 0.0;
+  const RobotModel model = compile_model(s);
+  const double q0 = g_step.deflection_deg * M_PI / 180.0;
+  const StepResponseRun run = leg_step_response(model, g_step.leg, q0, g_step.duration, 1e-4);
+  const StepResponse sr = analyze_step_response(run.t, run.q);
+
+  // The linear damped oscillator with the leg's inertia about the hip, for comparison.
+  const double K = s.hip.stiffness, c = s.hip.damping, I = s.legs.inertia;
+  const double wn = std::sqrt(K / I), zeta = c / (2.0 * std::sqrt(K * I));
+  nlohmann::ordered_json j;
+  j["design"] = source;
+  j["leg"] = g_step.leg;
+  j["deflection_deg"] = g_step.deflection_deg;
+  j["gravity"] = g_step.gravity;
+  j["simulated"] = step_response_to_json(sr);
+  nlohmann::ordered_json ideal;
+  ideal["natural_frequency_hz"] = wn / (2 * M_PI);
+  ideal["damping_ratio"] = zeta;
+  ideal["t_max_overshoot"] = zeta < 1 ? M_PI / (wn * std::sqrt(1 - zeta * zeta)) : NAN;
+  ideal["overshoot_ratio"] = zeta < 1 ? std::exp(-zeta * M_PI / std::sqrt(1 - zeta * zeta)) : NAN;
+  j["oscillator"] = ideal;
+  j["units"] = {{"t_max_overshoot", "s"}, {"settling_time", "s"}, {"natural_frequency_hz", "Hz"},
+                {"deflection_deg", "deg"}, {"initial", "rad"}};
+  if (!g_step.series.empty()) {
+    std::ofstream out(g_step.series);
+    if (!out) throw InputError(g_step.series, "--series", "cannot write the series file");
+    out << "t,q\n";
+    for (std::size_t i = 0; i < run.t.size(); ++i) out << run.t[i] << "," << run.q[i] << "\n";
+  }
+  write_output(g_step.out, j.dump(2) + "\n");
+  return 0;
+}
+
+}  // namespace
+
+std::string data_dir() {
+  if (const char* env = std::getenv("SPRAWL_DATA_DIR")) return env;
+  return SPRAWL_DATA_DIR;
+}
+
+Scenario resolve_design(const std::string& design, const std::vector<std::string>& sets, std::string* source) {
+  Scenario s;
+  std::string name = design;
+  if (name.empty()) {
+    const std::string shipped = data_dir() + "/designs/sprawlita.json";
+    if (!data_dir().empty() && file_exists(shipped)) name = shipped;
+  }
+  if (!name.empty()) s = load_scenario(name);
+  std::vector<std::pair<std::string, Json>> parsed;
+  for (const std::string& a : sets) parsed.push_back(parse_set_argument(a));
+  s = apply_overrides(s, parsed, name.empty() ? "--set" : name + " --set");
+  if (source) *source = name.empty() ? "(built-in defaults)" : name;
+  return s;
+}
+
+void write_output(const std::string& path, const std::string& text) {
+  if (path.empty() || path == "-") {
+    std::cout << text;
+    std::cout.flush();
+    return;
+  }
+  std::ofstream out(path);
+  if (!out) throw InputError(path, "--out", "cannot write the output file");
+  out << text;
+  if (!out) throw InputError(path, "--out", "writing failed");
+}
+
+void register_commands(CLI::App& app) {
+  g_sim_cmd = app.add_subcommand("simulate", "simulate one run and print its summary metrics as JSON");
+  add_design_options(g_sim_cmd, g_sim.design, g_sim.sets);
+  g_sim_cmd->add_option("--duration", g_sim.duration, "simulated time [s] (overrides simulation.duration)")
+      ->check(CLI::PositiveNumber);
+  g_sim_cmd->add_option("--out", g_sim.out, "write the summary JSON here (default: stdout)");
+  g_sim_cmd->add_option("--trajectory", g_sim.trajectory,
+                        "write the recorded trajectory as CSV (columns and units: docs/trajectory.md)");
+
+  g_step_cmd = app.add_subcommand("step-response",
+                                  "the leg step response of the paper's Fig. 2b: body fixed, one leg released "
+                                  "from a hip deflection; time of maximum overshoot and decay as JSON");
+  add_design_options(g_step_cmd, g_step.design, g_step.sets);
+  g_step_cmd->add_option("--leg", g_step.leg, "leg index 0..5 (L1 R1 L2 R2 L3 R3)")->capture_default_str();
+  g_step_cmd->add_option("--deflection-deg", g_step.deflection_deg, "initial hip deflection [deg]")->capture_default_str();
+  g_step_cmd->add_option("--duration", g_step.duration, "simulated time [s]")->capture_default_str();
+  g_step_cmd->add_flag("--gravity", g_step.gravity, "keep gravity on (default off: the pure spring-damper-inertia "
+                                                    "leg the paper modelled)");
+  g_step_cmd->add_option("--out", g_step.out, "write the JSON here (default: stdout)");
+  g_step_cmd->add_option("--series", g_step.series, "write the hip angle time series as CSV (t [s], q [rad])");
+}
+
+int run_selected(CLI::App& app) {
+  if (g_sim_cmd->parsed()) return run_simulate();
+  if (g_step_cmd->parsed()) return run_step_response();
+  return 2;
+}
+
+}  // namespace sprawl::cli

@@ -1,0 +1,96 @@
+#include "core/laws.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sprawl {
+
+double smooth_step(double x, double x0, double h0, double x1, double h1) {
+  if (x <= x0) return h0;
+  if (x >= x1) return h1;
+  const double u = (x - x0) / (x1 - x0);
+  return h0 + (h1 - h0) * u * u * (3.0 - 2.0 * u);
+}
+
+double contact_ramp(double depth, const Contact& c) {
+  if (c.ramp_depth <= 0.0) return depth > 0.0 ? 1.0 : 0.0;
+  return smooth_step(depth, 0.0, 0.0, c.ramp_depth, 1.0);
+}
+
+double contact_normal_force(double depth, double depth_rate, const Contact& c) {
+  if (depth <= 0.0) return 0.0;
+  const double f = c.k * std::pow(depth, c.n) + contact_ramp(depth, c) * c.b * depth_rate;
+  return std::max(f, 0.0);
+}
+
+double regularized_mu(double slip_speed, const Friction& f) {
+  const double v = std::abs(slip_speed);
+  if (v <= f.v_s) return smooth_step(v, 0.0, 0.0, f.v_s, f.mu_s);
+  return smooth_step(v, f.v_s, f.mu_s, 2.0 * f.v_s, f.mu_d);
+}
+
+Eigen::Vector3d regularized_friction(const Eigen::Vector3d& slip_velocity, double normal_force,
+                                     double ramp, const Friction& f) {
+  const double v = slip_velocity.norm();
+  if (v <= 0.0 || normal_force <= 0.0) return Eigen::Vector3d::Zero();
+  return -(regularized_mu(v, f) * ramp * normal_force / v) * slip_velocity;
+}
+
+Eigen::Vector3d stick_slip_friction(StickSlipState& s, const Eigen::Vector3d& contact_point,
+                                    const Eigen::Vector3d& slip_velocity, const Eigen::Vector3d& normal,
+                                    double normal_force, double ramp, const Friction& f) {
+  if (!s.active) {
+    s.active = true;
+    s.sliding = false;
+    s.anchor = contact_point;
+  }
+  Eigen::Vector3d stretch = contact_point - s.anchor;
+  stretch -= stretch.dot(normal) * normal;  // the anchor spring acts in the tangent plane
+  const Eigen::Vector3d trial = -f.anchor_stiffness * stretch - f.anchor_damping * slip_velocity;
+  const double magnitude = trial.norm();
+  const double stick_limit = f.mu_s * ramp * normal_force;
+  const double slide_limit = f.mu_d * ramp * normal_force;
+  if (!s.sliding && magnitude <= stick_limit) return trial;
+  if (s.sliding && magnitude <= slide_limit) {
+    s.sliding = false;
+    return trial;
+  }
+  s.sliding = true;
+  if (magnitude <= 0.0) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d dir = trial / magnitude;
+  // Move the anchor so that the spring alone carries the sliding force.
+  s.anchor = contact_point + (slide_limit / f.anchor_stiffness) * dir;
+  return slide_limit * dir;
+}
+
+double pressure_step(double p, double p0, double dt, double tau) {
+  return p0 + (p - p0) * std::exp(-dt / tau);
+}
+
+bool valve_open(double t, int tripod, const Gait& g) {
+  const double T = g.stride_period;
+  double phase = std::fmod(t - (tripod == 0 ? 0.0 : 0.5 * T), T);
+  if (phase < 0.0) phase += T;
+  return phase < g.duty * T;
+}
+
+double hard_stop_force(double x, double xdot, const Piston& p) {
+  if (x < 0.0) return std::max(0.0, -p.stop_stiffness * x - p.stop_damping * xdot);
+  if (x > p.stroke) return std::min(0.0, -p.stop_stiffness * (x - p.stroke) - p.stop_damping * xdot);
+  return 0.0;
+}
+
+double piston_area(const Piston& p) { return M_PI * 0.25 * p.bore * p.bore; }
+
+double piston_force(double x, double xdot, double pressure, const Piston& p) {
+  return pressure * piston_area(p) - (p.preload + p.spring_k * x) - p.damping * xdot +
+         hard_stop_force(x, xdot, p);
+}
+
+double hip_torque(double q, double qdot, const Hip& h) { return -h.stiffness * q - h.damping * qdot; }
+
+double low_pass_step(double filtered, double input, double dt, double tau) {
+  return input + (filtered - input) * std::exp(-dt / tau);
+}
+
+}  // namespace sprawl

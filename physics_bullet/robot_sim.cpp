@@ -1,0 +1,439 @@
+#include "physics_bullet/robot_sim.h"
+
+#ifndef BT_USE_DOUBLE_PRECISION
+#error "sprawl-sim needs Bullet's double-precision build (BulletConfig-float64.cmake)"
+#endif
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <random>
+
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btCollisionWorld.h>
+#include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletCollision/CollisionShapes/btStaticPlaneShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <Eigen/Geometry>
+
+#include "core/laws.h"
+
+namespace sprawl {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr int kHipLink0 = 0;   // hip link of leg i is link i
+constexpr int kRodLink0 = 6;   // piston rod of leg i is link 6 + i
+constexpr int kBase = -1;
+// Collision filter groups: spheres touch only the ground.
+constexpr int kGroundGroup = 1, kSphereGroup = 2;
+
+btVector3 bt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+Vec3 arr(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+// Standard normal deviate from a 64-bit Mersenne twister (whose output the C++ standard fixes),
+// by Box-Muller, so a seed gives the same perturbation on every platform.
+double normal_deviate(std::mt19937_64& rng) {
+  const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  const double u2 = (static_cast<double>(rng() >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+}  // namespace
+
+struct RobotSim::Impl {
+  RobotModel model;
+  SimOptions options;
+  const Scenario& s() const { return model.scenario; }
+
+  std::unique_ptr<btMultiBody> mb;
+  btAlignedObjectArray<btScalar> scratch_r;
+  btAlignedObjectArray<btVector3> scratch_v;
+  btAlignedObjectArray<btMatrix3x3> scratch_m;
+
+  // Collision detection only: no dynamics world, no constraint solver.
+  btDefaultCollisionConfiguration collision_config;
+  btCollisionDispatcher dispatcher{&collision_config};
+  btDbvtBroadphase broadphase;
+  btCollisionWorld collision_world{&dispatcher, &broadphase, &collision_config};
+  std::unique_ptr<btStaticPlaneShape> ground_shape;
+  btCollisionObject ground;
+  btSphereShape foot_shape{1.0}, corner_shape{1.0};
+  std::array<btCollisionObject, kSpheres> spheres;
+
+  Eigen::Vector3d gravity;        // world [m/s^2]
+  Eigen::Vector3d ground_normal;  // unit, pointing out of the ground
+  double t = 0;
+  long n = 0;
+  std::array<double, kLegs> pressure{};
+  std::array<int, kLegs> valve{};
+  double tether_vx = 0, tether_vy = 0;  // filtered velocity [m/s]
+  std::array<StickSlipState, kSpheres> stick{};
+  std::array<Vec3, kSpheres> contact_force{}, contact_point{};
+  std::array<double, kSpheres> penetration{};
+
+  Impl(const RobotModel& m, const SimOptions& o)
+      : model(m), options(o), foot_shape(m.scenario.contact.foot_radius),
+        corner_shape(m.scenario.contact.corner_radius) {
+    build_multibody();
+    build_collision();
+    place_initial_state();
+  }
+
+  void build_multibody() {
+    const RobotModel& m = model;
+    mb = std::make_unique<btMultiBody>(2 * kLegs, m.base_mass, bt(m.base_inertia), options.fixed_base,
+                                       /*canSleep=*/false);
+    const Legs& l = s().legs;
+    for (int i = 0; i < kLegs; ++i) {
+      const LegModel& leg = m.legs[i];
+      // Link frame: z along the leg pointing from the foot to the hip, y = the bending axis.
+      const Eigen::Vector3d ez = -leg.dir, ey = leg.axis, ex = ey.cross(ez);
+      Eigen::Matrix3d link_to_body;
+      link_to_body << ex, ey, ez;
+      const Eigen::Quaterniond body_to_link(link_to_body.transpose());
+      const btQuaternion rot(body_to_link.x(), body_to_link.y(), body_to_link.z(), body_to_link.w());
+      mb->setupRevolute(kHipLink0 + i, m.link_mass, bt(m.link_inertia), kBase, rot, btVector3(0, 1, 0),
+                        bt(leg.hip - m.base_com), btVector3(0, 0, -l.com_distance), true);
+      mb->setupPrismatic(kRodLink0 + i, m.rod_mass, bt(m.rod_inertia), kHipLink0 + i,
+                         btQuaternion::getIdentity(), btVector3(0, 0, -1),
+                         btVector3(0, 0, -(l.length - l.com_distance)), btVector3(0, 0, 0), true);
+    }
+    mb->finalizeMultiDof();
+    // Bullet defaults that would corrupt this model (../shared/notes/bullet_multibody.md, sec. 4):
+    mb->setLinearDamping(0.0);    // 0.04 by default, on every link and the base
+    mb->setAngularDamping(0.0);
+    mb->setMaxCoordinateVelocity(1e12);  // generalized velocities are clamped to +-100 by default
+    mb->setCanSleep(false);       // sleeping freezes the body below 0.05 (m/s)^2 after 2 s
+    mb->setHasSelfCollision(false);
+    mb->setUseGyroTerm(true);
+  }
+
+  void build_collision() {
+    const double a = s().environment.ground.incline_deg * kDeg;
+    ground_normal = Eigen::Vector3d(-std::sin(a), 0.0, std::cos(a));
+    gravity = Eigen::Vector3d(0, 0, -s().environment.gravity);
+    ground_shape = std::make_unique<btStaticPlaneShape>(bt(ground_normal), 0.0);
+    ground.setCollisionShape(ground_shape.get());
+    ground.setCollisionFlags(ground.getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+    ground.setUserIndex(-1);
+    collision_world.addCollisionObject(&ground, kGroundGroup, kSphereGroup);
+    for (int k = 0; k < kSpheres; ++k) {
+      spheres[k].setCollisionShape(k < kLegs ? static_cast<btCollisionShape*>(&foot_shape) : &corner_shape);
+      spheres[k].setUserIndex(k);
+      spheres[k].setActivationState(DISABLE_DEACTIVATION);
+      if (options.contacts) collision_world.addCollisionObject(&spheres[k], kSphereGroup, kGroundGroup);
+    }
+    collision_world.setForceUpdateAllAabbs(false);
+  }
+
+  // Body aligned with the ground, lowest sphere `drop_height` above it, at rest.
+  void place_initial_state() {
+    const RobotModel& m = model;
+    double lowest = 1e9;
+    for (const LegModel& leg : m.legs)
+      lowest = std::min(lowest, (leg.hip + s().legs.length * leg.dir).z() - s().contact.foot_radius);
+    for (const Eigen::Vector3d& c : m.corners) lowest = std::min(lowest, c.z() - s().contact.corner_radius);
+    const double a = s().environment.ground.incline_deg * kDeg;
+    const Eigen::Quaterniond body_to_world(Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitY()));
+    const Eigen::Vector3d origin = ground_normal * (s().simulation.drop_height - lowest);
+    const Eigen::Vector3d com = origin + body_to_world * m.base_com;
+    mb->setBasePos(bt(com));
+    const Eigen::Quaterniond w2b = body_to_world.conjugate();
+    mb->setWorldToBaseRot(btQuaternion(w2b.x(), w2b.y(), w2b.z(), w2b.w()));
+    mb->setBaseVel(btVector3(0, 0, 0));
+    mb->setBaseOmega(btVector3(0, 0, 0));
+    for (int i = 0; i < 2 * kLegs; ++i) {
+      mb->setJointPos(i, 0.0);
+      mb->setJointVel(i, 0.0);
+    }
+    if (s().simulation.perturbation > 0.0 && !options.fixed_base) {
+      std::mt19937_64 rng(static_cast<std::uint64_t>(s().simulation.seed) * 0x9E3779B97F4A7C15ULL + 1);
+      mb->setBaseVel(btVector3(s().simulation.perturbation * normal_deviate(rng), 0, 0));
+    }
+  }
+
+  Eigen::Vector3d sphere_centre(int k) const {
+    if (k < kLegs) return eig(mb->localPosToWorld(kRodLink0 + k, btVector3(0, 0, 0)));
+    return eig(mb->localPosToWorld(kBase, bt(model.corners[k - kLegs] - model.base_com)));
+  }
+
+  // Force at world point c on the base (k >= 6) or on foot k's rod.
+  void apply_force(int k, const Eigen::Vector3d& c, const Eigen::Vector3d& F) {
+    const int link = k < kLegs ? kRodLink0 + k : kBase;
+    const Eigen::Vector3d com = link == kBase ? eig(mb->getBasePos()) : eig(mb->localPosToWorld(link, btVector3(0, 0, 0)));
+    const btVector3 torque = bt((c - com).cross(F));
+    if (link == kBase) {
+      mb->addBaseForce(bt(F));
+      mb->addBaseTorque(torque);
+    } else {
+      mb->addLinkForce(link, bt(F));
+      mb->addLinkTorque(link, torque);
+    }
+  }
+
+  void contact_forces() {
+    penetration.fill(0.0);
+    contact_force.fill(Vec3{0, 0, 0});
+    contact_point.fill(Vec3{0, 0, 0});
+    if (!options.contacts) return;
+    for (int k = 0; k < kSpheres; ++k)
+      spheres[k].getWorldTransform().setOrigin(bt(sphere_centre(k)));
+    collision_world.performDiscreteCollisionDetection();
+
+    // Deepest point of each sphere-ground manifold (a sphere on a plane gives one point; keeping
+    // only the deepest also guards against duplicate points on meshes and heightfields).
+    std::array<Eigen::Vector3d, kSpheres> normal, point;
+    for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+      btPersistentManifold* man = dispatcher.getManifoldByIndexInternal(m);
+      const bool sphere_is_a = man->getBody0() != &ground;
+      const int k = (sphere_is_a ? man->getBody0() : man->getBody1())->getUserIndex();
+      for (int p = 0; p < man->getNumContacts(); ++p) {
+        const btManifoldPoint& pt = man->getContactPoint(p);
+        const double depth = -pt.getDistance();
+        if (depth <= penetration[k]) continue;
+        penetration[k] = depth;
+        // m_normalWorldOnB points from B to A; we want it out of the ground, into the sphere.
+        normal[k] = sphere_is_a ? eig(pt.m_normalWorldOnB) : -eig(pt.m_normalWorldOnB);
+        point[k] = sphere_is_a ? eig(pt.getPositionWorldOnB()) : eig(pt.getPositionWorldOnA());
+      }
+      man->clearManifold();  // fresh points every step: no stale points of a rolling sphere
+    }
+
+    std::array<btVector3, 2 * kLegs + 1> omega, vel;  // link frames, at each COM; [0] = base
+    bool have_velocities = false;
+    const Contact& c = s().contact;
+    for (int k = 0; k < kSpheres; ++k) {
+      if (penetration[k] <= 0.0) {
+        stick[k].active = false;
+        continue;
+      }
+      if (!have_velocities) {
+        mb->compTreeLinkVelocities(omega.data(), vel.data());
+        have_velocities = true;
+      }
+      const int link = k < kLegs ? kRodLink0 + k : kBase;
+      const Eigen::Vector3d com = link == kBase ? eig(mb->getBasePos()) : sphere_centre(k);
+      const Eigen::Vector3d w = eig(mb->localDirToWorld(link, omega[link + 1]));
+      const Eigen::Vector3d v_com = eig(mb->localDirToWorld(link, vel[link + 1]));
+      const Eigen::Vector3d v = v_com + w.cross(point[k] - com);  // material point at the contact
+      const Eigen::Vector3d& nrm = normal[k];
+      const double depth_rate = -v.dot(nrm);
+      const double fn = contact_normal_force(penetration[k], depth_rate, c);
+      const Eigen::Vector3d v_t = v - v.dot(nrm) * nrm;
+      const double ramp = contact_ramp(penetration[k], c);
+      const Eigen::Vector3d ft = c.friction.law == "stick_slip"
+                                     ? stick_slip_friction(stick[k], point[k], v_t, nrm, fn, ramp, c.friction)
+                                     : regularized_friction(v_t, fn, ramp, c.friction);
+      const Eigen::Vector3d F = fn * nrm + ft;
+      apply_force(k, point[k], F);
+      contact_force[k] = {F.x(), F.y(), F.z()};
+      contact_point[k] = {point[k].x(), point[k].y(), point[k].z()};
+    }
+  }
+
+  void gravity_forces() {
+    mb->addBaseForce(bt(mb->getBaseMass() * gravity));
+    for (int i = 0; i < mb->getNumLinks(); ++i) mb->addLinkForce(i, bt(mb->getLinkMass(i) * gravity));
+  }
+
+  void joint_forces() {
+    for (int i = 0; i < kLegs; ++i) {
+      mb->addJointTorque(kHipLink0 + i, hip_torque(mb->getJointPos(kHipLink0 + i), mb->getJointVel(kHipLink0 + i), s().hip));
+      mb->addJointTorque(kRodLink0 + i, piston_force(mb->getJointPos(kRodLink0 + i), mb->getJointVel(kRodLink0 + i),
+                                                     pressure[i], s().piston));
+    }
+  }
+
+  void tether_force() {
+    const Tether& tt = s().tether;
+    if (!tt.enabled || options.fixed_base) return;
+    const Eigen::Vector3d F(-tt.c * tether_vx, -tt.c * tether_vy, 0.0);
+    const Eigen::Vector3d p = eig(mb->localPosToWorld(kBase, bt(model.tether_point - model.base_com)));
+    mb->addBaseForce(bt(F));
+    mb->addBaseTorque(bt((p - eig(mb->getBasePos())).cross(F)));
+  }
+
+  // Everything that acts during [t, t + dt), evaluated at the state at t.
+  void compute_forces() {
+    for (int i = 0; i < kLegs; ++i) valve[i] = valve_open(t, model.legs[i].tripod, s().gait) ? 1 : 0;
+    contact_forces();
+    gravity_forces();
+    joint_forces();
+    tether_force();
+  }
+
+  void integrate() {
+    const double dt = s().simulation.dt;
+    mb->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, scratch_r, scratch_v, scratch_m, false, false, false);
+    mb->stepPositionsMultiDof(dt);
+    mb->clearForcesAndTorques();
+    const double p_max = s().pneumatics.p_max, tau = s().pneumatics.tau;
+    for (int i = 0; i < kLegs; ++i) pressure[i] = pressure_step(pressure[i], valve[i] ? p_max : 0.0, dt, tau);
+    const btVector3 v = mb->getBaseVel();
+    tether_vx = low_pass_step(tether_vx, v.x(), dt, s().tether.filter_tau);
+    tether_vy = low_pass_step(tether_vy, v.y(), dt, s().tether.filter_tau);
+    ++n;
+    t = n * dt;
+  }
+
+  Sample sample() const {
+    Sample out;
+    out.t = t;
+    out.pos = arr(mb->getBasePos());
+    const btQuaternion b2w = mb->getWorldToBaseRot().inverse();
+    out.quat = {b2w.w(), b2w.x(), b2w.y(), b2w.z()};
+    out.vel = arr(mb->getBaseVel());
+    out.omega = arr(mb->getBaseOmega());
+    const Eigen::Matrix3d R = Eigen::Quaterniond(b2w.w(), b2w.x(), b2w.y(), b2w.z()).toRotationMatrix();
+    out.pitch = std::asin(std::clamp(R(2, 0), -1.0, 1.0));  // nose up: the body x axis points up
+    out.roll = std::atan2(R(2, 1), R(2, 2));
+    out.yaw = std::atan2(R(1, 0), R(0, 0));
+    for (int i = 0; i < kLegs; ++i) {
+      out.hip_q[i] = mb->getJointPos(kHipLink0 + i);
+      out.hip_qd[i] = mb->getJointVel(kHipLink0 + i);
+      out.piston_x[i] = mb->getJointPos(kRodLink0 + i);
+      out.piston_xd[i] = mb->getJointVel(kRodLink0 + i);
+      out.pressure[i] = pressure[i];
+      out.valve[i] = valve[i];
+    }
+    out.contact_force = contact_force;
+    out.contact_point = contact_point;
+    out.penetration = penetration;
+    return out;
+  }
+
+  bool finite() const {
+    const btScalar* v = mb->getVelocityVector();
+    for (int i = 0; i < 6 + mb->getNumDofs(); ++i)
+      if (!std::isfinite(v[i])) return false;
+    const btVector3 p = mb->getBasePos();
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) return false;
+    for (int i = 0; i < mb->getNumLinks(); ++i)
+      if (!std::isfinite(mb->getJointPos(i))) return false;
+    return true;
+  }
+
+  double energy() const {
+    std::array<btVector3, 2 * kLegs + 1> omega, vel;
+    mb->compTreeLinkVelocities(omega.data(), vel.data());
+    auto kinetic = [](double m, const btVector3& I, const btVector3& w, const btVector3& v) {
+      return 0.5 * m * v.length2() + 0.5 * (I.x() * w.x() * w.x() + I.y() * w.y() * w.y() + I.z() * w.z() * w.z());
+    };
+    double E = options.fixed_base ? 0.0 : kinetic(mb->getBaseMass(), mb->getBaseInertia(), omega[0], vel[0]);
+    E -= mb->getBaseMass() * gravity.dot(eig(mb->getBasePos()));
+    for (int i = 0; i < mb->getNumLinks(); ++i) {
+      E += kinetic(mb->getLinkMass(i), mb->getLinkInertia(i), omega[i + 1], vel[i + 1]);
+      E -= mb->getLinkMass(i) * gravity.dot(eig(mb->localPosToWorld(i, btVector3(0, 0, 0))));
+    }
+    const Piston& pp = s().piston;
+    for (int i = 0; i < kLegs; ++i) {
+      const double q = mb->getJointPos(kHipLink0 + i), x = mb->getJointPos(kRodLink0 + i);
+      E += 0.5 * s().hip.stiffness * q * q + pp.preload * x + 0.5 * pp.spring_k * x * x;
+      const double over = x < 0 ? -x : (x > pp.stroke ? x - pp.stroke : 0.0);
+      E += 0.5 * pp.stop_stiffness * over * over;
+    }
+    const Contact& c = s().contact;
+    if (options.contacts)
+      for (int k = 0; k < kSpheres; ++k) {
+        const Eigen::Vector3d centre = sphere_centre(k);
+        const double r = k < kLegs ? c.foot_radius : c.corner_radius;
+        const double depth = r - centre.dot(ground_normal);
+        if (depth > 0) E += c.k * std::pow(depth, c.n + 1.0) / (c.n + 1.0);
+      }
+    return E;
+  }
+};
+
+RobotSim::RobotSim(const RobotModel& model, const SimOptions& options)
+    : impl_(std::make_unique<Impl>(model, options)) {}
+RobotSim::~RobotSim() = default;
+
+void RobotSim::step() {
+  impl_->compute_forces();
+  impl_->integrate();
+}
+double RobotSim::time() const { return impl_->t; }
+long RobotSim::steps() const { return impl_->n; }
+Sample RobotSim::sample() const { return impl_->sample(); }
+bool RobotSim::finite() const { return impl_->finite(); }
+double RobotSim::energy() const { return impl_->energy(); }
+void RobotSim::set_hip_angle(int leg, double q) { impl_->mb->setJointPos(kHipLink0 + leg, q); }
+void RobotSim::set_base_velocity(double vx, double vy, double vz) { impl_->mb->setBaseVel(btVector3(vx, vy, vz)); }
+BulletSettings RobotSim::bullet_settings() const {
+  const btMultiBody& mb = *impl_->mb;
+  return {mb.getLinearDamping(), mb.getAngularDamping(), mb.getMaxCoordinateVelocity(), mb.getCanSleep()};
+}
+
+Trajectory simulate(const RobotModel& model, const SimOptions& options) {
+  const Scenario& s = model.scenario;
+  const Simulation& sim = s.simulation;
+  RobotSim rs(model, options);
+  Trajectory tr;
+  tr.dt = sim.dt;
+  tr.stride_period = s.gait.stride_period;
+  tr.duty = s.gait.duty;
+  tr.body_weight = model.total_mass * s.environment.gravity;
+  const long total_steps = std::lround(sim.duration / sim.dt);
+  const double half = 0.5 * sim.dt;
+  const double flip = sim.flip_deg * kDeg;
+  tr.samples.reserve(static_cast<std::size_t>(sim.duration * sim.record_rate) + 2);
+  tr.strobe.reserve(static_cast<std::size_t>(sim.duration / s.gait.stride_period) + 2);
+  long next_sample = 0, next_strobe = 0;
+  for (long n = 0; n <= total_steps; ++n) {
+    const double t = rs.time();
+    // Forces are those acting over [t, t + dt); sample after computing them, before integrating.
+    rs.impl_->compute_forces();
+    const bool record = t >= next_sample / sim.record_rate - half;
+    const bool strobe = t >= next_strobe * s.gait.stride_period - half;
+    if (record || strobe) {
+      const Sample smp = rs.sample();
+      if (record) {
+        tr.samples.push_back(smp);
+        ++next_sample;
+      }
+      if (strobe) {
+        tr.strobe.push_back(smp);
+        ++next_strobe;
+      }
+      if (!rs.finite()) {
+        tr.status = "nonfinite";
+        break;
+      }
+      if (std::abs(smp.roll) > flip || std::abs(smp.pitch) > flip) {
+        tr.status = "flip";
+        break;
+      }
+    }
+    if (n == total_steps) break;
+    rs.impl_->integrate();
+  }
+  tr.end_time = rs.time();
+  tr.steps = rs.steps();
+  return tr;
+}
+
+StepResponseRun leg_step_response(const RobotModel& model, int leg, double q0, double duration, double sample_dt) {
+  // The unactuated leg: valves shut, so the piston rests on its retracted stop under the preload.
+  RobotModel unactuated = model;
+  unactuated.scenario.pneumatics.p_max = 0.0;
+  RobotSim rs(unactuated, SimOptions{/*fixed_base=*/true, /*contacts=*/false});
+  rs.set_hip_angle(leg, q0);
+  StepResponseRun out;
+  const double dt = model.scenario.simulation.dt;
+  const long every = std::max(1L, std::lround(sample_dt / dt));
+  const long total = std::lround(duration / dt);
+  for (long n = 0; n <= total; ++n) {
+    if (n % every == 0) {
+      out.t.push_back(rs.time());
+      out.q.push_back(rs.sample().hip_q[leg]);
+    }
+    rs.step();
+  }
+  return out;
+}
+
+}  // namespace sprawl

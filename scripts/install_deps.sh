@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs sprawl-sim's build and test dependencies from Debian 12 packages (idempotent).
+# Run as root (or with sudo). Runs `apt-get update` once, only if a package is missing.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libbullet-dev            # Bullet 3.24, with the double-precision (float64) build
+  libeigen3-dev            # Eigen 3.4
+  nlohmann-json3-dev
+  libnlopt-cxx-dev         # NLopt
+  libcli11-dev             # command-line arguments
+  libboost-dev             # Boost.Math distributions (ANOVA p-values), header-only
+  libgtest-dev libgmock-dev googletest
+  libbenchmark-dev         # Google Benchmark for bench/
+  gnuplot-nox              # figures (PNG/SVG)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "install_deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,22 @@
+# One GoogleTest executable per source folder; test files mirror the sources
+# (tests/core/contact_law_test.cpp tests core/laws.h, ...).
+function(sprawl_test_folder name folder)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  if(NOT _srcs)
+    return()
+  endif()
+  add_executable(${name} ${_srcs})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock sprawl_warnings)
+  target_compile_definitions(${name} PRIVATE
+    SPRAWL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SPRAWL_CLI="$<TARGET_FILE:sprawl>")
+  add_dependencies(${name} sprawl)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+sprawl_test_folder(sprawl_core_tests core sprawl_core)
+sprawl_test_folder(sprawl_physics_tests physics_bullet sprawl_physics bullet_float64)
+if(TARGET sprawl_doe)
+  sprawl_test_folder(sprawl_doe_tests doe sprawl_doe)
+endif()
+sprawl_test_folder(sprawl_cli_tests apps sprawl_core)

@@ -1,0 +1,116 @@
+// The sprawl CLI as a user runs it: help, exit codes, messages that name the key, JSON out.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Result {
+  int code;
+  std::string out;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(SPRAWL_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(Cli, HelpForEveryVerb) {
+  for (const char* verb : {"", "simulate", "step-response"}) {
+    const Result r = run(std::string(verb) + " --help");
+    EXPECT_EQ(r.code, 0) << verb;
+    EXPECT_THAT(r.out, HasSubstr("Usage")) << verb;
+  }
+  EXPECT_THAT(run("simulate --help").out, HasSubstr("--set"));
+}
+
+TEST(Cli, BadInputExitsTwoNamingTheKey) {
+  struct Case {
+    std::string name, json, key;
+  } cases[] = {
+      {"unknown_key.json", R"({"hip": {"stifness": 0.1}})", "hip.stifness"},
+      {"negative_mass.json", R"({"body": {"mass": -0.2}})", "body.mass"},
+      {"duty.json", R"({"gait": {"duty": 1.5}})", "gait.duty"},
+  };
+  for (const Case& c : cases) {
+    const Result r = run("simulate " + write_temp(c.name, c.json));
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(c.key)) << c.name;
+    EXPECT_THAT(r.out, HasSubstr(c.name)) << "the message names the file";
+  }
+  const Result malformed = run("simulate " + write_temp("malformed.json", "{\"hip\": "));
+  EXPECT_EQ(malformed.code, 2);
+  EXPECT_THAT(malformed.out, HasSubstr("malformed JSON"));
+  const Result path = run("simulate --set hip.stifnes=0.1");
+  EXPECT_EQ(path.code, 2);
+  EXPECT_THAT(path.out, HasSubstr("hip.stiffness"));  // nearest valid path
+  EXPECT_EQ(run("simulate --set gait.duty=1.5").code, 2);
+  EXPECT_EQ(run("simulate /nonexistent.json").code, 2);
+  EXPECT_EQ(run("simulate --bogus-option").code, 2);
+  EXPECT_EQ(run("step-response --leg 9").code, 2);
+}
+
+TEST(Cli, SimulateWritesSummaryAndTrajectory) {
+  const std::string out = ::testing::TempDir() + "/summary.json";
+  const std::string traj = ::testing::TempDir() + "/traj.csv";
+  const Result r = run("simulate --duration 1.5 --set simulation.transient=0.5 --out " + out + " --trajectory " + traj);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out);
+  const auto j = nlohmann::json::parse(in);
+  for (const char* key : {"status", "speed", "speed_min", "speed_max", "period1", "strides", "delta_com_z",
+                          "delta_theta_front", "delta_pitch", "mean_pitch", "steps", "dt", "wall_time_s", "units"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["steps"].get<long>(), 15000);
+  EXPECT_EQ(j["units"]["speed"], "m/s");
+  EXPECT_GT(j["speed"].get<double>(), 0.05);  // it runs forward
+  std::ifstream t(traj);
+  std::string header;
+  std::getline(t, header);
+  EXPECT_THAT(header, HasSubstr("t,x,y,z"));
+  long rows = 0;
+  for (std::string line; std::getline(t, line);) ++rows;
+  EXPECT_EQ(rows, 1501);  // 1 kHz over 1.5 s, both ends
+}
+
+TEST(Cli, SameDesignSameSummary) {
+  auto strip = [](std::string s) {
+    nlohmann::json j = nlohmann::json::parse(s.substr(0, s.rfind('}') + 1));
+    j.erase("wall_time_s");
+    return j.dump();
+  };
+  const std::string a = run("simulate --duration 1.3 --set simulation.transient=0.5 2>/dev/null").out;
+  const std::string b = run("simulate --duration 1.3 --set simulation.transient=0.5 2>/dev/null").out;
+  EXPECT_EQ(strip(a), strip(b));
+}
+
+TEST(Cli, StepResponseReportsOvershootTime) {
+  const Result r = run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 2>/dev/null");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  const double t = j["simulated"]["t_max_overshoot"].get<double>();
+  const double ideal = j["oscillator"]["t_max_overshoot"].get<double>();
+  EXPECT_NEAR(t, ideal, 0.02 * ideal);
+  EXPECT_NEAR(t, 0.055, 0.004);  // paper: maximum overshoot at 55 ms for the 0.094 N*m/rad leg
+}
+
+}  // namespace
