@@ -18,6 +18,9 @@
 #endif
 
 namespace sprawl::cli {
+
+void register_design_commands(CLI::App& app);
+
 namespace {
 
 bool file_exists(const std::string& p) {
@@ -39,11 +42,19 @@ struct StepArgs {
   bool gravity = false;
 };
 
+struct DesignArgs {
+  std::string design, out;
+  std::vector<std::string> sets;
+};
+
 // Owned by register_commands, read by run_selected (CLI11 binds options to addresses).
 SimulateArgs g_sim;
 StepArgs g_step;
 CLI::App* g_sim_cmd = nullptr;
 CLI::App* g_step_cmd = nullptr;
+DesignArgs g_design;
+CLI::App* g_design_cmd = nullptr;
+CLI::App* g_params_cmd = nullptr;
 
 void add_design_options(CLI::App* cmd, std::string& design, std::vector<std::string>& sets) {
   cmd->add_option("DESIGN", design,
@@ -114,6 +125,25 @@ int run_step_response() {
   return 0;
 }
 
+int run_design() {
+  std::string source;
+  const Scenario s = resolve_design(g_design.design, g_design.sets, &source);
+  write_output(g_design.out, scenario_to_json(s).dump(2) + "\n");
+  return 0;
+}
+
+int run_params() {
+  for (const ParamInfo& p : parameter_list()) {
+    std::string what = p.kind;
+    if (p.kind == "choice") {
+      what = "one of";
+      for (const auto& o : p.options) what += " " + o;
+    }
+    std::cout << p.path << "  [" << (p.unit.empty() ? "-" : p.unit) << "]  " << what << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 std::string data_dir() {
@@ -168,9 +198,19 @@ void register_commands(CLI::App& app) {
                                                     "leg the paper modelled)");
   g_step_cmd->add_option("--out", g_step.out, "write the JSON here (default: stdout)");
   g_step_cmd->add_option("--series", g_step.series, "write the hip angle time series as CSV (t [s], q [rad])");
+  register_design_commands(app);
+}
+
+void register_design_commands(CLI::App& app) {
+  g_design_cmd = app.add_subcommand("design", "write the complete design (every parameter) after --set overrides");
+  add_design_options(g_design_cmd, g_design.design, g_design.sets);
+  g_design_cmd->add_option("--out", g_design.out, "write the design JSON here (default: stdout)");
+  g_params_cmd = app.add_subcommand("params", "list every parameter path with its unit (for --set, studies, specs)");
 }
 
 int run_selected(CLI::App& app) {
+  if (g_design_cmd->parsed()) return run_design();
+  if (g_params_cmd->parsed()) return run_params();
   if (g_sim_cmd->parsed()) return run_simulate();
   if (g_step_cmd->parsed()) return run_step_response();
   return 2;

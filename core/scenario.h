@@ -148,7 +148,7 @@ struct Environment {
 };
 
 struct Simulation {
-  double dt = 1.0e-4;          // [s]; chosen by the convergence study in docs/timestep.md
+  double dt = 2.0e-4;          // [s]; chosen by the convergence study in docs/timestep.md
   double duration = 3.0;       // [s]
   double transient = 1.0;      // strides starting before this time are not analysed [s]
   int analysis_strides = 10;   // analyse at most the last N complete strides

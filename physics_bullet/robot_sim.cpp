@@ -161,17 +161,15 @@ struct RobotSim::Impl {
     return eig(mb->localPosToWorld(kBase, bt(model.corners[k - kLegs] - model.base_com)));
   }
 
-  // Force at world point c on the base (k >= 6) or on foot k's rod.
-  void apply_force(int k, const Eigen::Vector3d& c, const Eigen::Vector3d& F) {
-    const int link = k < kLegs ? kRodLink0 + k : kBase;
-    const Eigen::Vector3d com = link == kBase ? eig(mb->getBasePos()) : eig(mb->localPosToWorld(link, btVector3(0, 0, 0)));
+  // Force F at world point c on the base (k >= 6) or on foot k's rod, whose COM is at `com`.
+  void apply_force(int k, const Eigen::Vector3d& c, const Eigen::Vector3d& com, const Eigen::Vector3d& F) {
     const btVector3 torque = bt((c - com).cross(F));
-    if (link == kBase) {
+    if (k >= kLegs) {
       mb->addBaseForce(bt(F));
       mb->addBaseTorque(torque);
     } else {
-      mb->addLinkForce(link, bt(F));
-      mb->addLinkTorque(link, torque);
+      mb->addLinkForce(kRodLink0 + k, bt(F));
+      mb->addLinkTorque(kRodLink0 + k, torque);
     }
   }
 
@@ -180,8 +178,11 @@ struct RobotSim::Impl {
     contact_force.fill(Vec3{0, 0, 0});
     contact_point.fill(Vec3{0, 0, 0});
     if (!options.contacts) return;
-    for (int k = 0; k < kSpheres; ++k)
-      spheres[k].getWorldTransform().setOrigin(bt(sphere_centre(k)));
+    std::array<Eigen::Vector3d, kSpheres> centre;
+    for (int k = 0; k < kSpheres; ++k) {
+      centre[k] = sphere_centre(k);
+      spheres[k].getWorldTransform().setOrigin(bt(centre[k]));
+    }
     collision_world.performDiscreteCollisionDetection();
 
     // Deepest point of each sphere-ground manifold (a sphere on a plane gives one point; keeping
@@ -216,7 +217,7 @@ struct RobotSim::Impl {
         have_velocities = true;
       }
       const int link = k < kLegs ? kRodLink0 + k : kBase;
-      const Eigen::Vector3d com = link == kBase ? eig(mb->getBasePos()) : sphere_centre(k);
+      const Eigen::Vector3d com = link == kBase ? eig(mb->getBasePos()) : centre[k];  // foot sphere = rod COM
       const Eigen::Vector3d w = eig(mb->localDirToWorld(link, omega[link + 1]));
       const Eigen::Vector3d v_com = eig(mb->localDirToWorld(link, vel[link + 1]));
       const Eigen::Vector3d v = v_com + w.cross(point[k] - com);  // material point at the contact
@@ -229,7 +230,7 @@ struct RobotSim::Impl {
                                      ? stick_slip_friction(stick[k], point[k], v_t, nrm, fn, ramp, c.friction)
                                      : regularized_friction(v_t, fn, ramp, c.friction);
       const Eigen::Vector3d F = fn * nrm + ft;
-      apply_force(k, point[k], F);
+      apply_force(k, point[k], com, F);
       contact_force[k] = {F.x(), F.y(), F.z()};
       contact_point[k] = {point[k].x(), point[k].y(), point[k].z()};
     }

@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -80,7 +81,7 @@ TEST(Cli, SimulateWritesSummaryAndTrajectory) {
   for (const char* key : {"status", "speed", "speed_min", "speed_max", "period1", "strides", "delta_com_z",
                           "delta_theta_front", "delta_pitch", "mean_pitch", "steps", "dt", "wall_time_s", "units"})
     EXPECT_TRUE(j.contains(key)) << key;
-  EXPECT_EQ(j["steps"].get<long>(), 15000);
+  EXPECT_EQ(j["steps"].get<long>(), std::lround(1.5 / j["dt"].get<double>()));
   EXPECT_EQ(j["units"]["speed"], "m/s");
   EXPECT_GT(j["speed"].get<double>(), 0.05);  // it runs forward
   std::ifstream t(traj);
