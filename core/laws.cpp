@@ -26,7 +26,7 @@ double contact_normal_force(double depth, double depth_rate, const Contact& c) {
 double regularized_mu(double slip_speed, const Friction& f) {
   const double v = std::abs(slip_speed);
   if (v <= f.v_s) return smooth_step(v, 0.0, 0.0, f.v_s, f.mu_s);
-  return smooth_step(v, f.v_s, f.mu_s, 2.0 * f.v_s, f.mu_d);
+  return smooth_step(v, f.v_s, f.mu_s, f.v_t, f.mu_d);
 }
 
 Eigen::Vector3d regularized_friction(const Eigen::Vector3d& slip_velocity, double normal_force,
@@ -68,10 +68,13 @@ double pressure_step(double p, double p0, double dt, double tau) {
 }
 
 bool valve_open(double t, int tripod, const Gait& g) {
-  const double T = g.stride_period;
-  double phase = std::fmod(t - (tripod == 0 ? 0.0 : 0.5 * T), T);
-  if (phase < 0.0) phase += T;
-  return phase < g.duty * T;
+  // Phase in cycles. A time that is a whole number of cycles (t = k T, up to rounding of
+  // t = n dt) must land on the same side of every switching instant in every stride, or the
+  // valve timing jitters by one step from stride to stride: snap within 1e-9 cycles.
+  constexpr double kSnap = 1e-9;
+  const double cycles = t / g.stride_period - (tripod == 0 ? 0.0 : 0.5);
+  const double phase = cycles - std::floor(cycles + kSnap);
+  return phase < g.duty - kSnap;
 }
 
 double hard_stop_force(double x, double xdot, const Piston& p) {

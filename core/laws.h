@@ -20,7 +20,8 @@ double contact_ramp(double depth, const Contact& c);
 double contact_normal_force(double depth, double depth_rate, const Contact& c);
 
 // Velocity-regularized Coulomb coefficient as ADAMS computes contact friction: 0 at zero slip,
-// rising smoothly to mu_s at the transition slip speed v_s, then to mu_d at 2 v_s and beyond.
+// rising smoothly to mu_s at the stiction transition speed v_s, then to mu_d at the friction
+// transition speed v_t and beyond (ADAMS' STICTION_ and FRICTION_TRANSITION_VELOCITY).
 double regularized_mu(double slip_speed, const Friction& f);
 
 // Regularized friction force on the robot [N]: -mu(|v_t|) * ramp * Fn * v_t / |v_t|.

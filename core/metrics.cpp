@@ -192,7 +192,18 @@ std::vector<double> state_ranges(const Trajectory& tr, const Stride& s) {
   return hi;
 }
 
-double period1_residual(const Trajectory& tr, const std::vector<Stride>& strides) {
+// Names of the return-map components, in the order of return_map_state.
+std::string return_map_name(std::size_t j) {
+  static const char* body[9] = {"z", "roll", "pitch", "v_forward", "v_lateral", "v_vertical",
+                                "omega_x_body", "omega_y_body", "omega_z_body"};
+  static const char* legs[5] = {"hip_q", "hip_qd", "piston_x", "piston_xd", "pressure"};
+  static const char* leg_names[kLegs] = {"L1", "R1", "L2", "R2", "L3", "R3"};
+  if (j < 9) return body[j];
+  j -= 9;
+  return std::string(legs[j / kLegs]) + "_" + leg_names[j % kLegs];
+}
+
+double period1_residual(const Trajectory& tr, const std::vector<Stride>& strides, std::string* worst) {
   const auto floors = return_map_state(*strides.front().start);
   std::vector<double> scale(floors.size(), 0.0);
   for (const Stride& s : strides) {
@@ -209,7 +220,10 @@ double period1_residual(const Trajectory& tr, const std::vector<Stride>& strides
     for (size_t j = 0; j < a.size(); ++j) {
       const double d = std::abs(b[j].value - a[j].value) / scale[j];
       if (!std::isfinite(d)) return kNaN;
-      residual = std::max(residual, d);
+      if (d > residual) {
+        residual = d;
+        *worst = return_map_name(j);
+      }
     }
   }
   return residual;
@@ -379,7 +393,7 @@ Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt) {
     m.analysis_end = strides.back().end->t;
     const Span window = sample_span(tr.samples, m.analysis_start, m.analysis_end);
     fill_speed(strides, m);
-    m.period1_residual = period1_residual(tr, strides);
+    m.period1_residual = period1_residual(tr, strides, &m.period1_worst);
     m.period1 = m.period1_residual <= opt.period1_tol;
     fill_kinematics(tr, strides, window, m);
     for (int p = 0; p < 3; ++p) m.grf[p] = grf_pair(tr, strides, p);
@@ -409,6 +423,7 @@ nlohmann::ordered_json metrics_to_json(const Metrics& m) {
   put("yaw_rate", m.yaw_rate, "deg/s");
   j["period1"] = m.period1;
   put("period1_residual", m.period1_residual, "-");
+  j["period1_worst"] = m.period1_worst;
   put("delta_com_z", m.delta_com_z, "m");
   put("delta_theta_front", m.delta_theta_front, "deg");
   put("delta_theta_middle", m.delta_theta_middle, "deg");

@@ -94,6 +94,7 @@ struct Metrics {
 
   bool period1 = false;              // see "Period-1" above
   double period1_residual = kNaN;    // [-]
+  std::string period1_worst;         // the return-map component that sets the residual
 
   // Paper, Table 2 ("Value per Stride"), means over analysed strides of max - min within a stride.
   double delta_com_z = kNaN;         // body COM height [m]

@@ -106,7 +106,8 @@ struct Friction {
   std::string law = "regularized";  // "regularized" (ADAMS-style) or "stick_slip"
   double mu_s = 1.2;                // static, paper
   double mu_d = 1.08;               // dynamic, paper
-  double v_s = 0.3;                 // regularized: transition slip speed [m/s]; estimated (probe)
+  double v_s = 0.3;                 // regularized: stiction transition slip speed [m/s]; estimated (probe)
+  double v_t = 0.6;                 // regularized: friction transition slip speed (mu_d beyond) [m/s]; estimated
   double anchor_stiffness = 2000.0; // stick-slip: tangential anchor spring [N/m]; estimated
   double anchor_damping = 2.0;      // stick-slip: tangential anchor damper [N*s/m]; estimated
 };
@@ -241,6 +242,7 @@ template <class V> void visit(V& v, Friction& f) {
   v.num("mu_s", f.mu_s, "-", Range::non_negative());
   v.num("mu_d", f.mu_d, "-", Range::non_negative());
   v.num("v_s", f.v_s, "m/s", Range::positive());
+  v.num("v_t", f.v_t, "m/s", Range::positive());
   v.num("anchor_stiffness", f.anchor_stiffness, "N/m", Range::positive());
   v.num("anchor_damping", f.anchor_damping, "N*s/m", Range::non_negative());
 }

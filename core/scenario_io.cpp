@@ -300,6 +300,9 @@ void validate_scenario(const Scenario& s, const std::string& source) {
   if (f.mu_d > f.mu_s)
     throw InputError(source, "contact.friction.mu_d",
                      "got " + std::to_string(f.mu_d) + ", expected at most mu_s = " + std::to_string(f.mu_s));
+  if (f.v_t <= f.v_s)
+    throw InputError(source, "contact.friction.v_t",
+                     "got " + std::to_string(f.v_t) + ", expected more than v_s = " + std::to_string(f.v_s));
   const Legs& l = s.legs;
   const double point_inertia = l.mass * l.com_distance * l.com_distance +
                                s.piston.moving_mass * l.length * l.length;

@@ -42,6 +42,17 @@ double normal_deviate(std::mt19937_64& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
+// The larger of roll and pitch of the body relative to the ground's own frame (the world
+// rotated about y by the incline), so that standing on a slope is not counted as tilt [rad].
+double tilt_from_ground(const Sample& smp, double incline) {
+  const Eigen::Quaterniond body_to_world(smp.quat[0], smp.quat[1], smp.quat[2], smp.quat[3]);
+  const Eigen::Quaterniond ground_to_world(Eigen::AngleAxisd(-incline, Eigen::Vector3d::UnitY()));
+  const Eigen::Matrix3d R = (ground_to_world.conjugate() * body_to_world).toRotationMatrix();
+  const double pitch = std::asin(std::clamp(R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  return std::max(std::abs(pitch), std::abs(roll));
+}
+
 }  // namespace
 
 struct RobotSim::Impl {
@@ -146,10 +157,14 @@ struct RobotSim::Impl {
     mb->setWorldToBaseRot(btQuaternion(w2b.x(), w2b.y(), w2b.z(), w2b.w()));
     mb->setBaseVel(btVector3(0, 0, 0));
     mb->setBaseOmega(btVector3(0, 0, 0));
-    for (int i = 0; i < 2 * kLegs; ++i) {
-      mb->setJointPos(i, 0.0);
-      mb->setJointVel(i, 0.0);
+    // Hips at their equilibrium; rods at rest on the retracted stop under the preload.
+    const Piston& pp = s().piston;
+    const double rod_rest = -pp.preload / (pp.spring_k + pp.stop_stiffness);
+    for (int i = 0; i < kLegs; ++i) {
+      mb->setJointPos(kHipLink0 + i, 0.0);
+      mb->setJointPos(kRodLink0 + i, rod_rest);
     }
+    for (int i = 0; i < 2 * kLegs; ++i) mb->setJointVel(i, 0.0);
     if (s().simulation.perturbation > 0.0 && !options.fixed_base) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(s().simulation.seed) * 0x9E3779B97F4A7C15ULL + 1);
       mb->setBaseVel(btVector3(s().simulation.perturbation * normal_deviate(rng), 0, 0));
@@ -404,7 +419,7 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
         tr.status = "nonfinite";
         break;
       }
-      if (std::abs(smp.roll) > flip || std::abs(smp.pitch) > flip) {
+      if (tilt_from_ground(smp, s.environment.ground.incline_deg * kDeg) > flip) {
         tr.status = "flip";
         break;
       }

@@ -49,7 +49,8 @@ class RobotSim {
   void step();                 // advance by one dt
   double time() const;         // [s]
   long steps() const;
-  Sample sample() const;       // the current state, with the contact forces of the last step
+  Sample sample() const;       // the current state; valve, contact forces and penetration are those
+                               // of the last force evaluation (at time() - dt after step())
   bool finite() const;         // every generalized position and velocity is finite
 
   // Kinetic + potential energy [J]: gravity, hip and piston springs, hard stops, contact springs.

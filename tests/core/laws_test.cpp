@@ -39,6 +39,7 @@ TEST(ContactLaw, DampingRampsInOverTheFirstContact) {
 TEST(RegularizedFriction, RisesFromZeroToStaticThenDynamic) {
   Friction f;
   f.v_s = 0.3;
+  f.v_t = 0.6;
   EXPECT_EQ(regularized_mu(0.0, f), 0.0);
   EXPECT_NEAR(regularized_mu(f.v_s, f), f.mu_s, 1e-12);
   EXPECT_NEAR(regularized_mu(2 * f.v_s, f), f.mu_d, 1e-12);

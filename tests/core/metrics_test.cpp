@@ -360,7 +360,7 @@ TEST(Metrics, TooShort) {
 TEST(MetricsJson, KeysUnitsAndNulls) {
   const std::vector<std::string> expected = {
       "status", "failure_reason", "strides", "analysis_start", "analysis_end", "speed", "speed_min",
-      "speed_max", "speed_cv", "speed_forward", "yaw_rate", "period1", "period1_residual", "delta_com_z",
+      "speed_max", "speed_cv", "speed_forward", "yaw_rate", "period1", "period1_residual", "period1_worst", "delta_com_z",
       "delta_theta_front", "delta_theta_middle", "delta_theta_rear", "delta_pitch", "mean_pitch",
       "grf_front_impulse_x", "grf_front_propulsive_impulse", "grf_front_braking_impulse", "grf_front_peak_z",
       "grf_front_swing_impulse_x", "grf_middle_impulse_x", "grf_middle_propulsive_impulse",
@@ -372,7 +372,7 @@ TEST(MetricsJson, KeysUnitsAndNulls) {
   for (const auto& item : j.items()) keys.push_back(item.key());
   EXPECT_EQ(keys, expected);
 
-  const std::set<std::string> non_numeric = {"status", "failure_reason", "period1", "units"};
+  const std::set<std::string> non_numeric = {"status", "failure_reason", "period1", "period1_worst", "units"};
   std::set<std::string> numeric;
   for (const auto& k : expected) {
     if (non_numeric.count(k) == 0) numeric.insert(k);
