@@ -19,4 +19,7 @@ sprawl_test_folder(sprawl_physics_tests physics_bullet sprawl_physics bullet_flo
 if(TARGET sprawl_doe)
   sprawl_test_folder(sprawl_doe_tests doe sprawl_doe)
 endif()
+if(TARGET sprawl_optimize)
+  sprawl_test_folder(sprawl_optimize_tests optimize sprawl_optimize)
+endif()
 sprawl_test_folder(sprawl_cli_tests apps sprawl_core)
