@@ -377,6 +377,44 @@ long RobotSim::steps() const { return impl_->n; }
 Sample RobotSim::sample() const { return impl_->sample(); }
 bool RobotSim::finite() const { return impl_->finite(); }
 double RobotSim::energy() const { return impl_->energy(); }
+SimState RobotSim::state() const {
+  const Impl& m = *impl_;
+  SimState st;
+  st.step = m.n;
+  st.pos = arr(m.mb->getBasePos());
+  const btQuaternion b2w = m.mb->getWorldToBaseRot().inverse();
+  st.quat = {b2w.w(), b2w.x(), b2w.y(), b2w.z()};
+  st.vel = arr(m.mb->getBaseVel());
+  st.omega = arr(m.mb->getBaseOmega());
+  for (int i = 0; i < 2 * kLegs; ++i) {
+    st.q[i] = m.mb->getJointPos(i);
+    st.qd[i] = m.mb->getJointVel(i);
+  }
+  st.pressure = m.pressure;
+  st.tether_vx = m.tether_vx;
+  st.tether_vy = m.tether_vy;
+  st.stick = m.stick;
+  return st;
+}
+
+void RobotSim::set_state(const SimState& st) {
+  Impl& m = *impl_;
+  m.n = st.step;
+  m.t = st.step * m.s().simulation.dt;
+  m.mb->setBasePos(btVector3(st.pos[0], st.pos[1], st.pos[2]));
+  m.mb->setWorldToBaseRot(btQuaternion(st.quat[1], st.quat[2], st.quat[3], st.quat[0]).inverse());
+  m.mb->setBaseVel(btVector3(st.vel[0], st.vel[1], st.vel[2]));
+  m.mb->setBaseOmega(btVector3(st.omega[0], st.omega[1], st.omega[2]));
+  for (int i = 0; i < 2 * kLegs; ++i) {
+    m.mb->setJointPos(i, st.q[i]);
+    m.mb->setJointVel(i, st.qd[i]);
+  }
+  m.pressure = st.pressure;
+  m.tether_vx = st.tether_vx;
+  m.tether_vy = st.tether_vy;
+  m.stick = st.stick;
+}
+
 void RobotSim::set_hip_angle(int leg, double q) { impl_->mb->setJointPos(kHipLink0 + leg, q); }
 void RobotSim::set_base_velocity(double vx, double vy, double vz) { impl_->mb->setBaseVel(btVector3(vx, vy, vz)); }
 BulletSettings RobotSim::bullet_settings() const {

@@ -15,10 +15,23 @@
 #include <string>
 #include <vector>
 
+#include "core/laws.h"
 #include "core/robot_model.h"
 #include "core/trajectory.h"
 
 namespace sprawl {
+
+// The complete dynamic state at a step boundary: everything the next step depends on.
+struct SimState {
+  long step = 0;                              // time = step * dt
+  Vec3 pos{};                                 // base COM, world [m]
+  std::array<double, 4> quat{1, 0, 0, 0};     // body->world (w, x, y, z)
+  Vec3 vel{}, omega{};                        // world [m/s], [rad/s]
+  std::array<double, 2 * kLegs> q{}, qd{};    // joints: hips 0..5 [rad], rods 6..11 [m]
+  std::array<double, kLegs> pressure{};       // [Pa]
+  double tether_vx = 0, tether_vy = 0;        // filtered velocity [m/s]
+  std::array<StickSlipState, kSpheres> stick{};  // stick-slip anchors (history of that law)
+};
 
 struct SimOptions {
   bool fixed_base = false;  // hold the body still (the leg step response, paper Fig. 2b)
@@ -57,6 +70,8 @@ class RobotSim {
   // Conserved when every damper, actuator, friction and the tether are off.
   double energy() const;
 
+  SimState state() const;
+  void set_state(const SimState& st);  // the step count sets the valve clock
   void set_hip_angle(int leg, double q);                 // [rad]
   void set_base_velocity(double vx, double vy, double vz);  // world [m/s]
   BulletSettings bullet_settings() const;

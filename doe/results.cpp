@@ -1,0 +1,104 @@
+#include "doe/results.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include "doe/csv.h"
+
+namespace sprawl::doe {
+
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+ordered_json column(const std::string& name, const std::string& unit, const char* role) {
+  return {{"name", name}, {"unit", unit}, {"role", role}};
+}
+
+ordered_json columns(const Study& study) {
+  ordered_json c = ordered_json::array();
+  c.push_back(column("run_index", "-", "meta"));
+  c.push_back(column("replicate", "-", "meta"));
+  for (const auto& f : study.factors) c.push_back(column(f.path, f.unit, "factor"));
+  c.push_back(column("seed", "-", "meta"));
+  c.push_back(column("status", "", "meta"));
+  c.push_back(column("failure_reason", "", "meta"));
+  for (const auto& r : study.responses) c.push_back(column(r.name, r.unit, "response"));
+  return c;
+}
+
+ordered_json row(const Study& study, const json& record) {
+  ordered_json r = {{"run_index", record.at("run_index")}, {"replicate", record.at("replicate")}};
+  for (const auto& f : study.factors) r[f.path] = record.at("factors").at(f.path);
+  r["seed"] = record.at("seed");
+  r["status"] = record.at("status");
+  r["failure_reason"] = record.at("failure_reason");
+  for (const auto& resp : study.responses) r[resp.name] = record.at("responses").at(resp.name);
+  return r;
+}
+
+std::string csv_value(const ordered_json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) return csv_field(v.get<std::string>());
+  return v.dump();
+}
+
+void write_atomically(const std::filesystem::path& path, const std::string& bytes) {
+  const std::string tmp = path.string() + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  const bool ok = f && std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 &&
+                  ::fsync(::fileno(f)) == 0;
+  if (f) std::fclose(f);
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno));
+}
+
+}  // namespace
+
+ordered_json results_json(const Study& study, const std::vector<json>& records) {
+  ordered_json s = study.canonical;
+  s["hash"] = study.hash;
+  s["design_summary"] = study.design_summary;
+  ordered_json rows = ordered_json::array();
+  for (const auto& record : records) rows.push_back(row(study, record));
+  return {{"schema_version", kResultsSchemaVersion}, {"study", s}, {"columns", columns(study)}, {"rows", rows}};
+}
+
+std::string results_csv(const ordered_json& results) {
+  std::string out;
+  const auto& cols = results["columns"];
+  for (std::size_t c = 0; c < cols.size(); ++c) out += (c ? "," : "") + csv_field(cols[c]["name"].get<std::string>());
+  out += "\n";
+  for (const auto& r : results["rows"]) {
+    for (std::size_t c = 0; c < cols.size(); ++c) out += (c ? "," : "") + csv_value(r.at(cols[c].at("name").get<std::string>()));
+    out += "\n";
+  }
+  return out;
+}
+
+ordered_json timing_json(const Study& study, const std::vector<json>& records) {
+  ordered_json runs = ordered_json::array();
+  double total = 0;  // [s] summed over runs, not elapsed: runs overlap on several jobs
+  for (const auto& r : records) {
+    runs.push_back({{"run_index", r.at("run_index")}, {"wall_time_s", r.at("wall_time_s")}});
+    total += r.at("wall_time_s").get<double>();
+  }
+  return {{"schema_version", kResultsSchemaVersion}, {"study_hash", study.hash}, {"total_wall_time_s", total},
+          {"runs", runs}};
+}
+
+void write_tables(const std::string& dir, const Study& study, const std::vector<json>& records) {
+  const std::filesystem::path d(dir);
+  const ordered_json results = results_json(study, records);
+  write_atomically(d / "results.json", results.dump(2) + "\n");
+  write_atomically(d / "results.csv", results_csv(results));
+  write_atomically(d / "timing.json", timing_json(study, records).dump(2) + "\n");
+}
+
+}  // namespace sprawl::doe

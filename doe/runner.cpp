@@ -1,0 +1,219 @@
+#include "doe/runner.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "core/error.h"
+#include "doe/journal.h"
+#include "doe/results.h"
+
+namespace sprawl::doe {
+
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+bool known_status(const std::string& s) {
+  return s == "ok" || s == "unstable" || s == "failed" || s == "timeout" || s == "nonfinite";
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+struct Outcome {
+  std::string status, reason;
+  ordered_json responses = ordered_json::object();
+};
+
+// Keeps the study's responses from what the evaluator returned and decides the final status.
+Outcome check_outcome(const RunRecord& r, const std::vector<Response>& wanted) {
+  Outcome o{r.status, r.failure_reason};
+  if (!known_status(r.status)) {
+    o.status = "failed";
+    o.reason = "evaluator returned unknown status '" + r.status + "'" + (r.failure_reason.empty() ? "" : ": " + r.failure_reason);
+  }
+  const bool object = r.responses.is_object();
+  std::vector<std::string> missing, nonfinite, mistyped;
+  for (const auto& resp : wanted) {
+    ordered_json& v = o.responses[resp.name];  // null unless a valid value is returned
+    if (!object || !r.responses.contains(resp.name)) {
+      missing.push_back(resp.name);
+      continue;
+    }
+    const ordered_json& got = r.responses[resp.name];
+    if (got.is_number() && !std::isfinite(got.get<double>())) nonfinite.push_back(resp.name);
+    else if (got.is_number() || got.is_boolean() || got.is_null()) v = got;
+    else mistyped.push_back(resp.name);
+  }
+  if (o.status == "ok" && !(missing.empty() && mistyped.empty())) {
+    o.status = "failed";
+    o.reason = missing.empty() ? "" : "evaluator returned no value for: " + joined(missing);
+    if (!mistyped.empty()) o.reason += (o.reason.empty() ? "" : "; ") + ("not a number, bool or null: " + joined(mistyped));
+  } else if (o.status == "ok" && !nonfinite.empty()) {
+    o.status = "nonfinite";
+    o.reason = "non-finite value of: " + joined(nonfinite);
+  }
+  if (o.status == "ok") o.reason.clear();
+  else if (o.reason.empty()) o.reason = "evaluator gave no reason";
+  return o;
+}
+
+// The journal line of one finished run (keys in the order of journal.h), with the status and
+// response checks of runner.h applied to what the evaluator returned.
+ordered_json journal_record(const RunRequest& request, const RunRecord& returned, const std::vector<Response>& responses,
+                            double wall_time_s) {
+  Outcome o = check_outcome(returned, responses);
+  return {{"run_index", request.run_index}, {"replicate", request.replicate}, {"seed", request.seed},
+          {"factors", request.factors},     {"status", o.status},             {"failure_reason", o.reason},
+          {"responses", o.responses},       {"wall_time_s", wall_time_s}};
+}
+
+RunRecord evaluate_safely(const Evaluator& evaluate, const RunRequest& request) {
+  RunRecord failed;
+  failed.status = "failed";
+  try {
+    return evaluate(request);
+  } catch (const std::exception& e) {
+    failed.failure_reason = std::string("evaluator threw: ") + e.what();
+  } catch (...) {
+    failed.failure_reason = "evaluator threw a non-standard exception";
+  }
+  return failed;
+}
+
+// Prints progress on a terminal, at most every kInterval, and always the last state.
+class Progress {
+ public:
+  Progress(std::size_t total, std::size_t done, std::size_t failed, bool enabled)
+      : total_(total), done_(done), failed_(failed), enabled_(enabled), start_(Clock::now()) {}
+
+  void finished(bool failed) {
+    ++done_;
+    ++session_done_;
+    if (failed) ++failed_;
+    const auto now = Clock::now();
+    if (!enabled_ || (now - last_print_ < kInterval && done_ < total_)) return;
+    last_print_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = elapsed / static_cast<double>(session_done_) * static_cast<double>(total_ - done_);
+    std::fprintf(stderr, "\r%s\033[K%s", progress_line(done_, total_, failed_, eta).c_str(), done_ == total_ ? "\n" : "");
+    std::fflush(stderr);
+  }
+
+ private:
+  static constexpr std::chrono::milliseconds kInterval{250};
+  std::size_t total_, done_, failed_, session_done_ = 0;
+  bool enabled_;
+  Clock::time_point start_, last_print_{};
+};
+
+struct Shared {
+  Shared(const Study& st, const Evaluator& ev, const std::vector<std::size_t>& p, Journal& j, Progress& pr)
+      : study(st), evaluate(ev), pending(p), journal(j), progress(pr) {}
+  const Study& study;
+  const Evaluator& evaluate;
+  const std::vector<std::size_t>& pending;
+  Journal& journal;
+  Progress& progress;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;  // guards the journal, the records, progress and error
+  std::exception_ptr error;
+};
+
+void worker(Shared& s) {
+  for (std::size_t k; !s.stop && (k = s.next++) < s.pending.size();) {
+    const RunRequest request = make_request(s.study, s.pending[k]);
+    const auto start = Clock::now();
+    const RunRecord returned = evaluate_safely(s.evaluate, request);
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    // The table is built from the journal's bytes read back, whether or not the study resumed.
+    const std::string line = journal_record(request, returned, s.study.responses, wall).dump();
+    std::lock_guard<std::mutex> lock(s.mutex);
+    if (s.stop) return;  // the journal failed for another worker: keep it as it is
+    try {
+      s.journal.append(line);
+    } catch (...) {
+      s.error = std::current_exception();
+      s.stop = true;
+      return;
+    }
+    json& record = s.journal.records()[request.run_index];
+    record = json::parse(line);
+    s.progress.finished(record["status"] != "ok");
+  }
+}
+
+void run_pending(Shared& shared, int jobs) {
+  std::vector<std::thread> threads;
+  try {
+    for (int t = 0; t < jobs; ++t) threads.emplace_back(worker, std::ref(shared));
+  } catch (...) {  // no thread for another worker: let the started ones finish, then report
+    shared.stop = true;
+    for (auto& t : threads) t.join();
+    throw;
+  }
+  for (auto& t : threads) t.join();
+  if (shared.error) std::rethrow_exception(shared.error);
+}
+
+int worker_count(int jobs, std::size_t pending) {
+  std::size_t n = jobs > 0 ? static_cast<std::size_t>(jobs) : std::max(1u, std::thread::hardware_concurrency());
+  return static_cast<int>(std::min(n, std::max<std::size_t>(pending, 1)));
+}
+
+}  // namespace
+
+std::string progress_line(std::size_t done, std::size_t total, std::size_t failed, double eta_s) {
+  std::string eta = "--";
+  if (eta_s >= 0) {
+    const long s = std::lround(eta_s);
+    eta = (s >= 3600 ? std::to_string(s / 3600) + "h" : "") + (s >= 60 ? std::to_string(s / 60 % 60) + "m" : "") +
+          std::to_string(s % 60) + "s";
+  }
+  return "doe: " + std::to_string(done) + "/" + std::to_string(total) + " runs, " + std::to_string(failed) +
+         " failed, ETA " + eta;
+}
+
+void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& options) {
+  if (options.jobs < 0)
+    throw InputError("", "jobs", "got " + std::to_string(options.jobs) + ", expected >= 0 (0: one per core)");
+  const std::filesystem::path dir = options.out_dir.empty() ? "." : options.out_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir.string(), "", "cannot create the output directory: " + ec.message());
+
+  Journal journal((dir / "runs.jsonl").string(), study, options.quiet);
+  std::vector<std::size_t> pending;
+  std::size_t failed = 0;
+  for (std::size_t i = 0; i < journal.records().size(); ++i) {
+    const json& r = journal.records()[i];
+    if (r.is_null()) pending.push_back(i);
+    else if (r["status"] != "ok") ++failed;
+  }
+  const std::size_t done = study.runs() - pending.size();
+  const int jobs = worker_count(options.jobs, pending.size());
+  if (!options.quiet && done > 0)
+    std::fprintf(stderr, "doe: resuming '%s': %zu of %zu runs already in the journal\n", study.name.c_str(), done,
+                 study.runs());
+
+  Progress progress(study.runs(), done, failed, !options.quiet && ::isatty(STDERR_FILENO));
+  Shared shared(study, evaluate, pending, journal, progress);
+  run_pending(shared, jobs);
+  write_tables(dir.string(), study, journal.records());
+}
+
+}  // namespace sprawl::doe
