@@ -15,6 +15,10 @@ namespace sprawl::cli {
 void register_commands(CLI::App& app);
 int run_selected(CLI::App& app);
 
+// Verb groups in their own files; run_* returns -1 when none of its verbs was chosen.
+void register_doe_commands(CLI::App& app);
+int run_doe_commands();
+
 // The design a verb runs: DESIGN (or the shipped Sprawlita design when omitted) plus --set
 // overrides in order. `source` receives the design's name for the summary.
 Scenario resolve_design(const std::string& design, const std::vector<std::string>& sets, std::string* source);

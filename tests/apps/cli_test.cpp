@@ -4,7 +4,9 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -37,7 +39,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }
 
 TEST(Cli, HelpForEveryVerb) {
-  for (const char* verb : {"", "simulate", "step-response"}) {
+  for (const char* verb : {"", "simulate", "step-response", "doe", "analyze", "design", "params"}) {
     const Result r = run(std::string(verb) + " --help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << verb;
@@ -112,6 +114,48 @@ TEST(Cli, StepResponseReportsOvershootTime) {
   const double ideal = j["oscillator"]["t_max_overshoot"].get<double>();
   EXPECT_NEAR(t, ideal, 0.02 * ideal);
   EXPECT_NEAR(t, 0.055, 0.004);  // paper: maximum overshoot at 55 ms for the 0.094 N*m/rad leg
+}
+
+TEST(Cli, DoeRunsAStudyAndAnalyzeReadsIt) {
+  const std::string dir = ::testing::TempDir() + "/doe_cli";
+  const std::string study = write_temp("tiny_study.json", R"({
+    "name": "tiny",
+    "base": {"design": ")" + std::string(SPRAWL_SOURCE_DIR) + R"(/data/designs/sprawlita.json"},
+    "factors": [{"path": "gait.stride_period", "unit": "s", "levels": [0.10, 0.13]}],
+    "design": {"type": "full_factorial"},
+    "responses": ["speed", "period1"],
+    "simulation": {"duration": 1.6, "transient": 0.8}})");
+  std::system(("rm -rf " + dir).c_str());
+  const Result r = run("doe " + study + " --out " + dir + " --jobs 2 --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(dir + "/results.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["rows"].size(), 2u);
+  EXPECT_EQ(j["rows"][1]["gait.stride_period"], 0.13);
+  EXPECT_GT(j["rows"][1]["speed"].get<double>(), 0.05);
+  // Run again: everything is in the journal, nothing is simulated, the table is the same.
+  std::ifstream before_file(dir + "/results.csv");
+  const std::string before((std::istreambuf_iterator<char>(before_file)), {});
+  ASSERT_EQ(run("doe " + study + " --out " + dir + " --quiet").code, 0);
+  std::ifstream after_file(dir + "/results.csv");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(after_file)), {}), before);
+  const Result a = run("analyze " + dir + "/results.json");
+  EXPECT_EQ(a.code, 0) << a.out;
+  EXPECT_THAT(a.out, HasSubstr("gait.stride_period"));
+}
+
+TEST(Cli, BadStudyExitsTwoNamingTheKey) {
+  const Result path = run("doe " + write_temp("bad_path.json", R"({"name": "b",
+    "factors": [{"path": "hip.stifness", "unit": "N*m/rad", "levels": [0.05, 0.1]}],
+    "design": {"type": "full_factorial"}, "responses": ["speed"]})") + " --out " + ::testing::TempDir() + "/bad1");
+  EXPECT_EQ(path.code, 2) << path.out;
+  EXPECT_THAT(path.out, HasSubstr("hip.stiffness"));  // the nearest valid path
+  const Result empty = run("doe " + write_temp("empty_levels.json", R"({"name": "b",
+    "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": []}],
+    "design": {"type": "full_factorial"}, "responses": ["speed"]})") + " --out " + ::testing::TempDir() + "/bad2");
+  EXPECT_EQ(empty.code, 2) << empty.out;
+  EXPECT_THAT(empty.out, HasSubstr("levels"));
+  EXPECT_EQ(run("analyze /nonexistent/results.json").code, 2);
 }
 
 }  // namespace

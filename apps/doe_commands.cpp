@@ -1,0 +1,73 @@
+// sprawl doe STUDY, sprawl analyze RESULTS.
+#include <iostream>
+#include <thread>
+
+#include "apps/commands.h"
+#include "apps/evaluator.h"
+#include "doe/doe.h"
+
+namespace sprawl::cli {
+namespace {
+
+struct DoeArgs {
+  std::string study, out = "study_out";
+  int jobs = 0;
+  bool quiet = false;
+} g_doe;
+
+struct AnalyzeArgs {
+  std::string results, out, speed = "speed";
+} g_analyze;
+
+CLI::App* g_doe_cmd = nullptr;
+CLI::App* g_analyze_cmd = nullptr;
+
+int run_doe() {
+  const doe::Study study = doe::load_study(g_doe.study, scenario_path_validator());
+  const doe::Evaluator evaluate = make_simulation_evaluator(study.base_design);
+  doe::RunOptions options;
+  options.jobs = g_doe.jobs;
+  options.quiet = g_doe.quiet;
+  options.out_dir = g_doe.out;
+  if (!g_doe.quiet)
+    std::cerr << "sprawl doe: " << study.name << ", " << study.runs() << " runs on "
+              << (g_doe.jobs > 0 ? g_doe.jobs : static_cast<int>(std::thread::hardware_concurrency()))
+              << " threads, into " << g_doe.out << "/\n";
+  doe::run_study(study, evaluate, options);
+  if (!g_doe.quiet) std::cerr << "sprawl doe: wrote " << g_doe.out << "/results.json and results.csv\n";
+  return 0;
+}
+
+int run_analyze() {
+  const nlohmann::ordered_json a = doe::analyze_file(g_analyze.results, g_analyze.speed);
+  if (!g_analyze.out.empty()) write_output(g_analyze.out, a.dump(2) + "\n");
+  std::cout << doe::analysis_text(a);
+  return 0;
+}
+
+}  // namespace
+
+void register_doe_commands(CLI::App& app) {
+  g_doe_cmd = app.add_subcommand("doe", "run a design-of-experiments study on every core; resumes from "
+                                        "DIR/runs.jsonl; writes DIR/results.json and DIR/results.csv");
+  g_doe_cmd->add_option("STUDY", g_doe.study, "study file (JSON, see docs/doe.md)")->required();
+  g_doe_cmd->add_option("--out", g_doe.out, "output directory")->capture_default_str();
+  g_doe_cmd->add_option("--jobs", g_doe.jobs, "parallel runs (0: one per hardware thread)")->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  g_doe_cmd->add_flag("--quiet", g_doe.quiet, "no progress on stderr");
+
+  g_analyze_cmd = app.add_subcommand("analyze", "main effects, interactions, ANOVA, stable fraction and the "
+                                                "fastest stable point of a study's results.json");
+  g_analyze_cmd->add_option("RESULTS", g_analyze.results, "a results.json written by sprawl doe")->required();
+  g_analyze_cmd->add_option("--out", g_analyze.out, "also write the analysis as JSON here");
+  g_analyze_cmd->add_option("--speed", g_analyze.speed, "the response to maximize for the fastest stable point")
+      ->capture_default_str();
+}
+
+int run_doe_commands() {
+  if (g_doe_cmd->parsed()) return run_doe();
+  if (g_analyze_cmd->parsed()) return run_analyze();
+  return -1;
+}
+
+}  // namespace sprawl::cli

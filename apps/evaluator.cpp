@@ -1,0 +1,43 @@
+#include "apps/evaluator.h"
+
+#include "apps/commands.h"
+#include "core/scenario_io.h"
+#include "physics_bullet/run.h"
+
+namespace sprawl::cli {
+
+doe::Evaluator make_simulation_evaluator(const std::string& base_design) {
+  std::string source;
+  const Scenario base = resolve_design(base_design, {}, &source);
+  return [base, source](const doe::RunRequest& request) {
+    std::vector<std::pair<std::string, Json>> sets;
+    for (auto it = request.set.begin(); it != request.set.end(); ++it) sets.emplace_back(it.key(), *it);
+    sets.emplace_back("simulation.seed", static_cast<int>(request.seed % 2147483647ULL));
+    const Scenario s = apply_overrides(base, sets, source + " (run " + std::to_string(request.run_index) + ")");
+    const RunResult r = run_scenario(s);
+    doe::RunRecord rec;
+    const nlohmann::ordered_json summary = run_summary(r, s);
+    for (auto it = summary.begin(); it != summary.end(); ++it) {
+      if (it.key() == "units" || it.key() == "status" || it.key() == "failure_reason") continue;
+      if (it->is_number() || it->is_boolean() || it->is_null()) rec.responses[it.key()] = *it;
+    }
+    const std::string& st = r.metrics.status;
+    if (st == "ok") {
+      rec.status = "ok";
+    } else if (st == "nose_dive" || st == "flip" || st == "stall") {
+      rec.status = "unstable";
+    } else if (st == "nonfinite") {
+      rec.status = "nonfinite";
+    } else {
+      rec.status = "failed";
+    }
+    if (st != "ok") rec.failure_reason = st + ": " + r.metrics.failure_reason;
+    return rec;
+  };
+}
+
+doe::PathValidator scenario_path_validator() {
+  return [](const std::string& path) { check_parameter_path(path, "study"); };
+}
+
+}  // namespace sprawl::cli

@@ -1,0 +1,20 @@
+// The simulator as the DOE engine's (and the optimizer's) evaluator: a RunRequest's `set`
+// applied to the base design, one fresh simulation, the run summary as responses.
+#pragma once
+
+#include <string>
+
+#include "doe/runner.h"
+
+namespace sprawl::cli {
+
+// `base_design` is a design file ("" = the shipped Sprawlita design). The request's seed is
+// reduced to simulation.seed (which only matters when simulation.perturbation > 0). Status:
+// ok -> ok; nose_dive, flip, stall -> unstable; nonfinite -> nonfinite; anything else -> failed;
+// the metrics status leads failure_reason ("nose_dive: ...").
+doe::Evaluator make_simulation_evaluator(const std::string& base_design);
+
+// A PathValidator over the scenario's parameter paths (throws InputError with the nearest paths).
+doe::PathValidator scenario_path_validator();
+
+}  // namespace sprawl::cli
