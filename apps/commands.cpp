@@ -200,6 +200,7 @@ void register_commands(CLI::App& app) {
   g_step_cmd->add_option("--series", g_step.series, "write the hip angle time series as CSV (t [s], q [rad])");
   register_design_commands(app);
   register_doe_commands(app);
+  register_score_commands(app);
 }
 
 void register_design_commands(CLI::App& app) {
@@ -211,6 +212,7 @@ void register_design_commands(CLI::App& app) {
 
 int run_selected(CLI::App& app) {
   if (const int rc = run_doe_commands(); rc >= 0) return rc;
+  if (const int rc = run_score_commands(); rc >= 0) return rc;
   if (g_design_cmd->parsed()) return run_design();
   if (g_params_cmd->parsed()) return run_params();
   if (g_sim_cmd->parsed()) return run_simulate();

@@ -18,6 +18,8 @@ int run_selected(CLI::App& app);
 // Verb groups in their own files; run_* returns -1 when none of its verbs was chosen.
 void register_doe_commands(CLI::App& app);
 int run_doe_commands();
+void register_score_commands(CLI::App& app);
+int run_score_commands();
 
 // The design a verb runs: DESIGN (or the shipped Sprawlita design when omitted) plus --set
 // overrides in order. `source` receives the design's name for the summary.

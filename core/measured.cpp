@@ -1,0 +1,108 @@
+#include "core/measured.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "core/error.h"
+#include "core/scenario_io.h"
+
+namespace sprawl {
+namespace {
+
+void only_keys(const nlohmann::json& j, const std::string& file, const std::string& where,
+               std::initializer_list<const char*> keys) {
+  if (!j.is_object()) throw InputError(file, where.empty() ? "(top level)" : where, "expected a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; }))
+      throw InputError(file, where.empty() ? it.key() : where + "." + it.key(), "unknown key");
+}
+
+double number(const nlohmann::json& j, const std::string& file, const std::string& key) {
+  if (!j.is_number() || !std::isfinite(j.get<double>()))
+    throw InputError(file, key, "got " + j.dump() + ", expected a finite number");
+  return j.get<double>();
+}
+
+}  // namespace
+
+const Experiment* MeasuredData::find(const std::string& id) const {
+  for (const Experiment& e : experiments)
+    if (e.id == id) return &e;
+  return nullptr;
+}
+
+MeasuredData load_measured(const std::string& path, const std::vector<std::string>& known_metrics) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the measured-data file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, "", std::string("malformed JSON: ") + e.what());
+  }
+  only_keys(j, path, "", {"name", "source", "sigma_note", "experiments"});
+  MeasuredData d;
+  d.name = j.value("name", "");
+  d.source = j.value("source", "");
+  if (!j.contains("experiments") || !j["experiments"].is_array() || j["experiments"].empty())
+    throw InputError(path, "experiments", "expected a non-empty list of experiments");
+  for (std::size_t i = 0; i < j["experiments"].size(); ++i) {
+    const nlohmann::json& ej = j["experiments"][i];
+    const std::string where = "experiments[" + std::to_string(i) + "]";
+    only_keys(ej, path, where, {"id", "conditions", "observations", "series", "note"});
+    Experiment e;
+    if (!ej.contains("id") || !ej["id"].is_string()) throw InputError(path, where + ".id", "expected a string id");
+    e.id = ej["id"].get<std::string>();
+    if (d.find(e.id)) throw InputError(path, where + ".id", "duplicate experiment id '" + e.id + "'");
+    if (ej.contains("conditions") && !ej["conditions"].is_object())
+      throw InputError(path, where + ".conditions", "expected an object of path: value");
+    const nlohmann::json conditions = ej.value("conditions", nlohmann::json::object());
+    for (auto it = conditions.begin(); it != conditions.end(); ++it) {
+      check_parameter_path(it.key(), path + " " + where + ".conditions");
+      e.conditions.emplace_back(it.key(), *it);
+    }
+    if (!ej.contains("observations") || !ej["observations"].is_object() || ej["observations"].empty())
+      throw InputError(path, where + ".observations", "expected an object of observations");
+    for (auto it = ej["observations"].begin(); it != ej["observations"].end(); ++it) {
+      const std::string key = where + ".observations." + it.key();
+      if (!known_metrics.empty() &&
+          std::find(known_metrics.begin(), known_metrics.end(), it.key()) == known_metrics.end())
+        throw InputError(path, key, "unknown metric (see the keys of `sprawl simulate`'s summary)");
+      only_keys(*it, path, key, {"value", "sigma", "note"});
+      Observation o;
+      o.name = it.key();
+      o.value = number(it->value("value", nlohmann::json()), path, key + ".value");
+      o.sigma = number(it->value("sigma", nlohmann::json()), path, key + ".sigma");
+      if (!(o.sigma > 0)) throw InputError(path, key + ".sigma", "expected a positive number");
+      e.observations.push_back(o);
+    }
+    d.experiments.push_back(std::move(e));
+  }
+  return d;
+}
+
+std::vector<double> z_scores(const nlohmann::json& summary, const Experiment& e) {
+  std::vector<double> z;
+  for (const Observation& o : e.observations) {
+    const auto it = summary.find(o.name);
+    if (it == summary.end() || !it->is_number()) {
+      z.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    z.push_back((it->get<double>() - o.value) / o.sigma);
+  }
+  return z;
+}
+
+double misfit(const nlohmann::json& summary, const Experiment& e) {
+  double sum = 0;
+  for (double z : z_scores(summary, e)) {
+    if (!std::isfinite(z)) return std::numeric_limits<double>::infinity();
+    sum += z * z;
+  }
+  return sum;
+}
+
+}  // namespace sprawl

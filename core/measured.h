@@ -1,0 +1,43 @@
+// Measured data (DESIGN.md "Measured dataset"): experiments, each with conditions (parameter
+// paths set) and observations (metric name, value, sigma). Used as calibration targets
+// (`sprawl score`) and by the explain workflow.
+#pragma once
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace sprawl {
+
+struct Observation {
+  std::string name;  // a run-summary metric
+  double value = 0;
+  double sigma = 0;  // > 0
+};
+
+struct Experiment {
+  std::string id;
+  std::vector<std::pair<std::string, nlohmann::json>> conditions;  // path -> value, in file order
+  std::vector<Observation> observations;
+};
+
+struct MeasuredData {
+  std::string name, source;
+  std::vector<Experiment> experiments;
+  const Experiment* find(const std::string& id) const;
+};
+
+// Strict: unknown keys, a non-positive sigma, an unknown metric name (checked against
+// `known_metrics` when it is not empty) or an unknown condition path are InputErrors.
+MeasuredData load_measured(const std::string& path, const std::vector<std::string>& known_metrics);
+
+// z-scores (simulated - value) / sigma of one experiment's observations against a run summary;
+// a metric that is null or missing in the summary gives NaN.
+std::vector<double> z_scores(const nlohmann::json& summary, const Experiment& e);
+// Sum of squared z-scores; +inf if any is NaN (the run did not produce the metric).
+double misfit(const nlohmann::json& summary, const Experiment& e);
+
+}  // namespace sprawl
