@@ -1,9 +1,11 @@
 // sprawl doe STUDY, sprawl analyze RESULTS.
+#include <fstream>
 #include <iostream>
 #include <thread>
 
 #include "apps/commands.h"
 #include "apps/evaluator.h"
+#include "apps/plot.h"
 #include "doe/doe.h"
 
 namespace sprawl::cli {
@@ -19,6 +21,11 @@ struct AnalyzeArgs {
   std::string results, out, speed = "speed";
 } g_analyze;
 
+struct PlotArgs {
+  std::string results, figure, out;
+} g_plot;
+
+CLI::App* g_plot_cmd = nullptr;
 CLI::App* g_doe_cmd = nullptr;
 CLI::App* g_analyze_cmd = nullptr;
 
@@ -45,7 +52,35 @@ int run_analyze() {
   return 0;
 }
 
+int run_plot() {
+  std::ifstream in(g_plot.results);
+  if (!in) throw InputError(g_plot.results, "", "cannot open the results file");
+  nlohmann::json results;
+  try {
+    results = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(g_plot.results, "", std::string("malformed JSON: ") + e.what());
+  }
+  std::string out = g_plot.out;
+  if (out.empty()) {
+    const auto slash = g_plot.results.rfind('/');
+    out = (slash == std::string::npos ? std::string(".") : g_plot.results.substr(0, slash)) + "/" + g_plot.figure + ".png";
+  }
+  plot::render(results, g_plot.figure, out, g_plot.results);
+  std::cerr << "sprawl plot: wrote " << out << " (script " << out << ".gp, data " << out << ".dat)\n";
+  return 0;
+}
+
 }  // namespace
+
+void register_plot_command(CLI::App& app) {
+  std::string names;
+  for (const std::string& n : plot::figure_names()) names += (names.empty() ? "" : ", ") + n;
+  g_plot_cmd = app.add_subcommand("plot", "the paper's figures from a study's results.json (PNG or SVG, gnuplot)");
+  g_plot_cmd->add_option("RESULTS", g_plot.results, "a results.json written by sprawl doe")->required();
+  g_plot_cmd->add_option("--figure", g_plot.figure, "one of: " + names)->required();
+  g_plot_cmd->add_option("--out", g_plot.out, "output .png or .svg (default: FIGURE.png beside RESULTS)");
+}
 
 void register_doe_commands(CLI::App& app) {
   g_doe_cmd = app.add_subcommand("doe", "run a design-of-experiments study on every core; resumes from "
@@ -56,6 +91,7 @@ void register_doe_commands(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   g_doe_cmd->add_flag("--quiet", g_doe.quiet, "no progress on stderr");
 
+  register_plot_command(app);
   g_analyze_cmd = app.add_subcommand("analyze", "main effects, interactions, ANOVA, stable fraction and the "
                                                 "fastest stable point of a study's results.json");
   g_analyze_cmd->add_option("RESULTS", g_analyze.results, "a results.json written by sprawl doe")->required();
@@ -65,6 +101,7 @@ void register_doe_commands(CLI::App& app) {
 }
 
 int run_doe_commands() {
+  if (g_plot_cmd->parsed()) return run_plot();
   if (g_doe_cmd->parsed()) return run_doe();
   if (g_analyze_cmd->parsed()) return run_analyze();
   return -1;
