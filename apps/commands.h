@@ -20,6 +20,8 @@ void register_doe_commands(CLI::App& app);
 int run_doe_commands();
 void register_score_commands(CLI::App& app);
 int run_score_commands();
+void register_optimize_commands(CLI::App& app);
+int run_optimize_commands();
 
 // The design a verb runs: DESIGN (or the shipped Sprawlita design when omitted) plus --set
 // overrides in order. `source` receives the design's name for the summary.

@@ -1,0 +1,121 @@
+// sprawl optimize SPEC: NLopt over the simulator (optimize/optimizer.h), with an optional misfit
+// response against measured data so that calibration is an optimization too.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "apps/evaluator.h"
+#include "core/measured.h"
+#include "optimize/optimizer.h"
+
+namespace sprawl::cli {
+namespace {
+
+struct OptimizeArgs {
+  std::string spec, out = "optimize_out", measured, experiment;
+  int jobs = 0;
+  bool quiet = false;
+} g_opt;
+CLI::App* g_opt_cmd = nullptr;
+
+// Adds "misfit" (sum of squared z-scores against one measured experiment) to every record.
+doe::Evaluator with_misfit(doe::Evaluator inner, const Experiment& e) {
+  return [inner, e](const doe::RunRequest& r) {
+    doe::RunRecord rec = inner(r);
+    const double m = misfit(rec.responses, e);
+    rec.responses["misfit"] = std::isfinite(m) ? nlohmann::ordered_json(m) : nlohmann::ordered_json(nullptr);
+    return rec;
+  };
+}
+
+// Convergence figure: every feasible objective value and the best so far against evaluation.
+void convergence_figure(const opt::Result& result, const opt::Spec& spec, const std::string& dir) {
+  const std::string dat = dir + "/convergence.dat", png = dir + "/convergence.png", gp = dir + "/convergence.gp";
+  std::ofstream d(dat);
+  d << "# evaluation objective feasible best_so_far (" << spec.objective << ")\n";
+  bool have = false;
+  double best = 0;
+  int i = 0;
+  for (const auto& row : result.history.value("rows", nlohmann::ordered_json::array())) {
+    const bool feasible = row.value("feasible", false);
+    const auto& obj = row.contains("objective") ? row["objective"] : nlohmann::ordered_json();
+    if (feasible && obj.is_number()) {
+      const double v = obj.get<double>();
+      if (!have || (spec.maximize ? v > best : v < best)) best = v;
+      have = true;
+    }
+    d << i++ << " " << (obj.is_number() ? obj.dump() : "NaN") << " " << (feasible ? 1 : 0) << " "
+      << (have ? std::to_string(best) : "NaN") << "\n";
+  }
+  d.close();
+  std::ofstream g(gp);
+  g << "set terminal png size 900,560\nset output 'convergence.png'\n"
+    << "set title \"" << spec.name << ": " << spec.algorithm << ", " << (spec.maximize ? "maximize " : "minimize ")
+    << spec.objective << "\"\nset xlabel 'evaluation'\nset ylabel '" << spec.objective << "'\nset grid\n"
+    << "set key bottom right\n"
+    << "plot 'convergence.dat' using 1:($3==1?$2:1/0) with points pt 7 ps 0.6 lc rgb '#1f77b4' title 'feasible', \\\n"
+    << "     'convergence.dat' using 1:($3==0?$2:1/0) with points pt 2 ps 0.6 lc rgb '#d62728' title 'infeasible', \\\n"
+    << "     'convergence.dat' using 1:4 with steps lw 2 lc rgb 'black' title 'best feasible so far'\n";
+  g.close();
+  const std::string cmd = "cd '" + dir + "' && gnuplot convergence.gp 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) std::cerr << "sprawl optimize: gnuplot failed; " << gp << " is kept\n";
+  (void)png;
+}
+
+int run_optimize() {
+  const opt::Spec spec = opt::load_spec(g_opt.spec, scenario_path_validator());
+  doe::Evaluator evaluate = make_simulation_evaluator(spec.base_design);
+  if (!g_opt.measured.empty()) {
+    static MeasuredData data;  // kept alive for the evaluator's copy of the experiment
+    data = load_measured(g_opt.measured, {});
+    const Experiment* e = g_opt.experiment.empty() ? &data.experiments.front() : data.find(g_opt.experiment);
+    if (!e) throw InputError(g_opt.measured, "--experiment", "no experiment '" + g_opt.experiment + "'");
+    evaluate = with_misfit(evaluate, *e);
+  }
+  opt::Options options;
+  options.jobs = g_opt.jobs;
+  options.quiet = g_opt.quiet;
+  options.out_dir = g_opt.out;
+  const opt::Result result = opt::optimize(spec, evaluate, options);
+  nlohmann::ordered_json summary = opt::to_json(result);
+  if (result.found) {
+    std::string source;
+    std::vector<std::string> sets;
+    for (auto it = result.best_set.begin(); it != result.best_set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());
+    const Scenario best = resolve_design(spec.base_design, sets, &source);
+    write_output(g_opt.out + "/best_design.json", scenario_to_json(best).dump(2) + "\n");
+    summary["best_design"] = g_opt.out + "/best_design.json";
+  }
+  write_output(g_opt.out + "/result.json", summary.dump(2) + "\n");
+  convergence_figure(result, spec, g_opt.out);
+  std::cout << summary.dump(2) << "\n";
+  if (!g_opt.quiet)
+    std::cerr << "sprawl optimize: " << result.nlopt_code << " (" << result.stop_reason << "), " << result.points
+              << " points, " << result.simulated << " simulated; "
+              << (result.found ? "best " + spec.objective + " = " + std::to_string(result.best_objective) +
+                                     ", design in " + g_opt.out + "/best_design.json"
+                               : std::string("no feasible point"))
+              << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void register_optimize_commands(CLI::App& app) {
+  g_opt_cmd = app.add_subcommand("optimize", "NLopt search of a design space over the simulator: history, best "
+                                             "design file, convergence figure; resumes from DIR/evaluations.jsonl");
+  g_opt_cmd->add_option("SPEC", g_opt.spec, "optimize spec (JSON, docs/optimize.md)")->required();
+  g_opt_cmd->add_option("--out", g_opt.out, "output directory")->capture_default_str();
+  g_opt_cmd->add_option("--jobs", g_opt.jobs, "parallel searches for MULTISTART (0: one per hardware thread)")
+      ->check(CLI::NonNegativeNumber);
+  g_opt_cmd->add_flag("--quiet", g_opt.quiet, "no progress on stderr");
+  g_opt_cmd->add_option("--measured", g_opt.measured,
+                        "measured data: adds the response 'misfit' (sum of squared z-scores) to every evaluation");
+  g_opt_cmd->add_option("--experiment", g_opt.experiment, "experiment id in --measured (default: the first)");
+}
+
+int run_optimize_commands() { return g_opt_cmd->parsed() ? run_optimize() : -1; }
+
+}  // namespace sprawl::cli

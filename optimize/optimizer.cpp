@@ -1,0 +1,860 @@
+#include "optimize/optimizer.h"
+
+#include <nlopt.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <future>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include "core/error.h"
+#include "doe/csv.h"
+#include "doe/seed.h"
+#include "optimize/journal.h"
+
+namespace sprawl::opt {
+
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+// ---- evaluation outcomes ----
+
+bool known_status(const std::string& s) {
+  return s == "ok" || s == "unstable" || s == "failed" || s == "timeout" || s == "nonfinite";
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+// The final status of a run from what the evaluator said: an ok run must give the objective as
+// a finite number and every constrained response with its type (doe/runner.h's rules, applied
+// to the responses this spec needs). Idempotent, so it also re-checks a journal record.
+void classify(const Spec& spec, std::string& status, std::string& reason, const ordered_json& responses) {
+  if (!known_status(status)) {
+    reason = "evaluator returned unknown status '" + status + "'" + (reason.empty() ? "" : ": " + reason);
+    status = "failed";
+  }
+  if (status == "ok") {
+    std::vector<std::string> missing, nonfinite, mistyped;
+    const auto check = [&](const std::string& name, bool want_bool) {
+      if (!responses.is_object() || !responses.contains(name)) return missing.push_back(name);
+      const ordered_json& v = responses[name];
+      if (want_bool) {
+        if (!v.is_boolean()) mistyped.push_back(name + " (not a bool)");
+      } else if (v.is_null() || (v.is_number() && !std::isfinite(v.get<double>()))) {
+        nonfinite.push_back(name);
+      } else if (!v.is_number()) {
+        mistyped.push_back(name + " (not a number)");
+      }
+    };
+    check(spec.objective, false);
+    for (const auto& c : spec.constraints) check(c.response, c.kind == Constraint::Kind::equals_bool);
+    if (!missing.empty() || !mistyped.empty()) {
+      status = "failed";
+      reason = missing.empty() ? "" : "evaluator returned no value for: " + joined(missing);
+      if (!mistyped.empty()) reason += (reason.empty() ? "" : "; ") + ("wrong type: " + joined(mistyped));
+    } else if (!nonfinite.empty()) {
+      status = "nonfinite";
+      reason = "non-finite value of: " + joined(nonfinite);
+    }
+  }
+  if (status == "ok") reason.clear();
+  else if (reason.empty()) reason = "evaluator gave no reason";
+}
+
+// What a journal record means for this spec.
+struct Outcome {
+  std::string status, reason;
+  bool has_objective = false;   // status ok: objective and constraint values are known
+  double objective = 0;         // the response, not negated
+  std::vector<double> c;        // NLopt constraint values (<= 0 holds), one per constraint
+  std::vector<double> violation;  // >= 0, one per constraint
+  double total_violation = 0;
+  bool feasible = false;
+};
+
+Outcome derive(const Spec& spec, const ordered_json& record) {
+  Outcome o;
+  o.status = record.at("status").get<std::string>();
+  o.reason = record.at("failure_reason").get<std::string>();
+  const ordered_json& r = record.at("responses");
+  classify(spec, o.status, o.reason, r);
+  if (o.status != "ok") return o;
+  o.has_objective = true;
+  o.objective = r[spec.objective].get<double>();
+  o.feasible = true;
+  for (const auto& c : spec.constraints) {
+    double ci = 0, vi = 0;
+    if (c.kind == Constraint::Kind::equals_bool) {
+      ci = vi = r[c.response].get<bool>() == c.target_bool ? 0.0 : 1.0;
+    } else {
+      const double v = r[c.response].get<double>();
+      switch (c.kind) {
+        case Constraint::Kind::equals_number: ci = vi = std::fabs(v - c.bound); break;
+        case Constraint::Kind::min: ci = c.bound - v; break;
+        case Constraint::Kind::max: ci = v - c.bound; break;
+        default: break;
+      }
+      vi = std::max(0.0, ci);
+    }
+    o.c.push_back(ci);
+    o.violation.push_back(vi);
+    o.total_violation += vi;
+    o.feasible = o.feasible && vi <= c.tolerance;
+  }
+  return o;
+}
+
+struct Entry {
+  ordered_json record;  // the journal line, read back
+  Outcome outcome;
+};
+using EntryPtr = std::shared_ptr<const Entry>;
+
+// ---- the shared cache ----
+
+class Cache {
+ public:
+  enum class Source { simulated, replayed, memory };
+
+  void preload(const std::string& key, EntryPtr entry) {
+    std::promise<EntryPtr> p;
+    p.set_value(std::move(entry));
+    slots_[key] = Slot{p.get_future().share(), true};
+  }
+
+  // The entry of `key`, calling `simulate` (outside the lock) if nobody has it yet.
+  template <class F>
+  EntryPtr get(const std::string& key, F&& simulate, Source& source) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto it = slots_.find(key);
+    if (it != slots_.end()) {
+      source = it->second.unused_journal_record ? Source::replayed : Source::memory;
+      it->second.unused_journal_record = false;
+      std::shared_future<EntryPtr> f = it->second.value;
+      lock.unlock();
+      return f.get();  // waits while another search simulates it; rethrows its internal failure
+    }
+    std::promise<EntryPtr> promise;
+    slots_[key] = Slot{promise.get_future().share(), false};
+    lock.unlock();
+    source = Source::simulated;
+    try {
+      EntryPtr e = simulate();
+      promise.set_value(e);
+      return e;
+    } catch (...) {
+      promise.set_exception(std::current_exception());
+      throw;
+    }
+  }
+
+ private:
+  struct Slot {
+    std::shared_future<EntryPtr> value;
+    bool unused_journal_record = false;
+  };
+  std::mutex mutex_;
+  std::map<std::string, Slot> slots_;
+};
+
+// ---- helpers ----
+
+std::uint64_t fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 0xCBF29CE484222325ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001B3ULL;
+  }
+  return h;
+}
+
+ordered_json variable_value(const Variable& v, double value) {
+  if (v.integer) return static_cast<std::int64_t>(value);
+  return value;
+}
+
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+const char* result_name(nlopt_result r) {
+  switch (r) {
+    case NLOPT_FAILURE: return "NLOPT_FAILURE";
+    case NLOPT_INVALID_ARGS: return "NLOPT_INVALID_ARGS";
+    case NLOPT_OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
+    case NLOPT_ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED";
+    case NLOPT_FORCED_STOP: return "NLOPT_FORCED_STOP";
+    case NLOPT_SUCCESS: return "NLOPT_SUCCESS";
+    case NLOPT_STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
+    case NLOPT_FTOL_REACHED: return "NLOPT_FTOL_REACHED";
+    case NLOPT_XTOL_REACHED: return "NLOPT_XTOL_REACHED";
+    case NLOPT_MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
+    case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
+    default: return "NLOPT_UNKNOWN_RESULT";
+  }
+}
+
+void write_atomically(const std::filesystem::path& path, const std::string& bytes) {
+  const std::string tmp = path.string() + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  const bool ok = f && std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 &&
+                  ::fsync(::fileno(f)) == 0;
+  if (f) std::fclose(f);
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno));
+}
+
+// Latin hypercube of n points in the bounds: per variable, a random permutation of the n strata
+// and a uniform position inside each.
+std::vector<std::vector<double>> latin_hypercube_starts(const Spec& spec) {
+  const std::size_t n = static_cast<std::size_t>(spec.starts), k = spec.variables.size();
+  doe::SplitMix64 rng(doe::splitmix64_mix(spec.seed ^ 0x6F7074696D697A65ULL));  // "optimize"
+  std::vector<std::vector<double>> x(n, std::vector<double>(k));
+  for (std::size_t j = 0; j < k; ++j) {
+    std::vector<std::size_t> strata(n);
+    for (std::size_t i = 0; i < n; ++i) strata[i] = i;
+    for (std::size_t i = n; i > 1; --i) std::swap(strata[i - 1], strata[rng.below(i)]);
+    const Variable& v = spec.variables[j];
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = (static_cast<double>(strata[i]) + rng.uniform()) / static_cast<double>(n);
+      x[i][j] = std::min(v.hi, std::max(v.lo, v.lo + t * (v.hi - v.lo)));
+    }
+  }
+  return x;
+}
+
+// ---- progress ----
+
+class Progress {
+ public:
+  Progress(const Spec& spec, bool enabled) : spec_(spec), enabled_(enabled) {}
+
+  void point(bool feasible, double objective) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++points_;
+    if (feasible) {
+      ++feasible_;
+      if (!found_ || (spec_.maximize ? objective > best_ : objective < best_)) best_ = objective;
+      found_ = true;
+    }
+    const auto now = Clock::now();
+    if (!enabled_ || now - last_ < std::chrono::milliseconds(250)) return;
+    last_ = now;
+    print();
+  }
+  void finish() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!enabled_ || points_ == 0) return;
+    print();
+    std::fprintf(stderr, "\n");
+  }
+
+ private:
+  void print() {
+    std::fprintf(stderr, "\r%s\033[K",
+                 progress_line(points_, spec_.max_evaluations, feasible_, spec_.objective, found_, best_).c_str());
+    std::fflush(stderr);
+  }
+  const Spec& spec_;
+  bool enabled_;
+  std::mutex mutex_;
+  int points_ = 0, feasible_ = 0;
+  bool found_ = false;
+  double best_ = 0;
+  Clock::time_point last_{};
+};
+
+// ---- the engine shared by the searches ----
+
+struct Engine {
+  Engine(const Spec& s, const doe::Evaluator& e, EvaluationJournal& j, Progress& p)
+      : spec(s), evaluate(e), journal(j), progress(p) {}
+  const Spec& spec;
+  const doe::Evaluator& evaluate;
+  EvaluationJournal& journal;
+  Progress& progress;
+  Cache cache;
+  bool has_deadline = false;
+  Clock::time_point deadline;
+  std::atomic<int> simulated{0}, replayed{0};
+  std::atomic<bool> abort{false};  // an internal failure in one search stops them all
+
+  doe::RunRequest request(const std::vector<double>& values, std::uint64_t seed) const {
+    doe::RunRequest r;
+    r.seed = seed;
+    r.set = spec.base_set;
+    for (const auto& [key, value] : spec.simulation.items()) r.set["simulation." + key] = value;
+    r.factors = ordered_json::object();
+    for (std::size_t j = 0; j < spec.variables.size(); ++j) {
+      const ordered_json v = variable_value(spec.variables[j], values[j]);
+      r.factors[spec.variables[j].path] = v;
+      r.set[spec.variables[j].path] = v;
+    }
+    for (const auto& c : spec.couple) r.set[c.path] = c.scale * values[static_cast<std::size_t>(c.variable)];
+    return r;
+  }
+
+  EntryPtr simulate(const std::vector<double>& values, const std::string& key, std::uint64_t seed) {
+    const doe::RunRequest req = request(values, seed);
+    doe::RunRecord rec;
+    const auto start = Clock::now();
+    try {
+      rec = evaluate(req);
+    } catch (const std::exception& e) {
+      rec = doe::RunRecord{"failed", std::string("evaluator threw: ") + e.what(), ordered_json::object()};
+    } catch (...) {
+      rec = doe::RunRecord{"failed", "evaluator threw a non-standard exception", ordered_json::object()};
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    const ordered_json responses = rec.responses.is_object() ? rec.responses : ordered_json::object();
+    classify(spec, rec.status, rec.failure_reason, responses);
+    const ordered_json line = {{"key", key},
+                               {"point", req.factors},
+                               {"seed", seed},
+                               {"status", rec.status},
+                               {"failure_reason", rec.failure_reason},
+                               {"responses", responses},
+                               {"wall_time_s", wall}};
+    // Non-finite numbers become null; invalid UTF-8 (say, in an exception's message) is replaced
+    // rather than thrown about.
+    const std::string text = line.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
+    journal.append(text);
+    ++simulated;
+    auto entry = std::make_shared<Entry>();
+    entry->record = ordered_json::parse(text);  // the value is the journal's bits, as on replay
+    entry->outcome = derive(spec, entry->record);
+    return entry;
+  }
+};
+
+// ---- one NLopt search ----
+
+struct Row {
+  int start = 0, step = 0;
+  std::string key;
+  std::vector<double> values;
+  std::uint64_t seed = 0;
+  EntryPtr entry;
+  bool cached = false;
+  double value = 0;  // what NLopt got
+  bool objective_call = false, constraint_call = false;
+};
+
+struct ScoreRange {
+  bool any = false;
+  double lo = 0, hi = 0;
+  void add(double s) {
+    lo = any ? std::min(lo, s) : s;
+    hi = any ? std::max(hi, s) : s;
+    any = true;
+  }
+};
+
+enum class Stop { none, budget, time, error };
+enum class Call { objective, constraint };
+
+struct Search {
+  Search(Engine& e, int i, std::vector<double> start, int b) : engine(e), index(i), x0(std::move(start)), budget(b) {}
+  Engine& engine;
+  int index;
+  std::vector<double> x0;
+  int budget;
+  nlopt_opt opt = nullptr;
+  std::vector<Row> rows;
+  std::set<std::string> seen;
+  ScoreRange feasible, with_objective;
+  double max_violation = 0;
+  Stop stop = Stop::none;
+  std::exception_ptr error;
+  std::string code, reason;
+  int nlopt_calls_cap = 0;
+
+  const Spec& spec() const { return engine.spec; }
+
+  double score(const Outcome& o) const { return spec().maximize ? o.objective : -o.objective; }
+
+  double barrier(double violation) const {
+    const ScoreRange& r = feasible.any ? feasible : with_objective;
+    if (!r.any) return -(1 + violation);
+    const double unit = std::max(r.hi - r.lo, 1e-3 * std::max(1.0, std::fabs(r.lo)));
+    return r.lo - unit * (1 + violation);
+  }
+
+  // The value handed to NLopt for this outcome; then the outcome joins the search's state.
+  double value_of(const Outcome& o) {
+    double score_value;
+    if (o.feasible || (o.has_objective && spec().native_constraints())) score_value = score(o);
+    else score_value = barrier(o.has_objective ? o.total_violation : 1 + max_violation);
+    if (o.has_objective) {
+      with_objective.add(score(o));
+      max_violation = std::max(max_violation, o.total_violation);
+    }
+    if (o.feasible) feasible.add(score(o));
+    double v = -score_value;
+    if (!std::isfinite(v)) v = std::numeric_limits<double>::max();
+    return v;
+  }
+
+  void halt(Stop why) {
+    if (stop == Stop::none) stop = why;
+    nlopt_force_stop(opt);
+  }
+
+  // The row of the evaluation at x, or nullptr when the search must stop.
+  const Row* request(const double* x, Call call) {
+    if (engine.abort) {
+      halt(Stop::error);
+      return nullptr;
+    }
+    const std::size_t n = spec().variables.size();
+    std::vector<double> values(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const Variable& v = spec().variables[j];
+      double value = std::isfinite(x[j]) ? x[j] : 0.5 * (v.lo + v.hi);
+      double lo = v.lo, hi = v.hi;
+      if (v.integer) {
+        value = std::round(value);
+        lo = std::ceil(lo);
+        hi = std::floor(hi);
+      }
+      value = std::min(hi, std::max(lo, value));
+      values[j] = value == 0 ? 0.0 : value;  // -0 -> +0
+    }
+    const std::string key = point_key(values);
+    // The other half of the same evaluation: objective and constraints share one row.
+    if (!rows.empty() && rows.back().key == key &&
+        (call == Call::objective ? !rows.back().objective_call : !rows.back().constraint_call)) {
+      Row& last = rows.back();
+      (call == Call::objective ? last.objective_call : last.constraint_call) = true;
+      return &last;
+    }
+    Row row;
+    row.start = index;
+    row.step = static_cast<int>(rows.size());
+    row.key = key;
+    row.values = values;
+    row.seed = doe::run_seed(spec().seed, fnv1a64(key));
+    row.cached = seen.count(key) > 0;
+    if (!row.cached) {
+      if (static_cast<int>(seen.size()) >= budget) {
+        halt(Stop::budget);
+        return nullptr;
+      }
+      if (engine.has_deadline && Clock::now() >= engine.deadline) {
+        halt(Stop::time);
+        return nullptr;
+      }
+      seen.insert(key);
+    }
+    Cache::Source source = Cache::Source::memory;
+    row.entry = engine.cache.get(key, [&] { return engine.simulate(values, key, row.seed); }, source);
+    if (source == Cache::Source::replayed) ++engine.replayed;
+    const Outcome& o = row.entry->outcome;
+    if (source != Cache::Source::memory) engine.progress.point(o.feasible, o.objective);
+    row.value = value_of(o);
+    (call == Call::objective ? row.objective_call : row.constraint_call) = true;
+    rows.push_back(std::move(row));
+    return &rows.back();
+  }
+
+  void fail(std::exception_ptr e) {
+    if (!error) error = e;
+    engine.abort = true;
+    halt(Stop::error);
+  }
+};
+
+double objective_callback(unsigned n, const double* x, double* grad, void* data) {
+  auto* s = static_cast<Search*>(data);
+  if (grad) std::fill(grad, grad + n, 0.0);
+  try {
+    const Row* r = s->request(x, Call::objective);
+    return r ? r->value : -s->barrier(1 + s->max_violation);
+  } catch (...) {
+    s->fail(std::current_exception());
+    return 0;
+  }
+}
+
+// m = constraints + 1: the last is status_ok.
+void constraint_callback(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
+  auto* s = static_cast<Search*>(data);
+  if (grad) std::fill(grad, grad + static_cast<std::size_t>(m) * n, 0.0);
+  std::fill(result, result + m, 1.0);
+  try {
+    const Row* r = s->request(x, Call::constraint);
+    if (!r || !r->entry->outcome.has_objective) return;
+    const Outcome& o = r->entry->outcome;
+    for (std::size_t i = 0; i < o.c.size(); ++i) result[i] = o.c[i];
+    result[m - 1] = 0;
+  } catch (...) {
+    s->fail(std::current_exception());
+  }
+}
+
+std::string reason_for(const Search& s, nlopt_result r) {
+  const Spec& spec = s.spec();
+  switch (r) {
+    case NLOPT_SUCCESS: return "success: the algorithm's own convergence test was met";
+    case NLOPT_STOPVAL_REACHED: return "stopval: the objective reached the stop value";
+    case NLOPT_FTOL_REACHED:
+      return "ftol_rel: the objective changed by less than " + number_text(spec.ftol_rel) + " (relative)";
+    case NLOPT_XTOL_REACHED:
+      return "xtol_rel: the variables changed by less than " + number_text(spec.xtol_rel) + " (relative)";
+    case NLOPT_MAXEVAL_REACHED:
+      return "nlopt_call_limit: NLopt's limit of " + std::to_string(s.nlopt_calls_cap) +
+             " calls (cached repeats included) was reached after " + std::to_string(s.seen.size()) + " distinct points";
+    case NLOPT_MAXTIME_REACHED: return "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached";
+    case NLOPT_ROUNDOFF_LIMITED: return "roundoff_limited: NLopt could make no further progress (roundoff)";
+    case NLOPT_FORCED_STOP: return "forced_stop: the search was stopped";
+    case NLOPT_INVALID_ARGS: return "failure: NLopt refused the arguments (invalid args)";
+    case NLOPT_OUT_OF_MEMORY: return "failure: NLopt ran out of memory";
+    default: return "failure: NLopt reported a generic failure";
+  }
+}
+
+struct OptDeleter {
+  void operator()(nlopt_opt o) const { nlopt_destroy(o); }
+};
+
+nlopt_algorithm algorithm_enum(const std::string& name) {
+  static const std::map<std::string, nlopt_algorithm> table = {
+      {"GN_DIRECT_L", NLOPT_GN_DIRECT_L},     {"GN_CRS2_LM", NLOPT_GN_CRS2_LM}, {"GN_ISRES", NLOPT_GN_ISRES},
+      {"LN_BOBYQA", NLOPT_LN_BOBYQA},         {"LN_COBYLA", NLOPT_LN_COBYLA},   {"LN_NELDERMEAD", NLOPT_LN_NELDERMEAD},
+      {"LN_SBPLX", NLOPT_LN_SBPLX}};
+  return table.at(name);
+}
+
+void run_search(Search& s) {
+  const Spec& spec = s.spec();
+  try {
+    if (s.engine.has_deadline && Clock::now() >= s.engine.deadline) {
+      s.code = "NLOPT_MAXTIME_REACHED";
+      s.reason = "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached before this start";
+      return;
+    }
+    const unsigned n = static_cast<unsigned>(spec.variables.size());
+    nlopt_srand(static_cast<unsigned long>(doe::run_seed(spec.seed, static_cast<std::uint64_t>(s.index))));
+    std::unique_ptr<nlopt_opt_s, OptDeleter> opt(nlopt_create(algorithm_enum(spec.nlopt_algorithm), n));
+    if (!opt) throw std::bad_alloc();
+    s.opt = opt.get();
+    std::vector<double> lo(n), hi(n);
+    for (unsigned j = 0; j < n; ++j) {
+      lo[j] = spec.variables[j].lo;
+      hi[j] = spec.variables[j].hi;
+    }
+    s.nlopt_calls_cap = static_cast<int>(std::min<long long>(50LL * s.budget + 1000, std::numeric_limits<int>::max()));
+    nlopt_set_lower_bounds(s.opt, lo.data());
+    nlopt_set_upper_bounds(s.opt, hi.data());
+    nlopt_set_ftol_rel(s.opt, spec.ftol_rel);
+    nlopt_set_xtol_rel(s.opt, spec.xtol_rel);
+    nlopt_set_maxeval(s.opt, s.nlopt_calls_cap);
+    nlopt_set_min_objective(s.opt, objective_callback, &s);
+    if (spec.native_constraints()) {
+      std::vector<double> tol;
+      for (const auto& c : spec.constraints) tol.push_back(c.tolerance);
+      tol.push_back(0);  // status_ok
+      nlopt_add_inequality_mconstraint(s.opt, static_cast<unsigned>(tol.size()), constraint_callback, &s, tol.data());
+    }
+    std::vector<double> x = s.x0;
+    double f = 0;
+    const nlopt_result r = nlopt_optimize(s.opt, x.data(), &f);
+    s.opt = nullptr;
+    if (s.error) return;
+    if (s.stop == Stop::budget) {
+      s.code = "NLOPT_MAXEVAL_REACHED";
+      s.reason = "max_evaluations: the budget of " + std::to_string(s.budget) + " distinct points is spent";
+    } else if (s.stop == Stop::time) {
+      s.code = "NLOPT_MAXTIME_REACHED";
+      s.reason = reason_for(s, NLOPT_MAXTIME_REACHED);
+    } else {
+      s.code = result_name(r);
+      s.reason = reason_for(s, r);
+    }
+  } catch (...) {
+    s.opt = nullptr;
+    if (!s.error) s.error = std::current_exception();
+    s.engine.abort = true;
+  }
+}
+
+// ---- tables ----
+
+ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows) {
+  ordered_json spec_json = spec.canonical;
+  spec_json["hash"] = spec.hash;
+  ordered_json columns = ordered_json::array();
+  const auto column = [&](const std::string& name, const std::string& unit, const std::string& role) {
+    columns.push_back({{"name", name}, {"unit", unit}, {"role", role}});
+  };
+  column("index", "-", "meta");
+  column("start", "-", "meta");
+  column("step", "-", "meta");
+  for (const auto& v : spec.variables) column(v.path, v.unit, "variable");
+  column("seed", "-", "meta");
+  column("status", "-", "meta");
+  column("failure_reason", "-", "meta");
+  column("objective", "", spec.maximize ? "objective (maximize " + spec.objective + ")"
+                                        : "objective (minimize " + spec.objective + ")");
+  for (const auto& c : spec.constraints) column("violation:" + c.label, "", "violation");
+  column("feasible", "-", "meta");
+  column("cached", "-", "meta");
+  column("value", "-", "meta");
+
+  ordered_json table = ordered_json::array();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = *rows[i];
+    const Outcome& o = r.entry->outcome;
+    ordered_json row = {{"index", i}, {"start", r.start}, {"step", r.step}};
+    for (std::size_t j = 0; j < spec.variables.size(); ++j)
+      row[spec.variables[j].path] = variable_value(spec.variables[j], r.values[j]);
+    row["seed"] = r.seed;
+    row["status"] = o.status;
+    row["failure_reason"] = o.reason;
+    row["objective"] = o.has_objective ? ordered_json(o.objective) : ordered_json();
+    for (std::size_t k = 0; k < spec.constraints.size(); ++k)
+      row["violation:" + spec.constraints[k].label] = o.has_objective ? ordered_json(o.violation[k]) : ordered_json();
+    row["feasible"] = o.feasible;
+    row["cached"] = r.cached;
+    row["value"] = r.value;
+    table.push_back(row);
+  }
+  return {{"schema_version", kHistorySchemaVersion}, {"spec", spec_json}, {"columns", columns}, {"rows", table}};
+}
+
+std::string history_csv(const ordered_json& history) {
+  std::string out;
+  std::string line;
+  for (const auto& c : history["columns"]) line += (line.empty() ? "" : ",") + doe::csv_field(c["name"].get<std::string>());
+  out += line + "\n";
+  for (const auto& row : history["rows"]) {
+    line.clear();
+    bool first = true;
+    for (const auto& c : history["columns"]) {
+      const ordered_json& v = row[c["name"].get<std::string>()];
+      if (!first) line += ",";
+      first = false;
+      if (v.is_string()) line += doe::csv_field(v.get<std::string>());
+      else if (!v.is_null()) line += v.dump();
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+std::string summarize_reasons(const std::vector<std::unique_ptr<Search>>& searches) {
+  if (searches.size() == 1) return searches.front()->reason;
+  std::map<std::string, int> counts;
+  std::vector<std::string> order;
+  for (const auto& s : searches) {
+    const std::string keyword = s->reason.substr(0, s->reason.find(':'));
+    if (counts[keyword]++ == 0) order.push_back(keyword);
+  }
+  std::string text = std::to_string(searches.size()) + " starts:";
+  for (std::size_t i = 0; i < order.size(); ++i)
+    text += (i ? ", " : " ") + std::to_string(counts[order[i]]) + " " + order[i];
+  return text;
+}
+
+}  // namespace
+
+std::string point_key(const std::vector<double>& values) {
+  std::string key;
+  char text[40];
+  for (std::size_t j = 0; j < values.size(); ++j) {
+    std::snprintf(text, sizeof text, "%a", values[j]);
+    if (j) key += ",";
+    key += text;
+  }
+  return key;
+}
+
+std::string progress_line(int points, int budget, int feasible, const std::string& objective, bool found, double best) {
+  std::string s = "optimize: " + std::to_string(points) + "/" + std::to_string(budget) + " points, " +
+                  std::to_string(feasible) + " feasible";
+  if (found) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.6g", best);
+    s += ", best " + objective + " = " + text;
+  }
+  return s;
+}
+
+Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options& options) {
+  if (options.jobs < 0)
+    throw InputError("", "jobs", "got " + std::to_string(options.jobs) + ", expected >= 0 (0: one per core)");
+  const std::filesystem::path dir = options.out_dir.empty() ? "." : options.out_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir.string(), "", "cannot create the output directory: " + ec.message());
+
+  EvaluationJournal journal((dir / "evaluations.jsonl").string(), spec, options.quiet);
+  Progress progress(spec, !options.quiet && ::isatty(STDERR_FILENO));
+  Engine engine(spec, evaluate, journal, progress);
+  for (const auto& [key, record] : journal.records()) {
+    auto entry = std::make_shared<Entry>();
+    entry->record = record;
+    entry->outcome = derive(spec, record);
+    engine.cache.preload(key, std::move(entry));
+  }
+  if (!options.quiet && !journal.records().empty())
+    std::fprintf(stderr, "optimize: resuming '%s': %zu points already in the journal\n", spec.name.c_str(),
+                 journal.records().size());
+  if (spec.max_time_s > 0) {
+    engine.has_deadline = true;
+    engine.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(spec.max_time_s));
+  }
+
+  // The searches and their budgets.
+  std::vector<std::unique_ptr<Search>> searches;
+  if (spec.multistart) {
+    const auto starts = latin_hypercube_starts(spec);
+    for (int k = 0; k < spec.starts; ++k) {
+      const int budget = spec.max_evaluations / spec.starts + (k < spec.max_evaluations % spec.starts ? 1 : 0);
+      searches.push_back(std::make_unique<Search>(engine, k, starts[static_cast<std::size_t>(k)], budget));
+    }
+  } else {
+    std::vector<double> x0;
+    for (const auto& v : spec.variables) x0.push_back(v.start);
+    searches.push_back(std::make_unique<Search>(engine, 0, x0, spec.max_evaluations));
+  }
+
+  const std::size_t hw = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t jobs =
+      std::min(searches.size(), options.jobs > 0 ? static_cast<std::size_t>(options.jobs) : hw);
+  if (jobs <= 1) {
+    for (auto& s : searches) run_search(*s);
+  } else {
+    std::atomic<std::size_t> next{0};
+    const auto worker = [&] {
+      for (std::size_t k; (k = next++) < searches.size();) run_search(*searches[k]);
+    };
+    std::vector<std::thread> threads;
+    try {
+      for (std::size_t t = 0; t < jobs; ++t) threads.emplace_back(worker);
+    } catch (...) {
+      next = searches.size();
+      for (auto& t : threads) t.join();
+      throw;
+    }
+    for (auto& t : threads) t.join();
+  }
+  progress.finish();
+  for (const auto& s : searches)
+    if (s->error) std::rethrow_exception(s->error);
+
+  // The result.
+  Result result;
+  std::vector<const Row*> rows;
+  for (const auto& s : searches)
+    for (const auto& r : s->rows) rows.push_back(&r);
+  const Row* best = nullptr;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Outcome& o = rows[i]->entry->outcome;
+    if (!o.feasible) continue;
+    const double score = spec.maximize ? o.objective : -o.objective;
+    const double best_score = best ? (spec.maximize ? best->entry->outcome.objective : -best->entry->outcome.objective) : 0;
+    if (!best || score > best_score) {
+      best = rows[i];
+      result.best_index = static_cast<int>(i);
+    }
+  }
+  int best_start = 0;
+  result.best_point = ordered_json();
+  result.best_set = ordered_json();
+  result.best_responses = ordered_json();
+  if (best) {
+    result.found = true;
+    best_start = best->start;
+    result.best_objective = best->entry->outcome.objective;
+    result.best_point = ordered_json::object();
+    result.best_set = spec.base_set;
+    for (std::size_t j = 0; j < spec.variables.size(); ++j) {
+      const ordered_json v = variable_value(spec.variables[j], best->values[j]);
+      result.best_point[spec.variables[j].path] = v;
+      result.best_set[spec.variables[j].path] = v;
+    }
+    for (const auto& c : spec.couple) result.best_set[c.path] = c.scale * best->values[static_cast<std::size_t>(c.variable)];
+    result.best_responses = best->entry->record.at("responses");
+  }
+  result.nlopt_code = searches[static_cast<std::size_t>(best_start)]->code;
+  result.stop_reason = summarize_reasons(searches);
+  result.evaluations = static_cast<int>(rows.size());
+  result.simulated = engine.simulated;
+  result.replayed = engine.replayed;
+  std::set<std::string> distinct;
+  for (const Row* r : rows) distinct.insert(r->key);
+  result.points = static_cast<int>(distinct.size());
+  for (const auto& s : searches) {
+    StartSummary st;
+    st.index = s->index;
+    st.x0 = ordered_json::object();
+    for (std::size_t j = 0; j < spec.variables.size(); ++j) st.x0[spec.variables[j].path] = s->x0[j];
+    st.nlopt_code = s->code;
+    st.stop_reason = s->reason;
+    st.evaluations = static_cast<int>(s->rows.size());
+    st.points = static_cast<int>(s->seen.size());
+    st.budget = s->budget;
+    result.starts.push_back(std::move(st));
+  }
+  result.history = history_json(spec, rows);
+
+  write_atomically(dir / "history.json", result.history.dump(2) + "\n");
+  write_atomically(dir / "history.csv", history_csv(result.history));
+  if (result.found) {
+    write_atomically(dir / "best.json", result.best_set.dump(2) + "\n");
+  } else {
+    std::filesystem::remove(dir / "best.json", ec);
+  }
+  return result;
+}
+
+ordered_json to_json(const Result& r) {
+  ordered_json starts = ordered_json::array();
+  for (const auto& s : r.starts)
+    starts.push_back({{"index", s.index},
+                      {"x0", s.x0},
+                      {"nlopt_code", s.nlopt_code},
+                      {"stop_reason", s.stop_reason},
+                      {"evaluations", s.evaluations},
+                      {"points", s.points},
+                      {"budget", s.budget}});
+  return {{"found", r.found},
+          {"best_point", r.best_point},
+          {"best_set", r.best_set},
+          {"best_responses", r.best_responses},
+          {"best_objective", r.found ? ordered_json(r.best_objective) : ordered_json()},
+          {"best_index", r.best_index},
+          {"nlopt_code", r.nlopt_code},
+          {"stop_reason", r.stop_reason},
+          {"evaluations", r.evaluations},
+          {"points", r.points},
+          {"simulated", r.simulated},
+          {"replayed", r.replayed},
+          {"starts", starts}};
+}
+
+}  // namespace sprawl::opt

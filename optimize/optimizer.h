@@ -1,0 +1,156 @@
+// The optimizer: NLopt (derivative-free) over the same evaluator as the DOE runner.
+//
+// optimize(spec, evaluate, options):
+//   1. opens DIR/evaluations.jsonl (optimize/journal.h): refuses another spec's journal, drops a
+//      torn last line, and loads the points already simulated into the cache;
+//   2. runs one NLopt search (or, for MULTISTART, `starts` searches on `jobs` threads);
+//   3. writes DIR/history.json, DIR/history.csv and, when a feasible point was found,
+//      DIR/best.json (a stale best.json of an earlier run is removed when none was found).
+//
+// ---- Points, seeds, requests ----
+// NLopt's x is turned into the point run: integer variables rounded (optimize/spec.h), every
+// coordinate clamped to its bounds, -0 made +0. The canonical key of a point is the hex-float
+// text ("%a") of each coordinate, joined by ","; it identifies the point exactly. The request is
+// a doe::RunRequest with run_index = replicate = 0, factors = {variable path: value}, set = base
+// set + simulation.<key> + variables + coupled paths (scale * value of `of`), and
+// seed = doe::run_seed(spec seed, FNV-1a 64 of the key): the same point always gets the same
+// seed, whatever the order, the start or the process that asks for it.
+//
+// ---- Cache and journal ----
+// Every point is simulated at most once per output directory: results are cached in memory by
+// key (shared by all searches, thread-safe; a point asked for by two searches at once is
+// simulated by one while the other waits) and every simulated point is journaled before its
+// value goes back to NLopt. The cached value is the journal line read back, so a value is the
+// same bits whether it was just simulated or replayed from the journal. An evaluation that throws
+// or fails is a result (a failed row), never an exception through NLopt's C frames. Only internal
+// failures (the journal cannot be written) stop the optimization: NLopt is force-stopped and the
+// exception rethrown after nlopt_optimize returns.
+//
+// ---- Resume ----
+// NLopt is deterministic for a fixed seed: nlopt_srand(doe::run_seed(spec seed, start index)) in
+// the thread of each search, and every value handed to NLopt depends only on the points that
+// search asked for before (below). A killed optimization started again on the same directory
+// therefore asks for the same points in the same order; those in the journal are served without
+// simulating, and the search goes on past where it stopped. The history and best point are the
+// same as those of an uninterrupted run. max_time_s is the one exception: it measures this
+// process's wall time, so a run stopped by time is not reproducible.
+//
+// ---- Constraints ----
+// A row is feasible when its status is ok, its objective is a finite number and every
+// constraint's violation (optimize/spec.h) is <= its tolerance. Let score = objective when
+// maximizing, -objective when minimizing; NLopt minimizes value = -score for feasible points.
+//   GN_ISRES, LN_COBYLA (native): the constraints go to NLopt as one vector inequality
+//     constraint c(x) <= 0 (nlopt_add_inequality_mconstraint, tolerances = the constraints'),
+//     with c = v - max, min - v, |v - x| (equals number), 0/1 (equals bool), plus c = 0/1 for
+//     status_ok. Objective and constraints come from the same evaluation: a constraint call at
+//     the point of the request before it reuses that evaluation (one history row). A run with
+//     an objective hands NLopt its true value even if infeasible; a failed run hands NLopt the
+//     barrier value below and c = 1 for every constraint.
+//   All others (barrier): infeasible and failed points hand NLopt a value worse than every
+//     feasible point the search has seen, and worse the more they violate:
+//       value = -(ref - unit * (1 + V)),
+//       ref  = the lowest score among feasible points this search saw before this request
+//              (none yet: among points with an objective; none of those either: 0),
+//       unit = max(spread of those scores, 1e-3 * max(1, |ref|))  (none: 1),
+//       V    = the sum of the point's constraint violations; for a failed run (or one without
+//              an objective) V = 1 + the largest V seen so far, so a failure ranks below every
+//              point that ran.
+//     Why: an extreme barrier (reject infeasible points) suits the simplex and DIRECT methods,
+//     which only compare values; keeping the value at the scale of the feasible ones (rather
+//     than a huge constant) keeps BOBYQA's quadratic models and CRS's reflections sane, and the
+//     slope in V points back toward the feasible set. Caveat: the reference moves as the search
+//     goes, so a point penalized early may look better than a feasible point found later; the
+//     best point is always chosen from the feasible rows of the history, never from NLopt.
+//   Boolean constraints are 0/1 violations in both modes.
+//
+// ---- Budget ----
+// max_evaluations counts distinct points (simulated, or replayed from the journal of an earlier
+// process), not NLopt's calls: a repeated point is free. A search asking for a new point with its
+// budget spent is force-stopped (reported as NLOPT_MAXEVAL_REACHED, which is what NLopt would
+// return had it counted the same way). NLopt's own call limit is set to 50 x budget + 1000 as a
+// guard against searches that only revisit cached points (integer plateaus); reaching it is
+// reported as NLOPT_MAXEVAL_REACHED with stop_reason "nlopt_call_limit: ...". max_time_s is
+// checked the same way, before each new point (an evaluation under way is never cut short), and
+// reported as NLOPT_MAXTIME_REACHED; starts not begun by then stop at once with that code.
+// MULTISTART splits the budget up front: start k gets floor(max_evaluations / starts), and the
+// first max_evaluations % starts starts one more. A start counts the distinct points in its own
+// sequence, including those another start simulated first (they are served from the cache), so
+// each start's sequence, and the whole result, is independent of jobs and scheduling; the points
+// simulated overall are at most max_evaluations (fewer when starts overlap).
+// Start points: a Latin hypercube of `starts` points in the bounds (one per stratum of each
+// variable, strata permuted and positions drawn by doe::SplitMix64 from the spec seed).
+//
+// ---- Result ----
+// stop_reason starts with a keyword, then ": " and an explanation: max_evaluations, max_time_s,
+// ftol_rel, xtol_rel, success (the algorithm's own test, e.g. BOBYQA's trust region), stopval,
+// roundoff_limited, nlopt_call_limit, forced_stop, failure.
+// The best row is the feasible row of highest score, the first one on ties; rows are in the
+// order (start, step within the start). `cached` in a row means the point was already asked for
+// earlier in the same search (a repeat that cost nothing); whether another start or an earlier
+// process simulated it is not part of the history, so the history is the same for every jobs
+// and for a resumed run.
+//
+// Progress (points simulated, best so far) goes to stderr when it is a terminal and `quiet` is
+// false; notes (resuming, a dropped torn line) go to stderr unless `quiet`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "doe/runner.h"
+#include "optimize/spec.h"
+
+namespace sprawl::opt {
+
+constexpr int kHistorySchemaVersion = 1;
+
+struct Options {
+  int jobs = 0;         // MULTISTART threads; 0: one per hardware thread (at most `starts`)
+  bool quiet = false;   // no progress or notes on stderr
+  std::string out_dir;  // "" = the current directory
+};
+
+struct StartSummary {
+  int index = 0;
+  nlohmann::ordered_json x0;  // variable path -> start value
+  std::string nlopt_code;     // "NLOPT_XTOL_REACHED", ...
+  std::string stop_reason;
+  int evaluations = 0;        // requests (history rows)
+  int points = 0;             // distinct points (what its budget counts)
+  int budget = 0;
+};
+
+struct Result {
+  bool found = false;                     // a feasible point was evaluated
+  nlohmann::ordered_json best_point;      // variable path -> value (null when !found)
+  nlohmann::ordered_json best_set;        // what best.json holds: base.set + variables + coupled paths
+  nlohmann::ordered_json best_responses;  // every response the evaluator returned for it
+  double best_objective = 0;              // the objective response (not negated), when found
+  int best_index = -1;                    // its row in the history
+  std::string nlopt_code;   // of the search that found the best point (start 0 if none): "NLOPT_..."
+  std::string stop_reason;  // why it stopped; for MULTISTART, a count per reason over the starts
+  int evaluations = 0;      // history rows (requests, repeats included)
+  int points = 0;           // distinct points asked for
+  int simulated = 0;        // evaluator calls made by this process
+  int replayed = 0;         // points served from the journal of an earlier process
+  std::vector<StartSummary> starts;  // one per search (one for a non-MULTISTART algorithm)
+  nlohmann::ordered_json history;    // DIR/history.json's content
+};
+
+// Throws InputError for bad options (jobs < 0, an output directory that cannot be made) or a
+// journal that is another spec's or locked; std::runtime_error when the journal or an output
+// file cannot be written. Never throws for a failing evaluation.
+Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options& options);
+
+// The result as JSON (for `sprawl optimize --out`): every field but `history`.
+nlohmann::ordered_json to_json(const Result& result);
+
+// The canonical key of a point of values as run ("%a" of each, joined by ",").
+std::string point_key(const std::vector<double>& values);
+
+// "optimize: 37/150 points, 30 feasible, best speed = 0.4123"
+std::string progress_line(int points, int budget, int feasible, const std::string& objective, bool found, double best);
+
+}  // namespace sprawl::opt

@@ -1,0 +1,448 @@
+#include "optimize/spec.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace sprawl::opt {
+
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+std::string child(const std::string& key, const std::string& name) { return key.empty() ? name : key + "." + name; }
+std::string item(const std::string& key, std::size_t i) { return key + "[" + std::to_string(i) + "]"; }
+
+std::string shown(const json& value) {
+  std::string s = value.dump();
+  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
+}
+
+// Errors that name the file and the dotted key (core/error.h).
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
+    throw InputError(file_, key, message);
+  }
+  [[noreturn]] void expected(const std::string& key, const json& got, const std::string& what) const {
+    fail(key, "got " + shown(got) + ", expected " + what);
+  }
+  const json& object(const json& v, const std::string& key) const {
+    if (!v.is_object()) expected(key, v, "an object");
+    return v;
+  }
+  const json& array(const json& v, const std::string& key) const {
+    if (!v.is_array()) expected(key, v, "an array");
+    return v;
+  }
+  void only_keys(const json& obj, const std::string& key, std::initializer_list<const char*> allowed) const {
+    for (const auto& [name, value] : obj.items()) {
+      if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return name == a; })) continue;
+      std::string list;
+      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      fail(child(key, name), "unknown key; expected one of: " + list);
+    }
+  }
+  void require(const json& obj, const std::string& key, const char* name) const {
+    if (!obj.contains(name)) fail(child(key, name), "missing (required)");
+  }
+  std::string string(const json& v, const std::string& key) const {
+    if (!v.is_string()) expected(key, v, "a string");
+    return v.get<std::string>();
+  }
+  double number(const json& v, const std::string& key) const {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) expected(key, v, "a number");
+    return v.get<double>();
+  }
+  bool boolean(const json& v, const std::string& key) const {
+    if (!v.is_boolean()) expected(key, v, "true or false");
+    return v.get<bool>();
+  }
+  long long integer(const json& v, const std::string& key, long long min, long long max) const {
+    if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(max)) ||
+        v.get<long long>() < min || v.get<long long>() > max)
+      expected(key, v, "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    return v.get<long long>();
+  }
+  std::uint64_t unsigned_integer(const json& v, const std::string& key) const {
+    const bool ok = v.is_number_unsigned() || (v.is_number_integer() && v.get<long long>() >= 0);
+    if (!ok) expected(key, v, "an integer >= 0");
+    return v.get<std::uint64_t>();
+  }
+  std::string resolve(const std::string& path) const {
+    const std::filesystem::path p(path);
+    if (p.is_absolute()) return p.string();
+    return (std::filesystem::path(file_).parent_path() / p).lexically_normal().string();
+  }
+  std::string read_file(const std::string& path, const std::string& key) const {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail(key, "cannot read file '" + path + "'");
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    return bytes.str();
+  }
+
+ private:
+  std::string file_;
+};
+
+void check_path(const Reader& in, const std::string& key, const std::string& path, const doe::PathValidator& validate) {
+  if (path.empty()) in.fail(key, "empty parameter path");
+  if (!validate) return;
+  try {
+    validate(path);
+  } catch (const InputError& e) {
+    in.fail(key, e.what());
+  }
+}
+
+void check_scalar(const Reader& in, const std::string& key, const json& v) {
+  if (!(v.is_number() && std::isfinite(v.get<double>())) && !v.is_string() && !v.is_boolean())
+    in.expected(key, v, "a number, a string or a bool");
+}
+
+// Which key sets each path: a path set twice has no single value.
+class PathOwners {
+ public:
+  explicit PathOwners(const Reader& in) : in_(in) {}
+  void claim(const std::string& path, const std::string& key) {
+    const auto [it, fresh] = owners_.emplace(path, key);
+    if (!fresh) in_.fail(key, "path '" + path + "' is already set by key '" + it->second + "'; a path takes one value per run");
+  }
+
+ private:
+  const Reader& in_;
+  std::map<std::string, std::string> owners_;
+};
+
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.15g", v);
+  return text;
+}
+
+void read_base(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s, PathOwners& owners,
+               ordered_json& canonical, std::string& base_bytes) {
+  canonical = ordered_json::object();
+  if (!spec.contains("base")) return;
+  const json& base = in.object(spec["base"], "base");
+  in.only_keys(base, "base", {"design", "set"});
+  if (base.contains("design")) {
+    const std::string written = in.string(base["design"], "base.design");
+    if (written.empty()) in.expected("base.design", base["design"], "a design file path");
+    s.base_design = in.resolve(written);
+    base_bytes = in.read_file(s.base_design, "base.design");
+    canonical["design"] = written;
+  }
+  if (base.contains("set")) {
+    const json& set = in.object(base["set"], "base.set");
+    for (const auto& [path, value] : set.items()) {  // json objects iterate in sorted order
+      const std::string key = child("base.set", path);
+      check_path(in, key, path, validate);
+      check_scalar(in, key, value);
+      owners.claim(path, key);
+      s.base_set[path] = value;
+    }
+    canonical["set"] = s.base_set;
+  }
+}
+
+void read_simulation(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s,
+                     PathOwners& owners) {
+  if (!spec.contains("simulation")) return;
+  const json& sim = in.object(spec["simulation"], "simulation");
+  for (const auto& [name, value] : sim.items()) {
+    const std::string key = child("simulation", name);
+    check_path(in, key, "simulation." + name, validate);
+    check_scalar(in, key, value);
+    if ((name == "duration" || name == "dt") && !(value.is_number() && value.get<double>() > 0))
+      in.expected(key, value, "a number > 0 [s]");
+    owners.claim("simulation." + name, key);
+    s.simulation[name] = value;
+  }
+}
+
+Variable read_variable(const Reader& in, const json& v, const std::string& key, const doe::PathValidator& validate) {
+  in.object(v, key);
+  in.only_keys(v, key, {"path", "bounds", "integer", "unit", "start"});
+  in.require(v, key, "path");
+  in.require(v, key, "bounds");
+  Variable var;
+  var.path = in.string(v["path"], child(key, "path"));
+  check_path(in, child(key, "path"), var.path, validate);
+  const std::string bkey = child(key, "bounds");
+  const json& b = in.array(v["bounds"], bkey);
+  if (b.size() != 2) in.expected(bkey, b, "[lo, hi]");
+  var.lo = in.number(b[0], item(bkey, 0));
+  var.hi = in.number(b[1], item(bkey, 1));
+  if (!(var.lo < var.hi)) in.expected(bkey, b, "[lo, hi] with lo < hi");
+  if (v.contains("integer")) var.integer = in.boolean(v["integer"], child(key, "integer"));
+  if (var.integer) {
+    if (std::ceil(var.lo) > std::floor(var.hi)) in.expected(bkey, b, "bounds that hold at least one integer (integer: true)");
+    if (std::max(std::fabs(var.lo), std::fabs(var.hi)) > 0x1p52)
+      in.expected(bkey, b, "integer bounds within +-2^52");
+  }
+  if (v.contains("unit")) var.unit = in.string(v["unit"], child(key, "unit"));
+  if (v.contains("start")) {
+    var.has_start = true;
+    var.start = in.number(v["start"], child(key, "start"));
+    if (!(var.start >= var.lo && var.start <= var.hi))
+      in.expected(child(key, "start"), v["start"], "a value inside bounds [" + number_text(var.lo) + ", " +
+                                                       number_text(var.hi) + "]");
+  } else {
+    var.start = 0.5 * (var.lo + var.hi);
+  }
+  return var;
+}
+
+void read_variables(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s, PathOwners& owners,
+                    ordered_json& canonical) {
+  const json& list = in.array(spec["variables"], "variables");
+  if (list.empty()) in.expected("variables", list, "at least one variable");
+  canonical = ordered_json::array();
+  for (std::size_t j = 0; j < list.size(); ++j) {
+    const std::string key = item("variables", j);
+    Variable v = read_variable(in, list[j], key, validate);
+    owners.claim(v.path, child(key, "path"));
+    ordered_json c = {{"path", v.path}, {"bounds", {v.lo, v.hi}}, {"integer", v.integer}, {"unit", v.unit}};
+    if (v.has_start) c["start"] = v.start;
+    canonical.push_back(c);
+    s.variables.push_back(std::move(v));
+  }
+}
+
+void read_objective(const Reader& in, const json& spec, Spec& s, ordered_json& canonical) {
+  if (spec.contains("objective")) {
+    const json& o = in.object(spec["objective"], "objective");
+    in.only_keys(o, "objective", {"maximize", "minimize"});
+    if (o.size() != 1) in.expected("objective", o, "{\"maximize\": RESPONSE} or {\"minimize\": RESPONSE}");
+    s.maximize = o.contains("maximize");
+    const char* k = s.maximize ? "maximize" : "minimize";
+    s.objective = in.string(o[k], child("objective", k));
+    if (s.objective.empty()) in.expected(child("objective", k), o[k], "a response name");
+    if (s.objective == "status_ok") in.fail(child("objective", k), "status_ok is not a number to optimize");
+  }
+  canonical = {{s.maximize ? "maximize" : "minimize", s.objective}};
+}
+
+Constraint read_constraint(const Reader& in, const json& c, const std::string& key, bool& implied) {
+  in.object(c, key);
+  in.only_keys(c, key, {"response", "equals", "min", "max", "tolerance"});
+  in.require(c, key, "response");
+  Constraint r;
+  r.response = in.string(c["response"], child(key, "response"));
+  if (r.response.empty()) in.expected(child(key, "response"), c["response"], "a response name");
+  const int kinds = static_cast<int>(c.contains("equals")) + static_cast<int>(c.contains("min")) +
+                    static_cast<int>(c.contains("max"));
+  if (kinds != 1) in.fail(key, "give exactly one of \"equals\", \"min\", \"max\"");
+  if (c.contains("equals")) {
+    const json& e = c["equals"];
+    if (e.is_boolean()) {
+      r.kind = Constraint::Kind::equals_bool;
+      r.target_bool = e.get<bool>();
+      r.label = r.response + "==" + (r.target_bool ? "true" : "false");
+    } else if (e.is_number() && std::isfinite(e.get<double>())) {
+      r.kind = Constraint::Kind::equals_number;
+      r.bound = e.get<double>();
+      r.label = r.response + "==" + number_text(r.bound);
+    } else {
+      in.expected(child(key, "equals"), e, "true, false or a number");
+    }
+  } else if (c.contains("min")) {
+    r.kind = Constraint::Kind::min;
+    r.bound = in.number(c["min"], child(key, "min"));
+    r.label = r.response + ">=" + number_text(r.bound);
+  } else {
+    r.kind = Constraint::Kind::max;
+    r.bound = in.number(c["max"], child(key, "max"));
+    r.label = r.response + "<=" + number_text(r.bound);
+  }
+  if (c.contains("tolerance")) {
+    r.tolerance = in.number(c["tolerance"], child(key, "tolerance"));
+    if (r.tolerance < 0) in.expected(child(key, "tolerance"), c["tolerance"], "a number >= 0");
+  }
+  implied = false;
+  if (r.response == "status_ok") {
+    if (r.kind != Constraint::Kind::equals_bool || !r.target_bool || r.tolerance != 0)
+      in.fail(key, "status_ok can only be required true (and that is implied: a run whose status is not ok is "
+                   "infeasible)");
+    implied = true;
+  }
+  return r;
+}
+
+void read_constraints(const Reader& in, const json& spec, Spec& s, ordered_json& canonical) {
+  canonical = ordered_json::array();
+  if (!spec.contains("constraints")) return;
+  const json& list = in.array(spec["constraints"], "constraints");
+  std::map<std::string, std::size_t> seen;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string key = item("constraints", i);
+    bool implied = false;
+    Constraint c = read_constraint(in, list[i], key, implied);
+    if (implied) continue;
+    const auto [it, fresh] = seen.emplace(c.label, i);
+    if (!fresh) in.fail(key, "repeats constraints[" + std::to_string(it->second) + "] (" + c.label + ")");
+    ordered_json cj = {{"response", c.response}};
+    switch (c.kind) {
+      case Constraint::Kind::equals_bool: cj["equals"] = c.target_bool; break;
+      case Constraint::Kind::equals_number: cj["equals"] = c.bound; break;
+      case Constraint::Kind::min: cj["min"] = c.bound; break;
+      case Constraint::Kind::max: cj["max"] = c.bound; break;
+    }
+    cj["tolerance"] = c.tolerance;
+    canonical.push_back(cj);
+    s.constraints.push_back(std::move(c));
+  }
+}
+
+void read_couple(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s, PathOwners& owners,
+                 ordered_json& canonical) {
+  canonical = ordered_json::object();
+  if (!spec.contains("couple")) return;
+  const json& couple = in.object(spec["couple"], "couple");
+  for (const auto& [path, rule] : couple.items()) {  // sorted by path
+    const std::string key = child("couple", path);
+    check_path(in, key, path, validate);
+    in.object(rule, key);
+    in.only_keys(rule, key, {"scale", "of"});
+    in.require(rule, key, "scale");
+    in.require(rule, key, "of");
+    Coupling c;
+    c.path = path;
+    c.scale = in.number(rule["scale"], child(key, "scale"));
+    c.of = in.string(rule["of"], child(key, "of"));
+    const auto it = std::find_if(s.variables.begin(), s.variables.end(), [&](const Variable& v) { return v.path == c.of; });
+    if (it == s.variables.end()) {
+      std::string list;
+      for (const auto& v : s.variables) list += (list.empty() ? "" : ", ") + v.path;
+      in.expected(child(key, "of"), rule["of"], "the path of a variable (" + list + ")");
+    }
+    c.variable = static_cast<int>(it - s.variables.begin());
+    owners.claim(path, key);
+    canonical[path] = {{"scale", c.scale}, {"of", c.of}};
+    s.couple.push_back(std::move(c));
+  }
+}
+
+void read_algorithm(const Reader& in, const json& spec, Spec& s) {
+  const auto listed = [](const std::vector<std::string>& list, const std::string& a) {
+    return std::find(list.begin(), list.end(), a) != list.end();
+  };
+  std::string all;
+  for (const auto& a : kAlgorithms) all += (all.empty() ? "" : ", ") + a;
+  if (spec.contains("algorithm")) s.algorithm = in.string(spec["algorithm"], "algorithm");
+  const std::string prefix = "MULTISTART:";
+  if (s.algorithm.compare(0, prefix.size(), prefix) == 0) {
+    s.multistart = true;
+    s.nlopt_algorithm = s.algorithm.substr(prefix.size());
+    if (s.nlopt_algorithm.compare(0, 3, "LN_") != 0 || !listed(kAlgorithms, s.nlopt_algorithm))
+      in.expected("algorithm", spec["algorithm"],
+                  "MULTISTART:<local algorithm>, one of LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, LN_SBPLX");
+    in.require(spec, "", "starts");
+    s.starts = static_cast<int>(in.integer(spec["starts"], "starts", 1, 10000));
+  } else {
+    if (!listed(kAlgorithms, s.algorithm))
+      in.expected("algorithm", spec.contains("algorithm") ? spec["algorithm"] : json(s.algorithm),
+                  "one of " + all + ", or MULTISTART:<one of the LN_ ones>");
+    s.nlopt_algorithm = s.algorithm;
+    if (spec.contains("starts")) in.fail("starts", "applies only to a \"MULTISTART:<local algorithm>\" algorithm");
+  }
+  if (s.nlopt_algorithm == "LN_BOBYQA" && s.variables.size() < 2)
+    in.fail("algorithm", "LN_BOBYQA needs at least 2 variables (NLopt refuses 1); use LN_SBPLX or LN_COBYLA");
+  if (s.multistart)
+    for (std::size_t j = 0; j < s.variables.size(); ++j)
+      if (s.variables[j].has_start)
+        in.fail(child(item("variables", j), "start"), "MULTISTART draws its own start points (Latin hypercube)");
+}
+
+void read_budget(const Reader& in, const json& spec, Spec& s) {
+  if (spec.contains("max_evaluations"))
+    s.max_evaluations = static_cast<int>(in.integer(spec["max_evaluations"], "max_evaluations", 1, 100'000'000));
+  if (s.multistart && s.max_evaluations < s.starts)
+    in.fail("max_evaluations", "got " + std::to_string(s.max_evaluations) + ", expected at least one per start (" +
+                                   std::to_string(s.starts) + ")");
+  const auto non_negative = [&](const char* k, double& out) {
+    if (!spec.contains(k)) return;
+    out = in.number(spec[k], k);
+    if (out < 0) in.expected(k, spec[k], "a number >= 0 (0 = off)");
+  };
+  non_negative("max_time_s", s.max_time_s);
+  non_negative("ftol_rel", s.ftol_rel);
+  non_negative("xtol_rel", s.xtol_rel);
+  if (spec.contains("seed")) s.seed = in.unsigned_integer(spec["seed"], "seed");
+}
+
+}  // namespace
+
+bool Spec::native_constraints() const {
+  return std::find(kConstrainedAlgorithms.begin(), kConstrainedAlgorithms.end(), nlopt_algorithm) !=
+         kConstrainedAlgorithms.end();
+}
+
+Spec parse_spec(const json& spec, const std::string& file, const doe::PathValidator& validate) {
+  const Reader in(file);
+  in.object(spec, "");
+  in.only_keys(spec, "", {"name", "description", "base", "variables", "objective", "constraints", "couple", "algorithm",
+                          "starts", "max_evaluations", "max_time_s", "ftol_rel", "xtol_rel", "seed", "simulation"});
+  in.require(spec, "", "variables");
+  Spec s;
+  s.file = file;
+  s.name = spec.contains("name") ? in.string(spec["name"], "name") : std::filesystem::path(file).stem().string();
+  ordered_json canonical = {{"name", s.name}};
+  if (spec.contains("description")) canonical["description"] = in.string(spec["description"], "description");
+
+  PathOwners owners(in);
+  std::string base_bytes;
+  read_base(in, spec, validate, s, owners, canonical["base"], base_bytes);
+  read_simulation(in, spec, validate, s, owners);
+  read_variables(in, spec, validate, s, owners, canonical["variables"]);
+  read_objective(in, spec, s, canonical["objective"]);
+  read_constraints(in, spec, s, canonical["constraints"]);
+  read_couple(in, spec, validate, s, owners, canonical["couple"]);
+  read_algorithm(in, spec, s);
+  read_budget(in, spec, s);
+  canonical["algorithm"] = s.algorithm;
+  if (s.multistart) canonical["starts"] = s.starts;
+  canonical["max_evaluations"] = s.max_evaluations;
+  canonical["max_time_s"] = s.max_time_s;
+  canonical["ftol_rel"] = s.ftol_rel;
+  canonical["xtol_rel"] = s.xtol_rel;
+  canonical["seed"] = s.seed;
+  canonical["simulation"] = s.simulation;
+  s.canonical = canonical;
+  s.hash = spec_hash(canonical, base_bytes);
+  return s;
+}
+
+Spec load_spec(const std::string& file, const doe::PathValidator& validate) {
+  const Reader in(file);
+  const std::string text = in.read_file(file, "");
+  json spec;
+  try {
+    spec = json::parse(text);
+  } catch (const json::parse_error& e) {
+    in.fail("", std::string("not valid JSON: ") + e.what());
+  }
+  return parse_spec(spec, file, validate);
+}
+
+std::string spec_hash(const ordered_json& canonical, const std::string& base_design_bytes) {
+  json hashed = canonical;  // doe::study_hash drops "name" and "description"
+  hashed.erase("max_evaluations");
+  hashed.erase("max_time_s");
+  return doe::study_hash(hashed, base_design_bytes, "");
+}
+
+}  // namespace sprawl::opt

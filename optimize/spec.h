@@ -1,0 +1,138 @@
+// An optimize spec: one JSON file that says what to search, what to maximize and what must hold
+// (DESIGN.md, "Optimize spec").
+//
+//   {"name": "fastest_stable",                          optional; default: the file's stem
+//    "description": "...",                              optional, free text
+//    "base": {"design": "../designs/outdoor_sprawl.json",   optional; relative to the spec file
+//             "set": {"gait.stride_period": 0.13}},     optional; path -> value for every run
+//    "variables": [{"path": "hip.stiffness", "bounds": [0.05, 0.25],     required, >= 1
+//                   "unit": "N*m/rad",                  optional, free text [""]
+//                   "integer": false,                   optional [false], see "Integer variables"
+//                   "start": 0.1}],                     optional, inside bounds [midpoint];
+//                                                       not with MULTISTART (it draws its own)
+//    "objective": {"maximize": "speed"},                or {"minimize": NAME}; [maximize "speed"]
+//    "constraints": [{"response": "period1", "equals": true},           true | false | number
+//                    {"response": "speed_min", "min": 0.1},
+//                    {"response": "delta_pitch", "max": 5.0, "tolerance": 0.0}],
+//    "couple": {"hip.damping": {"scale": 0.0046, "of": "hip.stiffness"}},
+//                                                       path = scale * variable `of` (rounded if integer)
+//    "algorithm": "LN_SBPLX",                           see kAlgorithms; or "MULTISTART:<LN_...>"
+//    "starts": 4,                                       MULTISTART only, required there, >= 1
+//    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
+//    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
+//    "ftol_rel": 0, "xtol_rel": 1e-4,                   NLopt stopping tolerances, 0 = off [0, 1e-4]
+//    "seed": 1,                                         integer >= 0 [1]
+//    "simulation": {"duration": 3.0}}                   key k becomes path simulation.k
+//
+// Constraints. Each names one response of the run summary and exactly one of
+//   "equals": true/false   the response must be that bool;   violation 0 or 1
+//   "equals": x            the response must be the number x; violation |v - x|
+//   "min": x               v >= x;                           violation max(0, x - v)
+//   "max": x               v <= x;                           violation max(0, v - x)
+// plus an optional "tolerance" >= 0 [0]: the constraint holds when its violation <= tolerance
+// (NLopt's constraint tolerance for COBYLA and ISRES). "status_ok" is implied: a run whose status
+// is not ok is infeasible; {"response": "status_ok", "equals": true} may be written and is
+// the implied constraint, anything else about status_ok is an error. A response the run does not
+// return, or of the wrong type (a bool where a number is needed, or the reverse), makes the run
+// failed, hence infeasible (optimize/optimizer.h).
+//
+// Integer variables. NLopt searches a continuous interval [lo, hi]; the evaluation rounds the
+// coordinate to the nearest integer (halves away from zero) and clamps it to
+// [ceil(lo), floor(hi)], which must hold at least one integer. The point's key, seed, history
+// row and every coupled path use the rounded value, so points that round alike are one point
+// (simulated once, the others served from the cache). Local methods see the resulting plateaus
+// as a flat function and may stop at once; the global ones (GN_DIRECT_L, GN_CRS2_LM, GN_ISRES)
+// suit integer variables better.
+//
+// Defaults are chosen for an expensive simulation: the budget (max_evaluations) is the main
+// stopping criterion; xtol_rel = 1e-4 stops a local search that has converged in the variables;
+// ftol_rel is off, since on a simulated (possibly noisy) objective a relative-change test
+// fires by chance; set it when the objective is smooth.
+// The default algorithm, GN_DIRECT_L, is global and deterministic (no seed needed to repeat it).
+//
+// Validation happens entirely in load_spec, before any run: every key is known, every value has
+// its type and range, every path (variables, couple, base.set, simulation.*) is accepted by the
+// PathValidator, no path is set twice, and the base design file is read (its bytes go into the
+// hash). Errors are InputErrors naming the file and the key, e.g.
+// "opt.json: key 'variables[0].bounds': got [1,0], expected [lo, hi] with lo < hi".
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "doe/study.h"
+
+namespace sprawl::opt {
+
+// The algorithms a spec may name (NLopt names without the NLOPT_ prefix).
+inline const std::vector<std::string> kAlgorithms = {"GN_DIRECT_L", "GN_CRS2_LM",  "GN_ISRES",   "LN_BOBYQA",
+                                                     "LN_COBYLA",   "LN_NELDERMEAD", "LN_SBPLX"};
+// Those that take constraints natively (the others get the barrier of optimize/optimizer.h).
+inline const std::vector<std::string> kConstrainedAlgorithms = {"GN_ISRES", "LN_COBYLA"};
+
+struct Variable {
+  std::string path;
+  double lo = 0, hi = 0;  // bounds; integer variables take values in [ceil(lo), floor(hi)]
+  bool integer = false;
+  std::string unit;
+  bool has_start = false;
+  double start = 0;       // x0 of a single (non-MULTISTART) search; the midpoint unless given
+};
+
+struct Constraint {
+  enum class Kind { equals_bool, equals_number, min, max };
+  std::string response;
+  Kind kind = Kind::min;
+  bool target_bool = true;  // equals_bool
+  double bound = 0;         // equals_number target, min or max
+  double tolerance = 0;     // holds when violation <= tolerance
+  std::string label;        // "period1==true", "g<=0.5", "speed_min>=0.1", "strides==10"
+};
+
+struct Coupling {
+  std::string path;
+  double scale = 0;
+  std::string of;   // a variable path
+  int variable = 0; // index of `of` in Spec::variables
+};
+
+struct Spec {
+  std::string file;         // the spec file, for messages
+  std::string name;
+  std::string base_design;  // resolved path ("" = none: the CLI's defaults)
+  nlohmann::ordered_json base_set = nlohmann::ordered_json::object();    // path -> value, sorted
+  nlohmann::ordered_json simulation = nlohmann::ordered_json::object();  // key -> value, sorted
+  std::vector<Variable> variables;
+  std::string objective = "speed";
+  bool maximize = true;
+  std::vector<Constraint> constraints;  // without the implied status_ok
+  std::vector<Coupling> couple;         // sorted by path
+  std::string algorithm = "GN_DIRECT_L";  // as written: "LN_SBPLX" or "MULTISTART:LN_SBPLX"
+  std::string nlopt_algorithm;            // the NLopt algorithm of each search: "LN_SBPLX"
+  bool multistart = false;
+  int starts = 1;
+  int max_evaluations = 100;
+  double max_time_s = 0;
+  double ftol_rel = 0, xtol_rel = 1e-4;
+  std::uint64_t seed = 1;
+  nlohmann::ordered_json canonical;  // the spec with defaults filled in: "the spec as run"
+  std::string hash;                  // 16 hex digits, see spec_hash
+
+  bool native_constraints() const;  // nlopt_algorithm is one of kConstrainedAlgorithms
+};
+
+// Reads and validates a spec file; relative paths inside it are relative to its folder.
+Spec load_spec(const std::string& file, const doe::PathValidator& validate);
+// The same from parsed JSON; `file` names the spec in messages and anchors relative paths.
+Spec parse_spec(const nlohmann::json& spec, const std::string& file, const doe::PathValidator& validate);
+
+// FNV-1a 64 (doe::study_hash) of the canonical spec without "name", "description",
+// "max_evaluations" and "max_time_s", and of the base design file's bytes. The left-out keys
+// change no evaluation and no point NLopt asks for before it stops, so a journal stays valid
+// when only they change: raising max_evaluations and running again continues the search.
+std::string spec_hash(const nlohmann::ordered_json& canonical, const std::string& base_design_bytes);
+
+}  // namespace sprawl::opt

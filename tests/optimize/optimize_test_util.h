@@ -1,0 +1,143 @@
+// Helpers shared by the optimize tests: scratch directories, files, analytic evaluators.
+#pragma once
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "doe/runner.h"
+#include "optimize/optimizer.h"
+#include "optimize/spec.h"
+
+namespace sprawl::opt::testing {
+
+// A fresh directory under the system temp dir, removed with everything in it at scope exit.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "sprawl_opt_XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+  std::string str() const { return path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline void write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline int count_lines(const std::string& path) {
+  const std::string text = read_file(path);
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+// Variables are the paths "x" and "y" (no validator in these tests unless one is given).
+inline double x_of(const doe::RunRequest& r) { return r.factors.at("x").get<double>(); }
+inline double y_of(const doe::RunRequest& r) { return r.factors.at("y").get<double>(); }
+
+// f = 1 - (x - 0.3)^2 - (y + 0.2)^2: maximum 1 at (0.3, -0.2).
+// g = x^2 + y^2 (for the constraint g <= 0.5); s = x + y; stable = x <= 0.1.
+inline doe::RunRecord analytic(const doe::RunRequest& r) {
+  const double x = x_of(r), y = y_of(r);
+  doe::RunRecord rec;
+  rec.responses = {{"f", 1 - (x - 0.3) * (x - 0.3) - (y + 0.2) * (y + 0.2)},
+                   {"g", x * x + y * y},
+                   {"s", x + y},
+                   {"stable", x <= 0.1}};
+  return rec;
+}
+
+// analytic, but fails in two ways in two regions: throws for x > 0.6, says "unstable" for y > 0.5.
+inline doe::RunRecord failing(const doe::RunRequest& r) {
+  if (x_of(r) > 0.6) throw std::runtime_error("solver diverged");
+  doe::RunRecord rec = analytic(r);
+  if (y_of(r) > 0.5) {
+    rec.status = "unstable";
+    rec.failure_reason = "nose_dive";
+    rec.responses = nlohmann::ordered_json::object();
+  }
+  return rec;
+}
+
+// A spec on the two variables x, y in [-1, 1]^2 maximizing f.
+inline nlohmann::json quadratic_spec(const std::string& algorithm, int max_evaluations = 300) {
+  return {{"name", "quadratic"},
+          {"variables",
+           {{{"path", "x"}, {"bounds", {-1.0, 1.0}}, {"unit", "m"}},
+            {{"path", "y"}, {"bounds", {-1.0, 1.0}}, {"unit", "m"}}}},
+          {"objective", {{"maximize", "f"}}},
+          {"algorithm", algorithm},
+          {"max_evaluations", max_evaluations},
+          {"xtol_rel", 1e-10},
+          {"seed", 3}};
+}
+
+// Counts evaluator calls per point; thread-safe.
+class CountingEvaluator {
+ public:
+  explicit CountingEvaluator(doe::Evaluator inner = analytic) : inner_(std::move(inner)) {}
+  doe::RunRecord operator()(const doe::RunRequest& r) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++calls_[r.factors.dump()];
+      ++total_;
+    }
+    return inner_(r);
+  }
+  int total() const { return total_; }
+  int max_per_point() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    int m = 0;
+    for (const auto& [k, n] : calls_) m = std::max(m, n);
+    return m;
+  }
+  doe::Evaluator as_evaluator() {
+    return [this](const doe::RunRequest& r) { return (*this)(r); };
+  }
+
+ private:
+  doe::Evaluator inner_;
+  mutable std::mutex mutex_;
+  std::map<std::string, int> calls_;
+  std::atomic<int> total_{0};
+};
+
+inline Options quiet_in(const std::string& dir, int jobs = 1) {
+  Options o;
+  o.jobs = jobs;
+  o.quiet = true;
+  o.out_dir = dir;
+  return o;
+}
+
+}  // namespace sprawl::opt::testing

@@ -1,0 +1,273 @@
+// Optimize spec files: what is accepted, the canonical form, and bad input as InputError naming
+// the file and the key (optimize/spec.h).
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "optimize/spec.h"
+#include "optimize_test_util.h"
+
+namespace sprawl::opt {
+namespace {
+
+using nlohmann::json;
+using testing::ScratchDir;
+using testing::write_file;
+
+// Accepts the paths a tiny scenario has; the message lists them, like the CLI's validator.
+void validator(const std::string& path) {
+  static const std::vector<std::string> known = {"hip.stiffness", "hip.damping", "battery.x", "battery.mass",
+                                                 "gait.stride_period", "simulation.duration", "simulation.dt"};
+  for (const auto& k : known)
+    if (k == path) return;
+  throw InputError("", "", "unknown parameter path '" + path + "'");
+}
+
+json good_spec() {
+  return json::parse(R"({
+    "name": "fastest_stable",
+    "base": {"design": "design.json", "set": {"gait.stride_period": 0.13}},
+    "variables": [{"path": "hip.stiffness", "bounds": [0.05, 0.25], "unit": "N*m/rad"},
+                  {"path": "battery.x", "bounds": [-0.1, 0.03], "unit": "m"}],
+    "objective": {"maximize": "speed"},
+    "constraints": [{"response": "period1", "equals": true},
+                    {"response": "status_ok", "equals": true},
+                    {"response": "speed_min", "min": 0.1, "tolerance": 0.01}],
+    "couple": {"hip.damping": {"scale": 0.0046, "of": "hip.stiffness"}},
+    "algorithm": "LN_COBYLA",
+    "max_evaluations": 150,
+    "seed": 1,
+    "simulation": {"duration": 3.0}
+  })");
+}
+
+class SpecFile : public ::testing::Test {
+ protected:
+  void SetUp() override { write_file(dir_ / "design.json", "{}"); }
+  std::string write(const json& spec) {
+    write_file(dir_ / "opt.json", spec.dump());
+    return dir_ / "opt.json";
+  }
+  // The InputError that loading `spec` throws; fails the test if it loads.
+  InputError error_of(const json& spec) {
+    const std::string file = write(spec);
+    try {
+      load_spec(file, validator);
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), file);
+      return e;
+    }
+    ADD_FAILURE() << "accepted: " << spec.dump();
+    return InputError("", "", "");
+  }
+  ScratchDir dir_;
+};
+
+TEST_F(SpecFile, GoodSpecLoadsWithDefaultsAndCanonicalForm) {
+  const Spec s = load_spec(write(good_spec()), validator);
+  EXPECT_EQ(s.name, "fastest_stable");
+  EXPECT_EQ(s.base_design, dir_ / "design.json");
+  ASSERT_EQ(s.variables.size(), 2u);
+  EXPECT_EQ(s.variables[0].path, "hip.stiffness");
+  EXPECT_DOUBLE_EQ(s.variables[0].start, 0.15);  // the midpoint
+  EXPECT_TRUE(s.maximize);
+  EXPECT_EQ(s.objective, "speed");
+  ASSERT_EQ(s.constraints.size(), 2u);  // status_ok is implied, not a constraint of its own
+  EXPECT_EQ(s.constraints[0].label, "period1==true");
+  EXPECT_EQ(s.constraints[1].label, "speed_min>=0.1");
+  EXPECT_EQ(s.constraints[1].tolerance, 0.01);
+  ASSERT_EQ(s.couple.size(), 1u);
+  EXPECT_EQ(s.couple[0].variable, 0);
+  EXPECT_TRUE(s.native_constraints());
+  EXPECT_FALSE(s.multistart);
+  EXPECT_EQ(s.max_evaluations, 150);
+  EXPECT_EQ(s.xtol_rel, 1e-4);
+  EXPECT_EQ(s.ftol_rel, 0);
+  EXPECT_EQ(s.max_time_s, 0);
+  EXPECT_EQ(s.simulation["duration"], 3.0);
+  EXPECT_EQ(s.hash.size(), 16u);
+  EXPECT_EQ(s.canonical["algorithm"], "LN_COBYLA");
+  EXPECT_EQ(s.canonical["constraints"].size(), 2u);
+
+  // The hash ignores the name and the budget, not the rest.
+  json renamed = good_spec();
+  renamed["name"] = "other";
+  renamed["max_evaluations"] = 300;
+  renamed["max_time_s"] = 60;
+  EXPECT_EQ(load_spec(write(renamed), validator).hash, s.hash);
+  json moved = good_spec();
+  moved["variables"][1]["bounds"] = {-0.1, 0.02};
+  EXPECT_NE(load_spec(write(moved), validator).hash, s.hash);
+  write_file(dir_ / "design.json", "{\"battery\": {}}");
+  EXPECT_NE(load_spec(write(good_spec()), validator).hash, s.hash);
+}
+
+TEST_F(SpecFile, MultistartNeedsStartsAndALocalAlgorithm) {
+  json spec = good_spec();
+  spec["algorithm"] = "MULTISTART:LN_SBPLX";
+  spec["starts"] = 5;
+  const Spec s = load_spec(write(spec), validator);
+  EXPECT_TRUE(s.multistart);
+  EXPECT_EQ(s.nlopt_algorithm, "LN_SBPLX");
+  EXPECT_EQ(s.starts, 5);
+  EXPECT_FALSE(s.native_constraints());
+
+  spec.erase("starts");
+  EXPECT_EQ(error_of(spec).key(), "starts");
+  spec["starts"] = 0;
+  EXPECT_EQ(error_of(spec).key(), "starts");
+  spec["starts"] = 200;  // more starts than evaluations
+  EXPECT_EQ(error_of(spec).key(), "max_evaluations");
+  spec["starts"] = 5;
+  spec["algorithm"] = "MULTISTART:GN_DIRECT_L";
+  EXPECT_EQ(error_of(spec).key(), "algorithm");
+  spec["algorithm"] = "MULTISTART:LN_SBPLX";
+  spec["variables"][0]["start"] = 0.1;
+  EXPECT_EQ(error_of(spec).key(), "variables[0].start");
+  json single = good_spec();
+  single["starts"] = 3;
+  EXPECT_EQ(error_of(single).key(), "starts");
+}
+
+TEST_F(SpecFile, UnknownKeysAreErrors) {
+  json top = good_spec();
+  top["max_evals"] = 10;
+  const InputError e = error_of(top);
+  EXPECT_EQ(e.key(), "max_evals");
+  EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos);
+  EXPECT_NE(std::string(e.what()).find("opt.json"), std::string::npos);
+
+  json var = good_spec();
+  var["variables"][1]["step"] = 0.01;
+  EXPECT_EQ(error_of(var).key(), "variables[1].step");
+  json con = good_spec();
+  con["constraints"][0]["tol"] = 0;
+  EXPECT_EQ(error_of(con).key(), "constraints[0].tol");
+  json base = good_spec();
+  base["base"]["sett"] = json::object();
+  EXPECT_EQ(error_of(base).key(), "base.sett");
+  json couple = good_spec();
+  couple["couple"]["hip.damping"]["offset"] = 0;
+  EXPECT_EQ(error_of(couple).key(), "couple.hip.damping.offset");
+  json objective = good_spec();
+  objective["objective"] = {{"maximise", "speed"}};
+  EXPECT_EQ(error_of(objective).key(), "objective.maximise");
+}
+
+TEST_F(SpecFile, BadBoundsAreErrors) {
+  for (const json& bounds : {json{0.25, 0.05}, json{0.1, 0.1}, json{0.1}, json{0.1, "x"}, json("0.1"), json{0.1, 0.2, 0.3}}) {
+    json spec = good_spec();
+    spec["variables"][0]["bounds"] = bounds;
+    const std::string key = error_of(spec).key();
+    EXPECT_EQ(key.rfind("variables[0].bounds", 0), 0u) << bounds.dump() << " -> " << key;
+  }
+  json spec = good_spec();
+  spec["variables"][0]["bounds"] = {0.25, 0.05};
+  EXPECT_NE(std::string(error_of(spec).what()).find("lo < hi"), std::string::npos);
+  spec["variables"][0]["bounds"] = {0.2, 0.8};
+  spec["variables"][0]["integer"] = true;  // no integer in [0.2, 0.8]
+  EXPECT_EQ(error_of(spec).key(), "variables[0].bounds");
+  spec["variables"][0]["integer"] = false;
+  spec["variables"][0]["start"] = 0.9;  // outside
+  EXPECT_EQ(error_of(spec).key(), "variables[0].start");
+}
+
+TEST_F(SpecFile, UnknownAlgorithmIsAnError) {
+  for (const json& a : {json("GN_DIRECT"), json("LD_LBFGS"), json("ln_sbplx"), json(3), json("MULTISTART:")}) {
+    json spec = good_spec();
+    spec["algorithm"] = a;
+    const InputError e = error_of(spec);
+    EXPECT_EQ(e.key(), "algorithm") << a.dump();
+  }
+  json spec = good_spec();
+  spec["algorithm"] = "LD_LBFGS";
+  EXPECT_NE(std::string(error_of(spec).what()).find("GN_DIRECT_L"), std::string::npos);  // lists the choices
+  spec["algorithm"] = "LN_BOBYQA";
+  spec["variables"].erase(1);  // NLopt's BOBYQA needs 2 variables
+  spec["couple"] = json::object();
+  EXPECT_EQ(error_of(spec).key(), "algorithm");
+}
+
+TEST_F(SpecFile, UnknownPathsAreRejectedByTheValidator) {
+  json var = good_spec();
+  var["variables"][0]["path"] = "hip.stifness";
+  const InputError e = error_of(var);
+  EXPECT_EQ(e.key(), "variables[0].path");
+  EXPECT_NE(std::string(e.what()).find("unknown parameter path 'hip.stifness'"), std::string::npos) << e.what();
+  json couple = good_spec();
+  couple["couple"] = {{"hip.dampin", {{"scale", 1}, {"of", "hip.stiffness"}}}};
+  EXPECT_EQ(error_of(couple).key(), "couple.hip.dampin");
+  json base = good_spec();
+  base["base"]["set"]["gait.period"] = 0.1;
+  EXPECT_EQ(error_of(base).key(), "base.set.gait.period");
+  json sim = good_spec();
+  sim["simulation"]["durration"] = 3.0;
+  EXPECT_EQ(error_of(sim).key(), "simulation.durration");
+  // Without a validator every path is accepted.
+  EXPECT_NO_THROW(load_spec(write(sim), nullptr));
+}
+
+TEST_F(SpecFile, EmptyOrMissingVariablesAreErrors) {
+  json empty = good_spec();
+  empty["variables"] = json::array();
+  empty["couple"] = json::object();
+  EXPECT_EQ(error_of(empty).key(), "variables");
+  json missing = good_spec();
+  missing.erase("variables");
+  EXPECT_EQ(error_of(missing).key(), "variables");
+  json not_array = good_spec();
+  not_array["variables"] = {{"path", "hip.stiffness"}};
+  EXPECT_EQ(error_of(not_array).key(), "variables");
+}
+
+TEST_F(SpecFile, OtherBadValuesAreErrors) {
+  const auto key_of = [&](const std::function<void(json&)>& change) {
+    json spec = good_spec();
+    change(spec);
+    return error_of(spec).key();
+  };
+  EXPECT_EQ(key_of([](json& s) { s["objective"] = {{"maximize", "speed"}, {"minimize", "speed"}}; }), "objective");
+  EXPECT_EQ(key_of([](json& s) { s["objective"] = {{"maximize", 3}}; }), "objective.maximize");
+  EXPECT_EQ(key_of([](json& s) { s["constraints"][0]["min"] = 1; }), "constraints[0]");  // equals and min
+  EXPECT_EQ(key_of([](json& s) { s["constraints"][0] = {{"response", "period1"}}; }), "constraints[0]");
+  EXPECT_EQ(key_of([](json& s) { s["constraints"][0]["equals"] = "yes"; }), "constraints[0].equals");
+  EXPECT_EQ(key_of([](json& s) { s["constraints"][2]["tolerance"] = -1; }), "constraints[2].tolerance");
+  EXPECT_EQ(key_of([](json& s) { s["constraints"][1]["equals"] = false; }), "constraints[1]");  // status_ok
+  EXPECT_EQ(key_of([](json& s) { s["constraints"].push_back({{"response", "period1"}, {"equals", true}}); }),
+            "constraints[3]");  // a repeat
+  EXPECT_EQ(key_of([](json& s) { s["couple"]["hip.damping"]["of"] = "battery.mass"; }), "couple.hip.damping.of");
+  EXPECT_EQ(key_of([](json& s) { s["couple"] = {{"battery.x", {{"scale", 1}, {"of", "hip.stiffness"}}}}; }),
+            "couple.battery.x");  // already a variable
+  EXPECT_EQ(key_of([](json& s) { s["base"]["set"]["hip.stiffness"] = 0.1; }), "variables[0].path");  // set twice
+  EXPECT_EQ(key_of([](json& s) { s["max_evaluations"] = 0; }), "max_evaluations");
+  EXPECT_EQ(key_of([](json& s) { s["max_evaluations"] = 1.5; }), "max_evaluations");
+  EXPECT_EQ(key_of([](json& s) { s["max_time_s"] = -1; }), "max_time_s");
+  EXPECT_EQ(key_of([](json& s) { s["xtol_rel"] = "small"; }), "xtol_rel");
+  EXPECT_EQ(key_of([](json& s) { s["seed"] = -1; }), "seed");
+  EXPECT_EQ(key_of([](json& s) { s["simulation"]["duration"] = 0; }), "simulation.duration");
+  EXPECT_EQ(key_of([](json& s) { s["base"]["design"] = "missing.json"; }), "base.design");
+  EXPECT_EQ(key_of([](json& s) { s["variables"][0]["integer"] = 1; }), "variables[0].integer");
+  EXPECT_EQ(key_of([](json& s) { s["variables"][0]["path"] = ""; }), "variables[0].path");
+  EXPECT_EQ(key_of([](json& s) { s = json::array(); }), "");
+}
+
+TEST_F(SpecFile, FileErrorsNameTheFile) {
+  try {
+    load_spec(dir_ / "nope.json", validator);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), dir_ / "nope.json");
+  }
+  write_file(dir_ / "bad.json", "{\"variables\": [");
+  try {
+    load_spec(dir_ / "bad.json", validator);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), dir_ / "bad.json");
+    EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace sprawl::opt
