@@ -12,6 +12,7 @@
 #include "core/trajectory_io.h"
 #include "physics_bullet/robot_sim.h"
 #include "physics_bullet/run.h"
+#include "apps/stability.h"
 
 #ifndef SPRAWL_DATA_DIR
 #define SPRAWL_DATA_DIR ""
@@ -32,6 +33,7 @@ struct SimulateArgs {
   std::string design, out, trajectory;
   std::vector<std::string> sets;
   double duration = 0;
+  bool stability = false;
 };
 
 struct StepArgs {
@@ -67,12 +69,17 @@ int run_simulate() {
   std::string source;
   std::vector<std::string> sets = g_sim.sets;
   if (g_sim.duration > 0) sets.push_back("simulation.duration=" + std::to_string(g_sim.duration));
+  if (g_sim.stability) sets.push_back("simulation.stability=true");
   const Scenario s = resolve_design(g_sim.design, sets, &source);
   const RunResult r = run_scenario(s);
   nlohmann::ordered_json summary;
   summary["design"] = source;
   const nlohmann::ordered_json metrics = run_summary(r, s);
   for (auto it = metrics.begin(); it != metrics.end(); ++it) summary[it.key()] = *it;
+  if (s.simulation.stability) {
+    const nlohmann::ordered_json st = stability_summary(s, 0);
+    for (auto it = st.begin(); it != st.end(); ++it) summary[it.key()] = *it;
+  }
   summary["scenario"] = scenario_to_json(s);
   if (!g_sim.trajectory.empty()) {
     std::ofstream out(g_sim.trajectory);
@@ -184,6 +191,9 @@ void register_commands(CLI::App& app) {
   g_sim_cmd->add_option("--duration", g_sim.duration, "simulated time [s] (overrides simulation.duration)")
       ->check(CLI::PositiveNumber);
   g_sim_cmd->add_option("--out", g_sim.out, "write the summary JSON here (default: stdout)");
+  g_sim_cmd->add_flag("--stability", g_sim.stability,
+                      "also compute the gait's Floquet multipliers and its disturbance rejection "
+                      "(simulation.stability; about 20 stride-map runs' worth of time)");
   g_sim_cmd->add_option("--trajectory", g_sim.trajectory,
                         "write the recorded trajectory as CSV (columns and units: docs/trajectory.md)");
 

@@ -2,6 +2,7 @@
 
 #include "apps/commands.h"
 #include "core/scenario_io.h"
+#include "apps/stability.h"
 #include "physics_bullet/run.h"
 
 namespace sprawl::cli {
@@ -20,6 +21,11 @@ doe::Evaluator make_simulation_evaluator(const std::string& base_design) {
     for (auto it = summary.begin(); it != summary.end(); ++it) {
       if (it.key() == "units" || it.key() == "status" || it.key() == "failure_reason") continue;
       if (it->is_number() || it->is_boolean() || it->is_null()) rec.responses[it.key()] = *it;
+    }
+    if (s.simulation.stability && r.metrics.status == "ok") {
+      const nlohmann::ordered_json stab = stability_summary(s, 1);
+      for (auto it = stab.begin(); it != stab.end(); ++it)
+        if (it->is_number() || it->is_null()) rec.responses[it.key()] = *it;
     }
     const std::string& st = r.metrics.status;
     if (st == "ok") {

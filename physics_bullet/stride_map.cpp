@@ -85,20 +85,25 @@ std::vector<std::string> reduced_names() {
 }
 
 Eigen::VectorXd reduced_steps() {
+  // The map is only piecewise smooth: contacts start and end on the step grid, so a perturbation
+  // far below the state change of one time step sees that quantisation, not the derivative
+  // (measured: steps 100x smaller left the fixed-point residual at ~300 steps and moved the
+  // largest multiplier from 0.90 to 1.89 on the same gait). These steps are about 1 % of each
+  // quantity's range over a stride.
   Eigen::VectorXd h(kReducedDim);
   int k = 0;
-  h[k++] = 1e-6;
-  h[k++] = 1e-5;
-  h[k++] = 1e-5;
-  for (int i = 0; i < 3; ++i) h[k++] = 1e-5;
-  for (int i = 0; i < 3; ++i) h[k++] = 1e-4;
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-5;
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-7;
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-4;
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-5;
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1.0;
-  h[k++] = 1e-5;
-  h[k++] = 1e-5;
+  h[k++] = 1e-4;                                  // z [m]
+  h[k++] = 1e-3;                                  // roll [rad]
+  h[k++] = 1e-3;                                  // pitch [rad]
+  for (int i = 0; i < 3; ++i) h[k++] = 1e-3;      // velocity [m/s]
+  for (int i = 0; i < 3; ++i) h[k++] = 1e-2;      // angular velocity [rad/s]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-3;  // hip angles [rad]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-5;  // rod extensions [m]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-2;  // hip rates [rad/s]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-3;  // rod rates [m/s]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 100.0; // pressures [Pa]
+  h[k++] = 1e-3;                                  // tether filter [m/s]
+  h[k++] = 1e-3;
   return h;
 }
 

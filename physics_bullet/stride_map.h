@@ -26,8 +26,9 @@ constexpr int kReducedDim = 41;
 Eigen::VectorXd reduce_state(const SimState& st);
 SimState expand_state(const Eigen::VectorXd& r, const SimState& reference);
 std::vector<std::string> reduced_names();
-// Finite-difference steps per component: small against each quantity's scale, large against
-// round-off (1e-6 m, 1e-5 rad, 1e-5 m/s, 1e-4 rad/s, 1e-7 m for rods, 1 Pa).
+// Finite-difference steps per component, about 1 % of each quantity's range over a stride
+// (0.1 mm, 1 mrad, 1 mm/s, 0.01 rad/s, 10 um for rods, 100 Pa): large against the
+// quantisation of contact events on the step grid, small against the orbit (stride_map.cpp).
 Eigen::VectorXd reduced_steps();
 
 class StrideMap {

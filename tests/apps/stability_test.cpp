@@ -1,0 +1,50 @@
+// Stability measures of real robot configurations (simulate --stability): a robustly stable
+// period-1 gait, the fastest period-1 gait on the nose-dive boundary, and an irregular gait.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+nlohmann::json stability_of(const std::string& sets) {
+  const std::string cmd = std::string(SPRAWL_CLI) + " simulate " + SPRAWL_SOURCE_DIR +
+                          "/data/designs/outdoor_sprawl.json --stability " + sets + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  if (p) pclose(p);
+  return nlohmann::json::parse(out);
+}
+
+TEST(Stability, StablePeriodOneGaitHasMultipliersInsideTheUnitCircle) {
+  // Outdoor Sprawl with 0.175 N*m/rad hips: period-1 in the hip-stiffness study.
+  const auto j = stability_of("--set hip.stiffness=0.175 --set hip.damping=8.05e-4");
+  ASSERT_TRUE(j["period1"].get<bool>());
+  EXPECT_LT(j["floquet_max"].get<double>(), 0.9);
+  EXPECT_LT(j["floquet_fixed_point_residual"].get<double>(), 1.0);  // x0 is on the orbit
+  EXPECT_EQ(j["disturbance_survived"].get<double>(), 1.0);
+}
+
+TEST(Stability, BoundaryGaitIsNearlyNeutralAndTrips) {
+  // The fastest period-1 point of the optimizer without a margin: next to the nose-dive region.
+  const auto j = stability_of("--set hip.stiffness=0.0902 --set hip.damping=4.15e-4 "
+                              "--set legs.intersection.x=0.066 --set legs.intersection.z=0.2157");
+  ASSERT_TRUE(j["period1"].get<bool>());
+  EXPECT_GT(j["floquet_max"].get<double>(), 0.8);
+  EXPECT_LT(j["disturbance_survived"].get<double>(), 1.0);  // small knocks make it nose-dive
+}
+
+TEST(Stability, IrregularGaitHasAMultiplierOutsideTheUnitCircle) {
+  const auto j = stability_of("");  // the outdoor robot before the redesign: not period-1
+  ASSERT_FALSE(j["period1"].get<bool>());
+  EXPECT_GT(j["floquet_max"].get<double>(), 1.0);
+  EXPECT_GT(j["floquet_fixed_point_residual"].get<double>(), 1.0);
+}
+
+}  // namespace
