@@ -11,9 +11,17 @@
 
 namespace {
 
+// The outdoor Sprawl with the first-estimate parameters these configurations were measured on
+// (pinned here, so that recalibrating the shipped designs does not move the tests).
+const char* kOutdoor =
+    " --set battery.mass=0.1 --set pneumatics.p_max=3e5 --set pneumatics.tau=0.02 --set tether.c=0.3"
+    " --set contact.friction.v_s=0.3 --set contact.friction.v_t=0.6 --set gait.duty=0.5 --set legs.splay_deg=20"
+    " --set body.com_x=-0.012 --set legs.intersection.x=0.04 --set legs.intersection.z=0.10"
+    " --set hip.stiffness=0.25 --set hip.damping=0.00115 --set simulation.duration=3 --set simulation.transient=1 ";
+
 nlohmann::json stability_of(const std::string& sets) {
   const std::string cmd = std::string(SPRAWL_CLI) + " simulate " + SPRAWL_SOURCE_DIR +
-                          "/data/designs/outdoor_sprawl.json --stability " + sets + " 2>/dev/null";
+                          "/data/designs/outdoor_sprawl.json --stability " + kOutdoor + sets + " 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
