@@ -51,7 +51,7 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
   }
   d.close();
   std::ofstream g(gp);
-  g << "set terminal png size 900,560\nset output 'convergence.png'\n"
+  g << "set terminal png size 900,560 noenhanced\nset output 'convergence.png'\n"
     << "set title \"" << spec.name << ": " << spec.algorithm << ", " << (spec.maximize ? "maximize " : "minimize ")
     << spec.objective << "\"\nset xlabel 'evaluation'\nset ylabel '" << spec.objective << "'\nset grid\n"
     << "set key bottom right\n"
