@@ -34,6 +34,8 @@ doe::Evaluator make_simulation_evaluator(const std::string& base_design) {
       rec.status = "unstable";
     } else if (st == "nonfinite") {
       rec.status = "nonfinite";
+    } else if (st == "timeout") {
+      rec.status = "timeout";
     } else {
       rec.status = "failed";
     }

@@ -158,6 +158,8 @@ struct Simulation {
   double perturbation = 0.0;   // std. dev. of the initial forward velocity [m/s]
   double drop_height = 0.002;  // feet start this far above the ground [m]
   double flip_deg = 60.0;      // |roll| or |pitch| beyond this ends the run as a flip [deg]
+  double max_wall_s = 0.0;     // wall-clock limit of one run, 0 = none [s]; a run over it ends as
+                               // "timeout" (machine-dependent: for studies, not for results)
   bool stability = false;      // also compute Floquet multipliers and disturbance rejection
   int disturbance_trials = 6;  // seeded disturbances when `stability` is on
 };
@@ -288,6 +290,7 @@ template <class V> void visit(V& v, Simulation& s) {
   v.num("perturbation", s.perturbation, "m/s", Range::non_negative());
   v.num("drop_height", s.drop_height, "m", Range::non_negative());
   v.num("flip_deg", s.flip_deg, "deg", {0, 180, true, false});
+  v.num("max_wall_s", s.max_wall_s, "s", Range::non_negative());
   v.flag("stability", s.stability);
   v.integer("disturbance_trials", s.disturbance_trials, "-", {0, 1000, false, false});
 }

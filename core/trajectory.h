@@ -50,7 +50,7 @@ struct Trajectory {
   double body_weight = 0;      // total robot weight m*g [N], to normalise forces
   std::vector<Sample> samples; // at the record rate, t increasing, first at t = 0
   std::vector<Sample> strobe;  // one sample at each stride start t = k * stride_period, k = 0, 1, ...
-  std::string status = "ok";   // "ok", or why the run ended early: "flip", "nonfinite"
+  std::string status = "ok";   // "ok", or why the run ended early: "flip", "nonfinite", "timeout"
   double end_time = 0;         // time the run ended [s]
   long steps = 0;              // integration steps taken
 };

@@ -5,6 +5,7 @@
 #endif
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -437,7 +438,13 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
   tr.samples.reserve(static_cast<std::size_t>(sim.duration * sim.record_rate) + 2);
   tr.strobe.reserve(static_cast<std::size_t>(sim.duration / s.gait.stride_period) + 2);
   long next_sample = 0, next_strobe = 0;
+  const auto wall_start = std::chrono::steady_clock::now();
   for (long n = 0; n <= total_steps; ++n) {
+    if (sim.max_wall_s > 0 && n % 2000 == 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() > sim.max_wall_s) {
+      tr.status = "timeout";
+      break;
+    }
     const double t = rs.time();
     // Forces are those acting over [t, t + dt); sample after computing them, before integrating.
     rs.impl_->compute_forces();

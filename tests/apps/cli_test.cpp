@@ -144,6 +144,26 @@ TEST(Cli, DoeRunsAStudyAndAnalyzeReadsIt) {
   EXPECT_THAT(a.out, HasSubstr("gait.stride_period"));
 }
 
+TEST(Cli, RunOverItsWallTimeLimitIsATimeoutRowNotAStop) {
+  const std::string dir = ::testing::TempDir() + "/doe_timeout";
+  const std::string study = write_temp("timeout_study.json", R"({
+    "name": "timeout",
+    "factors": [{"path": "gait.stride_period", "unit": "s", "levels": [0.10, 0.13]}],
+    "design": {"type": "full_factorial"},
+    "responses": ["speed"],
+    "simulation": {"duration": 1.6, "transient": 0.8, "max_wall_s": 1e-9}})");
+  std::system(("rm -rf " + dir).c_str());
+  const Result r = run("doe " + study + " --out " + dir + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(dir + "/results.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["rows"].size(), 2u);
+  for (const auto& row : j["rows"]) {
+    EXPECT_EQ(row["status"], "timeout");
+    EXPECT_THAT(row["failure_reason"].get<std::string>(), HasSubstr("timeout"));
+  }
+}
+
 TEST(Cli, BadStudyExitsTwoNamingTheKey) {
   const Result path = run("doe " + write_temp("bad_path.json", R"({"name": "b",
     "factors": [{"path": "hip.stifness", "unit": "N*m/rad", "levels": [0.05, 0.1]}],
