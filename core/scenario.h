@@ -141,6 +141,8 @@ struct Battery {
 struct Ground {
   std::string shape = "plane";
   double incline_deg = 0.0;  // slope about the world y axis, positive = uphill for +x [deg]
+  double step_x = 0.0;       // a step in the ground at world x = step_x [m] (flat ground only)
+  double step_height = 0.0;  // its height, + up / - down for x > step_x; 0 = no step [m]
 };
 
 struct Environment {
@@ -161,7 +163,7 @@ struct Simulation {
   double max_wall_s = 0.0;     // wall-clock limit of one run, 0 = none [s]; a run over it ends as
                                // "timeout" (machine-dependent: for studies, not for results)
   bool stability = false;      // also compute Floquet multipliers and disturbance rejection
-  int disturbance_trials = 6;  // seeded disturbances when `stability` is on
+  int disturbance_trials = 8;  // seeded disturbances when `stability` is on
 };
 
 struct Scenario {
@@ -275,6 +277,8 @@ template <class V> void visit(V& v, Battery& b) {
 template <class V> void visit(V& v, Ground& g) {
   v.choice("shape", g.shape, {"plane"});
   v.num("incline_deg", g.incline_deg, "deg", Range::open(-60, 60));
+  v.num("step_x", g.step_x, "m", Range::any());
+  v.num("step_height", g.step_height, "m", {-0.05, 0.05, false, false});
 }
 template <class V> void visit(V& v, Environment& e) {
   v.num("gravity", e.gravity, "m/s^2", Range::non_negative());

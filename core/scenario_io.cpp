@@ -303,6 +303,13 @@ void validate_scenario(const Scenario& s, const std::string& source) {
   if (f.v_t <= f.v_s)
     throw InputError(source, "contact.friction.v_t",
                      "got " + std::to_string(f.v_t) + ", expected more than v_s = " + std::to_string(f.v_s));
+  if (s.environment.ground.step_height != 0.0 && s.environment.ground.incline_deg != 0.0)
+    throw InputError(source, "environment.ground.step_height",
+                     "a step needs flat ground: set environment.ground.incline_deg to 0");
+  if (s.environment.ground.step_height != 0.0 && s.environment.ground.step_x < 0.15)
+    throw InputError(source, "environment.ground.step_x",
+                     "got " + std::to_string(s.environment.ground.step_x) +
+                         ", expected at least 0.15 m: the step must lie ahead of the robot's start at x = 0");
   const Legs& l = s.legs;
   const double point_inertia = l.mass * l.com_distance * l.com_distance +
                                s.piston.moving_mass * l.length * l.length;

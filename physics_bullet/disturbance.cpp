@@ -11,7 +11,9 @@
 namespace sprawl {
 namespace {
 
-constexpr const char* kKinds[] = {"push_forward", "push_back", "push_left", "push_right", "push_down", "state"};
+constexpr const char* kKinds[] = {"push_forward", "push_back", "push_left",  "push_right",
+                                  "push_down",    "state",     "step_up",    "step_down"};
+constexpr int kKindCount = 8;
 
 double uniform(std::mt19937_64& rng) { return (static_cast<double>(rng() >> 11) + 0.5) / 9007199254740992.0; }
 double normal(std::mt19937_64& rng) {
@@ -75,12 +77,19 @@ DisturbanceResult disturbance_rejection(const RobotModel& model, const Disturban
   double recovery_sum = 0;
   for (int t = 0; t < o.trials; ++t) {
     DisturbanceTrial trial;
-    trial.kind = kKinds[t % 6];
+    trial.kind = kKinds[t % kKindCount];
     const double scale = 0.5 + 0.5 * uniform(rng);
     SimState st = settled;
     const double psi = heading_of(st);
     const double push = scale * o.push_speed;
-    if (trial.kind == "state") {
+    RobotModel trial_model = model;
+    if (trial.kind == "step_up" || trial.kind == "step_down") {
+      // A step across the path, just ahead of the front feet.
+      Ground& g = trial_model.scenario.environment.ground;
+      g.step_x = st.pos[0] + 0.12;
+      g.step_height = (trial.kind == "step_up" ? 1.0 : -1.0) * scale * o.step_height;
+      trial.magnitude = g.step_height;
+    } else if (trial.kind == "state") {
       Eigen::VectorXd r = reduce_state(st);
       for (int j = 0; j < r.size(); ++j) r[j] += scale * o.state_scale * 10.0 * h[j] * normal(rng);
       st = expand_state(r, settled);
@@ -98,7 +107,7 @@ DisturbanceResult disturbance_rejection(const RobotModel& model, const Disturban
       trial.magnitude = push;
     }
     std::vector<Stride> after;
-    trial.status = run_strides(model, st, o.strides_after, steps, &after);
+    trial.status = run_strides(trial_model, st, o.strides_after, steps, &after);
     if (trial.status == "ok") {
       bool hit = false;
       double tail = 0;

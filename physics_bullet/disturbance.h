@@ -3,6 +3,8 @@
 //   push_forward / push_back / push_left / push_right: the body's velocity changes by
 //       +-push_speed [m/s] along the heading or across it (a shove);
 //   push_down: the body's vertical velocity changes by -push_speed (a drop);
+//   step_up / step_down: a step of +-step_height [m] in the ground across the path, 0.12 m ahead
+//       of the body COM (just ahead of the front feet);
 //   state: every reduced state component (physics_bullet/stride_map.h) perturbed by a seeded
 //       N(0, 1) times `state_scale` times 10 finite-difference steps (about 1 mm, 0.6 deg,
 //       1 cm/s, 0.1 rad/s, 0.1 mm, 1 kPa);
@@ -27,6 +29,7 @@ struct DisturbanceOptions {
   std::uint64_t seed = 1;
   double push_speed = 0.15;    // [m/s]
   double state_scale = 1.0;    // [-]
+  double step_height = 0.005;  // [m], about a tenth of the hip height
   int settle_strides = 15;     // strides run before the first disturbance
   int strides_after = 12;      // strides run after it
   double recovery_tol = 0.05;  // [-] relative to the undisturbed mean stride speed
@@ -34,7 +37,7 @@ struct DisturbanceOptions {
 
 struct DisturbanceTrial {
   std::string kind;
-  double magnitude = 0;       // [m/s] for pushes, [-] scale for state
+  double magnitude = 0;       // [m/s] for pushes, [-] scale for state, [m] for steps
   bool survived = false;
   std::string status;         // "ok" or the failure ("flip", "nonfinite", "nose_dive", "stall")
   int recovery_strides = -1;  // strides after the disturbance until recovered; -1: never

@@ -14,6 +14,7 @@
 #include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 #include <BulletCollision/CollisionDispatch/btCollisionWorld.h>
 #include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
 #include <BulletCollision/CollisionShapes/btStaticPlaneShape.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -73,6 +74,8 @@ struct RobotSim::Impl {
   btCollisionWorld collision_world{&dispatcher, &broadphase, &collision_config};
   std::unique_ptr<btStaticPlaneShape> ground_shape;
   btCollisionObject ground;
+  std::unique_ptr<btBoxShape> step_shape;  // the raised side of a step in the ground, if any
+  btCollisionObject step;
   btSphereShape foot_shape{1.0}, corner_shape{1.0};
   std::array<btCollisionObject, kSpheres> spheres;
 
@@ -128,11 +131,24 @@ struct RobotSim::Impl {
     const double a = s().environment.ground.incline_deg * kDeg;
     ground_normal = Eigen::Vector3d(-std::sin(a), 0.0, std::cos(a));
     gravity = Eigen::Vector3d(0, 0, -s().environment.gravity);
-    ground_shape = std::make_unique<btStaticPlaneShape>(bt(ground_normal), 0.0);
+    // A step: the plane is the lower level, a large static box the upper one.
+    const Ground& g = s().environment.ground;
+    const double low = std::min(0.0, g.step_height), high = std::max(0.0, g.step_height);
+    ground_shape = std::make_unique<btStaticPlaneShape>(bt(ground_normal), low);
     ground.setCollisionShape(ground_shape.get());
     ground.setCollisionFlags(ground.getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
     ground.setUserIndex(-1);
     collision_world.addCollisionObject(&ground, kGroundGroup, kSphereGroup);
+    if (g.step_height != 0.0) {
+      constexpr double kHalf = 50.0;  // [m] half extent of the raised side's box
+      step_shape = std::make_unique<btBoxShape>(btVector3(kHalf, kHalf, 0.5 * (high - low) + 0.5));
+      const double cx = g.step_height > 0 ? g.step_x + kHalf : g.step_x - kHalf;
+      step.setCollisionShape(step_shape.get());
+      step.setWorldTransform(btTransform(btQuaternion::getIdentity(), btVector3(cx, 0, high - 0.5 * (high - low) - 0.5)));
+      step.setCollisionFlags(step.getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+      step.setUserIndex(-1);
+      collision_world.addCollisionObject(&step, kGroundGroup, kSphereGroup);
+    }
     for (int k = 0; k < kSpheres; ++k) {
       spheres[k].setCollisionShape(k < kLegs ? static_cast<btCollisionShape*>(&foot_shape) : &corner_shape);
       spheres[k].setUserIndex(k);
@@ -206,7 +222,7 @@ struct RobotSim::Impl {
     std::array<Eigen::Vector3d, kSpheres> normal, point;
     for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
       btPersistentManifold* man = dispatcher.getManifoldByIndexInternal(m);
-      const bool sphere_is_a = man->getBody0() != &ground;
+      const bool sphere_is_a = man->getBody0()->getUserIndex() >= 0;  // ground objects have index -1
       const int k = (sphere_is_a ? man->getBody0() : man->getBody1())->getUserIndex();
       for (int p = 0; p < man->getNumContacts(); ++p) {
         const btManifoldPoint& pt = man->getContactPoint(p);
