@@ -1,14 +1,5 @@
 #include "doe/journal.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
-#include <fstream>
-#include <stdexcept>
-
 #include "core/error.h"
 
 namespace sprawl::doe {
@@ -18,10 +9,6 @@ namespace {
 using nlohmann::json;
 
 constexpr int kJournalVersion = 1;
-
-[[noreturn]] void system_failure(const std::string& what, const std::string& path) {
-  throw std::runtime_error(what + " '" + path + "': " + std::strerror(errno));
-}
 
 std::string header_line(const Study& study) {
   nlohmann::ordered_json h = {{"journal", "sprawl-doe"}, {"version", kJournalVersion}, {"study", study.name},
@@ -45,50 +32,19 @@ void check_header(const std::string& path, const std::string& line, const Study&
 }  // namespace
 
 Journal::Journal(const std::string& path, const Study& study, bool quiet)
-    : path_(path), records_(study.runs()) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) system_failure("cannot open journal", path);
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd_);
-    throw InputError(path, "", "another process is running this study in the same directory (the journal is locked)");
-  }
-  try {
-    bool need_header = false;
-    const std::size_t valid = read_existing(study, quiet, need_header);
-    if (::ftruncate(fd_, static_cast<off_t>(valid)) != 0) system_failure("cannot truncate journal", path);
-    file_ = ::fdopen(fd_, "a");
-    if (!file_) system_failure("cannot open journal", path);
-    if (need_header) append(header_line(study));
-  } catch (...) {
-    if (file_) std::fclose(file_);
-    else ::close(fd_);
-    throw;
-  }
-}
+    : path_(path),
+      records_(study.runs()),
+      jsonl_(path,
+            {"doe", "another process is running this study in the same directory (the journal is locked)",
+             "its run will be redone"},
+            {[&](const std::string& line) { check_header(path, line, study); },
+             [this](const std::string& line, std::size_t line_no, bool last) {
+               return accept_record(line, line_no, last);
+             },
+             [&] { return header_line(study); }},
+            quiet) {}
 
-Journal::~Journal() { std::fclose(file_); }  // releases the flock
-
-std::size_t Journal::read_existing(const Study& study, bool quiet, bool& need_header) {
-  std::ifstream in(path_, std::ios::binary);
-  std::string line;
-  std::size_t valid = 0;
-  for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
-    const bool terminated = !in.eof();  // getline stops at EOF only when the '\n' is missing
-    const bool last = in.peek() == std::char_traits<char>::eof();
-    if (line_no == 1 && terminated) {
-      check_header(path_, line, study);
-    } else if (line_no == 1 || !(terminated && accept_record(line, line_no, last))) {
-      // A torn line: the kill came mid-write. Drop it; its run is simply done again.
-      if (!quiet)
-        std::fprintf(stderr, "doe: %s: line %zu is incomplete (interrupted write); dropped, its run will be redone\n",
-                     path_.c_str(), line_no);
-      break;
-    }
-    valid += line.size() + 1;
-  }
-  need_header = valid == 0;
-  return valid;
-}
+Journal::~Journal() = default;  // closing the file releases the flock
 
 // Stores a run line; false if it is torn (only allowed on the last line).
 bool Journal::accept_record(const std::string& line, std::size_t line_no, bool last) {
@@ -108,13 +64,6 @@ bool Journal::accept_record(const std::string& line, std::size_t line_no, bool l
     throw InputError(path_, key, "run " + std::to_string(index) + " appears twice: the journal is damaged");
   records_[index] = r;
   return true;
-}
-
-void Journal::append(const std::string& line) {
-  const std::string text = line + "\n";
-  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0 ||
-      ::fsync(fd_) != 0)
-    system_failure("cannot write journal", path_);
 }
 
 }  // namespace sprawl::doe

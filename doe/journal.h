@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "doe/jsonl_journal.h"
 #include "doe/study.h"
 
 namespace sprawl::doe {
@@ -41,17 +42,14 @@ class Journal {
   std::vector<nlohmann::json>& records() { return records_; }
 
   // Appends one line (a JSON object without line breaks) and makes it durable.
-  void append(const std::string& line);
+  void append(const std::string& line) { jsonl_.append(line); }
 
  private:
-  // Reads the existing lines; returns the byte length of the valid prefix.
-  std::size_t read_existing(const Study& study, bool quiet, bool& need_header);
   bool accept_record(const std::string& line, std::size_t line_no, bool last);
 
   std::string path_;
-  int fd_ = -1;
-  std::FILE* file_ = nullptr;
   std::vector<nlohmann::json> records_;
+  JsonlJournal jsonl_;  // last: opening it reads the records through accept_record
 };
 
 }  // namespace sprawl::doe

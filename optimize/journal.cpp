@@ -1,14 +1,5 @@
 #include "optimize/journal.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
-#include <fstream>
-#include <stdexcept>
-
 #include "core/error.h"
 
 namespace sprawl::opt {
@@ -18,10 +9,6 @@ namespace {
 using nlohmann::json;
 
 constexpr int kJournalVersion = 1;
-
-[[noreturn]] void system_failure(const std::string& what, const std::string& path) {
-  throw std::runtime_error(what + " '" + path + "': " + std::strerror(errno));
-}
 
 std::string header_line(const Spec& spec) {
   nlohmann::ordered_json h = {
@@ -44,51 +31,19 @@ void check_header(const std::string& path, const std::string& line, const Spec& 
 
 }  // namespace
 
-EvaluationJournal::EvaluationJournal(const std::string& path, const Spec& spec, bool quiet) : path_(path) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) system_failure("cannot open journal", path);
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd_);
-    throw InputError(path, "", "another process is optimizing into the same directory (the journal is locked)");
-  }
-  try {
-    bool need_header = false;
-    const std::size_t valid = read_existing(spec, quiet, need_header);
-    if (::ftruncate(fd_, static_cast<off_t>(valid)) != 0) system_failure("cannot truncate journal", path);
-    file_ = ::fdopen(fd_, "a");
-    if (!file_) system_failure("cannot open journal", path);
-    if (need_header) append(header_line(spec));
-  } catch (...) {
-    if (file_) std::fclose(file_);
-    else ::close(fd_);
-    throw;
-  }
-}
+EvaluationJournal::EvaluationJournal(const std::string& path, const Spec& spec, bool quiet)
+    : path_(path),
+      jsonl_(path,
+             {"optimize", "another process is optimizing into the same directory (the journal is locked)",
+              "its point will be simulated again"},
+             {[&](const std::string& line) { check_header(path, line, spec); },
+              [this](const std::string& line, std::size_t line_no, bool last) {
+                return accept_record(line, line_no, last);
+              },
+              [&] { return header_line(spec); }},
+             quiet) {}
 
-EvaluationJournal::~EvaluationJournal() { std::fclose(file_); }  // releases the flock
-
-std::size_t EvaluationJournal::read_existing(const Spec& spec, bool quiet, bool& need_header) {
-  std::ifstream in(path_, std::ios::binary);
-  std::string line;
-  std::size_t valid = 0;
-  for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
-    const bool terminated = !in.eof();  // getline stops at EOF only when the '\n' is missing
-    const bool last = in.peek() == std::char_traits<char>::eof();
-    if (line_no == 1 && terminated) {
-      check_header(path_, line, spec);
-    } else if (line_no == 1 || !(terminated && accept_record(line, line_no, last))) {
-      if (!quiet)
-        std::fprintf(stderr,
-                     "optimize: %s: line %zu is incomplete (interrupted write); dropped, its point will be "
-                     "simulated again\n",
-                     path_.c_str(), line_no);
-      break;
-    }
-    valid += line.size() + 1;
-  }
-  need_header = valid == 0;
-  return valid;
-}
+EvaluationJournal::~EvaluationJournal() = default;  // closing the file releases the flock
 
 bool EvaluationJournal::accept_record(const std::string& line, std::size_t line_no, bool last) {
   const nlohmann::ordered_json r = nlohmann::ordered_json::parse(line, nullptr, false);
@@ -107,10 +62,8 @@ bool EvaluationJournal::accept_record(const std::string& line, std::size_t line_
 }
 
 void EvaluationJournal::append(const std::string& line) {
-  const std::string text = line + "\n";
   std::lock_guard<std::mutex> lock(mutex_);
-  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0 || ::fsync(fd_) != 0)
-    system_failure("cannot write journal", path_);
+  jsonl_.append(line);
 }
 
 }  // namespace sprawl::opt

@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "doe/jsonl_journal.h"
 #include "optimize/spec.h"
 
 namespace sprawl::opt {
@@ -44,14 +45,12 @@ class EvaluationJournal {
   void append(const std::string& line);
 
  private:
-  std::size_t read_existing(const Spec& spec, bool quiet, bool& need_header);
   bool accept_record(const std::string& line, std::size_t line_no, bool last);
 
   std::string path_;
-  int fd_ = -1;
-  std::FILE* file_ = nullptr;
   std::map<std::string, nlohmann::ordered_json> records_;
   std::mutex mutex_;
+  doe::JsonlJournal jsonl_;  // last: opening it reads the records through accept_record
 };
 
 }  // namespace sprawl::opt

@@ -1,25 +1,21 @@
 // Regression tests that pin the calibration findings loosely (docs/calibration.md), with short
 // runs, so that a model change that breaks them is caught.
-#include <array>
-#include <cstdio>
+#include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "core/measured.h"
+#include "tests/apps/cli_util.h"
 
 namespace {
 
 nlohmann::json simulate(const std::string& design, const std::string& sets = "") {
-  const std::string cmd = std::string(SPRAWL_CLI) + " simulate " + SPRAWL_SOURCE_DIR + "/data/designs/" + design +
-                          " " + sets + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  if (p) pclose(p);
-  return nlohmann::json::parse(out);
+  return nlohmann::json::parse(
+      sprawl::test::run_cli(std::string("simulate ") + SPRAWL_SOURCE_DIR + "/data/designs/" + design + " " + sets +
+                            " 2>/dev/null")
+          .out);
 }
 
 // The shipped Sprawlita (first estimates): Fig. 4's shape, an interior speed optimum between

@@ -13,24 +13,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/apps/cli_util.h"
+
 namespace {
 
 using ::testing::HasSubstr;
 
-struct Result {
-  int code;
-  std::string out;  // stdout + stderr
-};
+using Result = sprawl::test::CliResult;
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(SPRAWL_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+// Runs `sprawl ARGS` with stderr folded into the output.
+Result run(const std::string& args) { return sprawl::test::run_cli(args + " 2>&1"); }
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + "/" + name;

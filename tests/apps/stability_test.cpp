@@ -1,13 +1,11 @@
 // Stability measures of real robot configurations (simulate --stability): a robustly stable
 // period-1 gait, the fastest period-1 gait on the nose-dive boundary, and an irregular gait.
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "tests/apps/cli_util.h"
 
 namespace {
 
@@ -20,14 +18,10 @@ const char* kOutdoor =
     " --set hip.stiffness=0.25 --set hip.damping=0.00115 --set simulation.duration=3 --set simulation.transient=1 ";
 
 nlohmann::json stability_of(const std::string& sets) {
-  const std::string cmd = std::string(SPRAWL_CLI) + " simulate " + SPRAWL_SOURCE_DIR +
-                          "/data/designs/outdoor_sprawl.json --stability " + kOutdoor + sets + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  if (p) pclose(p);
-  return nlohmann::json::parse(out);
+  return nlohmann::json::parse(sprawl::test::run_cli(std::string("simulate ") + SPRAWL_SOURCE_DIR +
+                                                     "/data/designs/outdoor_sprawl.json --stability " + kOutdoor +
+                                                     sets + " 2>/dev/null")
+                                   .out);
 }
 
 TEST(Stability, StablePeriodOneGaitHasMultipliersInsideTheUnitCircle) {

@@ -1,0 +1,53 @@
+// The durable-JSONL mechanics shared by the DOE run journal (doe/journal.h) and the optimizer's
+// evaluation journal (optimize/journal.h); each owner supplies what its lines mean.
+//
+// Opening: the file is opened with O_APPEND|O_CREAT|O_CLOEXEC and held under a non-blocking
+// exclusive flock() (InputError with the owner's message when another process holds it). The
+// existing lines are read: line 1 goes to check_header (which throws if it is not the owner's),
+// every further line to accept_record (which stores it, throws, or returns false for a torn last
+// line). A torn line — no '\n', or not accepted — is dropped with a note on stderr unless quiet,
+// and the file is truncated after the last whole line. A new (or emptied) file gets header_line().
+// append() writes one line with one fwrite, then fflush and fsync. The destructor closes the
+// file, which releases the lock.
+#pragma once
+
+#include <cstddef>
+#include <cstdio>
+#include <functional>
+#include <string>
+
+namespace sprawl::doe {
+
+struct JsonlJournalHooks {
+  std::function<void(const std::string& line)> check_header;
+  std::function<bool(const std::string& line, std::size_t line_no, bool last)> accept_record;
+  std::function<std::string()> header_line;
+};
+
+struct JsonlJournalMessages {
+  std::string prefix;        // of the torn-line note, e.g. "doe"
+  std::string lock_message;  // the InputError when the journal is locked by another process
+  std::string redone;        // what the torn-line note says happens, e.g. "its run will be redone"
+};
+
+class JsonlJournal {
+ public:
+  JsonlJournal(const std::string& path, const JsonlJournalMessages& messages, const JsonlJournalHooks& hooks,
+               bool quiet);
+  ~JsonlJournal();
+  JsonlJournal(const JsonlJournal&) = delete;
+  JsonlJournal& operator=(const JsonlJournal&) = delete;
+
+  // Appends one line (without line breaks) and makes it durable. Not thread-safe.
+  void append(const std::string& line);
+
+ private:
+  // Reads the existing lines; returns the byte length of the valid prefix.
+  std::size_t read_existing(const JsonlJournalMessages& messages, const JsonlJournalHooks& hooks, bool quiet);
+
+  std::string path_;
+  int fd_ = -1;
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace sprawl::doe
