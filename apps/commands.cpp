@@ -77,8 +77,13 @@ int run_simulate() {
   const nlohmann::ordered_json metrics = run_summary(r, s);
   for (auto it = metrics.begin(); it != metrics.end(); ++it) summary[it.key()] = *it;
   if (s.simulation.stability) {
-    const nlohmann::ordered_json st = stability_summary(s, 0);
-    for (auto it = st.begin(); it != st.end(); ++it) summary[it.key()] = *it;
+    if (r.metrics.status == "ok") {
+      const nlohmann::ordered_json st = stability_summary(s, 0);
+      for (auto it = st.begin(); it != st.end(); ++it) summary[it.key()] = *it;
+    } else {
+      summary["floquet_max"] = nullptr;  // no gait to linearize: the run itself failed
+      summary["stability_detail"] = {{"skipped", "the run's status is " + r.metrics.status}};
+    }
   }
   summary["scenario"] = scenario_to_json(s);
   if (!g_sim.trajectory.empty()) {
