@@ -8,7 +8,7 @@ import os
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 import json, subprocess, sys
 from concurrent.futures import ThreadPoolExecutor
-d=json.load(open('sys.argv[1]'))
+d=json.load(open(sys.argv[1]))
 m=json.load(open(os.path.join(root,'data/measured/paper_table2.json')))['experiments'][0]['observations']
 facs=[c['name'] for c in d['columns'] if c['role']=='factor']
 def mis(r): return sum(((r[k]-o['value'])/o['sigma'])**2 for k,o in m.items())
