@@ -83,7 +83,15 @@ int run_optimize() {
   if (result.found) {
     std::string source;
     std::vector<std::string> sets;
+    // The design as the best point was run: its overrides, the spec's simulation settings and
+    // the run's seed (which matters when simulation.perturbation > 0), so simulate reproduces it.
     for (auto it = result.best_set.begin(); it != result.best_set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());
+    for (auto it = spec.simulation.begin(); it != spec.simulation.end(); ++it)
+      sets.push_back("simulation." + it.key() + "=" + it->dump());
+    const auto& rows = result.history["rows"];
+    if (result.best_index >= 0 && static_cast<std::size_t>(result.best_index) < rows.size())
+      sets.push_back("simulation.seed=" +
+                     std::to_string(rows[result.best_index]["seed"].get<std::uint64_t>() % 2147483647ULL));
     const Scenario best = resolve_design(spec.base_design, sets, &source);
     write_output(g_opt.out + "/best_design.json", scenario_to_json(best).dump(2) + "\n");
     summary["best_design"] = g_opt.out + "/best_design.json";

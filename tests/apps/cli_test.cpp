@@ -31,7 +31,8 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }
 
 TEST(Cli, HelpForEveryVerb) {
-  for (const char* verb : {"", "simulate", "step-response", "doe", "analyze", "design", "params"}) {
+  for (const char* verb : {"", "simulate", "step-response", "doe", "analyze", "plot", "score", "optimize", "design",
+                           "params"}) {
     const Result r = run(std::string(verb) + " --help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << verb;
@@ -154,6 +155,72 @@ TEST(Cli, RunOverItsWallTimeLimitIsATimeoutRowNotAStop) {
     EXPECT_EQ(row["status"], "timeout");
     EXPECT_THAT(row["failure_reason"].get<std::string>(), HasSubstr("timeout"));
   }
+}
+
+TEST(Cli, OptimizeWritesABestDesignThatSimulateRunsAndResumesFromItsJournal) {
+  const std::string dir = ::testing::TempDir() + "/opt_cli";
+  std::system(("rm -rf " + dir).c_str());
+  const std::string spec = write_temp("tiny_opt.json", R"({
+    "name": "tiny",
+    "base": {"design": ")" + std::string(SPRAWL_SOURCE_DIR) + R"(/data/designs/sprawlita.json"},
+    "variables": [{"path": "gait.stride_period", "bounds": [0.10, 0.16]}],
+    "objective": {"maximize": "speed"},
+    "algorithm": "LN_COBYLA", "max_evaluations": 4,
+    "simulation": {"duration": 1.6, "transient": 0.8}})");
+  const Result r = run("optimize " + spec + " --out " + dir + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(dir + "/result.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["found"].get<bool>());
+  EXPECT_EQ(j["simulated"].get<int>(), 4);
+  const double p = j["best_point"]["gait.stride_period"].get<double>();
+  EXPECT_GE(p, 0.10);
+  EXPECT_LE(p, 0.16);
+  // The best design is a design file: simulate runs it and finds the same speed.
+  const Result sim = sprawl::test::run_cli("simulate " + dir + "/best_design.json 2>/dev/null");
+  ASSERT_EQ(sim.code, 0) << sim.out;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(sim.out)["speed"].get<double>(), j["best_objective"].get<double>());
+  std::ifstream png(dir + "/convergence.png", std::ios::binary);
+  EXPECT_TRUE(png.good()) << "no convergence figure";
+  // Started again, every point comes from the journal: nothing is simulated.
+  const Result again = run("optimize " + spec + " --out " + dir + " --quiet");
+  ASSERT_EQ(again.code, 0) << again.out;
+  std::ifstream in2(dir + "/result.json");
+  const auto j2 = nlohmann::json::parse(in2);
+  EXPECT_EQ(j2["simulated"].get<int>(), 0);
+  EXPECT_EQ(j2["best_point"], j["best_point"]);
+  // A bad spec is exit 2 naming the key.
+  const Result bad = run("optimize " + write_temp("bad_opt.json", R"({"name": "b",
+    "variables": [{"path": "gait.stride_period", "bounds": [0.16, 0.10]}]})") + " --out " + dir + "_bad");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("bounds"));
+}
+
+TEST(Cli, ScoreAndPlotReadAStudy) {
+  const std::string dir = ::testing::TempDir() + "/score_cli";
+  std::system(("rm -rf " + dir).c_str());
+  const std::string study = write_temp("score_study.json", R"({
+    "name": "score",
+    "factors": [{"path": "gait.stride_period", "unit": "s", "levels": [0.10, 0.13, 0.16]}],
+    "design": {"type": "full_factorial"},
+    "responses": ["speed", "speed_min", "speed_max", "period1", "delta_com_z", "delta_theta_front",
+                  "delta_theta_middle", "delta_theta_rear", "delta_pitch", "mean_pitch"],
+    "simulation": {"duration": 1.6, "transient": 0.8}})");
+  ASSERT_EQ(run("doe " + study + " --out " + dir + " --quiet").code, 0);
+  const Result score = run("score " + dir + "/results.json --measured " + std::string(SPRAWL_SOURCE_DIR) +
+                           "/data/measured/paper_table2.json --experiment table2_model --top 2");
+  ASSERT_EQ(score.code, 0) << score.out;
+  EXPECT_THAT(score.out, HasSubstr("3 runs scored"));
+  EXPECT_THAT(score.out, HasSubstr("delta_theta_front"));
+  EXPECT_EQ(run("score " + dir + "/results.json --measured " + std::string(SPRAWL_SOURCE_DIR) +
+                "/data/measured/paper_table2.json --experiment nope").code, 2);
+  const Result plot = run("plot " + dir + "/results.json --figure stride_period --out " + dir + "/fig4.png");
+  ASSERT_EQ(plot.code, 0) << plot.out;
+  std::ifstream png(dir + "/fig4.png", std::ios::binary);
+  char sig[8] = {};
+  png.read(sig, 8);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  EXPECT_EQ(run("plot " + dir + "/results.json --figure fig99").code, 2);
 }
 
 TEST(Cli, BadStudyExitsTwoNamingTheKey) {
