@@ -31,8 +31,8 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }
 
 TEST(Cli, HelpForEveryVerb) {
-  for (const char* verb : {"", "simulate", "step-response", "doe", "analyze", "plot", "score", "optimize", "design",
-                           "params"}) {
+  for (const char* verb : {"", "simulate", "step-response", "doe", "analyze", "plot", "score", "optimize", "synth",
+                           "design", "params"}) {
     const Result r = run(std::string(verb) + " --help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << verb;
@@ -221,6 +221,38 @@ TEST(Cli, ScoreAndPlotReadAStudy) {
   png.read(sig, 8);
   EXPECT_EQ(std::string(sig + 1, 3), "PNG");
   EXPECT_EQ(run("plot " + dir + "/results.json --figure fig99").code, 2);
+}
+
+TEST(Cli, SynthSimulatesMeasuredDataWithSeededNoise) {
+  const std::string exp = write_temp("experiments.json", R"({
+    "experiments": [{"id": "T100", "conditions": {"gait.stride_period": 0.10}},
+                    {"id": "T130", "conditions": {"gait.stride_period": 0.13}}],
+    "observables": ["speed", "mean_pitch"], "simulation": {"duration": 1.6, "transient": 0.8}})");
+  const std::string exact = ::testing::TempDir() + "/synth0.json", noisy = ::testing::TempDir() + "/synth1.json";
+  ASSERT_EQ(run("synth --experiments " + exp + " --noise 0 --out " + exact).code, 0);
+  ASSERT_EQ(run("synth --experiments " + exp + " --noise 0.05 --seed 7 --out " + noisy).code, 0);
+  std::ifstream a(exact), b(noisy);
+  const auto ja = nlohmann::json::parse(a), jb = nlohmann::json::parse(b);
+  // Without noise the observation is the simulation's value at that condition.
+  const Result sim = sprawl::test::run_cli(
+      "simulate --set gait.stride_period=0.13 --duration 1.6 --set simulation.transient=0.8 2>/dev/null");
+  EXPECT_EQ(ja["experiments"][1]["observations"]["speed"]["value"].get<double>(),
+            nlohmann::json::parse(sim.out)["speed"].get<double>());
+  // With noise the value moves by about sigma = 5 % of it, and the same seed gives the same data.
+  const double v0 = ja["experiments"][1]["observations"]["speed"]["value"].get<double>();
+  const double v1 = jb["experiments"][1]["observations"]["speed"]["value"].get<double>();
+  const double sigma = jb["experiments"][1]["observations"]["speed"]["sigma"].get<double>();
+  EXPECT_NEAR(sigma, 0.05 * v0, 1e-12);
+  EXPECT_NE(v1, v0);
+  EXPECT_LT(std::abs(v1 - v0), 5 * sigma);
+  EXPECT_EQ(run("synth --experiments " + exp + " --noise 0.05 --seed 7").out,
+            run("synth --experiments " + exp + " --noise 0.05 --seed 7").out);
+  // Bad input names the key.
+  const Result bad = run("synth --experiments " + write_temp("bad_exp.json", R"({"experiments": [{"id": "a"}],
+    "observables": ["sped"]})"));
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("sped"));
+  EXPECT_EQ(run("synth --experiments " + write_temp("bad_exp2.json", R"({"observables": ["speed"]})")).code, 2);
 }
 
 TEST(Cli, BadStudyExitsTwoNamingTheKey) {
