@@ -32,7 +32,7 @@ doe::Evaluator with_misfit(doe::Evaluator inner, const Experiment& e) {
 
 // Convergence figure: every feasible objective value and the best so far against evaluation.
 void convergence_figure(const opt::Result& result, const opt::Spec& spec, const std::string& dir) {
-  const std::string dat = dir + "/convergence.dat", png = dir + "/convergence.png", gp = dir + "/convergence.gp";
+  const std::string dat = dir + "/convergence.dat", gp = dir + "/convergence.gp";
   std::ofstream d(dat);
   d << "# evaluation objective feasible best_so_far (" << spec.objective << ")\n";
   bool have = false;
@@ -61,7 +61,6 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
   g.close();
   const std::string cmd = "cd '" + dir + "' && gnuplot convergence.gp 2>/dev/null";
   if (std::system(cmd.c_str()) != 0) std::cerr << "sprawl optimize: gnuplot failed; " << gp << " is kept\n";
-  (void)png;
 }
 
 int run_optimize() {
