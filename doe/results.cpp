@@ -49,17 +49,19 @@ std::string csv_value(const ordered_json& v) {
   return v.dump();
 }
 
-void write_atomically(const std::filesystem::path& path, const std::string& bytes) {
-  const std::string tmp = path.string() + ".tmp";
+
+}  // namespace
+
+void write_atomically(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   const bool ok = f && std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 &&
                   ::fsync(::fileno(f)) == 0;
   if (f) std::fclose(f);
   if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno));
+    throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
 }
 
-}  // namespace
 
 ordered_json results_json(const Study& study, const std::vector<json>& records) {
   ordered_json s = study.canonical;
@@ -96,9 +98,9 @@ ordered_json timing_json(const Study& study, const std::vector<json>& records) {
 void write_tables(const std::string& dir, const Study& study, const std::vector<json>& records) {
   const std::filesystem::path d(dir);
   const ordered_json results = results_json(study, records);
-  write_atomically(d / "results.json", results.dump(2) + "\n");
-  write_atomically(d / "results.csv", results_csv(results));
-  write_atomically(d / "timing.json", timing_json(study, records).dump(2) + "\n");
+  write_atomically((d / "results.json").string(), results.dump(2) + "\n");
+  write_atomically((d / "results.csv").string(), results_csv(results));
+  write_atomically((d / "timing.json").string(), timing_json(study, records).dump(2) + "\n");
 }
 
 }  // namespace sprawl::doe

@@ -38,4 +38,8 @@ nlohmann::ordered_json timing_json(const Study& study, const std::vector<nlohman
 // a crash while writing never leaves a half table.
 void write_tables(const std::string& dir, const Study& study, const std::vector<nlohmann::json>& records);
 
+// Writes `bytes` to a temporary file beside `path`, fsyncs it and renames it into place, so a
+// reader never sees a half-written table. Throws std::runtime_error on failure.
+void write_atomically(const std::string& path, const std::string& bytes);
+
 }  // namespace sprawl::doe

@@ -23,15 +23,6 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
 
-bool known_status(const std::string& s) {
-  return s == "ok" || s == "unstable" || s == "failed" || s == "timeout" || s == "nonfinite";
-}
-
-std::string joined(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
 
 struct Outcome {
   std::string status, reason;
@@ -214,6 +205,16 @@ void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& 
   Shared shared(study, evaluate, pending, journal, progress);
   run_pending(shared, jobs);
   write_tables(dir.string(), study, journal.records());
+}
+
+bool known_status(const std::string& s) {
+  return s == "ok" || s == "unstable" || s == "failed" || s == "timeout" || s == "nonfinite";
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
 }
 
 }  // namespace sprawl::doe

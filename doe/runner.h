@@ -58,4 +58,9 @@ void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& 
 // "doe: 12/40 runs, 1 failed, ETA 1m23s"; eta_s < 0 means not yet known.
 std::string progress_line(std::size_t done, std::size_t total, std::size_t failed, double eta_s);
 
+// One of the run statuses above (ok, unstable, failed, timeout, nonfinite).
+bool known_status(const std::string& status);
+// "a, b, c": names for a failure reason.
+std::string joined(const std::vector<std::string>& names);
+
 }  // namespace sprawl::doe

@@ -23,6 +23,7 @@
 
 #include "core/error.h"
 #include "doe/csv.h"
+#include "doe/results.h"
 #include "doe/seed.h"
 #include "optimize/journal.h"
 
@@ -36,21 +37,12 @@ using Clock = std::chrono::steady_clock;
 
 // ---- evaluation outcomes ----
 
-bool known_status(const std::string& s) {
-  return s == "ok" || s == "unstable" || s == "failed" || s == "timeout" || s == "nonfinite";
-}
-
-std::string joined(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
 
 // The final status of a run from what the evaluator said: an ok run must give the objective as
 // a finite number and every constrained response with its type (doe/runner.h's rules, applied
 // to the responses this spec needs). Idempotent, so it also re-checks a journal record.
 void classify(const Spec& spec, std::string& status, std::string& reason, const ordered_json& responses) {
-  if (!known_status(status)) {
+  if (!doe::known_status(status)) {
     reason = "evaluator returned unknown status '" + status + "'" + (reason.empty() ? "" : ": " + reason);
     status = "failed";
   }
@@ -71,11 +63,11 @@ void classify(const Spec& spec, std::string& status, std::string& reason, const 
     for (const auto& c : spec.constraints) check(c.response, c.kind == Constraint::Kind::equals_bool);
     if (!missing.empty() || !mistyped.empty()) {
       status = "failed";
-      reason = missing.empty() ? "" : "evaluator returned no value for: " + joined(missing);
-      if (!mistyped.empty()) reason += (reason.empty() ? "" : "; ") + ("wrong type: " + joined(mistyped));
+      reason = missing.empty() ? "" : "evaluator returned no value for: " + doe::joined(missing);
+      if (!mistyped.empty()) reason += (reason.empty() ? "" : "; ") + ("wrong type: " + doe::joined(mistyped));
     } else if (!nonfinite.empty()) {
       status = "nonfinite";
-      reason = "non-finite value of: " + joined(nonfinite);
+      reason = "non-finite value of: " + doe::joined(nonfinite);
     }
   }
   if (status == "ok") reason.clear();
@@ -217,15 +209,6 @@ const char* result_name(nlopt_result r) {
   }
 }
 
-void write_atomically(const std::filesystem::path& path, const std::string& bytes) {
-  const std::string tmp = path.string() + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  const bool ok = f && std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 &&
-                  ::fsync(::fileno(f)) == 0;
-  if (f) std::fclose(f);
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno));
-}
 
 // Latin hypercube of n points in the bounds: per variable, a random permutation of the n strata
 // and a uniform position inside each.
@@ -822,10 +805,10 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   }
   result.history = history_json(spec, rows);
 
-  write_atomically(dir / "history.json", result.history.dump(2) + "\n");
-  write_atomically(dir / "history.csv", history_csv(result.history));
+  doe::write_atomically((dir / "history.json").string(), result.history.dump(2) + "\n");
+  doe::write_atomically((dir / "history.csv").string(), history_csv(result.history));
   if (result.found) {
-    write_atomically(dir / "best.json", result.best_set.dump(2) + "\n");
+    doe::write_atomically((dir / "best.json").string(), result.best_set.dump(2) + "\n");
   } else {
     std::filesystem::remove(dir / "best.json", ec);
   }
