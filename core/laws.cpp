@@ -97,3 +97,33 @@ double low_pass_step(double filtered, double input, double dt, double tau) {
 }
 
 }  // namespace sprawl
+
+namespace sprawl {
+
+double belt_contact_depth(double depth, const Contact& c, double k_belt) {
+  if (depth <= 0.0) return 0.0;
+  if (c.n == 2.0) {  // k x^2 + k_belt x - k_belt d = 0, the root in its cancellation-free form
+    return 2.0 * k_belt * depth / (k_belt + std::sqrt(k_belt * k_belt + 4.0 * c.k * k_belt * depth));
+  }
+  // g(x) = k x^n + k_belt x - k_belt d is increasing and convex on [0, d]: Newton from x = d
+  // decreases monotonically onto the root.
+  double x = depth;
+  for (int i = 0; i < 60; ++i) {
+    const double g = c.k * std::pow(x, c.n) + k_belt * (x - depth);
+    const double dg = c.n * c.k * std::pow(x, c.n - 1.0) + k_belt;
+    const double step = g / dg;
+    x -= step;
+    if (std::abs(step) <= 1e-15 * depth) break;
+  }
+  return std::clamp(x, 0.0, depth);
+}
+
+double belt_contact_normal_force(double depth, double depth_rate, const Contact& c, double k_belt, double b_belt) {
+  if (depth <= 0.0) return 0.0;
+  const double xc = belt_contact_depth(depth, c, k_belt);
+  const double b_eff = (c.b > 0.0 && b_belt > 0.0) ? c.b * b_belt / (c.b + b_belt) : 0.0;
+  const double f = c.k * std::pow(xc, c.n) + contact_ramp(xc, c) * b_eff * depth_rate;
+  return std::max(f, 0.0);
+}
+
+}  // namespace sprawl

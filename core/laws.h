@@ -60,3 +60,14 @@ double hip_torque(double q, double qdot, const Hip& h);
 double low_pass_step(double filtered, double input, double dt, double tau);
 
 }  // namespace sprawl
+
+namespace sprawl {
+
+// Ground-compliance extension (core/extensions.h): eq. 3's contact in series with a massless belt
+// spring k_belt [N/m] and damper b_belt [N*s/m]. The total penetration `depth` splits into the
+// contact's x_c and the belt's x_belt with k x_c^n = k_belt x_belt; the dampers combine in series,
+// b_eff = b b_belt / (b + b_belt), ramped in over x_c as eq. 3's. Never pulls [N].
+double belt_contact_depth(double depth, const Contact& c, double k_belt);  // x_c [m]
+double belt_contact_normal_force(double depth, double depth_rate, const Contact& c, double k_belt, double b_belt);
+
+}  // namespace sprawl

@@ -62,7 +62,10 @@ RobotModel compile_model(const Scenario& s) {
   // Base = body box + battery block.
   const Body& b = s.body;
   const Battery& bat = s.battery;
-  const Eigen::Vector3d body_com(b.com_x, 0.0, b.com_z);
+  // extensions.com_offset: the body's own COM lies dx from where the design puts it (the
+  // battery block stays where battery.x places it).
+  const ComOffsetExt& off = s.extensions.com_offset;
+  const Eigen::Vector3d body_com(b.com_x + (off.enabled ? off.dx : 0.0), 0.0, b.com_z);
   const Eigen::Vector3d bat_com(b.com_x + bat.x, 0.0, bat.z);
   m.base_mass = b.mass + bat.mass;
   m.base_com = (b.mass * body_com + bat.mass * bat_com) / m.base_mass;

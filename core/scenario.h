@@ -13,18 +13,10 @@
 #include <string>
 #include <vector>
 
-namespace sprawl {
+#include "core/extensions.h"
+#include "core/range.h"
 
-// Admissible range of a number. `lo_open`: lo excluded; `hi_open`: hi excluded.
-struct Range {
-  double lo = -1e300, hi = 1e300;
-  bool lo_open = false, hi_open = false;
-  static Range any() { return {}; }
-  static Range positive() { return {0.0, 1e300, true, false}; }
-  static Range non_negative() { return {0.0, 1e300, false, false}; }
-  static Range open(double lo, double hi) { return {lo, hi, true, true}; }
-  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-};
+namespace sprawl {
 
 // Rigid body of the robot without legs (box). Body frame: x forward, y left, z up; origin at the
 // midpoint between the two middle hips, z = 0 in the plane of the hips.
@@ -179,6 +171,7 @@ struct Scenario {
   Battery battery;
   Environment environment;
   Simulation simulation;
+  Extensions extensions;  // candidate model extensions, all off by default (core/extensions.h)
 };
 
 // ---- visit functions: the single list of fields --------------------------------------------
@@ -311,6 +304,7 @@ template <class V> void visit(V& v, Scenario& s) {
   v.obj("battery", s.battery);
   v.obj("environment", s.environment);
   v.obj("simulation", s.simulation);
+  v.obj("extensions", s.extensions);
 }
 
 }  // namespace sprawl

@@ -26,9 +26,14 @@ namespace sprawl {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr int kHipLink0 = 0;   // hip link of leg i is link i
-constexpr int kRodLink0 = 6;   // piston rod of leg i is link 6 + i
+// Link layout: without the lateral hip flexure, hip link of leg i = link i, rod = link 6 + i;
+// with it (extensions.lateral_hip_flexure), lateral link i = link i, hip link = 6 + i, rod = 12 + i
+// (Featherstone needs every parent before its child). Impl::hip0/rod0/lat0 hold the offsets.
 constexpr int kBase = -1;
+// The lateral flexure's carrier link (extensions.lateral_hip_flexure): light against the 10 g leg
+// it carries, so the joint's mode is the leg's; a massless link would make Featherstone singular.
+constexpr double kLateralCarrierMass = 1e-4;     // [kg]
+constexpr double kLateralCarrierInertia = 1e-9;  // [kg*m^2]
 // Collision filter groups: spheres touch only the ground.
 constexpr int kGroundGroup = 1, kSphereGroup = 2;
 
@@ -84,8 +89,11 @@ struct RobotSim::Impl {
   double t = 0;
   long n = 0;
   std::array<double, kLegs> pressure{};
-  std::array<int, kLegs> valve{};
+  std::array<int, kLegs> valve{};       // commanded valve state
   double tether_vx = 0, tether_vy = 0;  // filtered velocity [m/s]
+  double ext_tether_vx = 0, ext_tether_vy = 0;  // extensions.tether_drag's filter [m/s]
+  int hip0 = 0, rod0 = kLegs, lat0 = -1;  // link offsets (see the layout above)
+  int links = 2 * kLegs;
   std::array<StickSlipState, kSpheres> stick{};
   std::array<Vec3, kSpheres> contact_force{}, contact_point{};
   std::array<double, kSpheres> penetration{};
@@ -100,7 +108,14 @@ struct RobotSim::Impl {
 
   void build_multibody() {
     const RobotModel& m = model;
-    mb = std::make_unique<btMultiBody>(2 * kLegs, m.base_mass, bt(m.base_inertia), options.fixed_base,
+    const bool lateral = s().extensions.lateral_hip_flexure.enabled;
+    if (lateral) {
+      lat0 = 0;
+      hip0 = kLegs;
+      rod0 = 2 * kLegs;
+      links = 3 * kLegs;
+    }
+    mb = std::make_unique<btMultiBody>(links, m.base_mass, bt(m.base_inertia), options.fixed_base,
                                        /*canSleep=*/false);
     const Legs& l = s().legs;
     for (int i = 0; i < kLegs; ++i) {
@@ -111,9 +126,21 @@ struct RobotSim::Impl {
       link_to_body << ex, ey, ez;
       const Eigen::Quaterniond body_to_link(link_to_body.transpose());
       const btQuaternion rot(body_to_link.x(), body_to_link.y(), body_to_link.z(), body_to_link.w());
-      mb->setupRevolute(kHipLink0 + i, m.link_mass, bt(m.link_inertia), kBase, rot, btVector3(0, 1, 0),
-                        bt(leg.hip - m.base_com), btVector3(0, 0, -l.com_distance), true);
-      mb->setupPrismatic(kRodLink0 + i, m.rod_mass, bt(m.rod_inertia), kHipLink0 + i,
+      if (lateral) {
+        // A light carrier at the hip (body-frame axes) turning about the lateral bending axis:
+        // normal to the leg and to the fore-aft bending axis (roughly the body's x axis).
+        const Eigen::Vector3d lat_axis = leg.dir.cross(leg.axis).normalized();
+        mb->setupRevolute(lat0 + i, kLateralCarrierMass, btVector3(kLateralCarrierInertia, kLateralCarrierInertia,
+                                                                   kLateralCarrierInertia),
+                          kBase, btQuaternion::getIdentity(), bt(lat_axis), bt(leg.hip - m.base_com),
+                          btVector3(0, 0, 0), true);
+        mb->setupRevolute(hip0 + i, m.link_mass, bt(m.link_inertia), lat0 + i, rot, btVector3(0, 1, 0),
+                          btVector3(0, 0, 0), btVector3(0, 0, -l.com_distance), true);
+      } else {
+        mb->setupRevolute(hip0 + i, m.link_mass, bt(m.link_inertia), kBase, rot, btVector3(0, 1, 0),
+                          bt(leg.hip - m.base_com), btVector3(0, 0, -l.com_distance), true);
+      }
+      mb->setupPrismatic(rod0 + i, m.rod_mass, bt(m.rod_inertia), hip0 + i,
                          btQuaternion::getIdentity(), btVector3(0, 0, -1),
                          btVector3(0, 0, -(l.length - l.com_distance)), btVector3(0, 0, 0), true);
     }
@@ -178,10 +205,11 @@ struct RobotSim::Impl {
     const Piston& pp = s().piston;
     const double rod_rest = -pp.preload / (pp.spring_k + pp.stop_stiffness);
     for (int i = 0; i < kLegs; ++i) {
-      mb->setJointPos(kHipLink0 + i, 0.0);
-      mb->setJointPos(kRodLink0 + i, rod_rest);
+      mb->setJointPos(hip0 + i, 0.0);
+      mb->setJointPos(rod0 + i, rod_rest);
+      if (lat0 >= 0) mb->setJointPos(lat0 + i, 0.0);
     }
-    for (int i = 0; i < 2 * kLegs; ++i) mb->setJointVel(i, 0.0);
+    for (int i = 0; i < links; ++i) mb->setJointVel(i, 0.0);
     if (s().simulation.perturbation > 0.0 && !options.fixed_base) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(s().simulation.seed) * 0x9E3779B97F4A7C15ULL + 1);
       mb->setBaseVel(btVector3(s().simulation.perturbation * normal_deviate(rng), 0, 0));
@@ -189,7 +217,7 @@ struct RobotSim::Impl {
   }
 
   Eigen::Vector3d sphere_centre(int k) const {
-    if (k < kLegs) return eig(mb->localPosToWorld(kRodLink0 + k, btVector3(0, 0, 0)));
+    if (k < kLegs) return eig(mb->localPosToWorld(rod0 + k, btVector3(0, 0, 0)));
     return eig(mb->localPosToWorld(kBase, bt(model.corners[k - kLegs] - model.base_com)));
   }
 
@@ -200,8 +228,8 @@ struct RobotSim::Impl {
       mb->addBaseForce(bt(F));
       mb->addBaseTorque(torque);
     } else {
-      mb->addLinkForce(kRodLink0 + k, bt(F));
-      mb->addLinkTorque(kRodLink0 + k, torque);
+      mb->addLinkForce(rod0 + k, bt(F));
+      mb->addLinkTorque(rod0 + k, torque);
     }
   }
 
@@ -236,9 +264,10 @@ struct RobotSim::Impl {
       man->clearManifold();  // fresh points every step: no stale points of a rolling sphere
     }
 
-    std::array<btVector3, 2 * kLegs + 1> omega, vel;  // link frames, at each COM; [0] = base
+    std::array<btVector3, 3 * kLegs + 1> omega, vel;  // link frames, at each COM; [0] = base
     bool have_velocities = false;
     const Contact& c = s().contact;
+    const GroundComplianceExt& belt = s().extensions.ground_compliance;
     for (int k = 0; k < kSpheres; ++k) {
       if (penetration[k] <= 0.0) {
         stick[k].active = false;
@@ -248,14 +277,16 @@ struct RobotSim::Impl {
         mb->compTreeLinkVelocities(omega.data(), vel.data());
         have_velocities = true;
       }
-      const int link = k < kLegs ? kRodLink0 + k : kBase;
+      const int link = k < kLegs ? rod0 + k : kBase;
       const Eigen::Vector3d com = link == kBase ? eig(mb->getBasePos()) : centre[k];  // foot sphere = rod COM
       const Eigen::Vector3d w = eig(mb->localDirToWorld(link, omega[link + 1]));
       const Eigen::Vector3d v_com = eig(mb->localDirToWorld(link, vel[link + 1]));
       const Eigen::Vector3d v = v_com + w.cross(point[k] - com);  // material point at the contact
       const Eigen::Vector3d& nrm = normal[k];
       const double depth_rate = -v.dot(nrm);
-      const double fn = contact_normal_force(penetration[k], depth_rate, c);
+      const double fn = (belt.enabled && k < kLegs)
+                            ? belt_contact_normal_force(penetration[k], depth_rate, c, belt.stiffness, belt.damping)
+                            : contact_normal_force(penetration[k], depth_rate, c);
       const Eigen::Vector3d v_t = v - v.dot(nrm) * nrm;
       const double ramp = contact_ramp(penetration[k], c);
       const Eigen::Vector3d ft = c.friction.law == "stick_slip"
@@ -274,17 +305,29 @@ struct RobotSim::Impl {
   }
 
   void joint_forces() {
+    const Extensions& x = s().extensions;
     for (int i = 0; i < kLegs; ++i) {
-      mb->addJointTorque(kHipLink0 + i, hip_torque(mb->getJointPos(kHipLink0 + i), mb->getJointVel(kHipLink0 + i), s().hip));
-      mb->addJointTorque(kRodLink0 + i, piston_force(mb->getJointPos(kRodLink0 + i), mb->getJointVel(kRodLink0 + i),
-                                                     pressure[i], s().piston));
+      const double qd = mb->getJointVel(hip0 + i);
+      double tau = hip_torque(mb->getJointPos(hip0 + i), qd, s().hip);
+      if (x.hip_tubing_drag.enabled) tau -= x.hip_tubing_drag.damping * qd;
+      mb->addJointTorque(hip0 + i, tau);
+      mb->addJointTorque(rod0 + i, piston_force(mb->getJointPos(rod0 + i), mb->getJointVel(rod0 + i),
+                                                pressure[i], s().piston));
+      if (lat0 >= 0) {
+        const LateralHipFlexureExt& f = x.lateral_hip_flexure;
+        mb->addJointTorque(lat0 + i, -f.stiffness * mb->getJointPos(lat0 + i) - f.damping * mb->getJointVel(lat0 + i));
+      }
     }
   }
 
   void tether_force() {
+    if (options.fixed_base) return;
     const Tether& tt = s().tether;
-    if (!tt.enabled || options.fixed_base) return;
-    const Eigen::Vector3d F(-tt.c * tether_vx, -tt.c * tether_vy, 0.0);
+    const TetherDragExt& xt = s().extensions.tether_drag;
+    Eigen::Vector3d F = Eigen::Vector3d::Zero();
+    if (tt.enabled) F += Eigen::Vector3d(-tt.c * tether_vx, -tt.c * tether_vy, 0.0);
+    if (xt.enabled) F += Eigen::Vector3d(-xt.c * ext_tether_vx, -xt.c * ext_tether_vy, 0.0);
+    if (!tt.enabled && !xt.enabled) return;
     const Eigen::Vector3d p = eig(mb->localPosToWorld(kBase, bt(model.tether_point - model.base_com)));
     mb->addBaseForce(bt(F));
     mb->addBaseTorque(bt((p - eig(mb->getBasePos())).cross(F)));
@@ -304,11 +347,27 @@ struct RobotSim::Impl {
     mb->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, scratch_r, scratch_v, scratch_m, false, false, false);
     mb->stepPositionsMultiDof(dt);
     mb->clearForcesAndTorques();
+    const Extensions& x = s().extensions;
     const double p_max = s().pneumatics.p_max, tau = s().pneumatics.tau;
-    for (int i = 0; i < kLegs; ++i) pressure[i] = pressure_step(pressure[i], valve[i] ? p_max : 0.0, dt, tau);
+    const double tau_vent = x.pressure_asymmetry.enabled ? x.pressure_asymmetry.vent_ratio * tau : tau;
+    for (int i = 0; i < kLegs; ++i) {
+      // The valve state that drives the pressure: the command; with valve_delay, the supply
+      // reaches the piston `delay` after the valve opens (the rise is late, the vent is not: a
+      // delay of both edges alike would only shift the whole periodic gait in time).
+      bool drive = valve[i] != 0;
+      if (x.valve_delay.enabled) {
+        const double td = t - x.valve_delay.delay;
+        drive = drive && td >= 0.0 && valve_open(td, model.legs[i].tripod, s().gait);
+      }
+      pressure[i] = pressure_step(pressure[i], drive ? p_max : 0.0, dt, drive ? tau : tau_vent);
+    }
     const btVector3 v = mb->getBaseVel();
     tether_vx = low_pass_step(tether_vx, v.x(), dt, s().tether.filter_tau);
     tether_vy = low_pass_step(tether_vy, v.y(), dt, s().tether.filter_tau);
+    if (x.tether_drag.enabled) {
+      ext_tether_vx = low_pass_step(ext_tether_vx, v.x(), dt, x.tether_drag.filter_tau);
+      ext_tether_vy = low_pass_step(ext_tether_vy, v.y(), dt, x.tether_drag.filter_tau);
+    }
     ++n;
     t = n * dt;
   }
@@ -326,10 +385,10 @@ struct RobotSim::Impl {
     out.roll = std::atan2(R(2, 1), R(2, 2));
     out.yaw = std::atan2(R(1, 0), R(0, 0));
     for (int i = 0; i < kLegs; ++i) {
-      out.hip_q[i] = mb->getJointPos(kHipLink0 + i);
-      out.hip_qd[i] = mb->getJointVel(kHipLink0 + i);
-      out.piston_x[i] = mb->getJointPos(kRodLink0 + i);
-      out.piston_xd[i] = mb->getJointVel(kRodLink0 + i);
+      out.hip_q[i] = mb->getJointPos(hip0 + i);
+      out.hip_qd[i] = mb->getJointVel(hip0 + i);
+      out.piston_x[i] = mb->getJointPos(rod0 + i);
+      out.piston_xd[i] = mb->getJointVel(rod0 + i);
       out.pressure[i] = pressure[i];
       out.valve[i] = valve[i];
     }
@@ -351,7 +410,7 @@ struct RobotSim::Impl {
   }
 
   double energy() const {
-    std::array<btVector3, 2 * kLegs + 1> omega, vel;
+    std::array<btVector3, 3 * kLegs + 1> omega, vel;
     mb->compTreeLinkVelocities(omega.data(), vel.data());
     auto kinetic = [](double m, const btVector3& I, const btVector3& w, const btVector3& v) {
       return 0.5 * m * v.length2() + 0.5 * (I.x() * w.x() * w.x() + I.y() * w.y() * w.y() + I.z() * w.z() * w.z());
@@ -364,8 +423,12 @@ struct RobotSim::Impl {
     }
     const Piston& pp = s().piston;
     for (int i = 0; i < kLegs; ++i) {
-      const double q = mb->getJointPos(kHipLink0 + i), x = mb->getJointPos(kRodLink0 + i);
+      const double q = mb->getJointPos(hip0 + i), x = mb->getJointPos(rod0 + i);
       E += 0.5 * s().hip.stiffness * q * q + pp.preload * x + 0.5 * pp.spring_k * x * x;
+      if (lat0 >= 0) {
+        const double ql = mb->getJointPos(lat0 + i);
+        E += 0.5 * s().extensions.lateral_hip_flexure.stiffness * ql * ql;
+      }
       const double over = x < 0 ? -x : (x > pp.stroke ? x - pp.stroke : 0.0);
       E += 0.5 * pp.stop_stiffness * over * over;
     }
@@ -403,13 +466,21 @@ SimState RobotSim::state() const {
   st.quat = {b2w.w(), b2w.x(), b2w.y(), b2w.z()};
   st.vel = arr(m.mb->getBaseVel());
   st.omega = arr(m.mb->getBaseOmega());
-  for (int i = 0; i < 2 * kLegs; ++i) {
-    st.q[i] = m.mb->getJointPos(i);
-    st.qd[i] = m.mb->getJointVel(i);
+  for (int i = 0; i < kLegs; ++i) {
+    st.q[i] = m.mb->getJointPos(m.hip0 + i);
+    st.qd[i] = m.mb->getJointVel(m.hip0 + i);
+    st.q[kLegs + i] = m.mb->getJointPos(m.rod0 + i);
+    st.qd[kLegs + i] = m.mb->getJointVel(m.rod0 + i);
+    if (m.lat0 >= 0) {
+      st.lateral_q[i] = m.mb->getJointPos(m.lat0 + i);
+      st.lateral_qd[i] = m.mb->getJointVel(m.lat0 + i);
+    }
   }
   st.pressure = m.pressure;
   st.tether_vx = m.tether_vx;
   st.tether_vy = m.tether_vy;
+  st.ext_tether_vx = m.ext_tether_vx;
+  st.ext_tether_vy = m.ext_tether_vy;
   st.stick = m.stick;
   return st;
 }
@@ -422,17 +493,25 @@ void RobotSim::set_state(const SimState& st) {
   m.mb->setWorldToBaseRot(btQuaternion(st.quat[1], st.quat[2], st.quat[3], st.quat[0]).inverse());
   m.mb->setBaseVel(btVector3(st.vel[0], st.vel[1], st.vel[2]));
   m.mb->setBaseOmega(btVector3(st.omega[0], st.omega[1], st.omega[2]));
-  for (int i = 0; i < 2 * kLegs; ++i) {
-    m.mb->setJointPos(i, st.q[i]);
-    m.mb->setJointVel(i, st.qd[i]);
+  for (int i = 0; i < kLegs; ++i) {
+    m.mb->setJointPos(m.hip0 + i, st.q[i]);
+    m.mb->setJointVel(m.hip0 + i, st.qd[i]);
+    m.mb->setJointPos(m.rod0 + i, st.q[kLegs + i]);
+    m.mb->setJointVel(m.rod0 + i, st.qd[kLegs + i]);
+    if (m.lat0 >= 0) {
+      m.mb->setJointPos(m.lat0 + i, st.lateral_q[i]);
+      m.mb->setJointVel(m.lat0 + i, st.lateral_qd[i]);
+    }
   }
   m.pressure = st.pressure;
   m.tether_vx = st.tether_vx;
   m.tether_vy = st.tether_vy;
+  m.ext_tether_vx = st.ext_tether_vx;
+  m.ext_tether_vy = st.ext_tether_vy;
   m.stick = st.stick;
 }
 
-void RobotSim::set_hip_angle(int leg, double q) { impl_->mb->setJointPos(kHipLink0 + leg, q); }
+void RobotSim::set_hip_angle(int leg, double q) { impl_->mb->setJointPos(impl_->hip0 + leg, q); }
 void RobotSim::set_base_velocity(double vx, double vy, double vz) { impl_->mb->setBaseVel(btVector3(vx, vy, vz)); }
 BulletSettings RobotSim::bullet_settings() const {
   const btMultiBody& mb = *impl_->mb;

@@ -4,7 +4,8 @@
 //
 // Topology: base = body box (+ battery); links 0..5 = hip links (revolute about the hip bending
 // axis, leg i as in core/trajectory.h); links 6..11 = piston rods (prismatic along the leg,
-// parent = hip link i), each carrying a foot sphere at its COM. 12 links, 18 DOF.
+// parent = hip link i), each carrying a foot sphere at its COM. 12 links, 18 DOF. With the
+// lateral hip flexure extension, a light carrier link per hip adds the lateral bending joint.
 //
 // One step of dt: valve clock and pressures (eq. 2, exact), kinematics, collision detection,
 // contact/friction/tether/joint forces, then Bullet's articulated-body algorithm and
@@ -30,6 +31,8 @@ struct SimState {
   std::array<double, 2 * kLegs> q{}, qd{};    // joints: hips 0..5 [rad], rods 6..11 [m]
   std::array<double, kLegs> pressure{};       // [Pa]
   double tether_vx = 0, tether_vy = 0;        // filtered velocity [m/s]
+  double ext_tether_vx = 0, ext_tether_vy = 0;  // extensions.tether_drag's filter [m/s]
+  std::array<double, kLegs> lateral_q{}, lateral_qd{};  // extensions.lateral_hip_flexure [rad], [rad/s]
   std::array<StickSlipState, kSpheres> stick{};  // stick-slip anchors (history of that law)
 };
 

@@ -1,0 +1,298 @@
+// sprawl explain DESIGN [--set PATH=VALUE]... --measured FILE [--out FILE]: from measured data to
+// the missing physics (docs/explain.md). The workflow is optimize/explain.h; this file wires the
+// simulator in, builds the candidate list from core/extensions.h's registry, writes the report,
+// the extended design and the residual figure, and prints a readable summary.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "core/extensions.h"
+#include "core/measured.h"
+#include "optimize/explain.h"
+#include "physics_bullet/run.h"
+
+namespace sprawl::cli {
+namespace {
+
+struct ExplainArgs {
+  std::string design, measured, out, extended, figure;
+  std::vector<std::string> sets, candidates, calibrate, proposals;
+  bool no_calibrate = false;
+  int folds = 0, jobs = 2, scan = 9, max_evals = 20, fold_evals = 6;
+} g_ex;
+CLI::App* g_ex_cmd = nullptr;
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream in(s);
+  while (std::getline(in, cur, sep))
+    if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+double number_at(const Scenario& s, const std::string& path) {
+  const Json j = scenario_to_json(s);
+  const Json* cur = &j;
+  for (const std::string& part : split(path, '.')) {
+    if (!cur->is_object() || !cur->contains(part)) return NAN;
+    cur = &(*cur)[part];
+  }
+  return cur->is_number() ? cur->get<double>() : NAN;
+}
+
+// --calibrate PATH=LO:HI[:log]; default: the effective piston pressure within +-15 % of the
+// design's (it is an estimate: the supply pressure is known, the losses to the piston are not).
+std::vector<opt::FitParam> uncertain_params(const Scenario& s) {
+  std::vector<opt::FitParam> out;
+  if (g_ex.no_calibrate) return out;
+  if (g_ex.calibrate.empty()) {
+    const double p = s.pneumatics.p_max;
+    out.push_back({"pneumatics.p_max", "Pa", 0.85 * p, 1.15 * p, false, p});
+    return out;
+  }
+  for (const std::string& arg : g_ex.calibrate) {
+    const auto eq = arg.find('=');
+    const std::vector<std::string> parts = split(eq == std::string::npos ? "" : arg.substr(eq + 1), ':');
+    if (eq == std::string::npos || parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && parts[2] != "log"))
+      throw InputError("--calibrate", arg, "expected PATH=LO:HI or PATH=LO:HI:log");
+    const std::string path = arg.substr(0, eq);
+    check_parameter_path(path, "--calibrate");
+    opt::FitParam p;
+    p.path = path;
+    try {
+      p.lo = std::stod(parts[0]);
+      p.hi = std::stod(parts[1]);
+    } catch (const std::exception&) {
+      throw InputError("--calibrate", arg, "LO and HI must be numbers");
+    }
+    p.log_scale = parts.size() == 3;
+    if (!(p.lo < p.hi) || (p.log_scale && p.lo <= 0))
+      throw InputError("--calibrate", arg, "expected LO < HI (and LO > 0 for :log)");
+    p.start = number_at(s, path);
+    if (!std::isfinite(p.start))
+      throw InputError("--calibrate", path, "is not a number in the design (only numeric parameters are calibrated)");
+    p.unit = find_parameter(path) ? find_parameter(path)->unit : "";
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<opt::Candidate> candidate_list() {
+  std::vector<std::string> ids = g_ex.candidates;
+  if (ids.size() == 1 && ids[0].find(',') != std::string::npos) ids = split(ids[0], ',');
+  std::vector<opt::Candidate> out;
+  for (const CandidateInfo& info : candidate_registry()) {
+    if (!ids.empty() && std::find(ids.begin(), ids.end(), info.id) == ids.end()) continue;
+    opt::Candidate c;
+    c.id = info.id;
+    c.description = info.description;
+    const std::string pre = "extensions." + info.id + ".";
+    c.fixed.emplace_back(pre + "enabled", true);
+    for (const CandidateParam& p : info.fitted) c.params.push_back({pre + p.name, p.unit, p.lo, p.hi, p.log_scale});
+    for (const auto& k : info.coupled) c.coupled.push_back({pre + k.param, pre + k.of, k.factor});
+    out.push_back(c);
+  }
+  for (const std::string& id : ids)
+    if (!find_candidate(id)) {
+      std::string known;
+      for (const CandidateInfo& info : candidate_registry()) known += (known.empty() ? "" : ", ") + info.id;
+      throw InputError("--candidates", id, "unknown candidate (known: " + known + ")");
+    }
+  return out;
+}
+
+// The residual figure: z-scores of every observation, design as given, calibrated baseline, and
+// the extended model, one cluster per experiment:observable.
+void write_figure(const nlohmann::ordered_json& report, const std::string& png) {
+  const auto& given = report["baseline"]["residuals_as_given"];
+  const auto& cal = report["baseline"]["residuals"];
+  const nlohmann::ordered_json* ext = report.contains("extended_residuals") ? &report["extended_residuals"] : nullptr;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1200,600 font ',10'\nset output '" << std::filesystem::path(png).filename().string()
+     << "'\nset title 'sprawl explain: z-scores (simulated - measured) / sigma, cause: "
+     << report["cause"].get<std::string>() << "'\nset style data histogram\nset style histogram clustered gap 1\n"
+     << "set style fill solid 0.8 border -1\nset boxwidth 0.9\nset xtics rotate by -45 scale 0 font ',8'\n"
+     << "set ylabel 'z'\nset grid ytics\nset key top left\nset yrange [*:*]\n$d << EOD\n";
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    auto z = [](const nlohmann::ordered_json& r) { return r["z"].is_number() ? r["z"].get<double>() : 0.0; };
+    gp << '"' << given[i]["experiment"].get<std::string>() << ":" << given[i]["observable"].get<std::string>() << "\" "
+       << z(given[i]) << " " << z(cal[i]) << " " << (ext ? z((*ext)[i]) : 0.0) << "\n";
+  }
+  gp << "EOD\nplot $d using 2:xtic(1) title 'design as given', '' using 3 title 'calibrated baseline'"
+     << (ext ? ", '' using 4 title 'extended model'" : "") << "\n";
+  const std::filesystem::path script = std::filesystem::path(png).string() + ".gp";
+  write_output(script.string(), gp.str());
+  const std::string dir = std::filesystem::absolute(png).parent_path().string();
+  const std::string cmd = "cd '" + dir + "' && gnuplot '" + script.filename().string() + "' 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) std::cerr << "sprawl explain: gnuplot failed; the script is " << script << "\n";
+}
+
+int run_explain() {
+  std::string source;
+  const Scenario design = resolve_design(g_ex.design, g_ex.sets, &source);
+  const MeasuredData data = load_measured(g_ex.measured, {});
+  opt::ExplainSettings st;
+  st.uncertain = uncertain_params(design);
+  st.folds = g_ex.folds;
+  st.jobs = g_ex.jobs;
+  st.scan_points = g_ex.scan;
+  st.max_evaluations = g_ex.max_evals;
+  st.fold_max_evaluations = g_ex.fold_evals;
+  if (st.jobs < 1) throw InputError("--jobs", std::to_string(st.jobs), "expected at least 1");
+  if (st.max_evaluations < 1 || st.fold_max_evaluations < 1 || st.scan_points < 0)
+    throw InputError("--max-evaluations", "", "evaluation budgets must be positive");
+  // Proposals to separate ambiguous candidates: the measured conditions, and each of them at the
+  // stride periods of Fig. 4 unless the user gives --propose PATH=V1,V2,...
+  std::vector<std::string> props = g_ex.proposals;
+  if (props.empty()) props.push_back("gait.stride_period=0.08,0.10,0.13,0.16,0.20");
+  for (const Experiment& e : data.experiments) st.proposals.push_back(e.conditions);
+  for (const std::string& arg : props) {
+    const auto eq = arg.find('=');
+    if (eq == std::string::npos) throw InputError("--propose", arg, "expected PATH=V1,V2,...");
+    const std::string path = arg.substr(0, eq);
+    check_parameter_path(path, "--propose");
+    for (const std::string& v : split(arg.substr(eq + 1), ','))
+      for (const Experiment& e : data.experiments) {
+        opt::Sets s;
+        for (const auto& c : e.conditions)
+          if (c.first != path) s.push_back(c);
+        s.emplace_back(path, nlohmann::json::parse(v));
+        st.proposals.push_back(s);
+      }
+  }
+  const std::vector<opt::Candidate> cands = candidate_list();
+  // Every condition path must be a parameter path (load_measured checks them too).
+  const opt::SummaryFn run = [&design, &source](const opt::Sets& sets) -> nlohmann::json {
+    std::vector<std::pair<std::string, Json>> s;
+    for (const auto& [p, v] : sets) s.emplace_back(p, Json::parse(v.dump()));
+    const Scenario sc = apply_overrides(design, s, source);
+    return nlohmann::json::parse(run_summary(run_scenario(sc), sc).dump());
+  };
+  std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
+            << st.uncertain.size() << " uncertain parameters, " << st.jobs << " jobs\n";
+  nlohmann::ordered_json report = opt::explain(data, cands, st, run, [](const std::string& line) {
+    std::cerr << "sprawl explain: " << line << "\n";
+  });
+
+  // The extended design, as a file that `sprawl simulate` runs.
+  std::vector<std::pair<std::string, Json>> ext;
+  for (auto it = report["extended_sets"].begin(); it != report["extended_sets"].end(); ++it)
+    ext.emplace_back(it.key(), Json::parse(it->dump()));
+  const Scenario extended = apply_overrides(design, ext, "explain");
+  report["extended_design"] = scenario_to_json(extended);
+  {
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (const Experiment& e : data.experiments) {
+      std::vector<std::pair<std::string, Json>> s = ext;
+      for (const auto& c : e.conditions) s.emplace_back(c.first, Json::parse(c.second.dump()));
+      const Scenario sc = apply_overrides(design, s, "explain");
+      const nlohmann::json summary = nlohmann::json::parse(run_summary(run_scenario(sc), sc).dump());
+      const std::vector<double> z = z_scores(summary, e);
+      for (std::size_t i = 0; i < e.observations.size(); ++i) {
+        const auto itv = summary.find(e.observations[i].name);
+        rows.push_back({{"experiment", e.id},
+                        {"observable", e.observations[i].name},
+                        {"measured", e.observations[i].value},
+                        {"sigma", e.observations[i].sigma},
+                        {"simulated", itv != summary.end() && itv->is_number() ? nlohmann::ordered_json(itv->get<double>())
+                                                                                : nlohmann::ordered_json(nullptr)},
+                        {"z", std::isfinite(z[i]) ? nlohmann::ordered_json(z[i]) : nlohmann::ordered_json(nullptr)}});
+      }
+    }
+    report["extended_residuals"] = rows;
+  }
+  nlohmann::ordered_json head;
+  head["design"] = source;
+  head["measured"] = g_ex.measured;
+  head["measured_name"] = data.name;
+  for (auto it = report.begin(); it != report.end(); ++it) head[it.key()] = *it;
+  report = head;
+
+  std::string extended_path = g_ex.extended, figure = g_ex.figure;
+  if (!g_ex.out.empty() && g_ex.out != "-") {
+    const std::filesystem::path o(g_ex.out);
+    const std::string stem = (o.parent_path() / o.stem()).string();
+    if (extended_path.empty()) extended_path = stem + "_extended_design.json";
+    if (figure.empty()) figure = stem + "_residuals.png";
+  }
+  write_output(g_ex.out, report.dump(2) + "\n");
+  if (!extended_path.empty()) write_output(extended_path, report["extended_design"].dump(2) + "\n");
+  if (!figure.empty()) write_figure(report, figure);
+
+  // The readable summary.
+  const auto& b = report["baseline"];
+  std::printf("explain %s against %s (%d observations, %d experiments)\n", source.c_str(), data.name.c_str(),
+              b["observations"].get<int>(), b["experiments"].get<int>());
+  std::printf("  design as given     cost %10.2f\n", b["cost_as_given"].get<double>());
+  std::printf("  baseline            cost %10.2f  held-out %10.2f  BIC %10.2f  calibrated %s\n", b["cost"].get<double>(),
+              b["holdout_cost"].get<double>(), b["bic"].get<double>(), b["calibrated"].dump().c_str());
+  std::printf("  worst residuals of the baseline:");
+  std::vector<std::pair<double, std::string>> worst;
+  for (const auto& r : b["residuals"])
+    worst.emplace_back(r["z"].is_number() ? -std::abs(r["z"].get<double>()) : -1e300,
+                       r["experiment"].get<std::string>() + ":" + r["observable"].get<std::string>() + " z=" +
+                           (r["z"].is_number() ? std::to_string(r["z"].get<double>()) : std::string("n/a")));
+  std::sort(worst.begin(), worst.end());
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, worst.size()); ++i) std::printf(" %s;", worst[i].second.c_str());
+  std::printf("\n");
+  for (const auto& c : report["candidates"])
+    std::printf("  %-20s cost %10.2f  held-out %10.2f  BIC %10.2f  dBIC %+9.2f %s  %s\n", c["id"].get<std::string>().c_str(),
+                c["train_cost"].get<double>(), c["holdout_cost"].get<double>(), c["bic"].get<double>(),
+                c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ", c["params"].dump().c_str());
+  std::printf("cause: %s", report["cause"].get<std::string>().c_str());
+  if (report["cause"] == "ambiguous") {
+    std::printf(" between %s", report["ambiguous"].dump().c_str());
+    if (report.contains("separating_experiment") && !report["separating_experiment"].is_null())
+      std::printf("; to separate them measure %s at %s (predictions differ by %.1f sigma)",
+                  report["separating_experiment"]["observable"].get<std::string>().c_str(),
+                  report["separating_experiment"]["conditions"].dump().c_str(),
+                  report["separating_experiment"]["separation_sigmas"].get<double>());
+  }
+  const auto& g = report["gain"];
+  std::printf("\ngain: held-out cost %.2f -> %.2f (reduction %.1f %%)\n", g["holdout_cost_before"].get<double>(),
+              g["holdout_cost_after"].get<double>(), 100.0 * g["reduction"].get<double>());
+  if (!extended_path.empty()) std::printf("extended design: %s\n", extended_path.c_str());
+  if (!figure.empty()) std::printf("residual figure: %s\n", figure.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void register_explain_commands(CLI::App& app) {
+  g_ex_cmd = app.add_subcommand("explain", "from measured data to the missing physics: residuals, the named cause, "
+                                           "the extended design and its held-out gain (docs/explain.md)");
+  g_ex_cmd->add_option("DESIGN", g_ex.design, "the baseline design (default: the shipped Sprawlita)");
+  g_ex_cmd->add_option("--set", g_ex.sets, "PATH=VALUE override of the design, repeatable (e.g. simulation.duration)");
+  g_ex_cmd->add_option("--measured", g_ex.measured, "measured data (DESIGN.md, data/measured/*.json)")->required();
+  g_ex_cmd->add_option("--out", g_ex.out, "the report (JSON); also writes <out>_extended_design.json and "
+                                          "<out>_residuals.png beside it");
+  g_ex_cmd->add_option("--extended", g_ex.extended, "where to write the extended design");
+  g_ex_cmd->add_option("--figure", g_ex.figure, "where to write the residual figure (.png)");
+  g_ex_cmd->add_option("--candidates", g_ex.candidates, "candidate ids to try, comma-separated (default: all)")
+      ->delimiter(',');
+  g_ex_cmd->add_option("--calibrate", g_ex.calibrate,
+                       "PATH=LO:HI[:log], an uncertain design parameter calibrated first (repeatable; "
+                       "default: pneumatics.p_max within +-15 %)");
+  g_ex_cmd->add_flag("--no-calibrate", g_ex.no_calibrate, "calibrate no design parameter");
+  g_ex_cmd->add_option("--propose", g_ex.proposals,
+                       "PATH=V1,V2,... conditions tried to separate ambiguous candidates "
+                       "(default: gait.stride_period=0.08,0.10,0.13,0.16,0.20)");
+  g_ex_cmd->add_option("--folds", g_ex.folds, "k of the k-fold held-out cost (0: leave one experiment out, k <= 5)")
+      ->capture_default_str();
+  g_ex_cmd->add_option("--jobs", g_ex.jobs, "candidates fitted in parallel")->capture_default_str();
+  g_ex_cmd->add_option("--scan", g_ex.scan, "coarse-scan points of each candidate's magnitude")->capture_default_str();
+  g_ex_cmd->add_option("--max-evaluations", g_ex.max_evals, "cost evaluations of one fit")->capture_default_str();
+  g_ex_cmd->add_option("--fold-evaluations", g_ex.fold_evals, "cost evaluations of one fold's refit")
+      ->capture_default_str();
+}
+
+int run_explain_commands() { return g_ex_cmd->parsed() ? run_explain() : -1; }
+
+}  // namespace sprawl::cli

@@ -1,0 +1,520 @@
+#include "optimize/explain.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <nlopt.h>
+
+#include "core/error.h"
+
+namespace sprawl::opt {
+namespace {
+
+// A missing metric (a run that failed) counts as this z-score: far worse than any fit, finite so
+// that the optimizer can still move away from it.
+constexpr double kMissingZ = 100.0;
+
+double to_value(double u, const FitParam& p) {
+  u = std::clamp(u, 0.0, 1.0);
+  if (p.log_scale) return std::exp(std::log(p.lo) + u * (std::log(p.hi) - std::log(p.lo)));
+  return p.lo + u * (p.hi - p.lo);
+}
+
+double to_unit(double v, const FitParam& p) {
+  if (!std::isfinite(v)) return 0.5;
+  if (p.log_scale) return std::clamp((std::log(v) - std::log(p.lo)) / (std::log(p.hi) - std::log(p.lo)), 0.0, 1.0);
+  return std::clamp((v - p.lo) / (p.hi - p.lo), 0.0, 1.0);
+}
+
+// One model under fit: fixed overrides, then the fitted parameters (and those coupled to them).
+struct Model {
+  Sets fixed;
+  std::vector<FitParam> params;
+  std::vector<Coupled> coupled;
+
+  Sets sets(const std::vector<double>& u) const {
+    Sets s = fixed;
+    for (std::size_t i = 0; i < params.size(); ++i) s.emplace_back(params[i].path, to_value(u[i], params[i]));
+    for (const Coupled& c : coupled)
+      for (std::size_t i = 0; i < params.size(); ++i)
+        if (params[i].path == c.of) s.emplace_back(c.path, c.factor * to_value(u[i], params[i]));
+    return s;
+  }
+  nlohmann::ordered_json values(const std::vector<double>& u) const {
+    nlohmann::ordered_json j = nlohmann::ordered_json::object();
+    for (std::size_t i = 0; i < params.size(); ++i) j[params[i].path] = to_value(u[i], params[i]);
+    for (const Coupled& c : coupled)
+      for (std::size_t i = 0; i < params.size(); ++i)
+        if (params[i].path == c.of) j[c.path] = c.factor * to_value(u[i], params[i]);
+    return j;
+  }
+};
+
+class Evaluator {
+ public:
+  Evaluator(const MeasuredData& d, const SummaryFn& f) : data_(d), run_(f) {}
+
+  // The summary of experiment e under `sets` (memoized: fits revisit points).
+  nlohmann::json summary(const Sets& sets, std::size_t e) {
+    Sets all = sets;
+    for (const auto& c : data_.experiments[e].conditions) all.push_back(c);
+    nlohmann::json key = nlohmann::json::array();
+    for (const auto& [p, v] : all) key.push_back({p, v});
+    const std::string k = key.dump();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      auto it = cache_.find(k);
+      if (it != cache_.end()) return it->second;
+    }
+    nlohmann::json s = run_(all);
+    std::lock_guard<std::mutex> lock(mu_);
+    ++runs_;
+    cache_.emplace(k, s);
+    return s;
+  }
+
+  double cost(const Sets& sets, const std::vector<std::size_t>& experiments) {
+    double sum = 0;
+    for (std::size_t e : experiments) {
+      for (double z : z_scores(summary(sets, e), data_.experiments[e])) sum += std::isfinite(z) ? z * z : kMissingZ * kMissingZ;
+    }
+    return sum;
+  }
+
+  long runs() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return runs_;
+  }
+
+ private:
+  const MeasuredData& data_;
+  const SummaryFn& run_;
+  std::mutex mu_;
+  std::map<std::string, nlohmann::json> cache_;
+  long runs_ = 0;
+};
+
+struct FitResult {
+  std::vector<double> u;
+  double cost = 0;
+  int evaluations = 0;
+};
+
+struct Objective {
+  Evaluator* ev = nullptr;
+  const Model* model = nullptr;
+  const std::vector<std::size_t>* experiments = nullptr;
+  int evaluations = 0;
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_u;
+};
+
+double objective(unsigned n, const double* x, double*, void* data) {
+  auto* o = static_cast<Objective*>(data);
+  std::vector<double> u(x, x + n);
+  const double c = o->ev->cost(o->model->sets(u), *o->experiments);
+  ++o->evaluations;
+  if (c < o->best) {
+    o->best = c;
+    o->best_u = u;
+  }
+  return c;
+}
+
+// Local least squares in the unit box from u0: golden section on [u0 - step, u0 + step] for one
+// parameter; BOBYQA with initial step step / 2 for several.
+FitResult fit(Evaluator& ev, const Model& m, std::vector<double> u0, const std::vector<std::size_t>& experiments,
+              int max_evaluations, double step) {
+  FitResult r;
+  const unsigned n = static_cast<unsigned>(m.params.size());
+  Objective o;
+  o.ev = &ev;
+  o.model = &m;
+  o.experiments = &experiments;
+  if (n == 0) {
+    r.cost = ev.cost(m.sets({}), experiments);
+    r.evaluations = 1;
+    return r;
+  }
+  o.best_u = u0;
+  o.best = objective(n, u0.data(), nullptr, &o);
+  if (n == 1 && max_evaluations > 2) {
+    // One parameter: golden-section search on [u0 - step, u0 + step] (clipped to the box), the
+    // bracket the coarse scan leaves around its best point. Robust where the cost is not smooth
+    // enough for a quadratic model; the best point seen is kept.
+    constexpr double kInvPhi = 0.6180339887498949;
+    double a = std::max(0.0, u0[0] - step), b = std::min(1.0, u0[0] + step);
+    double x1 = b - kInvPhi * (b - a), x2 = a + kInvPhi * (b - a);
+    double f1 = objective(1, &x1, nullptr, &o), f2 = objective(1, &x2, nullptr, &o);
+    while (o.evaluations < max_evaluations && b - a > 1e-4) {
+      if (f1 <= f2) {
+        b = x2;
+        x2 = x1;
+        f2 = f1;
+        x1 = b - kInvPhi * (b - a);
+        f1 = objective(1, &x1, nullptr, &o);
+      } else {
+        a = x1;
+        x1 = x2;
+        f1 = f2;
+        x2 = a + kInvPhi * (b - a);
+        f2 = objective(1, &x2, nullptr, &o);
+      }
+    }
+  } else if (max_evaluations > 1) {
+    std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt)> opt(nlopt_create(NLOPT_LN_BOBYQA, n),
+                                                       nlopt_destroy);
+    std::vector<double> lo(n, 0.0), hi(n, 1.0), dx(n, 0.5 * step);
+    nlopt_set_lower_bounds(opt.get(), lo.data());
+    nlopt_set_upper_bounds(opt.get(), hi.data());
+    nlopt_set_initial_step(opt.get(), dx.data());
+    nlopt_set_min_objective(opt.get(), objective, &o);
+    nlopt_set_maxeval(opt.get(), max_evaluations - 1);
+    nlopt_set_xtol_abs1(opt.get(), 2e-3);
+    std::vector<double> x = u0;
+    double f = 0;
+    nlopt_optimize(opt.get(), x.data(), &f);  // the best point seen is kept whatever it returns
+  }
+  r.u = o.best_u;
+  r.cost = o.best;
+  r.evaluations = o.evaluations;
+  return r;
+}
+
+// fit() over the parameters `which` of m only, the others held at u; returns the updated u.
+std::vector<double> fit_block(Evaluator& ev, const Model& m, std::vector<double> u, const std::vector<std::size_t>& which,
+                              const std::vector<std::size_t>& experiments, int max_evaluations, double step, int* evals) {
+  Model sub;
+  sub.fixed = m.fixed;
+  for (std::size_t k = 0; k < m.params.size(); ++k)
+    if (std::find(which.begin(), which.end(), k) == which.end()) sub.fixed.emplace_back(m.params[k].path, to_value(u[k], m.params[k]));
+  std::vector<double> u0;
+  for (std::size_t k : which) {
+    sub.params.push_back(m.params[k]);
+    u0.push_back(u[k]);
+  }
+  // Couplings whose source is in the block move with it; the others are fixed with their source.
+  for (const Coupled& c : m.coupled) {
+    bool inside = false;
+    for (std::size_t k : which) inside = inside || m.params[k].path == c.of;
+    if (inside) sub.coupled.push_back(c);
+    else
+      for (std::size_t k = 0; k < m.params.size(); ++k)
+        if (m.params[k].path == c.of) sub.fixed.emplace_back(c.path, c.factor * to_value(u[k], m.params[k]));
+  }
+  const FitResult r = fit(ev, sub, u0, experiments, max_evaluations, step);
+  *evals += r.evaluations;
+  for (std::size_t i = 0; i < which.size(); ++i) u[which[i]] = r.u[i];
+  return u;
+}
+
+std::vector<std::size_t> all_indices(std::size_t n) {
+  std::vector<std::size_t> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = i;
+  return v;
+}
+
+struct Folds {
+  std::vector<std::vector<std::size_t>> train, test;
+};
+
+Folds make_folds(std::size_t n, int requested) {
+  const std::size_t k = requested > 0 ? std::min<std::size_t>(requested, n) : std::min<std::size_t>(n, 5);
+  Folds f;
+  for (std::size_t j = 0; j < k; ++j) {
+    std::vector<std::size_t> tr, te;
+    for (std::size_t i = 0; i < n; ++i) (i % k == j ? te : tr).push_back(i);
+    f.train.push_back(tr);
+    f.test.push_back(te);
+  }
+  return f;
+}
+
+struct Assessment {
+  std::string id, description;
+  Model model;
+  FitResult full;
+  double holdout = 0;
+  std::vector<double> fold_costs;
+  int evaluations = 0;
+  double bic = 0;
+};
+
+// `own` = how many of m.params are the candidate's own (the rest are the uncertain parameters).
+Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, bool scan, std::size_t own,
+                  const ExplainSettings& st, const Folds& folds, std::size_t n_experiments, std::size_t n_obs) {
+  Assessment a;
+  a.model = m;
+  std::vector<double> start = u0;
+  const auto all = all_indices(n_experiments);
+  int evals = 0;
+  if (scan && !m.params.empty() && st.scan_points > 1) {
+    // Coarse scan of the first parameter (the effect's magnitude): the cost of a hidden effect
+    // is rarely convex over its whole range, a local search from mid-range can miss it.
+    double best = std::numeric_limits<double>::infinity();
+    double best_u = start[0];
+    for (int i = 0; i < st.scan_points; ++i) {
+      std::vector<double> u = start;
+      u[0] = static_cast<double>(i) / (st.scan_points - 1);
+      const double c = ev.cost(m.sets(u), all);
+      ++evals;
+      if (c < best) {
+        best = c;
+        best_u = u[0];
+      }
+    }
+    start[0] = best_u;
+  }
+  const double step = scan ? 1.0 / std::max(st.scan_points - 1, 1) : 0.2;
+  if (own < m.params.size() && own > 0) {
+    // With uncertain parameters, block coordinate descent before the joint polish: the
+    // candidate's own parameters (uncertain ones held), then the uncertain ones (own held), then
+    // the own again, then BOBYQA on all. A joint local search straight from the scan stalls where
+    // the uncertain parameters have absorbed part of the effect and the cost is rough.
+    std::vector<std::size_t> mine, theirs;
+    for (std::size_t k = 0; k < m.params.size(); ++k) (k < own ? mine : theirs).push_back(k);
+    int e1 = 0, e2 = 0, e3 = 0;
+    start = fit_block(ev, m, start, mine, all, st.max_evaluations, step, &e1);
+    start = fit_block(ev, m, start, theirs, all, st.max_evaluations, 0.2, &e2);
+    start = fit_block(ev, m, start, mine, all, st.max_evaluations, 0.5 * step, &e3);
+    evals += e1 + e2 + e3;
+    a.full = fit(ev, m, start, all, std::max(2, st.max_evaluations / 2), 0.25 * step);
+  } else {
+    a.full = fit(ev, m, start, all, st.max_evaluations, step);
+  }
+  evals += a.full.evaluations;
+  for (std::size_t k = 0; k < folds.train.size(); ++k) {
+    const FitResult fr = fit(ev, m, a.full.u, folds.train[k], st.fold_max_evaluations, 0.1);
+    evals += fr.evaluations;
+    const double c = ev.cost(m.sets(fr.u), folds.test[k]);
+    a.fold_costs.push_back(c);
+    a.holdout += c;
+  }
+  a.evaluations = evals;
+  a.bic = a.full.cost + static_cast<double>(m.params.size()) * std::log(static_cast<double>(n_obs));
+  return a;
+}
+
+nlohmann::ordered_json residual_table(Evaluator& ev, const MeasuredData& data, const Sets& sets) {
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  for (std::size_t e = 0; e < data.experiments.size(); ++e) {
+    const Experiment& x = data.experiments[e];
+    const nlohmann::json s = ev.summary(sets, e);
+    const std::vector<double> z = z_scores(s, x);
+    for (std::size_t i = 0; i < x.observations.size(); ++i) {
+      const Observation& o = x.observations[i];
+      nlohmann::ordered_json r;
+      r["experiment"] = x.id;
+      r["observable"] = o.name;
+      r["measured"] = o.value;
+      r["sigma"] = o.sigma;
+      const auto it = s.find(o.name);
+      r["simulated"] = (it != s.end() && it->is_number()) ? nlohmann::ordered_json(it->get<double>()) : nullptr;
+      r["z"] = std::isfinite(z[i]) ? nlohmann::ordered_json(z[i]) : nullptr;
+      rows.push_back(r);
+    }
+  }
+  return rows;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 1.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candidate>& candidates,
+                               const ExplainSettings& st, const SummaryFn& run, const ExplainProgress& progress) {
+  const std::size_t n_exp = data.experiments.size();
+  if (n_exp < 2)
+    throw InputError(data.name, "experiments", "explain needs at least two experiments (one is held out at a time)");
+  std::size_t n_obs = 0;
+  for (const Experiment& e : data.experiments) n_obs += e.observations.size();
+  auto say = [&](const std::string& s) {
+    if (progress) progress(s);
+  };
+  Evaluator ev(data, run);
+  const Folds folds = make_folds(n_exp, st.folds);
+  const double noise = st.holdout_sd * std::sqrt(2.0 * static_cast<double>(n_obs));
+
+  // 1. What the design as given gets wrong.
+  nlohmann::ordered_json report;
+  const auto all = all_indices(n_exp);
+  const double raw_cost = ev.cost({}, all);
+  say("design as given: cost " + std::to_string(raw_cost) + " over " + std::to_string(n_obs) + " observations in " +
+      std::to_string(n_exp) + " experiments");
+
+  // 2. The baseline: the design with its uncertain parameters calibrated.
+  Model base;
+  base.params = st.uncertain;
+  std::vector<double> u_base0;
+  for (const FitParam& p : st.uncertain) u_base0.push_back(to_unit(std::isfinite(p.start) ? p.start : NAN, p));
+  const Assessment baseline = assess(ev, base, u_base0, /*scan=*/false, 0, st, folds, n_exp, n_obs);
+  const Sets base_sets = base.sets(baseline.full.u);
+  say("baseline (" + std::to_string(st.uncertain.size()) + " uncertain parameters calibrated): cost " +
+      std::to_string(baseline.full.cost) + ", held-out " + std::to_string(baseline.holdout) + ", BIC " +
+      std::to_string(baseline.bic));
+
+  // 3. Each candidate: its parameters and the uncertain ones, warm-started from the baseline.
+  std::vector<Assessment> results(candidates.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex say_mu;
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= candidates.size()) return;
+      const Candidate& c = candidates[i];
+      Model m;
+      m.fixed = c.fixed;
+      m.params = c.params;
+      m.coupled = c.coupled;
+      std::vector<double> u0;
+      for (const FitParam& p : c.params) u0.push_back(to_unit(std::isfinite(p.start) ? p.start : NAN, p));
+      for (std::size_t k = 0; k < st.uncertain.size(); ++k) {
+        m.params.push_back(st.uncertain[k]);
+        u0.push_back(baseline.full.u[k]);
+      }
+      results[i] = assess(ev, m, u0, /*scan=*/true, c.params.size(), st, folds, n_exp, n_obs);
+      results[i].id = c.id;
+      results[i].description = c.description;
+      std::lock_guard<std::mutex> lock(say_mu);
+      say("candidate " + c.id + ": cost " + std::to_string(results[i].full.cost) + ", held-out " +
+          std::to_string(results[i].holdout) + ", BIC " + std::to_string(results[i].bic));
+    }
+  };
+  const int jobs = std::max(1, std::min<int>(st.jobs, static_cast<int>(candidates.size())));
+  if (jobs == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+
+  // 4. The cause.
+  auto beats = [&](const Assessment& a) {
+    return baseline.bic - a.bic >= st.bic_min && baseline.holdout - a.holdout > noise;
+  };
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < results.size(); ++i)
+    if (beats(results[i])) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return results[a].bic < results[b].bic; });
+  std::string cause = "none";
+  std::vector<std::size_t> rivals;
+  if (!order.empty()) {
+    const Assessment& best = results[order[0]];
+    rivals.push_back(order[0]);
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const Assessment& r = results[order[k]];
+      if (r.bic - best.bic < st.ambiguity_bic && r.holdout - best.holdout <= noise) rivals.push_back(order[k]);
+    }
+    cause = rivals.size() == 1 ? best.id : "ambiguous";
+  }
+
+  // Report.
+  nlohmann::ordered_json b;
+  b["cost"] = baseline.full.cost;
+  b["cost_as_given"] = raw_cost;
+  b["observations"] = n_obs;
+  b["experiments"] = n_exp;
+  b["calibrated"] = base.values(baseline.full.u);
+  b["holdout_cost"] = baseline.holdout;
+  b["bic"] = baseline.bic;
+  b["parameters"] = st.uncertain.size();
+  b["residuals_as_given"] = residual_table(ev, data, {});
+  b["residuals"] = residual_table(ev, data, base_sets);
+  report["baseline"] = b;
+  report["candidates"] = nlohmann::ordered_json::array();
+  for (const Assessment& a : results) {
+    nlohmann::ordered_json c;
+    c["id"] = a.id;
+    c["description"] = a.description;
+    c["params"] = a.model.values(a.full.u);
+    c["train_cost"] = a.full.cost;
+    c["holdout_cost"] = a.holdout;
+    c["fold_holdout_costs"] = a.fold_costs;
+    c["bic"] = a.bic;
+    c["delta_bic"] = baseline.bic - a.bic;
+    c["holdout_gain"] = baseline.holdout - a.holdout;
+    c["beats_baseline"] = beats(a);
+    c["evaluations"] = a.evaluations;
+    report["candidates"].push_back(c);
+  }
+  report["cause"] = cause;
+  report["criteria"] = {{"bic_min", st.bic_min},
+                        {"holdout_noise", noise},
+                        {"holdout_sd", st.holdout_sd},
+                        {"ambiguity_bic", st.ambiguity_bic},
+                        {"folds", folds.train.size()}};
+  nlohmann::ordered_json ambiguous = nlohmann::ordered_json::array();
+  if (cause == "ambiguous") {
+    for (std::size_t i : rivals) ambiguous.push_back(results[i].id);
+    // Which experiment would separate them: each proposal run on each rival's fitted model; the
+    // observable whose predictions differ most (in the data's typical sigma of that observable)
+    // for the closest pair.
+    std::vector<Sets> proposals = st.proposals;
+    if (proposals.empty())
+      for (const Experiment& e : data.experiments) proposals.push_back(e.conditions);
+    std::map<std::string, std::vector<double>> sigmas;
+    for (const Experiment& e : data.experiments)
+      for (const Observation& o : e.observations) sigmas[o.name].push_back(o.sigma);
+    double best_sep = -1;
+    nlohmann::ordered_json best_prop;
+    for (const Sets& prop : proposals) {
+      std::vector<nlohmann::json> preds;
+      for (std::size_t i : rivals) {
+        Sets s = results[i].model.sets(results[i].full.u);
+        s.insert(s.end(), prop.begin(), prop.end());
+        preds.push_back(run(s));
+      }
+      for (const auto& [name, sg] : sigmas) {
+        const double sigma = median(sg);
+        double sep = std::numeric_limits<double>::infinity();
+        bool ok = true;
+        for (std::size_t a = 0; a < preds.size() && ok; ++a)
+          for (std::size_t c = a + 1; c < preds.size() && ok; ++c) {
+            const auto ia = preds[a].find(name), ic = preds[c].find(name);
+            if (ia == preds[a].end() || ic == preds[c].end() || !ia->is_number() || !ic->is_number()) {
+              ok = false;
+              break;
+            }
+            sep = std::min(sep, std::abs(ia->get<double>() - ic->get<double>()) / sigma);
+          }
+        if (ok && sep > best_sep) {
+          best_sep = sep;
+          nlohmann::ordered_json cond = nlohmann::ordered_json::object();
+          for (const auto& [p, v] : prop) cond[p] = v;
+          nlohmann::ordered_json pr = nlohmann::ordered_json::object();
+          for (std::size_t k = 0; k < rivals.size(); ++k) pr[results[rivals[k]].id] = preds[k][name];
+          best_prop = {{"conditions", cond}, {"observable", name}, {"separation_sigmas", sep}, {"predictions", pr}};
+        }
+      }
+    }
+    report["separating_experiment"] = best_prop.empty() ? nlohmann::ordered_json(nullptr) : best_prop;
+  }
+  report["ambiguous"] = ambiguous;
+
+  // 5. The extended design's overrides and 6. the gain.
+  const Assessment* chosen = cause == "none" || cause == "ambiguous" ? nullptr : &results[rivals[0]];
+  nlohmann::ordered_json ext = nlohmann::ordered_json::object();
+  for (const auto& [p, v] : (chosen ? chosen->model.sets(chosen->full.u) : base_sets)) ext[p] = v;
+  report["extended_sets"] = ext;
+  const double after = chosen ? chosen->holdout : baseline.holdout;
+  report["gain"] = {{"holdout_cost_before", baseline.holdout},
+                    {"holdout_cost_after", after},
+                    {"reduction", baseline.holdout > 0 ? 1.0 - after / baseline.holdout : 0.0},
+                    {"train_cost_before", baseline.full.cost},
+                    {"train_cost_after", chosen ? chosen->full.cost : baseline.full.cost}};
+  report["runs"] = ev.runs();
+  return report;
+}
+
+}  // namespace sprawl::opt

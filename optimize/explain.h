@@ -1,0 +1,85 @@
+// The explain workflow (docs/explain.md): from measured data to the missing physics.
+//
+//   1. residuals of the design against every observation (z-scores);
+//   2. the design's uncertain parameters calibrated within their bounds (so that a parameter
+//      error is not blamed on missing physics);
+//   3. each candidate extension fitted (its parameters and the uncertain ones, NLopt BOBYQA from
+//      the best point of a coarse scan), with its training cost, held-out cost (k-fold over
+//      experiments) and BIC;
+//   4. the cause named by documented thresholds, or `none`, or `ambiguous` with the experiment
+//      that would separate the candidates;
+//   5. the extended design's overrides; 6. the gain on held-out data.
+//
+// Pure: the caller passes a function from parameter overrides to a run summary, so this is
+// tested on analytic models in microseconds and the CLI wires the simulator in.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/measured.h"
+
+namespace sprawl::opt {
+
+using Sets = std::vector<std::pair<std::string, nlohmann::json>>;
+// One run: the design with `sets` applied (uncertain parameters, a candidate's parameters, an
+// experiment's conditions, in that order) -> its summary (metric name -> number; a metric the
+// run could not produce is null or absent). Must be thread-safe and deterministic.
+using SummaryFn = std::function<nlohmann::json(const Sets& sets)>;
+
+struct FitParam {
+  std::string path;
+  std::string unit;
+  double lo = 0, hi = 1;   // bounds
+  bool log_scale = false;  // search in log(value)
+  double start = std::numeric_limits<double>::quiet_NaN();  // first guess (NaN = mid-range)
+};
+
+struct Coupled {  // path = factor * value of `of` (a FitParam path)
+  std::string path, of;
+  double factor = 1;
+};
+
+struct Candidate {
+  std::string id;
+  std::string description;
+  std::vector<FitParam> params;
+  Sets fixed;                   // set with every evaluation, e.g. extensions.<id>.enabled = true
+  std::vector<Coupled> coupled;
+};
+
+struct ExplainSettings {
+  std::vector<FitParam> uncertain;  // the design's uncertain parameters (step 2)
+  int folds = 0;                    // k of the k-fold held-out cost; 0 = leave one out (at most 5)
+  int scan_points = 9;              // coarse scan of a candidate's first parameter before BOBYQA
+  int max_evaluations = 20;         // cost evaluations of one fit (on all experiments)
+  int fold_max_evaluations = 6;     // of one fold's refit (warm-started from the full fit)
+  int jobs = 1;                     // candidates fitted in parallel
+  // Selection thresholds (docs/explain.md): a cause must beat the baseline's BIC by at least
+  // `bic_min` (Kass & Raftery's "very strong") and its held-out cost by more than `holdout_sd`
+  // standard deviations of a chi-square with as many degrees of freedom as observations; a
+  // rival within `ambiguity_bic` of the best BIC whose held-out cost is not worse by that noise
+  // makes the answer ambiguous.
+  double bic_min = 10.0;
+  double holdout_sd = 2.0;
+  double ambiguity_bic = 6.0;
+  // Experiments proposed to separate ambiguous candidates: condition sets tried on each rival's
+  // fitted model (empty = the measured experiments' conditions).
+  std::vector<Sets> proposals;
+};
+
+using ExplainProgress = std::function<void(const std::string& line)>;
+
+// The report of DESIGN.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
+// bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
+// separating_experiment, extended_sets, gain {holdout_cost_before, holdout_cost_after, reduction}.
+nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candidate>& candidates,
+                               const ExplainSettings& settings, const SummaryFn& run,
+                               const ExplainProgress& progress = {});
+
+}  // namespace sprawl::opt

@@ -1,0 +1,155 @@
+// The explain workflow (optimize/explain.h) on an analytic "simulator" whose hidden effects are
+// known exactly: it must name the hidden cause and its magnitude, answer `none` when nothing is
+// hidden, see through a nuisance parameter error, and answer `ambiguous` (with the separating
+// experiment) when two candidates predict the same data.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "core/error.h"
+#include "optimize/explain.h"
+
+namespace sprawl::opt {
+namespace {
+
+// Observables of the analytic model at condition c (a stride-period-like knob):
+//   speed = p (1 + 0.5 c) - 0.2 a c - 0.2 e g(c)   (drag a; its twin e, g(c) = c for c < 3.5, else 3c)
+//   bounce = 2 + 0.3 c + 0.1 b c^2 + 0.1 d           (delay b)
+//   pitch = 1 + 0.5 d + 0.05 p                        (offset d)
+// p is the uncertain design parameter (1 by default); each effect acts only when its
+// x.<id>.enabled is true.
+nlohmann::json analytic(const Sets& sets) {
+  std::map<std::string, double> v{{"p", 1.0}, {"c", 1.0}, {"x.drag.a", 0}, {"x.delay.b", 0},
+                                  {"x.offset.d", 0}, {"x.twin.e", 0}};
+  std::map<std::string, bool> on;
+  for (const auto& [path, val] : sets) {
+    if (val.is_boolean()) on[path.substr(0, path.rfind('.'))] = val.get<bool>();
+    else v[path] = val.get<double>();
+  }
+  const double c = v["c"], p = v["p"];
+  const double a = on["x.drag"] ? v["x.drag.a"] : 0, b = on["x.delay"] ? v["x.delay.b"] : 0;
+  const double d = on["x.offset"] ? v["x.offset.d"] : 0, e = on["x.twin"] ? v["x.twin.e"] : 0;
+  const double g = c < 3.5 ? c : 3 * c;
+  return {{"speed", p * (1 + 0.5 * c) - 0.2 * a * c - 0.2 * e * g},
+          {"bounce", 2 + 0.3 * c + 0.1 * b * c * c + 0.1 * d},
+          {"pitch", 1 + 0.5 * d + 0.05 * p}};
+}
+
+Candidate cand(const std::string& id, const std::string& param, double lo, double hi) {
+  Candidate c;
+  c.id = id;
+  c.description = id;
+  c.fixed.emplace_back("x." + id + ".enabled", true);
+  c.params.push_back({"x." + id + "." + param, "-", lo, hi, false});
+  return c;
+}
+
+std::vector<Candidate> library(bool with_twin = false) {
+  std::vector<Candidate> v{cand("drag", "a", 0, 1), cand("delay", "b", 0, 1), cand("offset", "d", -1, 1)};
+  if (with_twin) v.push_back(cand("twin", "e", 0, 1));
+  return v;
+}
+
+// Measured data from the model with `truth` applied, 1 % relative sigmas and fixed "noise"
+// of at most one sigma (deterministic, sign alternating).
+MeasuredData measure(const Sets& truth) {
+  MeasuredData m;
+  m.name = "analytic";
+  const double deviates[] = {0.6, -0.9, 0.3, -0.2, 0.8, -0.5, 0.1, -0.7, 0.4, -0.3, 0.9, -0.6};
+  int k = 0;
+  for (double c : {1.0, 2.0, 3.0}) {
+    Experiment e;
+    e.id = "c" + std::to_string(static_cast<int>(c));
+    e.conditions.emplace_back("c", c);
+    Sets s = truth;
+    s.emplace_back("c", c);
+    const nlohmann::json out = analytic(s);
+    for (const char* name : {"speed", "bounce", "pitch"}) {
+      const double value = out[name].get<double>(), sigma = 0.01 * std::abs(value);
+      e.observations.push_back({name, value + deviates[k++ % 12] * sigma, sigma});
+    }
+    m.experiments.push_back(e);
+  }
+  return m;
+}
+
+ExplainSettings settings() {
+  ExplainSettings st;
+  st.max_evaluations = 60;
+  st.fold_max_evaluations = 30;
+  return st;
+}
+
+TEST(Explain, FindsTheHiddenCauseItsMagnitudeAndTheHeldOutGain) {
+  const MeasuredData data = measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}});
+  const auto r = explain(data, library(), settings(), analytic);
+  ASSERT_EQ(r["cause"], "drag") << r.dump(1);
+  EXPECT_NEAR(r["extended_sets"]["x.drag.a"].get<double>(), 0.4, 0.1 * 0.4);
+  EXPECT_GE(r["gain"]["reduction"].get<double>(), 0.5);
+  EXPECT_LT(r["gain"]["holdout_cost_after"].get<double>(), r["gain"]["holdout_cost_before"].get<double>());
+  // The baseline residuals show what is wrong: speed too high, most at large c.
+  const auto& res = r["baseline"]["residuals"];
+  double z_speed_c3 = 0;
+  for (const auto& row : res)
+    if (row["experiment"] == "c3" && row["observable"] == "speed") z_speed_c3 = row["z"].get<double>();
+  EXPECT_GT(z_speed_c3, 5.0);
+  EXPECT_EQ(r["candidates"].size(), 3u);
+}
+
+TEST(Explain, AnswersNoneWhenNothingIsHidden) {
+  const MeasuredData data = measure({});
+  const auto r = explain(data, library(), settings(), analytic);
+  EXPECT_EQ(r["cause"], "none") << r.dump(1);
+  EXPECT_EQ(r["gain"]["reduction"].get<double>(), 0.0);
+  for (const auto& c : r["candidates"]) EXPECT_FALSE(c["beats_baseline"].get<bool>()) << c.dump();
+}
+
+TEST(Explain, FindsTheEffectDespiteANuisanceParameterError) {
+  const MeasuredData data = measure({{"p", 1.05}, {"x.delay.enabled", true}, {"x.delay.b", 0.3}});
+  ExplainSettings st = settings();
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  const auto r = explain(data, library(), st, analytic);
+  ASSERT_EQ(r["cause"], "delay") << r.dump(1);
+  EXPECT_NEAR(r["extended_sets"]["x.delay.b"].get<double>(), 0.3, 0.25 * 0.3);
+  EXPECT_NEAR(r["extended_sets"]["p"].get<double>(), 1.05, 0.01);
+  EXPECT_NEAR(r["baseline"]["calibrated"]["p"].get<double>(), 1.05, 0.05);
+  EXPECT_GE(r["gain"]["reduction"].get<double>(), 0.5);
+}
+
+TEST(Explain, AmbiguousTwinsAreListedWithTheExperimentThatSeparatesThem) {
+  const MeasuredData data = measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}});
+  ExplainSettings st = settings();
+  for (double c : {1.0, 3.0, 5.0}) st.proposals.push_back({{"c", c}});
+  const auto r = explain(data, library(/*with_twin=*/true), st, analytic);
+  ASSERT_EQ(r["cause"], "ambiguous") << r.dump(1);
+  std::vector<std::string> ids;
+  for (const auto& id : r["ambiguous"]) ids.push_back(id.get<std::string>());
+  EXPECT_EQ(ids.size(), 2u);
+  EXPECT_NE(std::find(ids.begin(), ids.end(), "drag"), ids.end());
+  EXPECT_NE(std::find(ids.begin(), ids.end(), "twin"), ids.end());
+  // Only c = 5 tells them apart (g(c) differs there), by speed.
+  EXPECT_EQ(r["separating_experiment"]["conditions"]["c"], 5.0);
+  EXPECT_EQ(r["separating_experiment"]["observable"], "speed");
+  EXPECT_GT(r["separating_experiment"]["separation_sigmas"].get<double>(), 10.0);
+}
+
+TEST(Explain, IsDeterministicWhateverTheNumberOfJobs) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}});
+  ExplainSettings one = settings(), two = settings();
+  two.jobs = 2;
+  auto a = explain(data, library(), one, analytic), b = explain(data, library(), two, analytic);
+  a.erase("runs");
+  b.erase("runs");
+  EXPECT_EQ(a.dump(), b.dump());
+  EXPECT_EQ(a["cause"], "offset");
+}
+
+TEST(Explain, RefusesASingleExperiment) {
+  MeasuredData data = measure({});
+  data.experiments.resize(1);
+  EXPECT_THROW(explain(data, library(), settings(), analytic), InputError);
+}
+
+}  // namespace
+}  // namespace sprawl::opt
