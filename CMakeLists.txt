@@ -10,9 +10,12 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Every static library is linked into the Python extension module (a shared object) too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(SPRAWL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPRAWL_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(SPRAWL_BUILD_PYTHON "Build the Python module (import sprawl) when pybind11 and Python 3 are found" ON)
 
 # All dependencies come from Debian packages (scripts/install_deps.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -53,6 +56,26 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/optimize/CMakeLists.txt")
   add_subdirectory(optimize)
 endif()
 add_subdirectory(apps)
+
+# The Python module (python/): optional, built only when Debian's pybind11-dev and python3-dev
+# are installed. The system interpreter is preferred: Debian's numpy, pandas and pytest live there.
+set(SPRAWL_PYTHON_BUILT OFF)
+if(SPRAWL_BUILD_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+    set(SPRAWL_PYTHON_BUILT ON)
+  else()
+    message(STATUS "sprawl: Python module not built (needs pybind11-dev and python3-dev)")
+  endif()
+endif()
 
 if(SPRAWL_BUILD_TESTS)
   enable_testing()

@@ -1,7 +1,14 @@
 # The sprawl CLI: the only place that joins the physics to doe/ and optimize/.
+# Every apps/*.cpp except the entry point sprawl.cpp goes into the library sprawl_app, which the
+# `sprawl` executable and the Python module (python/) both link, so they run the same code.
+# New verbs (apps/<name>_command.cpp) land in it through the glob; link their dependencies to
+# sprawl_app (not to sprawl) so the Python module gets them too.
 file(GLOB SPRAWL_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(sprawl ${SPRAWL_APP_SOURCES})
-target_link_libraries(sprawl PRIVATE sprawl_physics sprawl_core CLI11::CLI11 Threads::Threads sprawl_warnings)
-target_link_libraries(sprawl PRIVATE sprawl_doe)
-target_compile_definitions(sprawl PRIVATE SPRAWL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-target_link_libraries(sprawl PRIVATE sprawl_optimize)
+list(REMOVE_ITEM SPRAWL_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sprawl.cpp)
+add_library(sprawl_app STATIC ${SPRAWL_APP_SOURCES})
+target_link_libraries(sprawl_app PUBLIC sprawl_physics sprawl_core sprawl_doe sprawl_optimize CLI11::CLI11
+                      Threads::Threads PRIVATE sprawl_warnings)
+target_compile_definitions(sprawl_app PRIVATE SPRAWL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(sprawl sprawl.cpp)
+target_link_libraries(sprawl PRIVATE sprawl_app sprawl_warnings)

@@ -12,6 +12,7 @@
 #include "core/trajectory_io.h"
 #include "physics_bullet/robot_sim.h"
 #include "physics_bullet/run.h"
+#include "apps/api.h"
 #include "apps/stability.h"
 
 #ifndef SPRAWL_DATA_DIR
@@ -23,11 +24,6 @@ namespace sprawl::cli {
 void register_design_commands(CLI::App& app);
 
 namespace {
-
-bool file_exists(const std::string& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0;
-}
 
 struct SimulateArgs {
   std::string design, out, trajectory;
@@ -67,25 +63,12 @@ void add_design_options(CLI::App* cmd, std::string& design, std::vector<std::str
 
 int run_simulate() {
   std::string source;
-  std::vector<std::string> sets = g_sim.sets;
-  if (g_sim.duration > 0) sets.push_back("simulation.duration=" + std::to_string(g_sim.duration));
-  if (g_sim.stability) sets.push_back("simulation.stability=true");
-  const Scenario s = resolve_design(g_sim.design, sets, &source);
-  const RunResult r = run_scenario(s);
-  nlohmann::ordered_json summary;
-  summary["design"] = source;
-  const nlohmann::ordered_json metrics = run_summary(r, s);
-  for (auto it = metrics.begin(); it != metrics.end(); ++it) summary[it.key()] = *it;
-  if (s.simulation.stability) {
-    if (r.metrics.status == "ok") {
-      const nlohmann::ordered_json st = stability_summary(s, 0);
-      for (auto it = st.begin(); it != st.end(); ++it) summary[it.key()] = *it;
-    } else {
-      summary["floquet_max"] = nullptr;  // no gait to linearize: the run itself failed
-      summary["stability_detail"] = {{"skipped", "the run's status is " + r.metrics.status}};
-    }
-  }
-  summary["scenario"] = scenario_to_json(s);
+  api::Overrides sets;
+  for (const std::string& a : g_sim.sets) sets.push_back(parse_set_argument(a));
+  const Scenario s =
+      api::resolve_design(g_sim.design, api::simulate_overrides(sets, g_sim.duration, g_sim.stability), &source);
+  RunResult r;
+  const nlohmann::ordered_json summary = api::simulate_summary(s, source, &r);
   if (!g_sim.trajectory.empty()) {
     std::ofstream out(g_sim.trajectory);
     if (!out) throw InputError(g_sim.trajectory, "--trajectory", "cannot write the trajectory file");
@@ -100,33 +83,14 @@ int run_simulate() {
 
 int run_step_response() {
   std::string source;
-  Scenario s = resolve_design(g_step.design, g_step.sets, &source);
-  if (g_step.leg < 0 || g_step.leg >= kLegs)
-    throw InputError("--leg", "--leg", "got " + std::to_string(g_step.leg) + ", expected 0..5 (L1 R1 L2 R2 L3 R3)");
-  if (!(g_step.duration > 0)) throw InputError("--duration", "--duration", "expected a positive number [s]");
-  if (!g_step.gravity) s.environment.gravity = 0.0;
-  const RobotModel model = compile_model(s);
-  const double q0 = g_step.deflection_deg * M_PI / 180.0;
-  const StepResponseRun run = leg_step_response(model, g_step.leg, q0, g_step.duration, 1e-4);
-  const StepResponse sr = analyze_step_response(run.t, run.q);
-
-  // The linear damped oscillator with the leg's inertia about the hip, for comparison.
-  const double K = s.hip.stiffness, c = s.hip.damping, I = s.legs.inertia;
-  const double wn = std::sqrt(K / I), zeta = c / (2.0 * std::sqrt(K * I));
-  nlohmann::ordered_json j;
-  j["design"] = source;
-  j["leg"] = g_step.leg;
-  j["deflection_deg"] = g_step.deflection_deg;
-  j["gravity"] = g_step.gravity;
-  j["simulated"] = step_response_to_json(sr);
-  nlohmann::ordered_json ideal;
-  ideal["natural_frequency_hz"] = wn / (2 * M_PI);
-  ideal["damping_ratio"] = zeta;
-  ideal["t_max_overshoot"] = zeta < 1 ? M_PI / (wn * std::sqrt(1 - zeta * zeta)) : NAN;
-  ideal["overshoot_ratio"] = zeta < 1 ? std::exp(-zeta * M_PI / std::sqrt(1 - zeta * zeta)) : NAN;
-  j["oscillator"] = ideal;
-  j["units"] = {{"t_max_overshoot", "s"}, {"settling_time", "s"}, {"natural_frequency_hz", "Hz"},
-                {"deflection_deg", "deg"}, {"initial", "rad"}};
+  const Scenario s = resolve_design(g_step.design, g_step.sets, &source);
+  api::StepOptions options;
+  options.leg = g_step.leg;
+  options.deflection_deg = g_step.deflection_deg;
+  options.duration = g_step.duration;
+  options.gravity = g_step.gravity;
+  StepResponseRun run;
+  const nlohmann::ordered_json j = api::step_response(s, source, options, &run);
   if (!g_step.series.empty()) {
     std::ofstream out(g_step.series);
     if (!out) throw InputError(g_step.series, "--series", "cannot write the series file");
@@ -164,18 +128,9 @@ std::string data_dir() {
 }
 
 Scenario resolve_design(const std::string& design, const std::vector<std::string>& sets, std::string* source) {
-  Scenario s;
-  std::string name = design;
-  if (name.empty()) {
-    const std::string shipped = data_dir() + "/designs/sprawlita.json";
-    if (!data_dir().empty() && file_exists(shipped)) name = shipped;
-  }
-  if (!name.empty()) s = load_scenario(name);
-  std::vector<std::pair<std::string, Json>> parsed;
+  api::Overrides parsed;
   for (const std::string& a : sets) parsed.push_back(parse_set_argument(a));
-  s = apply_overrides(s, parsed, name.empty() ? "--set" : name + " --set");
-  if (source) *source = name.empty() ? "(built-in defaults)" : name;
-  return s;
+  return api::resolve_design(design, parsed, source);
 }
 
 void write_output(const std::string& path, const std::string& text) {

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <thread>
 
+#include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "apps/plot.h"
@@ -30,23 +31,12 @@ CLI::App* g_doe_cmd = nullptr;
 CLI::App* g_analyze_cmd = nullptr;
 
 int run_doe() {
-  const doe::Study study = doe::load_study(g_doe.study, scenario_path_validator());
-  const doe::Evaluator evaluate = make_simulation_evaluator(study.base_design);
-  doe::RunOptions options;
-  options.jobs = g_doe.jobs;
-  options.quiet = g_doe.quiet;
-  options.out_dir = g_doe.out;
-  if (!g_doe.quiet)
-    std::cerr << "sprawl doe: " << study.name << ", " << study.runs() << " runs on "
-              << (g_doe.jobs > 0 ? g_doe.jobs : static_cast<int>(std::thread::hardware_concurrency()))
-              << " threads, into " << g_doe.out << "/\n";
-  doe::run_study(study, evaluate, options);
-  if (!g_doe.quiet) std::cerr << "sprawl doe: wrote " << g_doe.out << "/results.json and results.csv\n";
+  api::run_study(g_doe.study, nullptr, g_doe.out, g_doe.jobs, g_doe.quiet);
   return 0;
 }
 
 int run_analyze() {
-  const nlohmann::ordered_json a = doe::analyze_file(g_analyze.results, g_analyze.speed);
+  const nlohmann::ordered_json a = api::analyze(g_analyze.results, g_analyze.speed);
   if (!g_analyze.out.empty()) write_output(g_analyze.out, a.dump(2) + "\n");
   std::cout << doe::analysis_text(a);
   return 0;

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "core/measured.h"
@@ -63,20 +64,26 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
   if (std::system(cmd.c_str()) != 0) std::cerr << "sprawl optimize: gnuplot failed; " << gp << " is kept\n";
 }
 
-int run_optimize() {
-  const opt::Spec spec = opt::load_spec(g_opt.spec, scenario_path_validator());
+}  // namespace
+}  // namespace sprawl::cli
+
+namespace sprawl::api {
+
+nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOptions& o) {
+  using namespace cli;
+  const opt::Spec spec = opt::load_spec(spec_file, scenario_path_validator());
   doe::Evaluator evaluate = make_simulation_evaluator(spec.base_design);
-  if (!g_opt.measured.empty()) {
-    static MeasuredData data;  // kept alive for the evaluator's copy of the experiment
-    data = load_measured(g_opt.measured, {});
-    const Experiment* e = g_opt.experiment.empty() ? &data.experiments.front() : data.find(g_opt.experiment);
-    if (!e) throw InputError(g_opt.measured, "--experiment", "no experiment '" + g_opt.experiment + "'");
+  if (!o.measured.empty()) {
+    // The evaluator keeps its own copy of the experiment.
+    const MeasuredData data = load_measured(o.measured, {});
+    const Experiment* e = o.experiment.empty() ? &data.experiments.front() : data.find(o.experiment);
+    if (!e) throw InputError(o.measured, "--experiment", "no experiment '" + o.experiment + "'");
     evaluate = with_misfit(evaluate, *e);
   }
   opt::Options options;
-  options.jobs = g_opt.jobs;
-  options.quiet = g_opt.quiet;
-  options.out_dir = g_opt.out;
+  options.jobs = o.jobs;
+  options.quiet = o.quiet;
+  options.out_dir = o.out_dir;
   const opt::Result result = opt::optimize(spec, evaluate, options);
   nlohmann::ordered_json summary = opt::to_json(result);
   if (result.found) {
@@ -91,20 +98,36 @@ int run_optimize() {
     if (result.best_index >= 0 && static_cast<std::size_t>(result.best_index) < rows.size())
       sets.push_back("simulation.seed=" +
                      std::to_string(rows[result.best_index]["seed"].get<std::uint64_t>() % 2147483647ULL));
-    const Scenario best = resolve_design(spec.base_design, sets, &source);
-    write_output(g_opt.out + "/best_design.json", scenario_to_json(best).dump(2) + "\n");
-    summary["best_design"] = g_opt.out + "/best_design.json";
+    const Scenario best = cli::resolve_design(spec.base_design, sets, &source);
+    write_output(o.out_dir + "/best_design.json", scenario_to_json(best).dump(2) + "\n");
+    summary["best_design"] = o.out_dir + "/best_design.json";
   }
-  write_output(g_opt.out + "/result.json", summary.dump(2) + "\n");
-  convergence_figure(result, spec, g_opt.out);
-  std::cout << summary.dump(2) << "\n";
-  if (!g_opt.quiet)
+  write_output(o.out_dir + "/result.json", summary.dump(2) + "\n");
+  convergence_figure(result, spec, o.out_dir);
+  if (!o.quiet)
     std::cerr << "sprawl optimize: " << result.nlopt_code << " (" << result.stop_reason << "), " << result.points
               << " points, " << result.simulated << " simulated; "
               << (result.found ? "best " + spec.objective + " = " + std::to_string(result.best_objective) +
-                                     ", design in " + g_opt.out + "/best_design.json"
+                                     ", design in " + o.out_dir + "/best_design.json"
                                : std::string("no feasible point"))
               << "\n";
+  return summary;
+}
+
+}  // namespace sprawl::api
+
+namespace sprawl::cli {
+namespace {
+
+int run_optimize() {
+  api::OptimizeOptions options;
+  options.out_dir = g_opt.out;
+  options.jobs = g_opt.jobs;
+  options.quiet = g_opt.quiet;
+  options.measured = g_opt.measured;
+  options.experiment = g_opt.experiment;
+  const nlohmann::ordered_json summary = api::optimize(g_opt.spec, options);
+  std::cout << summary.dump(2) << "\n";
   return 0;
 }
 

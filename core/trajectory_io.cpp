@@ -53,6 +53,14 @@ std::vector<CsvColumn> trajectory_csv_columns() {
   return cols;
 }
 
+std::vector<double> trajectory_table(const std::vector<Sample>& samples) {
+  std::vector<double> table;
+  table.reserve(samples.size() * trajectory_csv_columns().size());
+  for (const Sample& smp : samples)
+    for_each_column(smp, [&](const std::string&, const char*, const auto& v) { table.push_back(static_cast<double>(v)); });
+  return table;
+}
+
 void write_trajectory_csv(const Trajectory& tr, std::ostream& out) {
   bool first = true;
   for (const CsvColumn& c : trajectory_csv_columns()) {

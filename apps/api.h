@@ -1,0 +1,74 @@
+// The CLI's verbs as plain functions: what `sprawl simulate`, `step-response`, `doe`, `analyze`
+// and `optimize` compute, without option parsing or printing. The CLI callbacks call these and
+// so does the Python module (python/sprawl_module.cpp), so both are one code path and give the
+// same JSON. Errors are sprawl::InputError (core/error.h) with the CLI's messages.
+//
+// None of these touches global state, so they may run concurrently on different threads (the
+// Python module releases the GIL around them).
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/scenario.h"
+#include "core/scenario_io.h"
+#include "physics_bullet/run.h"
+#include "physics_bullet/robot_sim.h"
+
+namespace sprawl::api {
+
+// Parameter overrides in order: (dotted path, value), e.g. {"hip.stiffness", 0.094}.
+using Overrides = std::vector<std::pair<std::string, Json>>;
+
+// The design a verb runs: the design file `design` ("" = the shipped Sprawlita design, or the
+// built-in defaults when data/ is not found) plus `sets`. `source` receives the design's name
+// as the summary reports it ("data/designs/sprawlita.json", "(built-in defaults)").
+Scenario resolve_design(const std::string& design, const Overrides& sets, std::string* source);
+// The same from a design given as JSON (keys as in a design file); `name` names it in messages
+// and in `source`.
+Scenario resolve_design_json(const Json& design, const std::string& name, const Overrides& sets,
+                             std::string* source);
+
+// `sets` followed by what `sprawl simulate --duration D --stability` adds:
+// simulation.duration = D when D > 0, simulation.stability = true when `stability`.
+Overrides simulate_overrides(Overrides sets, double duration, bool stability);
+
+// The summary `sprawl simulate --out` writes: {"design": source, <run_summary keys>,
+// [stability keys when simulation.stability], "scenario": <the full design>}. When `run` is not
+// null it receives the run (trajectory, metrics, wall time).
+nlohmann::ordered_json simulate_summary(const Scenario& s, const std::string& source, RunResult* run = nullptr);
+
+struct StepOptions {
+  int leg = 0;                 // 0..5 (L1 R1 L2 R2 L3 R3)
+  double deflection_deg = 20;  // initial hip deflection [deg]
+  double duration = 0.4;       // simulated time [s]
+  bool gravity = false;        // keep gravity on (off: the paper's pure spring-damper-inertia leg)
+};
+// What `sprawl step-response` prints. When `series` is not null it receives the hip angle series
+// (t [s], q [rad]).
+nlohmann::ordered_json step_response(Scenario s, const std::string& source, const StepOptions& options,
+                                     StepResponseRun* series = nullptr);
+
+// `sprawl doe STUDY --out DIR --jobs N [--quiet]`: runs (or resumes from DIR/runs.jsonl) the
+// study and writes DIR/results.json, results.csv, timing.json. `study_file` names the study in
+// messages; `study` is its JSON (read from the file when null).
+void run_study(const std::string& study_file, const nlohmann::json* study, const std::string& out_dir, int jobs,
+               bool quiet);
+
+// `sprawl analyze RESULTS --speed R --out F`: the analysis JSON of a results.json.
+nlohmann::ordered_json analyze(const std::string& results_file, const std::string& speed = "speed");
+
+struct OptimizeOptions {
+  std::string out_dir = "optimize_out";
+  int jobs = 0;
+  bool quiet = false;
+  std::string measured, experiment;  // optional misfit against measured data
+};
+// `sprawl optimize SPEC ...`: runs (or resumes) the search, writes DIR/result.json,
+// DIR/best_design.json, the convergence figure, and returns what result.json holds.
+nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOptions& options);
+
+}  // namespace sprawl::api
