@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev         # Google Benchmark for bench/
   gnuplot-nox              # figures (PNG/SVG)
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-pandas python3-matplotlib  # Python module (import sprawl), its tests and examples
 )
 
 missing=()

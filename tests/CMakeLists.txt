@@ -23,3 +23,14 @@ if(TARGET sprawl_optimize)
   sprawl_test_folder(sprawl_optimize_tests optimize sprawl_optimize)
 endif()
 sprawl_test_folder(sprawl_cli_tests apps sprawl_core)
+
+# The Python module's pytest suite (tests/python/), only when the module is built. pytest's exit
+# code 5 (no tests collected) fails the test like any other non-zero code.
+if(SPRAWL_PYTHON_BUILT)
+  add_test(NAME python_pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+           WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(python_pytest PROPERTIES
+    TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SPRAWL_CLI=$<TARGET_FILE:sprawl>;SPRAWL_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg")
+endif()

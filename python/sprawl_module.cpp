@@ -1,0 +1,342 @@
+// sprawl._sprawl: the Python binding of apps/api.h (docs/python.md). The pure-Python layer in
+// python/sprawl/__init__.py wraps these functions with keyword defaults and the Trajectory class.
+//
+// Every function converts its Python arguments to JSON with the GIL held, releases the GIL for
+// the C++ work (so Python threads simulate in parallel), and converts the CLI's JSON back to
+// Python objects (JSON null and non-finite numbers, which the CLI prints as null, become None).
+// sprawl::InputError becomes sprawl.InputError (a ValueError) with the same message and the
+// attributes `file` and `key`.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apps/api.h"
+#include "apps/commands.h"
+#include "core/error.h"
+#include "core/scenario_io.h"
+#include "core/trajectory_io.h"
+#include "doe/analysis.h"
+
+namespace py = pybind11;
+using sprawl::Json;
+
+namespace {
+
+// ---- JSON <-> Python -------------------------------------------------------------------------
+
+template <class J>
+py::object to_python(const J& j) {
+  switch (j.type()) {
+    case J::value_t::null:
+      return py::none();
+    case J::value_t::boolean:
+      return py::bool_(j.template get<bool>());
+    case J::value_t::number_integer:
+      return py::int_(j.template get<std::int64_t>());
+    case J::value_t::number_unsigned:
+      return py::int_(j.template get<std::uint64_t>());
+    case J::value_t::number_float: {
+      const double v = j.template get<double>();
+      if (!std::isfinite(v)) return py::none();  // nlohmann::json writes NaN and inf as null
+      return py::float_(v);
+    }
+    case J::value_t::string:
+      return py::str(j.template get_ref<const std::string&>());
+    case J::value_t::array: {
+      py::list l;
+      for (const auto& e : j) l.append(to_python(e));
+      return std::move(l);
+    }
+    case J::value_t::object: {
+      py::dict d;
+      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = to_python(*it);
+      return std::move(d);
+    }
+    default:
+      return py::none();  // binary and discarded values never occur here
+  }
+}
+
+Json to_json(const py::handle& o, const std::string& where) {
+  if (o.is_none()) return nullptr;
+  if (py::isinstance<py::bool_>(o)) return o.cast<bool>();
+  if (py::isinstance<py::int_>(o)) {
+    // Python ints are unbounded; JSON here is int64 (or uint64 for large positives).
+    try {
+      return o.cast<std::int64_t>();
+    } catch (const py::cast_error&) {
+      return o.cast<std::uint64_t>();
+    }
+  }
+  if (py::isinstance<py::float_>(o)) return o.cast<double>();  // includes numpy.float64
+  if (py::isinstance<py::str>(o)) return o.cast<std::string>();
+  if (py::isinstance<py::dict>(o)) {
+    Json j = Json::object();
+    for (const auto& kv : o.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(kv.first))
+        throw sprawl::InputError(where, "", "dictionary keys must be strings, got " + py::repr(kv.first).cast<std::string>());
+      const std::string k = kv.first.cast<std::string>();
+      j[k] = to_json(kv.second, where);
+    }
+    return j;
+  }
+  if (py::isinstance<py::list>(o) || py::isinstance<py::tuple>(o)) {
+    Json j = Json::array();
+    for (const auto& e : o) j.push_back(to_json(e, where));
+    return j;
+  }
+  if (py::hasattr(o, "item") && py::hasattr(o, "dtype")) return to_json(o.attr("item")(), where);  // numpy scalar
+  throw sprawl::InputError(where, "", "cannot convert " + py::repr(o).cast<std::string>() +
+                                          " to JSON (expected None, bool, int, float, str, list or dict)");
+}
+
+// {path: value, ...} -> overrides in the dict's order.
+sprawl::api::Overrides overrides(const py::object& sets) {
+  sprawl::api::Overrides out;
+  if (sets.is_none()) return out;
+  if (!py::isinstance<py::dict>(sets))
+    throw sprawl::InputError("set", "", "expected a dict {path: value}, got " + py::repr(sets).cast<std::string>());
+  for (const auto& kv : sets.cast<py::dict>()) {
+    if (!py::isinstance<py::str>(kv.first))
+      throw sprawl::InputError("set", "", "parameter paths must be strings, got " + py::repr(kv.first).cast<std::string>());
+    out.emplace_back(kv.first.cast<std::string>(), to_json(kv.second, "set"));
+  }
+  return out;
+}
+
+// A design argument: None (shipped design), a path (str), or a dict of design keys.
+struct DesignArg {
+  std::string path;
+  bool is_json = false;
+  Json json;
+};
+
+DesignArg design_arg(const py::object& design) {
+  DesignArg d;
+  if (design.is_none()) return d;
+  if (py::isinstance<py::str>(design)) {
+    d.path = design.cast<std::string>();
+    return d;
+  }
+  if (py::isinstance<py::dict>(design)) {
+    d.is_json = true;
+    d.json = to_json(design, "design");
+    return d;
+  }
+  throw sprawl::InputError("design", "", "expected None, a design file's path or a dict, got " +
+                                             py::repr(design).cast<std::string>());
+}
+
+sprawl::Scenario resolve(const DesignArg& d, const sprawl::api::Overrides& sets, std::string* source) {
+  return d.is_json ? sprawl::api::resolve_design_json(d.json, "(design dict)", sets, source)
+                   : sprawl::api::resolve_design(d.path, sets, source);
+}
+
+// ---- NumPy arrays owned by capsules ----------------------------------------------------------
+
+// A (rows, cols) float64 array over `v`'s buffer without copying it: the vector moves into a
+// heap object that the array's capsule deletes with the last view.
+py::array_t<double> owned_matrix(std::vector<double>&& v, std::size_t rows, std::size_t cols) {
+  auto* heap = new std::vector<double>(std::move(v));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  const auto stride = static_cast<py::ssize_t>(sizeof(double));
+  return py::array_t<double>({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)},
+                             {static_cast<py::ssize_t>(cols) * stride, stride}, heap->data(), owner);
+}
+
+py::array_t<double> owned_vector(std::vector<double>&& v) {
+  const std::size_t n = v.size();
+  auto* heap = new std::vector<double>(std::move(v));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  return py::array_t<double>({static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(sizeof(double))},
+                             heap->data(), owner);
+}
+
+py::dict trajectory_dict(sprawl::Trajectory&& tr) {
+  const auto cols = sprawl::trajectory_csv_columns();
+  py::list names, units;
+  for (const auto& c : cols) {
+    names.append(c.name);
+    units.append(c.unit);
+  }
+  std::vector<double> samples, strobe;
+  {
+    py::gil_scoped_release release;
+    samples = sprawl::trajectory_table(tr.samples);
+    strobe = sprawl::trajectory_table(tr.strobe);
+  }
+  py::dict d;
+  d["array"] = owned_matrix(std::move(samples), tr.samples.size(), cols.size());
+  d["strobe"] = owned_matrix(std::move(strobe), tr.strobe.size(), cols.size());
+  d["columns"] = names;
+  d["units"] = units;
+  d["dt"] = tr.dt;
+  d["stride_period"] = tr.stride_period;
+  d["duty"] = tr.duty;
+  d["body_weight"] = tr.body_weight;
+  d["status"] = tr.status;
+  d["end_time"] = tr.end_time;
+  d["steps"] = tr.steps;
+  return d;
+}
+
+// ---- the functions ---------------------------------------------------------------------------
+
+py::object simulate(const py::object& design, const py::object& sets, const py::object& duration, bool stability,
+                    bool trajectory) {
+  const DesignArg d = design_arg(design);
+  sprawl::api::Overrides o = overrides(sets);
+  double dur = 0;
+  if (!duration.is_none()) {
+    dur = duration.cast<double>();
+    if (!(dur > 0)) throw sprawl::InputError("duration", "duration", "expected a positive number [s]");
+  }
+  nlohmann::ordered_json summary;
+  sprawl::RunResult run;
+  {
+    py::gil_scoped_release release;
+    std::string source;
+    const sprawl::Scenario s = resolve(d, sprawl::api::simulate_overrides(std::move(o), dur, stability), &source);
+    summary = sprawl::api::simulate_summary(s, source, trajectory ? &run : nullptr);
+  }
+  py::object out = to_python(summary);
+  if (!trajectory) return out;
+  return py::make_tuple(out, trajectory_dict(std::move(run.trajectory)));
+}
+
+py::object step_response(const py::object& design, const py::object& sets, int leg, double deflection_deg,
+                         double duration, bool gravity, bool series) {
+  const DesignArg d = design_arg(design);
+  const sprawl::api::Overrides o = overrides(sets);
+  sprawl::api::StepOptions options;
+  options.leg = leg;
+  options.deflection_deg = deflection_deg;
+  options.duration = duration;
+  options.gravity = gravity;
+  nlohmann::ordered_json j;
+  sprawl::StepResponseRun run;
+  {
+    py::gil_scoped_release release;
+    std::string source;
+    const sprawl::Scenario s = resolve(d, o, &source);
+    j = sprawl::api::step_response(s, source, options, series ? &run : nullptr);
+  }
+  py::dict out = to_python(j).cast<py::dict>();
+  if (series) {
+    py::dict sr;
+    sr["t"] = owned_vector(std::move(run.t));
+    sr["q"] = owned_vector(std::move(run.q));
+    out["series"] = sr;
+  }
+  return std::move(out);
+}
+
+py::object design(const py::object& design, const py::object& sets) {
+  const DesignArg d = design_arg(design);
+  const sprawl::api::Overrides o = overrides(sets);
+  std::string source;
+  const sprawl::Scenario s = resolve(d, o, &source);
+  return to_python(sprawl::scenario_to_json(s));
+}
+
+void run_study(const py::object& study, const std::string& name, const std::string& out_dir, int jobs, bool quiet) {
+  if (jobs < 0) throw sprawl::InputError("jobs", "jobs", "expected 0 (one per hardware thread) or more");
+  if (py::isinstance<py::dict>(study)) {
+    const nlohmann::json j = to_json(study, name);
+    py::gil_scoped_release release;
+    sprawl::api::run_study(name, &j, out_dir, jobs, quiet);
+  } else {
+    const std::string file = study.cast<std::string>();
+    py::gil_scoped_release release;
+    sprawl::api::run_study(file, nullptr, out_dir, jobs, quiet);
+  }
+}
+
+py::object analyze(const std::string& results_file, const std::string& speed) {
+  nlohmann::ordered_json a;
+  {
+    py::gil_scoped_release release;
+    a = sprawl::api::analyze(results_file, speed);
+  }
+  return to_python(a);
+}
+
+std::string analysis_text(const py::object& analysis) {
+  return sprawl::doe::analysis_text(to_json(analysis, "analysis"));
+}
+
+py::object optimize(const std::string& spec, const std::string& out_dir, int jobs, bool quiet,
+                    const std::string& measured, const std::string& experiment) {
+  if (jobs < 0) throw sprawl::InputError("jobs", "jobs", "expected 0 (one per hardware thread) or more");
+  sprawl::api::OptimizeOptions o;
+  o.out_dir = out_dir;
+  o.jobs = jobs;
+  o.quiet = quiet;
+  o.measured = measured;
+  o.experiment = experiment;
+  nlohmann::ordered_json r;
+  {
+    py::gil_scoped_release release;
+    r = sprawl::api::optimize(spec, o);
+  }
+  return to_python(r);
+}
+
+py::list params() {
+  py::list out;
+  for (const sprawl::ParamInfo& p : sprawl::parameter_list()) {
+    py::dict d;
+    d["path"] = p.path;
+    d["unit"] = p.unit;
+    d["kind"] = p.kind;
+    if (p.kind == "choice") d["options"] = p.options;
+    out.append(d);
+  }
+  return out;
+}
+
+py::list trajectory_columns() {
+  py::list out;
+  for (const auto& c : sprawl::trajectory_csv_columns()) out.append(py::make_tuple(c.name, c.unit));
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_sprawl, m) {
+  m.doc() = "sprawl-sim: the Sprawl hexapod simulator (C++ core; see docs/python.md)";
+
+  // sprawl.InputError(ValueError): bad input, the CLI's exit code 2. Attributes file and key.
+  static py::exception<sprawl::InputError> input_error(m, "InputError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const sprawl::InputError& e) {
+      py::object err = py::reinterpret_borrow<py::object>(input_error.ptr())(e.what());
+      err.attr("file") = e.file();
+      err.attr("key") = e.key();
+      PyErr_SetObject(input_error.ptr(), err.ptr());
+    }
+  });
+
+  m.def("simulate", &simulate, py::arg("design"), py::arg("set"), py::arg("duration"), py::arg("stability"),
+        py::arg("trajectory"));
+  m.def("step_response", &step_response, py::arg("design"), py::arg("set"), py::arg("leg"),
+        py::arg("deflection_deg"), py::arg("duration"), py::arg("gravity"), py::arg("series"));
+  m.def("design", &design, py::arg("design"), py::arg("set"));
+  m.def("run_study", &run_study, py::arg("study"), py::arg("name"), py::arg("out_dir"), py::arg("jobs"),
+        py::arg("quiet"));
+  m.def("analyze", &analyze, py::arg("results_file"), py::arg("speed"));
+  m.def("analysis_text", &analysis_text, py::arg("analysis"));
+  m.def("optimize", &optimize, py::arg("spec"), py::arg("out_dir"), py::arg("jobs"), py::arg("quiet"),
+        py::arg("measured"), py::arg("experiment"));
+  m.def("params", &params);
+  m.def("trajectory_columns", &trajectory_columns);
+  m.def("data_dir", &sprawl::cli::data_dir);
+}
