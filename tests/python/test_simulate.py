@@ -102,9 +102,9 @@ def test_trajectory_arrays_have_documented_shapes_and_units():
     T = traj.stride_period
     assert traj.strobe.shape[1] == len(names)
     np.testing.assert_allclose(traj.strobe[:, 0], T * np.arange(traj.strobe.shape[0]), atol=1e-9)
-    # Standing robot at t = 0 carries its weight on the ground: sum of f_z ~ body weight (order of magnitude).
-    fz = sum(traj[c][-1] for c in names if c.endswith("_fz"))
-    assert fz > 0
+    # Over the run the ground carries the robot's weight on average (forces in N, weight in N).
+    fz = sum(traj[c] for c in names if c.endswith("_fz"))
+    assert 0.5 * traj.body_weight < fz.mean() < 1.5 * traj.body_weight
     df = traj.to_dataframe()
     assert list(df.columns) == names and len(df) == n
 
