@@ -5,7 +5,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sys/stat.h>
 
 #include "core/metrics.h"
 #include "core/robot_model.h"

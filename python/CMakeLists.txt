@@ -15,5 +15,5 @@ configure_file(sprawl/__init__.py "${CMAKE_BINARY_DIR}/python/sprawl/__init__.py
 execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import sysconfig; print(sysconfig.get_path('platlib'))"
                 OUTPUT_VARIABLE _sprawl_platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(SPRAWL_PYTHON_INSTALL_DIR "${_sprawl_platlib}" CACHE PATH "where cmake --install puts the sprawl package")
-install(TARGETS sprawl_python LIBRARY DESTINATION "${SPRAWL_PYTHON_INSTALL_DIR}/sprawl")
-install(FILES sprawl/__init__.py DESTINATION "${SPRAWL_PYTHON_INSTALL_DIR}/sprawl")
+install(TARGETS sprawl_python LIBRARY DESTINATION "${SPRAWL_PYTHON_INSTALL_DIR}/sprawl" COMPONENT python)
+install(FILES sprawl/__init__.py DESTINATION "${SPRAWL_PYTHON_INSTALL_DIR}/sprawl" COMPONENT python)

@@ -21,12 +21,20 @@ __all__ = [
 ]
 
 
+def _input_error(file, key, message):
+    """An InputError raised from Python, composed like the C++ one (core/error.h)."""
+    text = (file + ": " if file else "") + ("key '%s': " % key if key else "") + message
+    err = InputError(text)
+    err.file, err.key = file, key
+    return err
+
+
 def _design_arg(design):
     if design is None or isinstance(design, dict):
         return design
     if isinstance(design, (str, _os.PathLike)):
         return _os.fspath(design)
-    raise InputError("design: expected None, a design file's path or a dict, got %r" % (design,))
+    raise _input_error("design", "", "expected None, a design file's path or a dict, got %r" % (design,))
 
 
 class Trajectory:
@@ -154,7 +162,7 @@ def study_results(results):
         with open(path) as f:
             return _json.load(f)
     except OSError as e:
-        raise InputError("%s: cannot open the results file (%s)" % (path, e.strerror)) from None
+        raise _input_error(path, "", "cannot open the results file (%s)" % e.strerror) from None
 
 
 def study_table(results):

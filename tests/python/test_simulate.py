@@ -67,8 +67,9 @@ def test_bad_values_raise_input_error(sprawlita):
         sprawl.simulate(sprawlita, set={"hip.stiffness": -1.0})
     with pytest.raises(sprawl.InputError, match="no_such_design.json"):
         sprawl.simulate("no_such_design.json")
-    with pytest.raises(sprawl.InputError, match="design"):
+    with pytest.raises(sprawl.InputError, match="design") as info:
         sprawl.simulate(42)
+    assert info.value.file == "design" and info.value.key == ""
     with pytest.raises(sprawl.InputError):
         sprawl.simulate(None, set={"hip.stiffness": object()})
 
