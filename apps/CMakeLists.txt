@@ -1,7 +1,27 @@
 # The sprawl CLI: the only place that joins the physics to doe/ and optimize/.
 file(GLOB SPRAWL_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER SPRAWL_APP_SOURCES EXCLUDE REGEX "/view\\.cpp$")  # in sprawl_view below
 add_executable(sprawl ${SPRAWL_APP_SOURCES})
 target_link_libraries(sprawl PRIVATE sprawl_physics sprawl_core CLI11::CLI11 Threads::Threads sprawl_warnings)
 target_link_libraries(sprawl PRIVATE sprawl_doe)
 target_compile_definitions(sprawl PRIVATE SPRAWL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(sprawl PRIVATE sprawl_optimize)
+
+# sprawl view (docs/viewer.md): the page builder as a library the tests link, with the HTML
+# templates of apps/web/ compiled in and the default three.js path found here.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.html SPRAWL_VIEWER_HTML)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/web/study.html SPRAWL_STUDY_HTML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS web/viewer.html web/study.html)
+configure_file(web/web_templates.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/apps/web_templates.h @ONLY)
+find_file(SPRAWL_THREE_JS_DEFAULT three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH)
+if(NOT SPRAWL_THREE_JS_DEFAULT)
+  message(STATUS "three.min.js not found (apt-get install libjs-three); sprawl view needs SPRAWL_THREE_JS")
+  set(_three_js /usr/share/javascript/three/three.min.js)
+else()
+  set(_three_js ${SPRAWL_THREE_JS_DEFAULT})
+endif()
+add_library(sprawl_view STATIC view.cpp)
+target_include_directories(sprawl_view PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(sprawl_view PRIVATE SPRAWL_THREE_JS_DEFAULT="${_three_js}")
+target_link_libraries(sprawl_view PUBLIC sprawl_core PRIVATE sprawl_warnings)
+target_link_libraries(sprawl PRIVATE sprawl_view)

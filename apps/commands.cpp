@@ -218,6 +218,7 @@ void register_commands(CLI::App& app) {
   register_score_commands(app);
   register_optimize_commands(app);
   register_synth_commands(app);
+  register_view_commands(app);
 }
 
 void register_design_commands(CLI::App& app) {
@@ -232,6 +233,7 @@ int run_selected(CLI::App& app) {
   if (const int rc = run_score_commands(); rc >= 0) return rc;
   if (const int rc = run_optimize_commands(); rc >= 0) return rc;
   if (const int rc = run_synth_commands(); rc >= 0) return rc;
+  if (const int rc = run_view_commands(); rc >= 0) return rc;
   if (g_design_cmd->parsed()) return run_design();
   if (g_params_cmd->parsed()) return run_params();
   if (g_sim_cmd->parsed()) return run_simulate();

@@ -24,6 +24,8 @@ void register_optimize_commands(CLI::App& app);
 int run_optimize_commands();
 void register_synth_commands(CLI::App& app);
 int run_synth_commands();
+void register_view_commands(CLI::App& app);
+int run_view_commands();
 
 // The design a verb runs: DESIGN (or the shipped Sprawlita design when omitted) plus --set
 // overrides in order. `source` receives the design's name for the summary.

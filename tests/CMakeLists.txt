@@ -22,4 +22,16 @@ endif()
 if(TARGET sprawl_optimize)
   sprawl_test_folder(sprawl_optimize_tests optimize sprawl_optimize)
 endif()
-sprawl_test_folder(sprawl_cli_tests apps sprawl_core)
+sprawl_test_folder(sprawl_cli_tests apps sprawl_core sprawl_view)
+
+# The browser test of sprawl view (docs/viewer.md): headless Debian chromium loads the page.
+find_program(SPRAWL_CHROMIUM NAMES chromium chromium-browser)
+find_package(Python3 COMPONENTS Interpreter)
+if(SPRAWL_CHROMIUM AND Python3_Interpreter_FOUND)
+  add_test(NAME view_browser_test
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_browser_test.py
+                   $<TARGET_FILE:sprawl> ${SPRAWL_CHROMIUM} ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  set_tests_properties(view_browser_test PROPERTIES TIMEOUT 120 LABELS browser)
+else()
+  message(STATUS "chromium or python3 not found: view_browser_test not registered (scripts/install_deps.sh)")
+endif()
