@@ -93,7 +93,7 @@ TEST(View, PageInlinesThreeAndEmbedsEveryFrame) {
 }
 
 TEST(View, LongRunsAreDecimatedKeepingTheLastRow) {
-  const int rows = 2 * view::kMaxFrames + 7;
+  const int rows = 2 * view::kMaxFrames + 8;  // k = 3; row 12007 is off the grid of every 3rd
   const nlohmann::json d = view::run_page_data(page_of(walking(rows, 1e-4), (rows - 1) * 1e-4));
   const int stride = d["meta"]["stride"];
   EXPECT_EQ(stride, 3);
@@ -195,7 +195,7 @@ std::string fake_three() { return write_file("three.js", kFakeThree); }
 
 TEST(ViewCli, RunPageFromASimulation) {
   const std::string csv = temp_path("run.csv"), json = temp_path("run.json"), html = temp_path("run.html");
-  ASSERT_EQ(cli("simulate --duration 0.2 --set simulation.transient=0 --set legs.length=0.07 --trajectory " + csv + " --out " + json).code, 0);
+  ASSERT_EQ(cli("simulate --duration 0.3 --set simulation.transient=0 --set legs.length=0.07 --trajectory " + csv + " --out " + json).code, 0);
   const auto r = cli("view " + csv + " --summary " + json + " --out " + html);
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string page = read_file(html);
