@@ -14,6 +14,8 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev         # Google Benchmark for bench/
   gnuplot-nox              # figures (PNG/SVG)
+  libjs-three              # three.js r111, inlined into the pages of sprawl view
+  chromium                 # headless browser for the sprawl view browser test (tests/browser/)
 )
 
 missing=()

@@ -193,6 +193,13 @@ sprawl::test::CliResult cli_env(const std::string& env, const std::string& args)
 
 std::string fake_three() { return write_file("three.js", kFakeThree); }
 
+TEST(ViewCli, Help) {
+  const auto r = cli("view --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("--summary"));
+  EXPECT_THAT(r.out, HasSubstr("results.json"));
+}
+
 TEST(ViewCli, RunPageFromASimulation) {
   const std::string csv = temp_path("run.csv"), json = temp_path("run.json"), html = temp_path("run.html");
   ASSERT_EQ(cli("simulate --duration 0.3 --set simulation.transient=0 --set legs.length=0.07 --trajectory " + csv + " --out " + json).code, 0);

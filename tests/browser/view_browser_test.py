@@ -87,7 +87,8 @@ def colours(rows, ch, x0, x1, y0, y1, step=2):
 def main():
     cli, browser = sys.argv[1], sys.argv[2]
     work = sys.argv[3] if len(sys.argv) > 3 else tempfile.mkdtemp(prefix="sprawl_view_browser_")
-    os.makedirs(work, exist_ok=True)
+    shutil.rmtree(work, ignore_errors=True)  # nothing left from an earlier run counts
+    os.makedirs(work)
     profile = tempfile.mkdtemp(prefix="chromium_profile_")
     failures = []
 
