@@ -107,8 +107,11 @@ def main():
         size = os.path.getsize(page)
         print("trajectory rows %d, page %.0f KiB, setup %.1f s" % (rows, size / 1024, time.time() - start))
 
+        # One browser run: the self-test's report from the DOM, then a screenshot of the page as the
+        # self-test left it (slider in the middle).
+        shot = os.path.join(work, "run.png")
         t = time.time()
-        r = chromium(browser, profile, ["--window-size=1280,800", "--virtual-time-budget=3000", "--dump-dom",
+        r = chromium(browser, profile, ["--window-size=1280,800", "--dump-dom", "--screenshot=" + shot,
                                         "file://" + os.path.abspath(page) + "?selftest=1"])
         rep = report_of(r.stdout)
         print("report (%.1f s): %s" % (time.time() - t, json.dumps({k: v for k, v in rep.items() if k != "banner"})))
@@ -123,11 +126,7 @@ def main():
         check(rep.get("center_colours", 0) > 3, "the 3-D view drew something (%s colours at its centre)"
               % rep.get("center_colours"))
 
-        shot = os.path.join(work, "run.png")
-        t = time.time()
-        chromium(browser, profile, ["--window-size=1280,800", "--virtual-time-budget=3000",
-                                    "--screenshot=" + shot, "file://" + os.path.abspath(page) + "?t=0.3"])
-        check(os.path.exists(shot), "screenshot written (%.1f s)" % (time.time() - t))
+        check(os.path.exists(shot), "screenshot written")
         if os.path.exists(shot):
             w, h, ch, px = png_pixels(shot)
             check((w, h) == (1280, 800), "screenshot is 1280x800 (%dx%d)" % (w, h))
