@@ -16,6 +16,7 @@ packages=(
   gnuplot-nox              # figures (PNG/SVG)
   libjs-three              # three.js r111, inlined into the pages of sprawl view
   chromium                 # headless browser for the sprawl view browser test (tests/browser/)
+  fonts-liberation         # a font for the page's text in those screenshots (not pulled in without recommends)
 )
 
 missing=()
