@@ -8,10 +8,10 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <mutex>
-#include <thread>
+#include <stdexcept>
 
 #include "core/error.h"
+#include "doe/executor.h"
 #include "doe/journal.h"
 #include "doe/results.h"
 
@@ -111,61 +111,6 @@ class Progress {
   Clock::time_point start_, last_print_{};
 };
 
-struct Shared {
-  Shared(const Study& st, const Evaluator& ev, const std::vector<std::size_t>& p, Journal& j, Progress& pr)
-      : study(st), evaluate(ev), pending(p), journal(j), progress(pr) {}
-  const Study& study;
-  const Evaluator& evaluate;
-  const std::vector<std::size_t>& pending;
-  Journal& journal;
-  Progress& progress;
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::mutex mutex;  // guards the journal, the records, progress and error
-  std::exception_ptr error;
-};
-
-void worker(Shared& s) {
-  for (std::size_t k; !s.stop && (k = s.next++) < s.pending.size();) {
-    const RunRequest request = make_request(s.study, s.pending[k]);
-    const auto start = Clock::now();
-    const RunRecord returned = evaluate_safely(s.evaluate, request);
-    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-    // The table is built from the journal's bytes read back, whether or not the study resumed.
-    const std::string line = journal_record(request, returned, s.study.responses, wall).dump();
-    std::lock_guard<std::mutex> lock(s.mutex);
-    if (s.stop) return;  // the journal failed for another worker: keep it as it is
-    try {
-      s.journal.append(line);
-    } catch (...) {
-      s.error = std::current_exception();
-      s.stop = true;
-      return;
-    }
-    json& record = s.journal.records()[request.run_index];
-    record = json::parse(line);
-    s.progress.finished(record["status"] != "ok");
-  }
-}
-
-void run_pending(Shared& shared, int jobs) {
-  std::vector<std::thread> threads;
-  try {
-    for (int t = 0; t < jobs; ++t) threads.emplace_back(worker, std::ref(shared));
-  } catch (...) {  // no thread for another worker: let the started ones finish, then report
-    shared.stop = true;
-    for (auto& t : threads) t.join();
-    throw;
-  }
-  for (auto& t : threads) t.join();
-  if (shared.error) std::rethrow_exception(shared.error);
-}
-
-int worker_count(int jobs, std::size_t pending) {
-  std::size_t n = jobs > 0 ? static_cast<std::size_t>(jobs) : std::max(1u, std::thread::hardware_concurrency());
-  return static_cast<int>(std::min(n, std::max<std::size_t>(pending, 1)));
-}
-
 }  // namespace
 
 std::string progress_line(std::size_t done, std::size_t total, std::size_t failed, double eta_s) {
@@ -196,15 +141,39 @@ void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& 
     else if (r["status"] != "ok") ++failed;
   }
   const std::size_t done = study.runs() - pending.size();
-  const int jobs = worker_count(options.jobs, pending.size());
   if (!options.quiet && done > 0)
     std::fprintf(stderr, "doe: resuming '%s': %zu of %zu runs already in the journal\n", study.name.c_str(), done,
                  study.runs());
 
   Progress progress(study.runs(), done, failed, !options.quiet && ::isatty(STDERR_FILENO));
-  Shared shared(study, evaluate, pending, journal, progress);
-  run_pending(shared, jobs);
+  ThreadExecutor threads(options.jobs);
+  RunExecutor& executor = options.executor ? *options.executor : threads;
+  executor.run(
+      pending, [&](std::size_t index) { return run_record(study, evaluate, index); },
+      [&](std::size_t index, const std::string& line) {
+        // The record may come from another process: check it is this run's before journaling.
+        json record;
+        try {
+          record = json::parse(line);
+        } catch (const json::parse_error& e) {
+          throw std::runtime_error("run " + std::to_string(index) + ": the executor returned a malformed record: " + e.what());
+        }
+        if (!record.is_object() || record.value("run_index", json()) != json(index) || !record.contains("status"))
+          throw std::runtime_error("run " + std::to_string(index) + ": the executor returned another run's record");
+        // The table is built from the journal's bytes read back, whether or not the study resumed.
+        journal.append(line);
+        journal.records()[index] = std::move(record);
+        progress.finished(journal.records()[index]["status"] != "ok");
+      });
   write_tables(dir.string(), study, journal.records());
+}
+
+std::string run_record(const Study& study, const Evaluator& evaluate, std::size_t run_index) {
+  const RunRequest request = make_request(study, run_index);
+  const auto start = Clock::now();
+  const RunRecord returned = evaluate_safely(evaluate, request);
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  return journal_record(request, returned, study.responses, wall).dump();
 }
 
 bool known_status(const std::string& s) {

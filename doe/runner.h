@@ -3,8 +3,10 @@
 // run_study(study, evaluate, options):
 //   1. opens DIR/runs.jsonl (doe/journal.h): refuses another study's journal, drops a torn
 //      last line, and takes the runs already in it as done;
-//   2. runs the others on `jobs` std::threads (0: std::thread::hardware_concurrency()) that
-//      pull run indices from an atomic counter; each run is one fresh call of the evaluator
+//   2. runs the others through an executor (doe/executor.h): by default `jobs` std::threads
+//      (0: std::thread::hardware_concurrency()) that pull run indices from an atomic counter,
+//      or options.executor (e.g. mpi/'s, which spreads them over MPI ranks whose workers
+//      compute run_record(study, evaluate, i) themselves); each run is one fresh call of the evaluator
 //      with make_request(study, index) (doe/study.h), whose seed depends only on the study
 //      seed and the run index, never on scheduling;
 //   3. appends each finished run to the journal (fflush + fsync) before counting it as done;
@@ -47,13 +49,22 @@ struct RunRecord {
 // Computes one run. May throw (the run becomes a failed row); must be thread-safe.
 using Evaluator = std::function<RunRecord(const RunRequest&)>;
 
+class RunExecutor;  // doe/executor.h
+
 struct RunOptions {
   int jobs = 0;         // worker threads; 0: one per hardware thread
   bool quiet = false;   // no progress or notes on stderr
   std::string out_dir;  // "" = the current directory
+  RunExecutor* executor = nullptr;  // who computes the runs; nullptr: a ThreadExecutor(jobs)
 };
 
 void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& options);
+
+// One run, computed and checked: make_request(study, run_index), one call of the evaluator (a
+// throw becomes a failed record), the status and response checks above, the wall time. Returns
+// the run's journal line (JSON text, keys as in doe/journal.h). What every executor computes,
+// wherever it runs.
+std::string run_record(const Study& study, const Evaluator& evaluate, std::size_t run_index);
 
 // "doe: 12/40 runs, 1 failed, ETA 1m23s"; eta_s < 0 means not yet known.
 std::string progress_line(std::size_t done, std::size_t total, std::size_t failed, double eta_s);
