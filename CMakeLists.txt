@@ -13,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SPRAWL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPRAWL_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(SPRAWL_WITH_MPI "Spread DOE runs and optimizer evaluations over MPI ranks (Open MPI; mpi/)" OFF)
 
 # All dependencies come from Debian packages (scripts/install_deps.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -20,6 +21,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+if(SPRAWL_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 
 # Bullet in double precision only: the float64 config sets -DBT_USE_DOUBLE_PRECISION
 # and names the *-float64 libraries. Mixing float headers with float64 libraries breaks
@@ -51,6 +55,9 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/doe/CMakeLists.txt")
 endif()
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/optimize/CMakeLists.txt")
   add_subdirectory(optimize)
+endif()
+if(SPRAWL_WITH_MPI)
+  add_subdirectory(mpi)
 endif()
 add_subdirectory(apps)
 

@@ -5,3 +5,6 @@ target_link_libraries(sprawl PRIVATE sprawl_physics sprawl_core CLI11::CLI11 Thr
 target_link_libraries(sprawl PRIVATE sprawl_doe)
 target_compile_definitions(sprawl PRIVATE SPRAWL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(sprawl PRIVATE sprawl_optimize)
+if(SPRAWL_WITH_MPI)
+  target_link_libraries(sprawl PRIVATE sprawl_mpi)  # also defines SPRAWL_WITH_MPI
+endif()

@@ -7,6 +7,9 @@
 #include "apps/evaluator.h"
 #include "apps/plot.h"
 #include "doe/doe.h"
+#ifdef SPRAWL_WITH_MPI
+#include "mpi/distributed.h"
+#endif
 
 namespace sprawl::cli {
 namespace {
@@ -36,6 +39,17 @@ int run_doe() {
   options.jobs = g_doe.jobs;
   options.quiet = g_doe.quiet;
   options.out_dir = g_doe.out;
+#ifdef SPRAWL_WITH_MPI
+  if (mpi::size() > 1) {  // rank 0 journals and writes; the other ranks only compute
+    if (!g_doe.quiet && !mpi::is_worker())
+      std::cerr << "sprawl doe: " << study.name << ", " << study.runs() << " runs on " << mpi::size() << " ranks x "
+                << mpi::threads_per_rank(g_doe.jobs)
+                << (mpi::threads_per_rank(g_doe.jobs) == 1 ? " thread" : " threads") << " each, into " << g_doe.out << "/\n";
+    if (mpi::run_study(study, evaluate, options) && !g_doe.quiet)
+      std::cerr << "sprawl doe: wrote " << g_doe.out << "/results.json and results.csv\n";
+    return 0;
+  }
+#endif
   if (!g_doe.quiet)
     std::cerr << "sprawl doe: " << study.name << ", " << study.runs() << " runs on "
               << (g_doe.jobs > 0 ? g_doe.jobs : static_cast<int>(std::thread::hardware_concurrency()))

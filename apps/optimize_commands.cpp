@@ -4,11 +4,15 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "core/measured.h"
 #include "optimize/optimizer.h"
+#ifdef SPRAWL_WITH_MPI
+#include "mpi/distributed.h"
+#endif
 
 namespace sprawl::cli {
 namespace {
@@ -77,7 +81,14 @@ int run_optimize() {
   options.jobs = g_opt.jobs;
   options.quiet = g_opt.quiet;
   options.out_dir = g_opt.out;
+#ifdef SPRAWL_WITH_MPI
+  // Rank 0 searches and writes; the other ranks only evaluate the points it sends them.
+  const std::optional<opt::Result> distributed = mpi::size() > 1 ? mpi::optimize(spec, evaluate, options) : std::nullopt;
+  if (mpi::is_worker()) return 0;
+  const opt::Result result = distributed ? *distributed : opt::optimize(spec, evaluate, options);
+#else
   const opt::Result result = opt::optimize(spec, evaluate, options);
+#endif
   nlohmann::ordered_json summary = opt::to_json(result);
   if (result.found) {
     std::string source;

@@ -11,8 +11,13 @@
 
 #include "apps/commands.h"
 #include "core/error.h"
+#ifdef SPRAWL_WITH_MPI
+#include "mpi/distributed.h"
+#endif
 
-int main(int argc, char** argv) {
+namespace {
+
+int run_cli(int argc, char** argv) {
   CLI::App app{"sprawl-sim: a multibody testbed for passively self-stabilizing hexapedal runners "
                "(Clark, Cutkosky, Thelen, IMECE2004-62117) on Bullet btMultiBody"};
   app.require_subcommand(1);
@@ -37,4 +42,15 @@ int main(int argc, char** argv) {
     std::cerr << "sprawl: internal error: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+#ifdef SPRAWL_WITH_MPI
+  sprawl::mpi::Session mpi(argc, argv);  // MPI_Init/Finalize, only under mpirun or srun
+  return mpi.finish(run_cli(argc, argv));
+#else
+  return run_cli(argc, argv);
+#endif
 }

@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev         # Google Benchmark for bench/
   gnuplot-nox              # figures (PNG/SVG)
+  libopenmpi-dev openmpi-bin  # the optional MPI build (-DSPRAWL_WITH_MPI=ON, scripts/build_mpi.sh)
 )
 
 missing=()

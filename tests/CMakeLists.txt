@@ -23,3 +23,9 @@ if(TARGET sprawl_optimize)
   sprawl_test_folder(sprawl_optimize_tests optimize sprawl_optimize)
 endif()
 sprawl_test_folder(sprawl_cli_tests apps sprawl_core)
+if(SPRAWL_WITH_MPI)
+  # mpirun the CLI on a small study: tables byte-identical to one process, resume after a rank dies.
+  add_test(NAME mpi_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_study_test.sh
+           $<TARGET_FILE:sprawl> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_study PROPERTIES TIMEOUT 900 LABELS mpi)
+endif()
