@@ -32,3 +32,6 @@ target_compile_definitions(sprawl_app PRIVATE SPRAWL_DATA_DIR="${PROJECT_SOURCE_
 
 add_executable(sprawl sprawl.cpp)
 target_link_libraries(sprawl PRIVATE sprawl_app sprawl_warnings)
+if(SPRAWL_WITH_MPI)
+  target_link_libraries(sprawl_app PUBLIC sprawl_mpi)  # also defines SPRAWL_WITH_MPI
+endif()

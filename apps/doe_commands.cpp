@@ -8,6 +8,9 @@
 #include "apps/evaluator.h"
 #include "apps/plot.h"
 #include "doe/doe.h"
+#ifdef SPRAWL_WITH_MPI
+#include "mpi/distributed.h"
+#endif
 
 namespace sprawl::cli {
 namespace {
@@ -31,6 +34,23 @@ CLI::App* g_doe_cmd = nullptr;
 CLI::App* g_analyze_cmd = nullptr;
 
 int run_doe() {
+#ifdef SPRAWL_WITH_MPI
+  if (mpi::size() > 1) {  // rank 0 journals and writes; the other ranks only compute
+    const doe::Study study = doe::load_study(g_doe.study, scenario_path_validator());
+    const doe::Evaluator evaluate = make_simulation_evaluator(study.base_design);
+    doe::RunOptions options;
+    options.jobs = g_doe.jobs;
+    options.quiet = g_doe.quiet;
+    options.out_dir = g_doe.out;
+    if (!g_doe.quiet && !mpi::is_worker())
+      std::cerr << "sprawl doe: " << study.name << ", " << study.runs() << " runs on " << mpi::size() << " ranks x "
+                << mpi::threads_per_rank(g_doe.jobs)
+                << (mpi::threads_per_rank(g_doe.jobs) == 1 ? " thread" : " threads") << " each, into " << g_doe.out << "/\n";
+    if (mpi::run_study(study, evaluate, options) && !g_doe.quiet)
+      std::cerr << "sprawl doe: wrote " << g_doe.out << "/results.json and results.csv\n";
+    return 0;
+  }
+#endif
   api::run_study(g_doe.study, nullptr, g_doe.out, g_doe.jobs, g_doe.quiet);
   return 0;
 }

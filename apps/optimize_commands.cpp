@@ -4,12 +4,16 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "core/measured.h"
 #include "optimize/optimizer.h"
+#ifdef SPRAWL_WITH_MPI
+#include "mpi/distributed.h"
+#endif
 
 namespace sprawl::cli {
 namespace {
@@ -84,7 +88,14 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
   options.jobs = o.jobs;
   options.quiet = o.quiet;
   options.out_dir = o.out_dir;
+#ifdef SPRAWL_WITH_MPI
+  // Rank 0 searches and writes; the other ranks only evaluate the points it sends them.
+  const std::optional<opt::Result> distributed = mpi::size() > 1 ? mpi::optimize(spec, evaluate, options) : std::nullopt;
+  if (mpi::is_worker()) return nlohmann::ordered_json();  // null: a worker rank reports nothing
+  const opt::Result result = distributed ? *distributed : opt::optimize(spec, evaluate, options);
+#else
   const opt::Result result = opt::optimize(spec, evaluate, options);
+#endif
   nlohmann::ordered_json summary = opt::to_json(result);
   if (result.found) {
     std::string source;
@@ -127,7 +138,7 @@ int run_optimize() {
   options.measured = g_opt.measured;
   options.experiment = g_opt.experiment;
   const nlohmann::ordered_json summary = api::optimize(g_opt.spec, options);
-  std::cout << summary.dump(2) << "\n";
+  if (!summary.is_null()) std::cout << summary.dump(2) << "\n";  // null on MPI worker ranks
   return 0;
 }
 

@@ -18,6 +18,7 @@ packages=(
   libjs-three              # three.js r111, inlined into the pages of sprawl view
   chromium                 # headless browser for the sprawl view browser test (tests/browser/)
   fonts-liberation         # a font for the page's text in those screenshots (not pulled in without recommends)
+  libopenmpi-dev openmpi-bin  # the optional MPI build (-DSPRAWL_WITH_MPI=ON, scripts/build_mpi.sh)
 )
 
 missing=()

@@ -46,3 +46,9 @@ if(SPRAWL_CHROMIUM AND Python3_Interpreter_FOUND)
 else()
   message(STATUS "chromium or python3 not found: view_browser_test not registered (scripts/install_deps.sh)")
 endif()
+if(SPRAWL_WITH_MPI)
+  # mpirun the CLI on a small study: tables byte-identical to one process, resume after a rank dies.
+  add_test(NAME mpi_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_study_test.sh
+           $<TARGET_FILE:sprawl> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_study PROPERTIES TIMEOUT 900 LABELS mpi)
+endif()
