@@ -115,7 +115,7 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
   const auto& cal = report["baseline"]["residuals"];
   const nlohmann::ordered_json* ext = report.contains("extended_residuals") ? &report["extended_residuals"] : nullptr;
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1200,600 font ',10'\nset output '" << std::filesystem::path(png).filename().string()
+  gp << "set terminal pngcairo noenhanced size 1200,600 font ',10'\nset output '" << std::filesystem::path(png).filename().string()
      << "'\nset title 'sprawl explain: z-scores (simulated - measured) / sigma, cause: "
      << report["cause"].get<std::string>() << "'\nset style data histogram\nset style histogram clustered gap 1\n"
      << "set style fill solid 0.8 border -1\nset boxwidth 0.9\nset xtics rotate by -45 scale 0 font ',8'\n"
