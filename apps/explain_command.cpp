@@ -187,27 +187,6 @@ int run_explain() {
     ext.emplace_back(it.key(), Json::parse(it->dump()));
   const Scenario extended = apply_overrides(design, ext, "explain");
   report["extended_design"] = scenario_to_json(extended);
-  {
-    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-    for (const Experiment& e : data.experiments) {
-      std::vector<std::pair<std::string, Json>> s = ext;
-      for (const auto& c : e.conditions) s.emplace_back(c.first, Json::parse(c.second.dump()));
-      const Scenario sc = apply_overrides(design, s, "explain");
-      const nlohmann::json summary = nlohmann::json::parse(run_summary(run_scenario(sc), sc).dump());
-      const std::vector<double> z = z_scores(summary, e);
-      for (std::size_t i = 0; i < e.observations.size(); ++i) {
-        const auto itv = summary.find(e.observations[i].name);
-        rows.push_back({{"experiment", e.id},
-                        {"observable", e.observations[i].name},
-                        {"measured", e.observations[i].value},
-                        {"sigma", e.observations[i].sigma},
-                        {"simulated", itv != summary.end() && itv->is_number() ? nlohmann::ordered_json(itv->get<double>())
-                                                                                : nlohmann::ordered_json(nullptr)},
-                        {"z", std::isfinite(z[i]) ? nlohmann::ordered_json(z[i]) : nlohmann::ordered_json(nullptr)}});
-      }
-    }
-    report["extended_residuals"] = rows;
-  }
   nlohmann::ordered_json head;
   head["design"] = source;
   head["measured"] = g_ex.measured;

@@ -507,6 +507,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   nlohmann::ordered_json ext = nlohmann::ordered_json::object();
   for (const auto& [p, v] : (chosen ? chosen->model.sets(chosen->full.u) : base_sets)) ext[p] = v;
   report["extended_sets"] = ext;
+  report["extended_residuals"] = residual_table(ev, data, chosen ? chosen->model.sets(chosen->full.u) : base_sets);
   const double after = chosen ? chosen->holdout : baseline.holdout;
   report["gain"] = {{"holdout_cost_before", baseline.holdout},
                     {"holdout_cost_after", after},
