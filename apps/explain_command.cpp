@@ -37,14 +37,11 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
-double number_at(const Scenario& s, const std::string& path) {
-  const Json j = scenario_to_json(s);
-  const Json* cur = &j;
-  for (const std::string& part : split(path, '.')) {
-    if (!cur->is_object() || !cur->contains(part)) return NAN;
-    cur = &(*cur)[part];
-  }
-  return cur->is_number() ? cur->get<double>() : NAN;
+// The design's value at a checked parameter path (NaN if it is not a number).
+double number_at(const Scenario& s, std::string path) {
+  std::replace(path.begin(), path.end(), '.', '/');
+  const Json j = scenario_to_json(s).value(Json::json_pointer("/" + path), Json());
+  return j.is_number() ? j.get<double>() : NAN;
 }
 
 // --calibrate PATH=LO:HI[:log]; default: the effective piston pressure within +-15 % of the
@@ -85,8 +82,7 @@ std::vector<opt::FitParam> uncertain_params(const Scenario& s) {
 }
 
 std::vector<opt::Candidate> candidate_list() {
-  std::vector<std::string> ids = g_ex.candidates;
-  if (ids.size() == 1 && ids[0].find(',') != std::string::npos) ids = split(ids[0], ',');
+  const std::vector<std::string>& ids = g_ex.candidates;  // CLI11 splits "a,b" (delimiter ',')
   std::vector<opt::Candidate> out;
   for (const CandidateInfo& info : candidate_registry()) {
     if (!ids.empty() && std::find(ids.begin(), ids.end(), info.id) == ids.end()) continue;

@@ -124,13 +124,17 @@ std::string progress_line(std::size_t done, std::size_t total, std::size_t faile
          " failed, ETA " + eta;
 }
 
-void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& options) {
-  if (options.jobs < 0)
-    throw InputError("", "jobs", "got " + std::to_string(options.jobs) + ", expected >= 0 (0: one per core)");
-  const std::filesystem::path dir = options.out_dir.empty() ? "." : options.out_dir;
+std::filesystem::path prepare_out_dir(const std::string& out_dir, int jobs) {
+  if (jobs < 0) throw InputError("", "jobs", "got " + std::to_string(jobs) + ", expected >= 0 (0: one per core)");
+  const std::filesystem::path dir = out_dir.empty() ? "." : out_dir;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir.string(), "", "cannot create the output directory: " + ec.message());
+  return dir;
+}
+
+void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& options) {
+  const std::filesystem::path dir = prepare_out_dir(options.out_dir, options.jobs);
 
   Journal journal((dir / "runs.jsonl").string(), study, options.quiet);
   std::vector<std::size_t> pending;

@@ -31,6 +31,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,10 @@ std::string run_record(const Study& study, const Evaluator& evaluate, std::size_
 
 // "doe: 12/40 runs, 1 failed, ETA 1m23s"; eta_s < 0 means not yet known.
 std::string progress_line(std::size_t done, std::size_t total, std::size_t failed, double eta_s);
+
+// The output folder of a study or search, created if missing, after checking `jobs` (>= 0,
+// 0 = one per core); InputError naming the folder or the value otherwise. Shared with optimize/.
+std::filesystem::path prepare_out_dir(const std::string& out_dir, int jobs);
 
 // One of the run statuses above (ok, unstable, failed, timeout, nonfinite).
 bool known_status(const std::string& status);

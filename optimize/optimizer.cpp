@@ -24,6 +24,7 @@
 #include "core/error.h"
 #include "doe/csv.h"
 #include "doe/results.h"
+#include "doe/runner.h"
 #include "doe/seed.h"
 #include "optimize/journal.h"
 
@@ -687,12 +688,7 @@ std::string progress_line(int points, int budget, int feasible, const std::strin
 }
 
 Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options& options) {
-  if (options.jobs < 0)
-    throw InputError("", "jobs", "got " + std::to_string(options.jobs) + ", expected >= 0 (0: one per core)");
-  const std::filesystem::path dir = options.out_dir.empty() ? "." : options.out_dir;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError(dir.string(), "", "cannot create the output directory: " + ec.message());
+  const std::filesystem::path dir = doe::prepare_out_dir(options.out_dir, options.jobs);
 
   EvaluationJournal journal((dir / "evaluations.jsonl").string(), spec, options.quiet);
   Progress progress(spec, !options.quiet && ::isatty(STDERR_FILENO));
@@ -810,6 +806,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   if (result.found) {
     doe::write_atomically((dir / "best.json").string(), result.best_set.dump(2) + "\n");
   } else {
+    std::error_code ec;  // a missing file is fine
     std::filesystem::remove(dir / "best.json", ec);
   }
   return result;
