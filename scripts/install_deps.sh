@@ -14,7 +14,7 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev         # Google Benchmark for bench/
   gnuplot-nox              # figures (PNG/SVG)
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-pandas python3-matplotlib  # Python module (import sprawl), its tests and examples
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-pandas python3-matplotlib python3-scipy  # Python module (import sprawl), its tests and examples
   libjs-three              # three.js r111, inlined into the pages of sprawl view
   chromium                 # headless browser for the sprawl view browser test (tests/browser/)
   fonts-liberation         # a font for the page's text in those screenshots (not pulled in without recommends)
