@@ -82,8 +82,10 @@ nlohmann::ordered_json step_response(Scenario s, const std::string& source, cons
   StepResponseRun run = leg_step_response(model, o.leg, q0, o.duration, 1e-4);
   const StepResponse sr = analyze_step_response(run.t, run.q);
 
-  // The linear damped oscillator with the leg's inertia about the hip, for comparison.
-  const double K = s.hip.stiffness, c = s.hip.damping, I = s.legs.inertia;
+  // The linear damped oscillator with the leg's inertia about the hip, for comparison; its
+  // damping is everything acting on the hip: the flexure's and, when enabled, the tubing's drag.
+  const double K = s.hip.stiffness, I = s.legs.inertia;
+  const double c = s.hip.damping + (s.extensions.hip_tubing_drag.enabled ? s.extensions.hip_tubing_drag.damping : 0.0);
   const double wn = std::sqrt(K / I), zeta = c / (2.0 * std::sqrt(K * I));
   nlohmann::ordered_json j;
   j["design"] = source;

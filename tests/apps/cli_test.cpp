@@ -100,13 +100,30 @@ TEST(Cli, SameDesignSameSummary) {
 }
 
 TEST(Cli, StepResponseReportsOvershootTime) {
-  const Result r = run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 2>/dev/null");
+  // The paper's model leg: the flexure alone, without the tubing's drag (which the paper left out).
+  const Result r = run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
+                       "--set extensions.hip_tubing_drag.enabled=false 2>/dev/null");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   const double t = j["simulated"]["t_max_overshoot"].get<double>();
   const double ideal = j["oscillator"]["t_max_overshoot"].get<double>();
   EXPECT_NEAR(t, ideal, 0.02 * ideal);
   EXPECT_NEAR(t, 0.055, 0.004);  // paper: maximum overshoot at 55 ms for the 0.094 N*m/rad leg
+}
+
+TEST(Cli, StepResponseOscillatorIncludesTheTubingDrag) {
+  // With the tubing's drag on (as in the shipped design) the leg is more damped, and the
+  // comparison oscillator's damping is the sum of both dampers.
+  const Result r = run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
+                       "--set extensions.hip_tubing_drag.enabled=true "
+                       "--set extensions.hip_tubing_drag.damping=1.25e-3 2>/dev/null");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  const double zeta = j["oscillator"]["damping_ratio"].get<double>();
+  EXPECT_NEAR(zeta, (4.324e-4 + 1.25e-3) / (2.0 * std::sqrt(0.094 * 2.8e-5)), 1e-9);
+  const double t = j["simulated"]["t_max_overshoot"].get<double>();
+  EXPECT_NEAR(t, j["oscillator"]["t_max_overshoot"].get<double>(), 0.03 * t);
+  EXPECT_GT(t, 0.060);  // later than the flexure-only 55 ms
 }
 
 TEST(Cli, DoeRunsAStudyAndAnalyzeReadsIt) {
