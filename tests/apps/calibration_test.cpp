@@ -1,5 +1,6 @@
 // Regression tests that pin the calibration findings loosely (docs/calibration.md), with short
 // runs, so that a model change that breaks them is caught.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -18,16 +19,54 @@ nlohmann::json simulate(const std::string& design, const std::string& sets = "")
           .out);
 }
 
-// The shipped Sprawlita (first estimates): Fig. 4's shape, an interior speed optimum between
-// 100 and 160 ms, shown by 130 ms beating both ends of the sweep.
-TEST(Calibration, ShippedSprawlitaHasAnInteriorStridePeriodOptimum) {
-  const double v90 = simulate("sprawlita.json", "--set gait.stride_period=0.09")["speed"].get<double>();
-  const double v130 = simulate("sprawlita.json")["speed"].get<double>();
-  const double v180 = simulate("sprawlita.json", "--set gait.stride_period=0.18")["speed"].get<double>();
-  EXPECT_GT(v130, 1.05 * v90);
-  EXPECT_GT(v130, 1.05 * v180);
-  EXPECT_GT(v130, 0.35);  // in the robot's reported range (0.42 to over 0.8 m/s), loosely
+// The shipped Sprawlita (the joint calibration, stage 4 of docs/calibration.md): stable period-1
+// running at 130 ms, and Fig. 4's shape, a speed optimum inside 100-160 ms that clearly beats
+// both ends of the sweep (the calibration found it at 120 ms, 0.542 m/s; 0.481 at 100 ms, 0.455
+// at 180 ms).
+// Table 2's model column with its 30 % sigmas (data/measured/paper_table2.json).
+const sprawl::Experiment* table2_model() {
+  static const sprawl::MeasuredData d =
+      sprawl::load_measured(std::string(SPRAWL_SOURCE_DIR) + "/data/measured/paper_table2.json", {});
+  return d.find("table2_model");
+}
+
+double speed_at(double period) {
+  const nlohmann::json j = simulate("sprawlita.json", "--set gait.stride_period=" + std::to_string(period));
+  return j["status"] == "ok" ? j["speed"].get<double>() : 0.0;
+}
+
+TEST(Calibration, ShippedSprawlitaRunsPeriodOneWithAnInteriorStridePeriodOptimum) {
+  const nlohmann::json j = simulate("sprawlita.json");
+  ASSERT_EQ(j["status"], "ok");
+  EXPECT_TRUE(j["period1"].get<bool>()) << "residual " << j["period1_residual"];
+  const double v130 = j["speed"].get<double>();
+  const double inside = std::max({speed_at(0.12), v130, speed_at(0.16)});
+  EXPECT_GT(inside, 1.03 * speed_at(0.10));
+  EXPECT_GT(inside, 1.03 * speed_at(0.18));
+  EXPECT_GT(v130, 0.42);  // in the robot's reported range (0.42 to over 0.8 m/s)
   EXPECT_LT(v130, 0.85);
+}
+
+// The shipped Sprawlita against Table 2's model column: the body's bounce and pitch and the rear
+// legs' swing inside 1.5 sigma (30 % sigmas); the front legs' swing is the known gap (about half
+// of the paper's 40 deg, docs/calibration.md).
+TEST(Calibration, ShippedSprawlitaMatchesTable2ButTheFrontSwing) {
+  const nlohmann::json j = simulate("sprawlita.json");
+  ASSERT_EQ(j["status"], "ok");
+  const sprawl::Experiment* e = table2_model();
+  ASSERT_NE(e, nullptr);
+  const std::vector<double> z = sprawl::z_scores(j, *e);
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    const std::string& name = e->observations[k].name;
+    if (name == "delta_theta_front") {
+      EXPECT_LT(z[k], -1.0) << "the front-swing gap closed: update docs/calibration.md";
+    } else if (name == "delta_theta_middle") {
+      EXPECT_LT(std::abs(z[k]), 2.0) << name;
+    } else {
+      EXPECT_LT(std::abs(z[k]), 1.5) << name;
+    }
+  }
+  EXPECT_LT(sprawl::misfit(j, *e), 9.0);
 }
 
 // The Table 2 fit: stable period-1 running at 130 ms with Table 2's model column within the
@@ -36,9 +75,7 @@ TEST(Calibration, Table2FitRunsPeriodOneAndMatchesTable2) {
   const nlohmann::json j = simulate("sprawlita_table2_fit.json");
   ASSERT_EQ(j["status"], "ok");
   EXPECT_TRUE(j["period1"].get<bool>()) << "residual " << j["period1_residual"];
-  const sprawl::MeasuredData d =
-      sprawl::load_measured(std::string(SPRAWL_SOURCE_DIR) + "/data/measured/paper_table2.json", {});
-  const sprawl::Experiment* e = d.find("table2_model");
+  const sprawl::Experiment* e = table2_model();
   ASSERT_NE(e, nullptr);
   const std::vector<double> z = sprawl::z_scores(j, *e);
   for (std::size_t k = 0; k < z.size(); ++k) {

@@ -19,7 +19,7 @@ const char* kOutdoor =
 
 nlohmann::json stability_of(const std::string& sets) {
   return nlohmann::json::parse(sprawl::test::run_cli(std::string("simulate ") + SPRAWL_SOURCE_DIR +
-                                                     "/data/designs/outdoor_sprawl.json --stability " + kOutdoor +
+                                                     "/data/designs/outdoor_sprawl_first_estimate.json --stability " + kOutdoor +
                                                      sets + " 2>/dev/null")
                                    .out);
 }
