@@ -1,4 +1,4 @@
-# sprawl-sim figure 'stride_period' of study 'stride_period' (results: /tmp/studies/stride_period/results.json)
+# sprawl-sim figure 'stride_period' of study 'stride_period' (results: /tmp/post4/stride_period/results.json)
 # Written by `sprawl plot`; restyle by editing this file and running `gnuplot <this file>` in its folder.
 # The data below is also in stride_period.png.dat (plain tables, one gnuplot index per block).
 set encoding utf8
@@ -12,55 +12,57 @@ set output "stride_period.png"
 # design points whose ok runs are not all period-1
 # columns: x mean_speed
 $not_period1 << EOD
-80 0.3459013336
-90 0.3935226189
-100 0.4236158843
-110 0.4439445939
-120 0.5056026294
-130 0.458240024
-140 0.439642527
-150 0.4377794512
-160 0.4306777286
-170 0.4247205917
-180 0.3870529892
-190 0.3106572576
-200 0.3064551395
+120 0.5420113737
+160 0.476256967
+170 0.4655665058
+190 0.4409977795
+200 0.426091827
 EOD
 
 # mean over the ok runs of each design point
 # columns: gait.stride_period[ms] mean_speed min_speed max_speed ok_runs runs all_period1(1/0/-1)
 $series0 << EOD
-80 0.3459013336 0.3457628209 0.3459794027 3 3 0
-90 0.3935226189 0.3923178893 0.394221224 3 3 0
-100 0.4236158843 0.4233873535 0.4237362296 3 3 0
-110 0.4439445939 0.4437459318 0.4440546517 3 3 0
-120 0.5056026294 0.484693458 0.5193534163 3 3 0
-130 0.458240024 0.4528392503 0.4640930356 3 3 0
-140 0.439642527 0.4392903588 0.440035537 3 3 0
-150 0.4377794512 0.4334498543 0.4406513386 3 3 0
-160 0.4306777286 0.424174309 0.4352608809 3 3 0
-170 0.4247205917 0.4221927566 0.4264279467 3 3 0
-180 0.3870529892 0.3867932134 0.3873314234 3 3 0
-190 0.3106572576 0.3098319481 0.3111378697 3 3 0
-200 0.3064551395 0.2972876898 0.316287596 3 3 0
+100 0.481053625 0.4810533914 0.4810537466 3 3 1
+110 0.5173808856 0.517379775 0.5173817082 3 3 1
+120 0.5420113737 0.5419283602 0.5420691174 3 3 0
+130 0.508124539 0.5077988211 0.5087172019 3 3 1
+140 0.4966444921 0.496591697 0.4967099386 3 3 1
+150 0.4855494727 0.4854985824 0.4855758345 3 3 1
+160 0.476256967 0.476133802 0.4764640671 3 3 0
+170 0.4655665058 0.4655035549 0.4656434111 3 3 0
+180 0.4550681929 0.455017399 0.4551005931 3 3 1
+190 0.4409977795 0.4409309292 0.4411036937 3 3 0
+200 0.426091827 0.4260245097 0.4261900097 3 3 0
+EOD
+
+# runs with status 'unstable', at their speed (0 if none was recorded)
+# columns: x speed_shown speed_recorded series
+$unstable << EOD
+80 0.1530964467 0.1530964467 0 # unstable
+90 0.1504219094 0.1504219094 0 # unstable
+80 0.1514865663 0.1514865663 0 # unstable
+90 0.1504212187 0.1504212187 0 # unstable
+80 0.1514941015 0.1514941015 0 # unstable
+90 0.1504428983 0.1504428983 0 # unstable
 EOD
 
 # the design point with the highest mean speed over its ok runs
 # columns: x mean_speed
 $maximum << EOD
-120 0.5056026294
+120 0.5420113737
 EOD
 
-set title "Fig. 4: speed vs stride period - study 'stride_period' (39 runs, 0 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
+set title "Fig. 4: speed vs stride period - study 'stride_period' (39 runs, 6 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
 set xlabel "stride period [ms]   (gait.stride_period)"
 set ylabel "speed [m/s]"
 set grid lc rgb '#dddddd' lw 1
 set offsets graph 0.04, graph 0.04, graph 0.08, graph 0.08
 set xzeroaxis lt -1 lc rgb '#999999'
-set label 2 "max 0.506 m/s at 120 ms" at first 120, first 0.5056026294 offset 2.2,1.4 left front font ',12'
+set label 2 "max 0.542 m/s at 120 ms" at first 120, first 0.5420113737 offset 2.2,1.4 left front font ',12'
 set key at screen 0.5, screen 0.015 center bottom horizontal maxcols 2 box opaque spacing 1.2 width 2
 set bmargin 7.5
 plot $series0 using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.2 lc rgb '#1f77b4' title "mean speed, ok runs", \
      $not_period1 using 1:2 with points pt 12 ps 2.4 lw 1.5 lc rgb '#444444' title 'not period-1', \
+     $unstable using 1:2 with points pt 2 ps 1.8 lw 2.5 lc rgb '#d62728' title 'unstable run (0: no speed)', \
      $maximum using 1:2 with points pt 6 ps 3.5 lw 2.5 lc rgb '#000000' title 'maximum'
 unset output
