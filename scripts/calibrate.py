@@ -24,7 +24,8 @@ design:
     + w_p1 * max(0, ln(r_130 / r_max))            T2c: period-1 residual r; r_max = 0.025, half of
                                                   core/metrics.h's threshold 0.05, the margin stage 3
                                                   used so that perturbed and longer runs stay period-1
-    + 1000 per failed run in the band (nose dive, flip, stall at 100, 130 or 160 ms)
+    + 1000 per failed run in the band (nose dive, flip, stall at 100, 130 or 160 ms), and
+      misfit_T3 = 100 when the 130 ms run itself fails (no Table 2 metrics to score)
 
 The weights are fixed in the spec (data/calibration/joint.json) and reported with the result;
 the period-1 criterion itself is core/metrics.h's and is not changed here.
@@ -49,7 +50,6 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "build", "python"))
 
 
 def fail(msg):
@@ -58,9 +58,13 @@ def fail(msg):
 
 
 try:
-    import sprawl
-except ImportError as e:
-    fail("cannot import the sprawl module (%s): build the tree first (scripts/build.sh)" % e)
+    import sprawl  # PYTHONPATH first (as ctest sets it), else this tree's build/python
+except ImportError:
+    sys.path.append(os.path.join(ROOT, "build", "python"))
+    try:
+        import sprawl
+    except ImportError as e:
+        fail("cannot import the sprawl module (%s): build the tree first (scripts/build.sh)" % e)
 try:
     from scipy.optimize import minimize
 except ImportError:
@@ -87,6 +91,31 @@ def load_spec(path):
             fail("%s: weights.%s must be a number" % (path, k))
     if not isinstance(spec["variants"], list) or not spec["variants"]:
         fail("%s: 'variants' must be a non-empty list" % path)
+    for v in spec["variants"]:
+        if not isinstance(v, dict) or not isinstance(v.get("name"), str) or \
+                not isinstance(v.get("set", {}), dict) or not isinstance(v.get("parameters", []), list):
+            fail("%s: each variant needs a 'name', and 'set' {...} / 'parameters' [...] if given (got %s)"
+                 % (path, json.dumps(v)))
+    if not isinstance(spec["parameters"], list):
+        fail("%s: 'parameters' must be a list" % path)
+    base = spec["base"]
+    if not isinstance(base, dict) or not isinstance(base.get("design"), str) or \
+            not isinstance(base.get("set", {}), dict) or not isinstance(base.get("duration", 5.0), (int, float)):
+        fail("%s: 'base' needs 'design' (a path), and 'set' {...} / 'duration' (s) if given" % path)
+    t2 = spec["table2"]
+    if not isinstance(t2, dict) or not isinstance(t2.get("measured"), str) or not isinstance(t2.get("experiment"), str):
+        fail("%s: 'table2' needs 'measured' (a path) and 'experiment' (an id)" % path)
+    for k in ("in_band", "out_of_band"):
+        if not all(isinstance(t, (int, float)) and t > 0 for t in sp[k]):
+            fail("%s: shape_periods.%s: stride periods must be positive numbers (s)" % (path, k))
+    for sec, keys in (("lhs", ("samples", "seed")), ("refine", ("starts", "max_evaluations"))):
+        for k in keys:
+            if not isinstance(spec[sec], dict) or not isinstance(spec[sec].get(k), int):
+                fail("%s: %s.%s must be an integer" % (path, sec, k))
+    if spec["lhs"]["samples"] < 1 or spec["refine"]["starts"] < 1 or spec["refine"]["max_evaluations"] < 1:
+        fail("%s: lhs.samples, refine.starts and refine.max_evaluations must be at least 1" % path)
+    if not isinstance(spec["refine"].get("initial_step"), (int, float)) or not 0 < spec["refine"]["initial_step"] < 1:
+        fail("%s: refine.initial_step must be a number in (0, 1) (a fraction of each range)" % path)
     for p in spec["parameters"] + [q for v in spec["variants"] for q in v.get("parameters", [])]:
         b = p.get("bounds") if isinstance(p, dict) else None
         if not isinstance(p, dict) or not isinstance(p.get("path"), str) or not isinstance(b, list) or len(b) != 2 \
@@ -104,14 +133,26 @@ class Calibration:
         self.jobs = jobs
         base = spec["base"]
         self.design = os.path.normpath(os.path.join(spec_dir, base["design"]))
+        if not os.path.isfile(self.design):
+            fail("base.design: no such file %s" % self.design)
         self.base_set = dict(base.get("set", {}))
         self.duration = float(base.get("duration", 5.0))
-        m = json.load(open(os.path.normpath(os.path.join(spec_dir, spec["table2"]["measured"]))))
-        exp = [e for e in m["experiments"] if e["id"] == spec["table2"]["experiment"]]
-        if not exp:
-            fail("no experiment '%s' in %s" % (spec["table2"]["experiment"], spec["table2"]["measured"]))
-        self.obs = exp[0]["observations"]
-        self.t_ref = float(exp[0]["conditions"]["gait.stride_period"])
+        mpath = os.path.normpath(os.path.join(spec_dir, spec["table2"]["measured"]))
+        try:
+            with open(mpath) as f:
+                m = json.load(f)
+            exp = [e for e in m["experiments"] if e["id"] == spec["table2"]["experiment"]]
+            if not exp:
+                fail("%s: no experiment '%s'" % (mpath, spec["table2"]["experiment"]))
+            self.obs = {k: {"value": float(o["value"]), "sigma": float(o["sigma"])}
+                        for k, o in exp[0]["observations"].items()}
+            self.t_ref = float(exp[0]["conditions"]["gait.stride_period"])
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
+            fail("%s: not a measured-data file with experiments, observations {value, sigma} and "
+                 "conditions.gait.stride_period (%s: %s)" % (mpath, type(e).__name__, e))
+        with open(self.design, "rb") as f:
+            import hashlib
+            self.design_sha = hashlib.sha256(f.read()).hexdigest()
         self.band = [float(t) for t in spec["shape_periods"]["in_band"]]
         self.outer = [float(t) for t in spec["shape_periods"]["out_of_band"]]
         self.shape = self.band + self.outer
@@ -125,14 +166,21 @@ class Calibration:
         """Every run is appended to DIR/runs.jsonl as it finishes; a rerun of the same spec reads
         the runs back instead of simulating them again (resume after a crash or Ctrl-C).  The
         result is the same either way: the runs are deterministic."""
+        kept = []
         if os.path.exists(path):
             with open(path) as f:
                 for line in f:
                     try:
                         e = json.loads(line)
-                    except ValueError:
-                        break  # a line cut by a crash: everything before it is kept
-                    self.cache[e["key"]] = e["summary"]
+                        self.cache[e["key"]] = e["summary"]
+                        kept.append(line if line.endswith("\n") else line + "\n")
+                    except (ValueError, KeyError, TypeError):
+                        pass  # a line cut by a crash: dropped, the run is simulated again
+            # Rewrite the journal without the cut lines before appending to it.
+            tmp = path + ".tmp"
+            with open(tmp, "w") as f:
+                f.writelines(kept)
+            os.replace(tmp, path)
         self.journal = open(path, "a")
         self.lock = threading.Lock()
 
@@ -148,13 +196,15 @@ class Calibration:
         return s
 
     def run(self, sets):
-        key = json.dumps(sets, sort_keys=True)
+        # A run is known by everything that defines it: the design file's bytes, the duration and
+        # the overrides (so an edited design or spec never reuses a stale run).
+        key = json.dumps({"design_sha256": self.design_sha, "duration": self.duration, "set": sets}, sort_keys=True)
         if key in self.cache:
             return self.cache[key]
         try:
             r = sprawl.simulate(self.design, set=sets, duration=self.duration)
         except sprawl.InputError as e:
-            if e.key != "simulation.dt":
+            if e.key != "simulation.dt" or "stability limit" not in str(e):
                 raise
             # The point lies where dt = simulation.dt is beyond the explicit stability limit of
             # the regularized friction (too small a v_s): not simulable at this step, so

@@ -48,12 +48,28 @@ def test_joint_calibration_scores_reproduces_and_resumes(source_dir, tmp_path, c
     evals = result["evaluations"]
     # 3 LHS points per variant, then the refinement's evaluations and the best point once more.
     assert len(evals) > 6
+    table2 = json.loads((source_dir / "data" / "measured" / "paper_table2.json").read_text())
+    obs = [x for x in table2["experiments"] if x["id"] == "table2_model"][0]["observations"]
     for e in evals:
         assert math.isclose(e["J"], sum(e["terms"].values()), rel_tol=1e-12)
         ref = e["at_ref"]
-        if ref["status"] == "ok":
-            r = ref["period1_residual"]
-            assert math.isclose(e["terms"]["period1"], 3.0 * max(0.0, math.log(r / 0.025)), rel_tol=1e-9, abs_tol=1e-12)
+        if ref["status"] != "ok":
+            assert e["terms"]["misfit_t3"] == 100.0 and e["terms"]["failed"] >= 1000.0
+            continue
+        # Each term from its documented formula (scripts/calibrate.py header), recomputed here.
+        misfit = sum(((ref[k] - o["value"]) / o["sigma"]) ** 2 for k, o in obs.items())
+        assert math.isclose(e["terms"]["misfit_t3"], misfit, rel_tol=1e-9)
+        r = ref["period1_residual"]
+        assert math.isclose(e["terms"]["period1"], 3.0 * max(0.0, math.log(r / 0.025)), rel_tol=1e-9, abs_tol=1e-12)
+        v = ref["speed"]
+        sp = e["shape_speeds"]
+        band = [sp["0.1"], sp["0.16"]]
+        shape = sum((max(0.0, u - 0.95 * v) / 0.01) ** 2 for u in band if u is not None)
+        v_band = max([v] + [u for u in band if u is not None])
+        shape += (max(0.0, sp["0.09"] - v_band) / 0.01) ** 2 if sp["0.09"] is not None else 0.0
+        assert math.isclose(e["terms"]["shape"], shape, rel_tol=1e-9, abs_tol=1e-12)
+        assert math.isclose(e["terms"]["level"], (max(0.0, 0.42 - v) / 0.01) ** 2, rel_tol=1e-9, abs_tol=1e-12)
+        assert e["terms"]["failed"] == 1000.0 * sum(u is None for u in band)
     best = result["best"]
     assert best["J"] == min(r["J"] for r in result["refined"])
     assert best["J"] <= min(e["J"] for e in evals) + 1e-12
@@ -76,14 +92,36 @@ def test_joint_calibration_scores_reproduces_and_resumes(source_dir, tmp_path, c
     assert p3.returncode == 0, p3.stderr
     assert (tmp_path / "a" / "runs.jsonl").read_text().count("\n") == lines  # nothing simulated again
     assert (tmp_path / "a" / "result.json").read_bytes() == (tmp_path / "b" / "result.json").read_bytes()
+    # A crash that cut the journal's last line: the cut run is simulated again, the journal is
+    # whole again afterwards, and the result does not change.
+    journal = tmp_path / "b" / "runs.jsonl"
+    text = journal.read_text()
+    journal.write_text(text[:len(text) - 40])
+    for _ in range(2):
+        p4 = run(source_dir, spec, tmp_path / "b")
+        assert p4.returncode == 0, p4.stderr
+        assert journal.read_text().count("\n") == lines
+        for line in journal.read_text().splitlines():
+            json.loads(line)
+        assert (tmp_path / "b" / "result.json").read_bytes() == (tmp_path / "a" / "result.json").read_bytes()
 
 
 @pytest.mark.parametrize("over, message", [
     ({"weights": None}, "missing key 'weights'"),
     ({"parameters": [{"path": "hip.stifness", "bounds": [0.04, 0.06]}]}, "hip.stifness"),
     ({"parameters": [{"path": "tether.c", "bounds": [0.5, 0.1]}]}, "bounds must be increasing"),
+    ({"parameters": {"path": "tether.c"}}, "'parameters' must be a list"),
+    ({"variants": [{"set": {}}]}, "each variant needs a 'name'"),
+    ({"lhs": {"samples": 0, "seed": 1}}, "must be at least 1"),
+    ({"refine": {"starts": 1}}, "refine.max_evaluations must be an integer"),
+    ({"table2": {"measured": "/nonexistent/m.json", "experiment": "table2_model"}}, "not a measured-data file"),
+    ({"base": {"design": "/nonexistent/d.json"}}, "no such file"),
+    ({"base": {"design": "DESIGN", "set": {"simulation.dt": -1.0}}}, "simulation.dt"),
 ])
 def test_bad_spec_is_a_clear_error(source_dir, tmp_path, over, message):
+    design = str(source_dir / "data" / "designs" / "sprawlita.json")
+    over = {k: (json.loads(json.dumps(v).replace('"DESIGN"', json.dumps(design))) if v is not None else None)
+            for k, v in over.items()}
     spec = tiny_spec(source_dir, tmp_path, **{k: v for k, v in over.items() if v is not None})
     if any(v is None for v in over.values()):
         d = json.loads(spec.read_text())
