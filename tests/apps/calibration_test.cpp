@@ -20,8 +20,8 @@ nlohmann::json simulate(const std::string& design, const std::string& sets = "")
 }
 
 // The shipped Sprawlita (the joint calibration, stage 4 of docs/calibration.md): stable period-1
-// running at 130 ms, and Fig. 4's shape, a speed optimum inside 100-160 ms that clearly beats
-// both ends of the sweep (the calibration found it at 120 ms, 0.542 m/s; 0.481 at 100 ms, 0.455
+// running at 130 ms, and Fig. 4's shape, a speed optimum inside 100-160 ms that beats both
+// ends of the sweep (100 and 180 ms) by more than 3 % (the calibration found it at 120 ms, 0.542 m/s; 0.481 at 100 ms, 0.455
 // at 180 ms).
 // Table 2's model column with its 30 % sigmas (data/measured/paper_table2.json).
 const sprawl::Experiment* table2_model() {
@@ -30,9 +30,12 @@ const sprawl::Experiment* table2_model() {
   return d.find("table2_model");
 }
 
+// The speed at one stride period; the run must be stable (a nose dive at the sweep's ends would
+// make the shape checks below pass for the wrong reason).
 double speed_at(double period) {
   const nlohmann::json j = simulate("sprawlita.json", "--set gait.stride_period=" + std::to_string(period));
-  return j["status"] == "ok" ? j["speed"].get<double>() : 0.0;
+  EXPECT_EQ(j["status"], "ok") << "at " << period << " s";
+  return j["status"] == "ok" ? j["speed"].get<double>() : NAN;
 }
 
 TEST(Calibration, ShippedSprawlitaRunsPeriodOneWithAnInteriorStridePeriodOptimum) {
@@ -48,8 +51,8 @@ TEST(Calibration, ShippedSprawlitaRunsPeriodOneWithAnInteriorStridePeriodOptimum
 }
 
 // The shipped Sprawlita against Table 2's model column: the body's bounce and pitch and the rear
-// legs' swing inside 1.5 sigma (30 % sigmas); the front legs' swing is the known gap (about half
-// of the paper's 40 deg, docs/calibration.md).
+// legs' swing inside 1.5 sigma (30 % sigmas), the middle legs' inside 2 sigma (33 % short); the
+// front legs' swing is the known gap (about half of the paper's 40 deg, docs/calibration.md).
 TEST(Calibration, ShippedSprawlitaMatchesTable2ButTheFrontSwing) {
   const nlohmann::json j = simulate("sprawlita.json");
   ASSERT_EQ(j["status"], "ok");
