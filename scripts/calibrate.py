@@ -40,6 +40,7 @@ Usage:  scripts/calibrate.py data/calibration/joint.json --out out/cal4 [--jobs 
 Needs a built tree (build/python, /usr/bin/python3 with numpy and scipy).
 """
 import argparse
+import hashlib
 import json
 import math
 import os
@@ -151,7 +152,6 @@ class Calibration:
             fail("%s: not a measured-data file with experiments, observations {value, sigma} and "
                  "conditions.gait.stride_period (%s: %s)" % (mpath, type(e).__name__, e))
         with open(self.design, "rb") as f:
-            import hashlib
             self.design_sha = hashlib.sha256(f.read()).hexdigest()
         self.band = [float(t) for t in spec["shape_periods"]["in_band"]]
         self.outer = [float(t) for t in spec["shape_periods"]["out_of_band"]]
