@@ -36,11 +36,23 @@ if(NOT BULLET_DEFINITIONS MATCHES "BT_USE_DOUBLE_PRECISION")
   message(FATAL_ERROR "Bullet must be the double-precision build (BulletConfig-float64.cmake); "
                       "BULLET_DEFINITIONS='${BULLET_DEFINITIONS}' lacks BT_USE_DOUBLE_PRECISION")
 endif()
-# The Debian config gives paths relative to BULLET_ROOT_DIR.
+# The Debian config gives paths relative to BULLET_ROOT_DIR. Its BULLET_LIBRARIES also names
+# libraries this project does not use (Bullet3Common, BulletInverseDynamics from
+# libbullet-extras-dev, BulletSoftBody): link only the three we include headers of, so that
+# libbullet-dev alone builds it. A library missing here is a configure error that names it.
 set(_bullet_inc "${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR}")
+set(SPRAWL_BULLET_COMPONENTS LinearMath BulletCollision BulletDynamics)
 set(_bullet_libs "")
-foreach(_lib IN LISTS BULLET_LIBRARIES)
-  find_library(_path_${_lib} NAMES ${_lib} HINTS "${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS}" REQUIRED)
+foreach(_comp IN LISTS SPRAWL_BULLET_COMPONENTS)
+  set(_lib "${_comp}-float64")
+  if(NOT _lib IN_LIST BULLET_LIBRARIES)
+    message(FATAL_ERROR "Bullet's float64 config does not list ${_lib} (BULLET_LIBRARIES='${BULLET_LIBRARIES}')")
+  endif()
+  find_library(_path_${_lib} NAMES ${_lib} HINTS "${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS}" NO_DEFAULT_PATH)
+  if(NOT _path_${_lib})
+    message(FATAL_ERROR "Bullet library ${_lib} not found in ${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS} "
+                        "(Debian package libbullet-dev; run scripts/install_deps.sh)")
+  endif()
   list(APPEND _bullet_libs "${_path_${_lib}}")
 endforeach()
 add_library(bullet_float64 INTERFACE)
