@@ -245,7 +245,7 @@ void register_explain_commands(CLI::App& app) {
                                            "the extended design and its held-out gain (docs/explain.md)");
   g_ex_cmd->add_option("DESIGN", g_ex.design, "the baseline design (default: the shipped Sprawlita)");
   g_ex_cmd->add_option("--set", g_ex.sets, "PATH=VALUE override of the design, repeatable (e.g. simulation.duration)");
-  g_ex_cmd->add_option("--measured", g_ex.measured, "measured data (DESIGN.md, data/measured/*.json)")->required();
+  g_ex_cmd->add_option("--measured", g_ex.measured, "measured data (docs/architecture.md, data/measured/*.json)")->required();
   g_ex_cmd->add_option("--out", g_ex.out, "the report (JSON); also writes <out>_extended_design.json and "
                                           "<out>_residuals.png beside it");
   g_ex_cmd->add_option("--extended", g_ex.extended, "where to write the extended design");

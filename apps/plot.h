@@ -1,4 +1,4 @@
-// The paper's figures from a study's result table (DESIGN.md, "Result table" and
+// The paper's figures from a study's result table (docs/architecture.md, "Result table" and
 // `sprawl plot RESULTS --figure NAME [--out FILE.png]`), drawn by gnuplot.
 //
 // Figures (each picks its factors by parameter path from the results' factor columns):

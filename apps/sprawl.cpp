@@ -1,4 +1,4 @@
-// sprawl: the command-line front end. Exit codes (DESIGN.md): 0 success, 2 bad input (the
+// sprawl: the command-line front end. Exit codes (docs/architecture.md): 0 success, 2 bad input (the
 // message names the file, the key and what was expected), 1 internal failure.
 #include <cmath>
 #include <cstdio>

@@ -1,5 +1,5 @@
 // sprawl synth DESIGN [--set ...] --experiments FILE [--noise REL] [--seed N] --out FILE:
-// measured data simulated from a "truth" design (DESIGN.md "Experiments file" -> "Measured
+// measured data simulated from a "truth" design (docs/architecture.md "Experiments file" -> "Measured
 // dataset"), each observation with seeded Gaussian noise of standard deviation REL x |value|,
 // its sigma set to that standard deviation (or, with --noise 0, to 1e-9 x max(|value|, 1)).
 // The explain workflow's tests hide an effect in such data.

@@ -1,4 +1,4 @@
-// Measured data (DESIGN.md "Measured dataset"): experiments, each with conditions (parameter
+// Measured data (docs/architecture.md "Measured dataset"): experiments, each with conditions (parameter
 // paths set) and observations (metric name, value, sigma). Used as calibration targets
 // (`sprawl score`) and by the explain workflow.
 #pragma once

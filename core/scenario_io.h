@@ -1,4 +1,4 @@
-// Scenario <-> JSON, and parameter paths ("hip.stiffness", see DESIGN.md).
+// Scenario <-> JSON, and parameter paths ("hip.stiffness", see docs/architecture.md).
 //
 // A design file is a JSON object whose keys are a subset of the scenario's: what it leaves out
 // keeps the paper's default. Unknown keys, values of the wrong type and values outside a field's

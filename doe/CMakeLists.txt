@@ -1,5 +1,5 @@
 # doe: factors, design generators, study spec, parallel runner with journal and resume, result
-# tables, effects/ANOVA. No physics here: the CLI passes an evaluator (DESIGN.md).
+# tables, effects/ANOVA. No physics here: the CLI passes an evaluator (docs/architecture.md).
 # Needs only core/error.h from core (header-only use), so sprawl_core is not linked.
 find_package(Boost 1.71 REQUIRED)  # header-only Boost.Math for the F distribution
 file(GLOB SPRAWL_DOE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -24,7 +24,7 @@ using spec::item;
 // Columns every results table has besides factors and responses (doe/results.h).
 const char* const kReservedNames[] = {"run_index", "replicate", "seed", "status", "failure_reason", "wall_time_s"};
 
-// Units of the run-summary metrics of `sprawl simulate` (DESIGN.md, "Run summary"), so a study
+// Units of the run-summary metrics of `sprawl simulate` (docs/architecture.md, "Run summary"), so a study
 // that lists responses by name alone still gets units in its table.
 std::string default_response_unit(const std::string& name) {
   static const std::map<std::string, std::string> units = {

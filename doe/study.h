@@ -1,4 +1,4 @@
-// A study: one JSON file that says which design points to simulate (DESIGN.md, "Study file").
+// A study: one JSON file that says which design points to simulate (docs/architecture.md, "Study file").
 //
 //   {"name": "battery",                                    optional; default: the file's stem
 //    "description": "...",                                 optional, free text

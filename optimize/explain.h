@@ -75,7 +75,7 @@ struct ExplainSettings {
 
 using ExplainProgress = std::function<void(const std::string& line)>;
 
-// The report of DESIGN.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
+// The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
 // bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
 // separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction}.
 nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candidate>& candidates,

@@ -1,5 +1,5 @@
 // An optimize spec: one JSON file that says what to search, what to maximize and what must hold
-// (DESIGN.md, "Optimize spec").
+// (docs/architecture.md, "Optimize spec").
 //
 //   {"name": "fastest_stable",                          optional; default: the file's stem
 //    "description": "...",                              optional, free text

@@ -1,4 +1,4 @@
-// One simulated run and its summary, as `sprawl simulate` reports it (DESIGN.md "Run summary").
+// One simulated run and its summary, as `sprawl simulate` reports it (docs/architecture.md "Run summary").
 // The DOE evaluator, the optimizer and the Python module all call this, so a run means the
 // same thing everywhere.
 #pragma once

@@ -19,7 +19,7 @@ using testing::ScratchDir;
 using testing::write_file;
 using ::testing::HasSubstr;
 
-// Accepts the paths of DESIGN.md's examples; names the bad path like core's validator would.
+// Accepts the paths of docs/architecture.md's examples; names the bad path like core's validator would.
 void validator(const std::string& path) {
   static const std::set<std::string> known = {"battery.mass",        "battery.x",           "hip.stiffness",
                                               "hip.damping",         "gait.stride_period",  "legs.intersection.x",
@@ -28,7 +28,7 @@ void validator(const std::string& path) {
   if (!known.count(path)) throw InputError("", "", "unknown parameter path '" + path + "'");
 }
 
-// DESIGN.md's battery study.
+// docs/architecture.md's battery study.
 json battery_study() {
   return json::parse(R"({
     "name": "battery",
