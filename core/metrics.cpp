@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <utility>
 
@@ -443,6 +444,20 @@ nlohmann::ordered_json metrics_to_json(const Metrics& m) {
   put("mean_feet_in_contact", m.mean_feet_in_contact, "-");
   j["units"] = units;
   return j;
+}
+
+std::string metric_unit(const std::string& name) {
+  static const std::map<std::string, std::string> units = [] {
+    std::map<std::string, std::string> u;
+    const nlohmann::ordered_json j = metrics_to_json(Metrics{});
+    for (const auto& [key, value] : j.items())
+      if (value.is_boolean()) u[key] = "-";
+    for (const auto& [key, unit] : j["units"].items()) u[key] = unit.get<std::string>();
+    for (const auto& [key, unit] : kRunSummaryUnits) u[key] = unit;
+    return u;
+  }();
+  const auto it = units.find(name);
+  return it == units.end() ? "" : it->second;
 }
 
 StepResponse analyze_step_response(const std::vector<double>& t, const std::vector<double>& q) {

@@ -45,6 +45,7 @@
 
 #include <array>
 #include <limits>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -116,6 +117,15 @@ Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt);
 // Keys as the Metrics fields (GRF: grf_<front|middle|rear>_<field>), NaN and inf as null, plus
 // "units": {key: unit} for every numeric key.
 nlohmann::ordered_json metrics_to_json(const Metrics& m);
+
+// The keys a run adds to the metrics in its summary (physics_bullet/run.cpp run_summary), with units.
+inline constexpr std::pair<const char*, const char*> kRunSummaryUnits[] = {
+    {"steps", "-"}, {"dt", "s"}, {"duration", "s"}, {"wall_time_s", "s"}};
+
+// The unit of a run-summary key: of every metrics_to_json key ("-" for the booleans and for
+// counts) and of kRunSummaryUnits; "" for any other name (a response of another evaluator).
+// The one list of metric units: results tables label their response columns with it.
+std::string metric_unit(const std::string& name);
 
 // ---- Leg step response (paper, "Leg stiffness": "the maximum overshoot occurs at 55 ms, which is
 // the nominal duration of swing phase") ----------------------------------------------------------

@@ -25,7 +25,8 @@ void check_header(const std::string& path, const std::string& line, const Study&
   if (hash != study.hash)
     throw InputError(path, "hash",
                      "this journal was written by a different study (journal hash " + hash + ", study '" + study.file +
-                         "' hash " + study.hash + "): the study, its base design or its matrix CSV changed. "
+                         "' hash " + study.hash + "): the study, its base design or its matrix CSV changed (or the journal "
+                         "predates the units given to the speed_cv, period1_residual and grf_* responses). "
                          "Use another output directory, or delete the journal to start over");
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string_view>
 
 namespace sprawl::doe {
 
@@ -46,5 +47,16 @@ class SplitMix64 {
  private:
   std::uint64_t state_;
 };
+
+// FNV-1a 64 of `bytes`, continuing from `h` (the offset basis starts a new hash): the hash of
+// study and optimizer specs (doe::study_hash) and of an optimizer point's key (its seed).
+inline constexpr std::uint64_t kFnv1a64Basis = 0xCBF29CE484222325ULL;
+inline std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = kFnv1a64Basis) {
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001B3ULL;  // the FNV-1a 64 prime
+  }
+  return h;
+}
 
 }  // namespace sprawl::doe

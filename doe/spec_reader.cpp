@@ -1,5 +1,7 @@
 #include "doe/spec_reader.h"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -21,6 +23,12 @@ std::string item(const std::string& key, std::size_t index) {
 std::string shown(const json& value) {
   std::string s = value.dump();
   return s.size() > 80 ? s.substr(0, 77) + "..." : s;
+}
+
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.15g", v);
+  return text;
 }
 
 void Reader::fail(const std::string& key, const std::string& message) const {
@@ -62,7 +70,8 @@ std::string Reader::string(const json& value, const std::string& key) const {
 }
 
 double Reader::number(const json& value, const std::string& key) const {
-  if (!value.is_number()) expected(key, value, "a number");
+  // JSON text cannot hold inf or nan, but a spec built in C++ or Python can.
+  if (!value.is_number() || !std::isfinite(value.get<double>())) expected(key, value, "a finite number");
   return value.get<double>();
 }
 
@@ -71,9 +80,16 @@ bool Reader::boolean(const json& value, const std::string& key) const {
   return value.get<bool>();
 }
 
-long long Reader::integer(const json& value, const std::string& key, long long min) const {
-  if (!value.is_number_integer() || value.get<long long>() < min)
-    expected(key, value, "an integer >= " + std::to_string(min));
+long long Reader::integer(const json& value, const std::string& key, long long min, long long max) const {
+  const bool in_range =
+      value.is_number_integer() &&
+      !(value.is_number_unsigned() && value.get<std::uint64_t>() > static_cast<std::uint64_t>(max)) &&
+      value.get<long long>() >= min && value.get<long long>() <= max;
+  if (!in_range) {
+    if (max == std::numeric_limits<long long>::max())
+      expected(key, value, "an integer >= " + std::to_string(min));
+    expected(key, value, "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  }
   return value.get<long long>();
 }
 
@@ -96,6 +112,89 @@ std::string Reader::read_file(const std::string& path, const std::string& key) c
   std::ostringstream bytes;
   bytes << in.rdbuf();
   return bytes.str();
+}
+
+json Reader::parse_file() const {
+  const std::string text = read_file(file_, "");
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    fail("", std::string("not valid JSON: ") + e.what());
+  }
+}
+
+void check_path(const Reader& in, const std::string& key, const std::string& path, const PathValidator& validate) {
+  if (path.empty()) in.fail(key, "empty parameter path");
+  if (!validate) return;
+  try {
+    validate(path);
+  } catch (const InputError& e) {
+    in.fail(key, e.what());
+  }
+}
+
+void check_scalar(const Reader& in, const std::string& key, const json& v) {
+  if (!(v.is_number() && std::isfinite(v.get<double>())) && !v.is_string() && !v.is_boolean())
+    in.expected(key, v, "a finite number, a string or a bool");
+}
+
+void PathOwners::claim(const std::string& path, const std::string& key) {
+  const auto [it, fresh] = owners_.emplace(path, key);
+  if (!fresh) in_.fail(key, "path '" + path + "' is already set by key '" + it->second + "'; a path takes one value per run");
+}
+
+Base read_base(const Reader& in, const json& spec, const PathValidator& validate, PathOwners& owners) {
+  Base b;
+  if (spec.contains("base")) {
+    const json& base = in.object(spec["base"], "base");
+    in.only_keys(base, "base", {"design", "set"});
+    if (base.contains("design")) {
+      const std::string written = in.string(base["design"], "base.design");
+      if (written.empty()) in.expected("base.design", base["design"], "a design file path");
+      b.design = in.resolve(written);
+      b.design_bytes = in.read_file(b.design, "base.design");
+      b.canonical["design"] = written;
+    }
+    if (base.contains("set")) {
+      const json& set = in.object(base["set"], "base.set");
+      for (const auto& [path, value] : set.items()) {  // json objects iterate in sorted order
+        const std::string key = child("base.set", path);
+        check_path(in, key, path, validate);
+        check_scalar(in, key, value);
+        owners.claim(path, key);
+        b.set[path] = value;
+      }
+      b.canonical["set"] = set;
+    }
+  }
+  if (spec.contains("simulation")) {
+    const json& sim = in.object(spec["simulation"], "simulation");
+    for (const auto& [name, value] : sim.items()) {
+      const std::string key = child("simulation", name);
+      check_path(in, key, "simulation." + name, validate);
+      check_scalar(in, key, value);
+      if ((name == "duration" || name == "dt") && !(value.is_number() && value.get<double>() > 0))
+        in.expected(key, value, "a number > 0 [s]");
+      owners.claim("simulation." + name, key);
+      b.simulation[name] = value;
+    }
+  }
+  return b;
+}
+
+std::vector<Coupling> read_couple(const Reader& in, const json& couple, const std::string& key,
+                                     const PathValidator& validate) {
+  in.object(couple, key);
+  std::vector<Coupling> out;
+  for (const auto& [path, rule] : couple.items()) {  // sorted by path
+    const std::string k = child(key, path);
+    check_path(in, k, path, validate);
+    in.object(rule, k);
+    in.only_keys(rule, k, {"scale"});
+    in.require(rule, k, "scale");
+    out.push_back({path, in.number(rule["scale"], child(k, "scale"))});
+  }
+  return out;
 }
 
 }  // namespace sprawl::doe::spec

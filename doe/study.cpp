@@ -8,6 +8,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/metrics.h"  // metric_unit: the one list of metric units
 #include "doe/seed.h"
 #include "doe/spec_reader.h"
 #include "doe/study_design.h"
@@ -18,24 +19,14 @@ namespace {
 
 using nlohmann::json;
 using nlohmann::ordered_json;
+using spec::check_path;
+using spec::check_scalar;
 using spec::child;
 using spec::item;
+using spec::PathOwners;
 
 // Columns every results table has besides factors and responses (doe/results.h).
 const char* const kReservedNames[] = {"run_index", "replicate", "seed", "status", "failure_reason", "wall_time_s"};
-
-// Units of the run-summary metrics of `sprawl simulate` (docs/architecture.md, "Run summary"), so a study
-// that lists responses by name alone still gets units in its table.
-std::string default_response_unit(const std::string& name) {
-  static const std::map<std::string, std::string> units = {
-      {"speed", "m/s"},         {"speed_min", "m/s"},          {"speed_max", "m/s"},
-      {"period1", "-"},         {"strides", "-"},              {"delta_com_z", "m"},
-      {"delta_theta_front", "deg"}, {"delta_theta_middle", "deg"}, {"delta_theta_rear", "deg"},
-      {"delta_pitch", "deg"},   {"mean_pitch", "deg"},         {"steps", "-"},
-      {"dt", "s"}};
-  const auto it = units.find(name);
-  return it == units.end() ? "" : it->second;
-}
 
 // The double nearest to v's 15-significant-digit decimal: removes the last-bit noise of
 // interpolation, so [-0.6, 0.6] in 4 levels gives -0.2 and not -0.20000000000000004 in every
@@ -52,21 +43,6 @@ double interpolate(double lo, double hi, double t, bool log_scale) {
   if (t == 1) return hi;
   if (log_scale) return tidy(std::exp(std::log(lo) * (1 - t) + std::log(hi) * t));
   return tidy(lo * (1 - t) + hi * t);
-}
-
-void check_path(const spec::Reader& in, const std::string& key, const std::string& path, const PathValidator& validate) {
-  if (path.empty()) in.fail(key, "empty parameter path");
-  if (!validate) return;
-  try {
-    validate(path);
-  } catch (const InputError& e) {
-    in.fail(key, e.what());
-  }
-}
-
-// A value a path may be set to: what a scenario field holds.
-void check_scalar(const spec::Reader& in, const std::string& key, const json& v) {
-  if (!v.is_number() && !v.is_string() && !v.is_boolean()) in.expected(key, v, "a number, a string or a bool");
 }
 
 void read_levels(const spec::Reader& in, const json& levels, const std::string& key, Factor& f) {
@@ -98,20 +74,6 @@ void read_range(const spec::Reader& in, const json& spec, const std::string& key
   if (f.log_scale && !(lo > 0)) in.expected(child(key, "range"), range, "positive bounds for a log scale");
   for (long long i = 0; i < count; ++i)
     f.levels.push_back(interpolate(lo, hi, static_cast<double>(i) / static_cast<double>(count - 1), f.log_scale));
-}
-
-void read_couplings(const spec::Reader& in, const json& couple, const std::string& key, const PathValidator& validate,
-                    Factor& f) {
-  in.object(couple, key);
-  if (!f.numeric()) in.fail(key, "factor '" + f.path + "' has non-numeric levels; a coupled path needs numbers");
-  for (const auto& [path, rule] : couple.items()) {
-    const std::string k = child(key, path);
-    check_path(in, k, path, validate);
-    in.object(rule, k);
-    in.only_keys(rule, k, {"scale"});
-    in.require(rule, k, "scale");
-    f.couple.push_back({path, in.number(rule["scale"], child(k, "scale"))});
-  }
 }
 
 Factor read_factor(const spec::Reader& in, const json& spec, const std::string& key, const PathValidator& validate,
@@ -151,66 +113,11 @@ Factor read_factor(const spec::Reader& in, const json& spec, const std::string& 
     f.hi = hi->get<double>();
   }
   if (spec.contains("couple")) {
-    read_couplings(in, spec["couple"], child(key, "couple"), validate, f);
+    if (!f.numeric()) in.fail(child(key, "couple"), "factor '" + f.path + "' has non-numeric levels; a coupled path needs numbers");
+    f.couple = spec::read_couple(in, spec["couple"], child(key, "couple"), validate);
     canonical["couple"] = spec["couple"];
   }
   return f;
-}
-
-// Records which key sets each path; a path set twice has no single value, so it is an error.
-class PathOwners {
- public:
-  explicit PathOwners(const spec::Reader& in) : in_(in) {}
-  void claim(const std::string& path, const std::string& key) {
-    const auto [it, fresh] = owners_.emplace(path, key);
-    if (!fresh) in_.fail(key, "path '" + path + "' is already set by key '" + it->second + "'; a path takes one value per run");
-  }
-
- private:
-  const spec::Reader& in_;
-  std::map<std::string, std::string> owners_;
-};
-
-void read_base(const spec::Reader& in, const json& spec, const PathValidator& validate, Study& s, PathOwners& owners,
-               json& canonical, std::string& base_bytes) {
-  canonical = json::object();
-  s.base_set = ordered_json::object();
-  if (!spec.contains("base")) return;
-  const json& base = in.object(spec["base"], "base");
-  in.only_keys(base, "base", {"design", "set"});
-  if (base.contains("design")) {
-    const std::string written = in.string(base["design"], "base.design");
-    s.base_design = in.resolve(written);
-    base_bytes = in.read_file(s.base_design, "base.design");
-    canonical["design"] = written;
-  }
-  if (base.contains("set")) {
-    const json& set = in.object(base["set"], "base.set");
-    for (const auto& [path, value] : set.items()) {  // json objects iterate in sorted order
-      const std::string key = child("base.set", path);
-      check_path(in, key, path, validate);
-      check_scalar(in, key, value);
-      owners.claim(path, key);
-      s.base_set[path] = value;
-    }
-    canonical["set"] = set;
-  }
-}
-
-void read_simulation(const spec::Reader& in, const json& spec, const PathValidator& validate, Study& s,
-                     PathOwners& owners) {
-  s.simulation = ordered_json::object();
-  if (!spec.contains("simulation")) return;
-  const json& sim = in.object(spec["simulation"], "simulation");
-  for (const auto& [name, value] : sim.items()) {
-    const std::string key = child("simulation", name);
-    check_path(in, key, "simulation." + name, validate);
-    check_scalar(in, key, value);
-    if ((name == "duration" || name == "dt") && !(value.is_number() && value.get<double>() > 0))
-      in.expected(key, value, "a number > 0 [s]");
-    owners.claim("simulation." + name, key);
-    s.simulation[name] = value;
-  }
 }
 
 void read_factors(const spec::Reader& in, const json& spec, const PathValidator& validate, Study& s,
@@ -243,10 +150,10 @@ void read_responses(const spec::Reader& in, const json& spec, Study& s, json& ca
       in.only_keys(list[i], key, {"name", "unit"});
       in.require(list[i], key, "name");
       r.name = in.string(list[i]["name"], child(key, "name"));
-      r.unit = list[i].contains("unit") ? in.string(list[i]["unit"], child(key, "unit")) : default_response_unit(r.name);
+      r.unit = list[i].contains("unit") ? in.string(list[i]["unit"], child(key, "unit")) : metric_unit(r.name);
     } else {
       r.name = in.string(list[i], key);
-      r.unit = default_response_unit(r.name);
+      r.unit = metric_unit(r.name);
     }
     if (r.name.empty()) in.expected(key, list[i], "a non-empty name");
     const auto [it, fresh] = taken.emplace(r.name, "a response");
@@ -280,9 +187,11 @@ Study parse_study(const json& spec, const std::string& file, const PathValidator
   if (spec.contains("description")) canonical["description"] = in.string(spec["description"], "description");
 
   PathOwners owners(in);
-  std::string base_bytes;
-  read_base(in, spec, validate, s, owners, canonical["base"], base_bytes);
-  read_simulation(in, spec, validate, s, owners);
+  spec::Base base = spec::read_base(in, spec, validate, owners);
+  s.base_design = base.design;
+  s.base_set = std::move(base.set);
+  s.simulation = std::move(base.simulation);
+  canonical["base"] = base.canonical;
   canonical["simulation"] = s.simulation;
   read_factors(in, spec, validate, s, owners, canonical["factors"]);
   read_responses(in, spec, s, canonical["responses"]);
@@ -300,33 +209,20 @@ Study parse_study(const json& spec, const std::string& file, const PathValidator
   s.design_summary["runs"] = s.runs();
   canonical["design"] = d.normalized;
   s.canonical = canonical;
-  s.hash = study_hash(canonical, base_bytes, d.matrix_bytes);
+  s.hash = study_hash(canonical, base.design_bytes, d.matrix_bytes);
   return s;
 }
 
 Study load_study(const std::string& file, const PathValidator& validate) {
-  const spec::Reader in(file);
-  const std::string text = in.read_file(file, "");
-  json spec;
-  try {
-    spec = json::parse(text);
-  } catch (const json::parse_error& e) {
-    in.fail("", std::string("not valid JSON: ") + e.what());
-  }
-  return parse_study(spec, file, validate);
+  return parse_study(spec::Reader(file).parse_file(), file, validate);
 }
 
 std::string study_hash(const json& canonical, const std::string& base_design_bytes, const std::string& matrix_bytes) {
   json hashed = canonical;
   hashed.erase("name");
   hashed.erase("description");
-  std::uint64_t h = 0xCBF29CE484222325ULL;  // FNV-1a 64 offset basis
-  const auto feed = [&h](const std::string& bytes) {
-    for (unsigned char c : bytes) {
-      h ^= c;
-      h *= 0x100000001B3ULL;  // FNV-1a 64 prime
-    }
-  };
+  std::uint64_t h = kFnv1a64Basis;
+  const auto feed = [&h](const std::string& bytes) { h = fnv1a64(bytes, h); };
   // Length prefixes keep the three parts from sliding into each other.
   for (const std::string& part : {hashed.dump(), base_design_bytes, matrix_bytes}) {
     feed(std::to_string(part.size()) + ":");

@@ -51,20 +51,13 @@
 
 #include <nlohmann/json.hpp>
 
-namespace sprawl::doe {
+#include "doe/spec_reader.h"  // PathValidator, Coupling
 
-// Throws InputError if the parameter path is unknown. An empty validator accepts every path.
-using PathValidator = std::function<void(const std::string& path)>;
+namespace sprawl::doe {
 
 // A study's runs are capped: the journal and the table of every run are held in memory, and a
 // million runs of a simulation taking seconds is already months of CPU time.
 constexpr std::size_t kMaxRuns = 1'000'000;
-
-// `path` = scale * factor value.
-struct Coupling {
-  std::string path;
-  double scale = 0;
-};
 
 struct Factor {
   std::string path;

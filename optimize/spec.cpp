@@ -19,163 +19,16 @@ namespace {
 using nlohmann::json;
 using nlohmann::ordered_json;
 
-std::string child(const std::string& key, const std::string& name) { return key.empty() ? name : key + "." + name; }
-std::string item(const std::string& key, std::size_t i) { return key + "[" + std::to_string(i) + "]"; }
-
-std::string shown(const json& value) {
-  std::string s = value.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
-}
-
-// Errors that name the file and the dotted key (core/error.h).
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
-    throw InputError(file_, key, message);
-  }
-  [[noreturn]] void expected(const std::string& key, const json& got, const std::string& what) const {
-    fail(key, "got " + shown(got) + ", expected " + what);
-  }
-  const json& object(const json& v, const std::string& key) const {
-    if (!v.is_object()) expected(key, v, "an object");
-    return v;
-  }
-  const json& array(const json& v, const std::string& key) const {
-    if (!v.is_array()) expected(key, v, "an array");
-    return v;
-  }
-  void only_keys(const json& obj, const std::string& key, std::initializer_list<const char*> allowed) const {
-    for (const auto& [name, value] : obj.items()) {
-      if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return name == a; })) continue;
-      std::string list;
-      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      fail(child(key, name), "unknown key; expected one of: " + list);
-    }
-  }
-  void require(const json& obj, const std::string& key, const char* name) const {
-    if (!obj.contains(name)) fail(child(key, name), "missing (required)");
-  }
-  std::string string(const json& v, const std::string& key) const {
-    if (!v.is_string()) expected(key, v, "a string");
-    return v.get<std::string>();
-  }
-  double number(const json& v, const std::string& key) const {
-    if (!v.is_number() || !std::isfinite(v.get<double>())) expected(key, v, "a number");
-    return v.get<double>();
-  }
-  bool boolean(const json& v, const std::string& key) const {
-    if (!v.is_boolean()) expected(key, v, "true or false");
-    return v.get<bool>();
-  }
-  long long integer(const json& v, const std::string& key, long long min, long long max) const {
-    if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(max)) ||
-        v.get<long long>() < min || v.get<long long>() > max)
-      expected(key, v, "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
-    return v.get<long long>();
-  }
-  std::uint64_t unsigned_integer(const json& v, const std::string& key) const {
-    const bool ok = v.is_number_unsigned() || (v.is_number_integer() && v.get<long long>() >= 0);
-    if (!ok) expected(key, v, "an integer >= 0");
-    return v.get<std::uint64_t>();
-  }
-  std::string resolve(const std::string& path) const {
-    const std::filesystem::path p(path);
-    if (p.is_absolute()) return p.string();
-    return (std::filesystem::path(file_).parent_path() / p).lexically_normal().string();
-  }
-  std::string read_file(const std::string& path, const std::string& key) const {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(key, "cannot read file '" + path + "'");
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    return bytes.str();
-  }
-
- private:
-  std::string file_;
-};
-
-void check_path(const Reader& in, const std::string& key, const std::string& path, const doe::PathValidator& validate) {
-  if (path.empty()) in.fail(key, "empty parameter path");
-  if (!validate) return;
-  try {
-    validate(path);
-  } catch (const InputError& e) {
-    in.fail(key, e.what());
-  }
-}
-
-void check_scalar(const Reader& in, const std::string& key, const json& v) {
-  if (!(v.is_number() && std::isfinite(v.get<double>())) && !v.is_string() && !v.is_boolean())
-    in.expected(key, v, "a number, a string or a bool");
-}
-
-// Which key sets each path: a path set twice has no single value.
-class PathOwners {
- public:
-  explicit PathOwners(const Reader& in) : in_(in) {}
-  void claim(const std::string& path, const std::string& key) {
-    const auto [it, fresh] = owners_.emplace(path, key);
-    if (!fresh) in_.fail(key, "path '" + path + "' is already set by key '" + it->second + "'; a path takes one value per run");
-  }
-
- private:
-  const Reader& in_;
-  std::map<std::string, std::string> owners_;
-};
-
-std::string number_text(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.15g", v);
-  return text;
-}
-
-void read_base(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s, PathOwners& owners,
-               ordered_json& canonical, std::string& base_bytes) {
-  canonical = ordered_json::object();
-  if (!spec.contains("base")) return;
-  const json& base = in.object(spec["base"], "base");
-  in.only_keys(base, "base", {"design", "set"});
-  if (base.contains("design")) {
-    const std::string written = in.string(base["design"], "base.design");
-    if (written.empty()) in.expected("base.design", base["design"], "a design file path");
-    s.base_design = in.resolve(written);
-    base_bytes = in.read_file(s.base_design, "base.design");
-    canonical["design"] = written;
-  }
-  if (base.contains("set")) {
-    const json& set = in.object(base["set"], "base.set");
-    for (const auto& [path, value] : set.items()) {  // json objects iterate in sorted order
-      const std::string key = child("base.set", path);
-      check_path(in, key, path, validate);
-      check_scalar(in, key, value);
-      owners.claim(path, key);
-      s.base_set[path] = value;
-    }
-    canonical["set"] = s.base_set;
-  }
-}
-
-void read_simulation(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s,
-                     PathOwners& owners) {
-  if (!spec.contains("simulation")) return;
-  const json& sim = in.object(spec["simulation"], "simulation");
-  for (const auto& [name, value] : sim.items()) {
-    const std::string key = child("simulation", name);
-    check_path(in, key, "simulation." + name, validate);
-    check_scalar(in, key, value);
-    if ((name == "duration" || name == "dt") && !(value.is_number() && value.get<double>() > 0))
-      in.expected(key, value, "a number > 0 [s]");
-    owners.claim("simulation." + name, key);
-    s.simulation[name] = value;
-  }
-}
+using doe::spec::check_path;
+using doe::spec::child;
+using doe::spec::item;
+using doe::spec::number_text;
+using doe::spec::PathOwners;
+using doe::spec::Reader;
 
 Variable read_variable(const Reader& in, const json& v, const std::string& key, const doe::PathValidator& validate) {
   in.object(v, key);
-  in.only_keys(v, key, {"path", "bounds", "integer", "unit", "start"});
+  in.only_keys(v, key, {"path", "bounds", "integer", "unit", "start", "couple"});
   in.require(v, key, "path");
   in.require(v, key, "bounds");
   Variable var;
@@ -203,6 +56,7 @@ Variable read_variable(const Reader& in, const json& v, const std::string& key, 
   } else {
     var.start = 0.5 * (var.lo + var.hi);
   }
+  if (v.contains("couple")) var.couple = doe::spec::read_couple(in, v["couple"], child(key, "couple"), validate);
   return var;
 }
 
@@ -215,6 +69,15 @@ void read_variables(const Reader& in, const json& spec, const doe::PathValidator
     const std::string key = item("variables", j);
     Variable v = read_variable(in, list[j], key, validate);
     owners.claim(v.path, child(key, "path"));
+    for (const auto& c : v.couple) {
+      owners.claim(c.path, child(child(key, "couple"), c.path));
+      Coupling cp;
+      cp.path = c.path;
+      cp.scale = c.scale;
+      cp.of = v.path;
+      cp.variable = static_cast<int>(j);
+      s.couple.push_back(std::move(cp));
+    }
     ordered_json c = {{"path", v.path}, {"bounds", {v.lo, v.hi}}, {"integer", v.integer}, {"unit", v.unit}};
     if (v.has_start) c["start"] = v.start;
     canonical.push_back(c);
@@ -307,33 +170,13 @@ void read_constraints(const Reader& in, const json& spec, Spec& s, ordered_json&
   }
 }
 
-void read_couple(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s, PathOwners& owners,
-                 ordered_json& canonical) {
+// The couplings of every variable, sorted by path, in the canonical form {PATH: {"scale", "of"}}
+// that the resume hash has always covered (a journal written before couplings moved into the
+// variables still resumes).
+void canonical_couple(Spec& s, ordered_json& canonical) {
+  std::sort(s.couple.begin(), s.couple.end(), [](const Coupling& a, const Coupling& b) { return a.path < b.path; });
   canonical = ordered_json::object();
-  if (!spec.contains("couple")) return;
-  const json& couple = in.object(spec["couple"], "couple");
-  for (const auto& [path, rule] : couple.items()) {  // sorted by path
-    const std::string key = child("couple", path);
-    check_path(in, key, path, validate);
-    in.object(rule, key);
-    in.only_keys(rule, key, {"scale", "of"});
-    in.require(rule, key, "scale");
-    in.require(rule, key, "of");
-    Coupling c;
-    c.path = path;
-    c.scale = in.number(rule["scale"], child(key, "scale"));
-    c.of = in.string(rule["of"], child(key, "of"));
-    const auto it = std::find_if(s.variables.begin(), s.variables.end(), [&](const Variable& v) { return v.path == c.of; });
-    if (it == s.variables.end()) {
-      std::string list;
-      for (const auto& v : s.variables) list += (list.empty() ? "" : ", ") + v.path;
-      in.expected(child(key, "of"), rule["of"], "the path of a variable (" + list + ")");
-    }
-    c.variable = static_cast<int>(it - s.variables.begin());
-    owners.claim(path, key);
-    canonical[path] = {{"scale", c.scale}, {"of", c.of}};
-    s.couple.push_back(std::move(c));
-  }
+  for (const auto& c : s.couple) canonical[c.path] = {{"scale", c.scale}, {"of", c.of}};
 }
 
 void read_algorithm(const Reader& in, const json& spec, Spec& s) {
@@ -394,7 +237,11 @@ bool Spec::native_constraints() const {
 Spec parse_spec(const json& spec, const std::string& file, const doe::PathValidator& validate) {
   const Reader in(file);
   in.object(spec, "");
-  in.only_keys(spec, "", {"name", "description", "base", "variables", "objective", "constraints", "couple", "algorithm",
+  if (spec.is_object() && spec.contains("couple"))
+    in.fail("couple", "a coupled path is now written in its variable, as in a study's factors: "
+                      "\"variables\": [{\"path\": OF, ..., \"couple\": {PATH: {\"scale\": S}}}] "
+                      "(the top-level \"couple\" with \"of\" was removed; journals of such specs still resume)");
+  in.only_keys(spec, "", {"name", "description", "base", "variables", "objective", "constraints", "algorithm",
                           "starts", "max_evaluations", "max_time_s", "ftol_rel", "xtol_rel", "seed", "simulation"});
   in.require(spec, "", "variables");
   Spec s;
@@ -404,13 +251,15 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
   if (spec.contains("description")) canonical["description"] = in.string(spec["description"], "description");
 
   PathOwners owners(in);
-  std::string base_bytes;
-  read_base(in, spec, validate, s, owners, canonical["base"], base_bytes);
-  read_simulation(in, spec, validate, s, owners);
+  doe::spec::Base base = doe::spec::read_base(in, spec, validate, owners);
+  s.base_design = base.design;
+  s.base_set = std::move(base.set);
+  s.simulation = std::move(base.simulation);
+  canonical["base"] = base.canonical;
   read_variables(in, spec, validate, s, owners, canonical["variables"]);
   read_objective(in, spec, s, canonical["objective"]);
   read_constraints(in, spec, s, canonical["constraints"]);
-  read_couple(in, spec, validate, s, owners, canonical["couple"]);
+  canonical_couple(s, canonical["couple"]);
   read_algorithm(in, spec, s);
   read_budget(in, spec, s);
   canonical["algorithm"] = s.algorithm;
@@ -422,20 +271,12 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
   canonical["seed"] = s.seed;
   canonical["simulation"] = s.simulation;
   s.canonical = canonical;
-  s.hash = spec_hash(canonical, base_bytes);
+  s.hash = spec_hash(canonical, base.design_bytes);
   return s;
 }
 
 Spec load_spec(const std::string& file, const doe::PathValidator& validate) {
-  const Reader in(file);
-  const std::string text = in.read_file(file, "");
-  json spec;
-  try {
-    spec = json::parse(text);
-  } catch (const json::parse_error& e) {
-    in.fail("", std::string("not valid JSON: ") + e.what());
-  }
-  return parse_spec(spec, file, validate);
+  return parse_spec(Reader(file).parse_file(), file, validate);
 }
 
 std::string spec_hash(const ordered_json& canonical, const std::string& base_design_bytes) {

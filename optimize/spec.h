@@ -8,14 +8,15 @@
 //    "variables": [{"path": "hip.stiffness", "bounds": [0.05, 0.25],     required, >= 1
 //                   "unit": "N*m/rad",                  optional, free text [""]
 //                   "integer": false,                   optional [false], see "Integer variables"
-//                   "start": 0.1}],                     optional, inside bounds [midpoint];
+//                   "start": 0.1,                       optional, inside bounds [midpoint];
 //                                                       not with MULTISTART (it draws its own)
+//                   "couple": {"hip.damping": {"scale": 0.0046}}}],
+//                                                       optional, as a study factor's: path =
+//                                                       scale * this variable (rounded if integer)
 //    "objective": {"maximize": "speed"},                or {"minimize": NAME}; [maximize "speed"]
 //    "constraints": [{"response": "period1", "equals": true},           true | false | number
 //                    {"response": "speed_min", "min": 0.1},
 //                    {"response": "delta_pitch", "max": 5.0, "tolerance": 0.0}],
-//    "couple": {"hip.damping": {"scale": 0.0046, "of": "hip.stiffness"}},
-//                                                       path = scale * variable `of` (rounded if integer)
 //    "algorithm": "LN_SBPLX",                           see kAlgorithms; or "MULTISTART:<LN_...>"
 //    "starts": 4,                                       MULTISTART only, required there, >= 1
 //    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
@@ -50,6 +51,9 @@
 // fires by chance; set it when the objective is smooth.
 // The default algorithm, GN_DIRECT_L, is global and deterministic (no seed needed to repeat it).
 //
+// The reader is doe's (doe/spec_reader.h): "base", "simulation", numbers, integers, paths and
+// "couple" are read and checked exactly as in a study file.
+//
 // Validation happens entirely in load_spec, before any run: every key is known, every value has
 // its type and range, every path (variables, couple, base.set, simulation.*) is accepted by the
 // PathValidator, no path is set twice, and the base design file is read (its bytes go into the
@@ -80,6 +84,7 @@ struct Variable {
   std::string unit;
   bool has_start = false;
   double start = 0;       // x0 of a single (non-MULTISTART) search; the midpoint unless given
+  std::vector<doe::Coupling> couple;  // paths set to scale * this variable, sorted by path
 };
 
 struct Constraint {
@@ -92,10 +97,9 @@ struct Constraint {
   std::string label;        // "period1==true", "g<=0.5", "speed_min>=0.1", "strides==10"
 };
 
-struct Coupling {
-  std::string path;
-  double scale = 0;
-  std::string of;   // a variable path
+// Every variable's couplings in one list, with the variable each follows.
+struct Coupling : doe::Coupling {
+  std::string of;   // the variable's path
   int variable = 0; // index of `of` in Spec::variables
 };
 

@@ -31,10 +31,7 @@ nlohmann::ordered_json run_summary(const RunResult& r, const Scenario& s) {
   j["dt"] = s.simulation.dt;
   j["duration"] = r.trajectory.end_time;
   j["wall_time_s"] = r.wall_time_s;
-  units["steps"] = "-";
-  units["dt"] = "s";
-  units["duration"] = "s";
-  units["wall_time_s"] = "s";
+  for (const auto& [key, unit] : kRunSummaryUnits) units[key] = unit;
   j["units"] = units;
   return j;
 }

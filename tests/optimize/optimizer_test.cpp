@@ -32,7 +32,7 @@ TEST(Request, SetHoldsBaseSimulationVariablesAndCoupledPaths) {
   json spec = quadratic_spec("LN_SBPLX", 20);
   spec["base"] = {{"set", {{"gait.stride_period", 0.13}}}};
   spec["simulation"] = {{"duration", 3.0}};
-  spec["couple"] = {{"hip.damping", {{"scale", 0.0046}, {"of", "x"}}}};
+  spec["variables"][0]["couple"] = {{"hip.damping", {{"scale", 0.0046}}}};
   std::vector<doe::RunRequest> seen;
   std::mutex mutex;
   const Result r = optimize(

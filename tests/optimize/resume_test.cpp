@@ -68,7 +68,7 @@ json resume_spec(const ResumeCase& c) {
   json spec = quadratic_spec(c.algorithm, c.max_evaluations);
   spec["objective"] = {{"maximize", "s"}};
   spec["constraints"] = {{{"response", "g"}, {"max", 0.5}}, {{"response", "stable"}, {"equals", true}}};
-  spec["couple"] = {{"hip.damping", {{"scale", 0.0046}, {"of", "x"}}}};
+  spec["variables"][0]["couple"] = {{"hip.damping", {{"scale", 0.0046}}}};
   if (c.algorithm.rfind("MULTISTART", 0) == 0) spec["starts"] = 4;
   return spec;
 }

@@ -12,6 +12,7 @@ namespace sprawl::opt {
 namespace {
 
 using nlohmann::json;
+using nlohmann::ordered_json;
 using testing::ScratchDir;
 using testing::write_file;
 
@@ -28,13 +29,13 @@ json good_spec() {
   return json::parse(R"({
     "name": "fastest_stable",
     "base": {"design": "design.json", "set": {"gait.stride_period": 0.13}},
-    "variables": [{"path": "hip.stiffness", "bounds": [0.05, 0.25], "unit": "N*m/rad"},
+    "variables": [{"path": "hip.stiffness", "bounds": [0.05, 0.25], "unit": "N*m/rad",
+                   "couple": {"hip.damping": {"scale": 0.0046}}},
                   {"path": "battery.x", "bounds": [-0.1, 0.03], "unit": "m"}],
     "objective": {"maximize": "speed"},
     "constraints": [{"response": "period1", "equals": true},
                     {"response": "status_ok", "equals": true},
                     {"response": "speed_min", "min": 0.1, "tolerance": 0.01}],
-    "couple": {"hip.damping": {"scale": 0.0046, "of": "hip.stiffness"}},
     "algorithm": "LN_COBYLA",
     "max_evaluations": 150,
     "seed": 1,
@@ -148,8 +149,8 @@ TEST_F(SpecFile, UnknownKeysAreErrors) {
   base["base"]["sett"] = json::object();
   EXPECT_EQ(error_of(base).key(), "base.sett");
   json couple = good_spec();
-  couple["couple"]["hip.damping"]["offset"] = 0;
-  EXPECT_EQ(error_of(couple).key(), "couple.hip.damping.offset");
+  couple["variables"][0]["couple"]["hip.damping"]["offset"] = 0;
+  EXPECT_EQ(error_of(couple).key(), "variables[0].couple.hip.damping.offset");
   json objective = good_spec();
   objective["objective"] = {{"maximise", "speed"}};
   EXPECT_EQ(error_of(objective).key(), "objective.maximise");
@@ -185,7 +186,6 @@ TEST_F(SpecFile, UnknownAlgorithmIsAnError) {
   EXPECT_NE(std::string(error_of(spec).what()).find("GN_DIRECT_L"), std::string::npos);  // lists the choices
   spec["algorithm"] = "LN_BOBYQA";
   spec["variables"].erase(1);  // NLopt's BOBYQA needs 2 variables
-  spec["couple"] = json::object();
   EXPECT_EQ(error_of(spec).key(), "algorithm");
 }
 
@@ -196,8 +196,8 @@ TEST_F(SpecFile, UnknownPathsAreRejectedByTheValidator) {
   EXPECT_EQ(e.key(), "variables[0].path");
   EXPECT_NE(std::string(e.what()).find("unknown parameter path 'hip.stifness'"), std::string::npos) << e.what();
   json couple = good_spec();
-  couple["couple"] = {{"hip.dampin", {{"scale", 1}, {"of", "hip.stiffness"}}}};
-  EXPECT_EQ(error_of(couple).key(), "couple.hip.dampin");
+  couple["variables"][0]["couple"] = {{"hip.dampin", {{"scale", 1}}}};
+  EXPECT_EQ(error_of(couple).key(), "variables[0].couple.hip.dampin");
   json base = good_spec();
   base["base"]["set"]["gait.period"] = 0.1;
   EXPECT_EQ(error_of(base).key(), "base.set.gait.period");
@@ -208,10 +208,36 @@ TEST_F(SpecFile, UnknownPathsAreRejectedByTheValidator) {
   EXPECT_NO_THROW(load_spec(write(sim), nullptr));
 }
 
+// The coupling moved from a top-level "couple" with "of" into its variable (as in a study
+// factor); the hashed canonical form did not change, so a journal written before still resumes.
+// The hash below is what the reader gave for the old form of this spec (design file "{}").
+TEST_F(SpecFile, CouplingInTheVariableKeepsTheOldFormsHash) {
+  write_file(dir_ / "design.json", "{}");
+  const json spec = json::parse(R"({
+    "name": "fastest_stable",
+    "base": {"design": "design.json", "set": {"gait.stride_period": 0.13}},
+    "variables": [{"path": "hip.stiffness", "bounds": [0.05, 0.25], "unit": "N*m/rad",
+                   "couple": {"hip.damping": {"scale": 0.0046}}},
+                  {"path": "battery.x", "bounds": [-0.1, 0.03], "unit": "m"}],
+    "objective": {"maximize": "speed"},
+    "constraints": [{"response": "period1", "equals": true},
+                    {"response": "speed_min", "min": 0.1, "tolerance": 0.01}],
+    "algorithm": "LN_COBYLA",
+    "max_evaluations": 2,
+    "seed": 1,
+    "simulation": {"duration": 0.3}
+  })");
+  const Spec s = load_spec(write(spec), nullptr);
+  EXPECT_EQ(s.hash, "a6d369cdd9005bca");
+  ASSERT_EQ(s.couple.size(), 1u);
+  EXPECT_EQ(s.couple[0].path, "hip.damping");
+  EXPECT_EQ(s.couple[0].of, "hip.stiffness");
+  EXPECT_EQ(s.canonical["couple"], ordered_json::parse(R"({"hip.damping": {"scale": 0.0046, "of": "hip.stiffness"}})"));
+}
+
 TEST_F(SpecFile, EmptyOrMissingVariablesAreErrors) {
   json empty = good_spec();
   empty["variables"] = json::array();
-  empty["couple"] = json::object();
   EXPECT_EQ(error_of(empty).key(), "variables");
   json missing = good_spec();
   missing.erase("variables");
@@ -236,9 +262,13 @@ TEST_F(SpecFile, OtherBadValuesAreErrors) {
   EXPECT_EQ(key_of([](json& s) { s["constraints"][1]["equals"] = false; }), "constraints[1]");  // status_ok
   EXPECT_EQ(key_of([](json& s) { s["constraints"].push_back({{"response", "period1"}, {"equals", true}}); }),
             "constraints[3]");  // a repeat
-  EXPECT_EQ(key_of([](json& s) { s["couple"]["hip.damping"]["of"] = "battery.mass"; }), "couple.hip.damping.of");
-  EXPECT_EQ(key_of([](json& s) { s["couple"] = {{"battery.x", {{"scale", 1}, {"of", "hip.stiffness"}}}}; }),
-            "couple.battery.x");  // already a variable
+  // The old top-level form is refused with a message that says where a coupling goes now.
+  EXPECT_EQ(key_of([](json& s) { s["couple"] = {{"hip.damping", {{"scale", 0.0046}, {"of", "hip.stiffness"}}}}; }),
+            "couple");
+  EXPECT_EQ(key_of([](json& s) { s["variables"][1]["couple"] = {{"hip.stiffness", {{"scale", 1}}}}; }),
+            "variables[1].couple.hip.stiffness");  // already a variable
+  EXPECT_EQ(key_of([](json& s) { s["variables"][0]["couple"]["hip.damping"]["scale"] = "big"; }),
+            "variables[0].couple.hip.damping.scale");
   EXPECT_EQ(key_of([](json& s) { s["base"]["set"]["hip.stiffness"] = 0.1; }), "variables[0].path");  // set twice
   EXPECT_EQ(key_of([](json& s) { s["max_evaluations"] = 0; }), "max_evaluations");
   EXPECT_EQ(key_of([](json& s) { s["max_evaluations"] = 1.5; }), "max_evaluations");
