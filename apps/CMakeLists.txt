@@ -5,7 +5,12 @@
 # sprawl_app (not to sprawl) so the Python module gets them too.
 file(GLOB SPRAWL_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM SPRAWL_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sprawl.cpp)
-list(FILTER SPRAWL_APP_SOURCES EXCLUDE REGEX "/view\\.cpp$")  # in sprawl_view below
+list(FILTER SPRAWL_APP_SOURCES EXCLUDE REGEX "/(view|plot)\\.cpp$")  # in sprawl_view, sprawl_plot below
+
+# sprawl plot: the figure builder (gnuplot scripts) as a library the tests link; reads results
+# tables with doe's reader.
+add_library(sprawl_plot STATIC plot.cpp)
+target_link_libraries(sprawl_plot PUBLIC sprawl_doe sprawl_core PRIVATE sprawl_warnings)
 
 # sprawl view (docs/viewer.md): the page builder as a library the tests link, with the HTML
 # templates of apps/web/ compiled in and the default three.js path found here.
@@ -26,7 +31,7 @@ target_compile_definitions(sprawl_view PRIVATE SPRAWL_THREE_JS_DEFAULT="${_three
 target_link_libraries(sprawl_view PUBLIC sprawl_core PRIVATE sprawl_warnings)
 
 add_library(sprawl_app STATIC ${SPRAWL_APP_SOURCES})
-target_link_libraries(sprawl_app PUBLIC sprawl_physics sprawl_core sprawl_doe sprawl_optimize sprawl_view CLI11::CLI11
+target_link_libraries(sprawl_app PUBLIC sprawl_physics sprawl_core sprawl_doe sprawl_optimize sprawl_view sprawl_plot CLI11::CLI11
                       Threads::Threads PRIVATE sprawl_warnings)
 target_compile_definitions(sprawl_app PRIVATE SPRAWL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "apps/plot.h"
 #include "core/extensions.h"
 #include "core/measured.h"
 #include "optimize/explain.h"
@@ -111,23 +112,25 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
   const auto& cal = report["baseline"]["residuals"];
   const nlohmann::ordered_json* ext = report.contains("extended_residuals") ? &report["extended_residuals"] : nullptr;
   std::ostringstream gp;
-  gp << "set terminal pngcairo noenhanced size 1200,600 font ',10'\nset output '" << std::filesystem::path(png).filename().string()
-     << "'\nset title 'sprawl explain: z-scores (simulated - measured) / sigma, cause: "
-     << report["cause"].get<std::string>() << "'\nset style data histogram\nset style histogram clustered gap 1\n"
+  gp << plot::gnuplot_terminal(std::filesystem::path(png).filename().string(), 1200, 600)
+     << "set title " << plot::gnuplot_string("sprawl explain: z-scores (simulated - measured) / sigma, cause: " +
+                                               report["cause"].get<std::string>())
+     << "\nset style data histogram\nset style histogram clustered gap 1\n"
      << "set style fill solid 0.8 border -1\nset boxwidth 0.9\nset xtics rotate by -45 scale 0 font ',8'\n"
      << "set ylabel 'z'\nset grid ytics\nset key top left\nset yrange [*:*]\n$d << EOD\n";
   for (std::size_t i = 0; i < given.size(); ++i) {
     auto z = [](const nlohmann::ordered_json& r) { return r["z"].is_number() ? r["z"].get<double>() : 0.0; };
-    gp << '"' << given[i]["experiment"].get<std::string>() << ":" << given[i]["observable"].get<std::string>() << "\" "
-       << z(given[i]) << " " << z(cal[i]) << " " << (ext ? z((*ext)[i]) : 0.0) << "\n";
+    gp << plot::gnuplot_string(given[i]["experiment"].get<std::string>() + ":" + given[i]["observable"].get<std::string>())
+       << " " << z(given[i]) << " " << z(cal[i]) << " " << (ext ? z((*ext)[i]) : 0.0) << "\n";
   }
   gp << "EOD\nplot $d using 2:xtic(1) title 'design as given', '' using 3 title 'calibrated baseline'"
      << (ext ? ", '' using 4 title 'extended model'" : "") << "\n";
-  const std::filesystem::path script = std::filesystem::path(png).string() + ".gp";
-  write_output(script.string(), gp.str());
-  const std::string dir = std::filesystem::absolute(png).parent_path().string();
-  const std::string cmd = "cd '" + dir + "' && gnuplot '" + script.filename().string() + "' 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0) std::cerr << "sprawl explain: gnuplot failed; the script is " << script << "\n";
+  const std::string script = png + ".gp";
+  try {
+    plot::run_gnuplot(script, gp.str(), png);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "sprawl explain: no residual figure (" << e.what() << "); the script is " << script << "\n";
+  }
 }
 
 int run_explain() {

@@ -5,10 +5,13 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
 
 #include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/evaluator.h"
+#include "apps/plot.h"
 #include "core/measured.h"
 #include "optimize/optimizer.h"
 #ifdef SPRAWL_WITH_MPI
@@ -55,17 +58,19 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
       << (have ? std::to_string(best) : "NaN") << "\n";
   }
   d.close();
-  std::ofstream g(gp);
-  g << "set terminal png size 900,560 noenhanced\nset output 'convergence.png'\n"
-    << "set title \"" << spec.name << ": " << spec.algorithm << ", " << (spec.maximize ? "maximize " : "minimize ")
-    << spec.objective << "\"\nset xlabel 'evaluation'\nset ylabel '" << spec.objective << "'\nset grid\n"
+  std::ostringstream g;
+  g << plot::gnuplot_terminal("convergence.png", 900, 560)
+    << "set title " << plot::gnuplot_string(spec.name + ": " + spec.algorithm + ", " + (spec.maximize ? "maximize " : "minimize ") + spec.objective)
+    << "\nset xlabel 'evaluation'\nset ylabel " << plot::gnuplot_string(spec.objective) << "\nset grid\n"
     << "set key bottom right\n"
     << "plot 'convergence.dat' using 1:($3==1?$2:1/0) with points pt 7 ps 0.6 lc rgb '#1f77b4' title 'feasible', \\\n"
     << "     'convergence.dat' using 1:($3==0?$2:1/0) with points pt 2 ps 0.6 lc rgb '#d62728' title 'infeasible', \\\n"
     << "     'convergence.dat' using 1:4 with steps lw 2 lc rgb 'black' title 'best feasible so far'\n";
-  g.close();
-  const std::string cmd = "cd '" + dir + "' && gnuplot convergence.gp 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0) std::cerr << "sprawl optimize: gnuplot failed; " << gp << " is kept\n";
+  try {
+    plot::run_gnuplot(gp, g.str(), dir + "/convergence.png");
+  } catch (const std::runtime_error& e) {
+    std::cerr << "sprawl optimize: no convergence figure (" << e.what() << "); " << gp << " is kept\n";
+  }
 }
 
 }  // namespace

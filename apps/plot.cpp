@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "doe/results.h"
 
 namespace sprawl::plot {
 
@@ -89,26 +90,16 @@ std::string with_unit(const std::string& unit) { return "[" + (unit.empty() ? st
 
 // ---- the result table ---------------------------------------------------------------------------
 
-struct Column {
-  std::string name, unit, role;
-};
+using Column = doe::TableColumn;
 
-struct Table {
-  std::string source;  // the results file, for messages ("" = unnamed)
+// The results table (doe's reader) and the figure drawn from it.
+struct Table : doe::ResultTable {
   std::string figure;
-  std::string study_name;
-  std::vector<Column> columns;
-  const json* rows = nullptr;
+  std::string study_name;  // the study's name, else the results folder's name
 
-  const Column* find(const std::string& name) const {
-    for (const auto& c : columns)
-      if (c.name == name) return &c;
-    return nullptr;
-  }
   std::vector<std::string> names(const std::string& role) const {
     std::vector<std::string> out;
-    for (const auto& c : columns)
-      if (c.role == role) out.push_back(c.name);
+    for (const auto& c : with_role(role)) out.push_back(c.name);
     return out;
   }
   std::vector<std::string> factors() const { return names("factor"); }
@@ -116,34 +107,10 @@ struct Table {
 
 Table read_table(const json& results, const std::string& figure, const std::string& source) {
   Table t;
-  t.source = source;
+  static_cast<doe::ResultTable&>(t) = doe::read_result_table(results, source);
   t.figure = figure;
-  if (!results.is_object())
-    throw InputError(source, "", "got " + std::string(results.type_name()) +
-                                     ", expected a results table object (results.json of `sprawl doe`)");
-  if (!results.contains("columns") || !results["columns"].is_array())
-    throw InputError(source, "columns", "missing or not an array; expected [{\"name\", \"unit\", \"role\"}, ...]");
-  if (!results.contains("rows") || !results["rows"].is_array())
-    throw InputError(source, "rows", "missing or not an array; expected one object per run");
-  const json& cols = results["columns"];
-  for (std::size_t i = 0; i < cols.size(); ++i) {
-    const json& c = cols[i];
-    if (!c.is_object() || !c.contains("name") || !c["name"].is_string())
-      throw InputError(source, "columns[" + std::to_string(i) + "]", "got " + c.dump() + ", expected {\"name\", \"unit\", \"role\"}");
-    Column col;
-    col.name = c["name"].get<std::string>();
-    if (c.contains("unit") && c["unit"].is_string()) col.unit = c["unit"].get<std::string>();
-    if (c.contains("role") && c["role"].is_string()) col.role = c["role"].get<std::string>();
-    t.columns.push_back(col);
-  }
-  t.rows = &results["rows"];
-  for (std::size_t i = 0; i < t.rows->size(); ++i)
-    if (!(*t.rows)[i].is_object())
-      throw InputError(source, "rows[" + std::to_string(i) + "]", "got " + (*t.rows)[i].dump() + ", expected an object");
-  if (t.rows->empty()) throw InputError(source, "rows", "the table has no runs; nothing to plot");
-  if (results.contains("study") && results["study"].is_object() && results["study"].contains("name") &&
-      results["study"]["name"].is_string())
-    t.study_name = results["study"]["name"].get<std::string>();
+  if (t.rows.empty()) throw InputError(source, "rows", "the table has no runs; nothing to plot");
+  t.study_name = t.study;
   if (t.study_name.empty())
     t.study_name = source.empty() ? std::string("unnamed study") : std::filesystem::path(source).parent_path().filename().string();
   if (t.study_name.empty()) t.study_name = "unnamed study";
@@ -184,7 +151,7 @@ double value(const json& row, const std::string& key) {
 
 // A factor value that the figure puts on an axis: must be a number.
 double factor_value(const Table& t, std::size_t i, const std::string& path) {
-  const json& row = (*t.rows)[i];
+  const json& row = t.rows[i];
   auto it = row.find(path);
   if (it == row.end() || !it->is_number())
     throw InputError(t.source, "rows[" + std::to_string(i) + "]." + path,
@@ -213,7 +180,7 @@ std::vector<std::string> other_varying(const Table& t, const std::vector<std::st
   for (const auto& f : t.factors()) {
     if (std::find(used.begin(), used.end(), f) != used.end()) continue;
     std::set<std::string> seen;
-    for (const auto& row : *t.rows) seen.insert(row.contains(f) ? row[f].dump() : "null");
+    for (const auto& row : t.rows) seen.insert(row.contains(f) ? row[f].dump() : "null");
     if (seen.size() > 1) out.push_back(f);
   }
   return out;
@@ -221,7 +188,7 @@ std::vector<std::string> other_varying(const Table& t, const std::vector<std::st
 
 std::vector<double> sorted_levels(const Table& t, const std::string& path) {
   std::set<double> s;
-  for (std::size_t i = 0; i < t.rows->size(); ++i) s.insert(factor_value(t, i, path));
+  for (std::size_t i = 0; i < t.rows.size(); ++i) s.insert(factor_value(t, i, path));
   return {s.begin(), s.end()};
 }
 
@@ -322,9 +289,9 @@ Figure assemble(const Builder& b, const Table& t, const Output& o, int w, int h)
 
 std::string study_title(const Table& t, const std::string& what) {
   std::size_t bad = 0;
-  for (const auto& row : *t.rows)
+  for (const auto& row : t.rows)
     if (status(row) != "ok") ++bad;
-  return what + " - study '" + t.study_name + "' (" + std::to_string(t.rows->size()) + " runs, " + std::to_string(bad) +
+  return what + " - study '" + t.study_name + "' (" + std::to_string(t.rows.size()) + " runs, " + std::to_string(bad) +
          " not ok)";
 }
 
@@ -378,8 +345,8 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
     std::string status;
   };
   std::vector<std::pair<Key, Fail>> fails;
-  for (std::size_t i = 0; i < t.rows->size(); ++i) {
-    const json& row = (*t.rows)[i];
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const json& row = t.rows[i];
     const double x = factor_value(t, i, spec.x_path) * xs;
     Key k;
     for (const auto& f : series_factors) k.v.push_back(row.contains(f) ? row[f] : json());
@@ -765,8 +732,8 @@ Figure leg_angles_figure(const Table& t, const Output& o) {
   const bool minmax = has_response(t, "speed_min") && has_response(t, "speed_max");
   const bool p1 = has_response(t, "period1");
   Grid g;
-  for (std::size_t i = 0; i < t.rows->size(); ++i)
-    add_run(g, (*t.rows)[i], factor_value(t, i, xcol.name), factor_value(t, i, zcol.name), speed.name, minmax, p1);
+  for (std::size_t i = 0; i < t.rows.size(); ++i)
+    add_run(g, t.rows[i], factor_value(t, i, xcol.name), factor_value(t, i, zcol.name), speed.name, minmax, p1);
   finish(g);
   const GridAxes a = grid_axes(sorted_levels(t, xcol.name), sorted_levels(t, zcol.name), {&g}, true);
 
@@ -796,8 +763,8 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
   const bool minmax = has_response(t, "speed_min") && has_response(t, "speed_max");
   const bool p1 = has_response(t, "period1");
   std::map<double, Grid> grids;
-  for (std::size_t i = 0; i < t.rows->size(); ++i)
-    add_run(grids[factor_value(t, i, kcol.name)], (*t.rows)[i], factor_value(t, i, xcol.name), factor_value(t, i, zcol.name),
+  for (std::size_t i = 0; i < t.rows.size(); ++i)
+    add_run(grids[factor_value(t, i, kcol.name)], t.rows[i], factor_value(t, i, xcol.name), factor_value(t, i, zcol.name),
             speed.name, minmax, p1);
   std::vector<double> ks;
   std::vector<const Grid*> all;
@@ -987,29 +954,35 @@ std::string figure_script(const json& results, const std::string& figure, const 
   return build_figure(results, figure, out_file, results_file).script;
 }
 
-void render(const json& results, const std::string& figure, const std::string& out_file, const std::string& results_file) {
+std::string gnuplot_string(const std::string& s) { return gp_str(s); }
+
+std::string gnuplot_terminal(const std::string& out_name, int width, int height) {
+  return terminal(check_output(out_name), width, height);
+}
+
+namespace {
+void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error("cannot write '" + p.string() + "'");
+}
+}  // namespace
+
+void run_gnuplot(const std::string& script_file, const std::string& script, const std::string& out_file) {
   namespace fs = std::filesystem;
-  const fs::path out = fs::absolute(fs::path(out_file));
-  const fs::path dir = out.parent_path();
-  const std::string name = out.filename().string();
-  // The script names the output by its file name only and runs in its folder, so the folder can
-  // be moved and the script rerun there.
-  const Figure fig = build_figure(results, figure, name, results_file);
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
     throw std::runtime_error("gnuplot is not on PATH (install the Debian package gnuplot-nox)");
+  const fs::path path = fs::absolute(fs::path(script_file));
+  const fs::path dir = path.parent_path();
+  const fs::path out = fs::absolute(fs::path(out_file));
+  if (!dir.empty() && !fs::is_directory(dir))
+    throw std::runtime_error("cannot write '" + script_file + "': no folder '" + dir.string() + "'");
+  write_text(path, script);
   std::error_code ec;
-  if (!dir.empty() && !fs::is_directory(dir)) throw std::runtime_error("cannot write '" + out_file + "': no folder '" + dir.string() + "'");
-  const fs::path script = dir / (name + ".gp"), data = dir / (name + ".dat"), log = dir / (name + ".gnuplot.log");
-  auto write = [](const fs::path& p, const std::string& text) {
-    std::ofstream f(p, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) throw std::runtime_error("cannot write '" + p.string() + "'");
-  };
-  write(script, fig.script);
-  write(data, fig.data);
+  const fs::path log = dir / (path.filename().string() + ".log");
   fs::remove(out, ec);
-  const std::string cmd = "cd " + sh_quote(dir.string()) + " && gnuplot " + sh_quote(script.filename().string()) + " 2> " +
+  const std::string cmd = "cd " + sh_quote(dir.string()) + " && gnuplot " + sh_quote(path.filename().string()) + " 2> " +
                           sh_quote(log.filename().string());
   const int rc = std::system(cmd.c_str());
   std::string err;
@@ -1021,10 +994,23 @@ void render(const json& results, const std::string& figure, const std::string& o
   }
   fs::remove(log, ec);
   if (rc != 0)
-    throw std::runtime_error("gnuplot failed on '" + script.string() + "' (exit status " +
+    throw std::runtime_error("gnuplot failed on '" + path.string() + "' (exit status " +
                              std::to_string((rc & 0x7f) == 0 ? (rc >> 8) & 0xff : rc) + "): " + err);
   if (!fs::exists(out) || fs::file_size(out) == 0)
     throw std::runtime_error("gnuplot left no output '" + out.string() + "'" + (err.empty() ? std::string() : ": " + err));
+}
+
+void render(const json& results, const std::string& figure, const std::string& out_file, const std::string& results_file) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::absolute(fs::path(out_file));
+  const fs::path dir = out.parent_path();
+  const std::string name = out.filename().string();
+  // The script names the output by its file name only and runs in its folder, so the folder can
+  // be moved and the script rerun there.
+  const Figure fig = build_figure(results, figure, name, results_file);
+  if (!dir.empty() && !fs::is_directory(dir)) throw std::runtime_error("cannot write '" + out_file + "': no folder '" + dir.string() + "'");
+  write_text(dir / (name + ".dat"), fig.data);
+  run_gnuplot((dir / (name + ".gp")).string(), fig.script, out.string());
 }
 
 }  // namespace sprawl::plot

@@ -63,4 +63,17 @@ std::string figure_script(const nlohmann::json& results, const std::string& figu
 void render(const nlohmann::json& results, const std::string& figure, const std::string& out_file,
             const std::string& results_file = "");
 
+// ---- The one gnuplot emitter: every figure of the CLI (plot, optimize's convergence, explain's
+// residuals) is written through these, so quoting and the terminal choice are the same everywhere.
+// A gnuplot double-quoted string literal of s (backslash escapes; terminals run noenhanced).
+std::string gnuplot_string(const std::string& s);
+// "set terminal ..." (pngcairo when the gnuplot has it, else png; or svg for .svg) and
+// "set output" for `out_name` (a file name relative to the script's folder; .png or .svg, else
+// InputError).
+std::string gnuplot_terminal(const std::string& out_name, int width, int height);
+// Writes `script` to script_file and runs gnuplot on it in that file's folder (the shell quoting
+// is safe for any path). Throws std::runtime_error when gnuplot is missing, fails (its stderr is
+// in the message) or leaves `out_file` missing or empty.
+void run_gnuplot(const std::string& script_file, const std::string& script, const std::string& out_file);
+
 }  // namespace sprawl::plot

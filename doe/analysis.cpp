@@ -9,6 +9,7 @@
 #include <boost/math/distributions/fisher_f.hpp>
 
 #include "doe/linear_model.h"
+#include "doe/results.h"
 #include "doe/spec_reader.h"
 
 namespace sprawl::doe {
@@ -34,37 +35,21 @@ struct Table {
   std::vector<json> rows;
 };
 
-std::string text_or_empty(const json& object, const char* key) {
-  return object.contains(key) && object[key].is_string() ? object[key].get<std::string>() : "";
-}
-
+// doe's results-table reader, then the cells the analysis reads: every factor and response.
 Table read_table(const spec::Reader& in, const json& results) {
-  in.object(results, "");
-  in.require(results, "", "columns");
-  in.require(results, "", "rows");
+  const ResultTable r = read_result_table(results, in.file());
   Table t;
-  if (results.contains("study") && results["study"].is_object()) {
-    t.study = text_or_empty(results["study"], "name");
-    t.hash = text_or_empty(results["study"], "hash");
+  t.study = r.study;
+  t.hash = r.hash;
+  for (const auto& c : r.columns) {
+    if (c.role == "factor") t.factors.push_back({c.name, c.unit});
+    else if (c.role == "response") t.responses.push_back({c.name, c.unit});
   }
-  const json& columns = in.array(results["columns"], "columns");
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    const std::string key = spec::item("columns", i);
-    in.object(columns[i], key);
-    for (const char* k : {"name", "role"}) in.require(columns[i], key, k);
-    const Column c{in.string(columns[i]["name"], spec::child(key, "name")), text_or_empty(columns[i], "unit")};
-    const std::string role = in.string(columns[i]["role"], spec::child(key, "role"));
-    if (role == "factor") t.factors.push_back(c);
-    else if (role == "response") t.responses.push_back(c);
-  }
-  const json& rows = in.array(results["rows"], "rows");
-  for (std::size_t i = 0; i < rows.size(); ++i) {
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
     const std::string key = spec::item("rows", i);
-    in.object(rows[i], key);
-    in.require(rows[i], key, "status");
-    for (const auto& c : t.factors) in.require(rows[i], key, c.name.c_str());
-    for (const auto& c : t.responses) in.require(rows[i], key, c.name.c_str());
-    t.rows.push_back(rows[i]);
+    for (const auto& c : t.factors) in.require(r.rows[i], key, c.name.c_str());
+    for (const auto& c : t.responses) in.require(r.rows[i], key, c.name.c_str());
+    t.rows.push_back(r.rows[i]);
   }
   return t;
 }

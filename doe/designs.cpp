@@ -305,7 +305,7 @@ FractionalFactorial fractional_factorial_with_resolution(int factors, int resolu
 }
 
 CodedMatrix latin_hypercube(int samples, int factors, std::uint64_t seed, bool centered) {
-  if (samples < 2) throw std::invalid_argument("a Latin hypercube needs at least 2 samples");
+  if (samples < 1) throw std::invalid_argument("a Latin hypercube needs at least 1 sample");
   if (factors < 1) throw std::invalid_argument("a Latin hypercube needs at least 1 factor");
   SplitMix64 rng(seed);
   CodedMatrix x(samples, std::vector<double>(factors));

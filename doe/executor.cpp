@@ -41,6 +41,18 @@ void ThreadExecutor::run(const std::vector<std::size_t>& indices, const RunTask&
   if (error) std::rethrow_exception(error);
 }
 
+void parallel_for(std::size_t count, int jobs, const std::function<void(std::size_t)>& body) {
+  std::vector<std::size_t> indices(count);
+  for (std::size_t i = 0; i < count; ++i) indices[i] = i;
+  ThreadExecutor(jobs).run(
+      indices,
+      [&](std::size_t i) {
+        body(i);
+        return std::string();
+      },
+      [](std::size_t, const std::string&) {});
+}
+
 std::string ThreadExecutor::describe() const {
   const int n = jobs_ > 0 ? jobs_ : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return std::to_string(n) + (n == 1 ? " thread" : " threads");

@@ -46,4 +46,9 @@ class ThreadExecutor : public RunExecutor {
   int jobs_;
 };
 
+// body(i) for i in [0, count) on a ThreadExecutor(jobs): the one thread pool of the project for
+// work inside a process (Floquet map evaluations, MULTISTART searches, explain's fits). body must
+// not throw: keep each index's exception (std::exception_ptr) and rethrow after, in index order.
+void parallel_for(std::size_t count, int jobs, const std::function<void(std::size_t)>& body);
+
 }  // namespace sprawl::doe

@@ -1,5 +1,7 @@
 #include "doe/results.h"
 
+#include "doe/spec_reader.h"
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -101,6 +103,57 @@ void write_tables(const std::string& dir, const Study& study, const std::vector<
   write_atomically((d / "results.json").string(), results.dump(2) + "\n");
   write_atomically((d / "results.csv").string(), results_csv(results));
   write_atomically((d / "timing.json").string(), timing_json(study, records).dump(2) + "\n");
+}
+
+const TableColumn* ResultTable::find(const std::string& name) const {
+  for (const auto& c : columns)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+std::vector<TableColumn> ResultTable::with_role(const std::string& role) const {
+  std::vector<TableColumn> out;
+  for (const auto& c : columns)
+    if (c.role == role) out.push_back(c);
+  return out;
+}
+
+ResultTable read_result_table(const nlohmann::json& results, const std::string& source) {
+  const spec::Reader in(source);
+  if (!results.is_object())
+    in.expected("", results, "a results table object (results.json of `sprawl doe`)");
+  in.require(results, "", "columns");
+  in.require(results, "", "rows");
+  ResultTable t;
+  t.source = source;
+  if (results.contains("study") && results["study"].is_object()) {
+    const nlohmann::json& study = results["study"];
+    if (study.contains("name") && study["name"].is_string()) t.study = study["name"].get<std::string>();
+    if (study.contains("hash") && study["hash"].is_string()) t.hash = study["hash"].get<std::string>();
+  }
+  const nlohmann::json& columns = in.array(results["columns"], "columns");
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    const std::string key = spec::item("columns", i);
+    in.object(columns[i], key);
+    in.only_keys(columns[i], key, {"name", "unit", "role"});
+    for (const char* k : {"name", "role"}) in.require(columns[i], key, k);
+    TableColumn c;
+    c.name = in.string(columns[i]["name"], spec::child(key, "name"));
+    c.role = in.string(columns[i]["role"], spec::child(key, "role"));
+    if (c.role != "factor" && c.role != "response" && c.role != "meta")
+      in.expected(spec::child(key, "role"), columns[i]["role"], "\"factor\", \"response\" or \"meta\"");
+    if (columns[i].contains("unit")) c.unit = in.string(columns[i]["unit"], spec::child(key, "unit"));
+    t.columns.push_back(std::move(c));
+  }
+  const nlohmann::json& rows = in.array(results["rows"], "rows");
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::string key = spec::item("rows", i);
+    in.object(rows[i], key);
+    in.require(rows[i], key, "status");
+    in.string(rows[i]["status"], spec::child(key, "status"));
+  }
+  t.rows = rows;
+  return t;
 }
 
 }  // namespace sprawl::doe

@@ -42,4 +42,21 @@ void write_tables(const std::string& dir, const Study& study, const std::vector<
 // reader never sees a half-written table. Throws std::runtime_error on failure.
 void write_atomically(const std::string& path, const std::string& bytes);
 
+// ---- Reading a results table back (sprawl analyze, sprawl plot): the one reader of the format ----
+struct TableColumn {
+  std::string name, unit, role;  // role: "factor", "response" or "meta"
+};
+struct ResultTable {
+  std::string source;                // the file, for messages
+  std::string study, hash;           // study.name and study.hash ("" when absent)
+  std::vector<TableColumn> columns;  // in the table's order
+  nlohmann::json rows = nlohmann::json::array();  // one object per run, each with "status"
+
+  const TableColumn* find(const std::string& name) const;
+  std::vector<TableColumn> with_role(const std::string& role) const;
+};
+// Checks the structure (an object; "columns": [{"name", "role", "unit"?}] with role one of the
+// three; "rows": [{"status", ...}]) and throws InputError naming `source` and the key otherwise.
+ResultTable read_result_table(const nlohmann::json& results, const std::string& source);
+
 }  // namespace sprawl::doe

@@ -1,5 +1,7 @@
 #include "optimize/floquet.h"
 
+#include "doe/executor.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -67,36 +69,18 @@ FloquetResult floquet_multipliers(const StroboscopicMap& map, const Eigen::Vecto
   const std::size_t count = 2 * kept.size() + 1;
   std::vector<Eigen::VectorXd> images(count);
   std::vector<std::exception_ptr> errors(count);
-  std::atomic<std::size_t> next{0};
-  const auto worker = [&] {
-    for (std::size_t k; (k = next++) < count;) {
-      try {
-        Eigen::VectorXd y = map(evaluation_point(x0, h, kept, k));
-        if (y.size() != n)
-          throw std::runtime_error("floquet: " + describe(kept, k) + " returned " + std::to_string(y.size()) +
-                                   " components, expected " + std::to_string(n));
-        if (!y.allFinite()) throw std::runtime_error("floquet: " + describe(kept, k) + " returned a non-finite value");
-        images[k] = std::move(y);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  const std::size_t hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t threads_wanted = std::min(count, jobs > 0 ? static_cast<std::size_t>(jobs) : hw);
-  if (threads_wanted <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> threads;
+  doe::parallel_for(count, jobs, [&](std::size_t k) {
     try {
-      for (std::size_t t = 0; t < threads_wanted; ++t) threads.emplace_back(worker);
+      Eigen::VectorXd y = map(evaluation_point(x0, h, kept, k));
+      if (y.size() != n)
+        throw std::runtime_error("floquet: " + describe(kept, k) + " returned " + std::to_string(y.size()) +
+                                 " components, expected " + std::to_string(n));
+      if (!y.allFinite()) throw std::runtime_error("floquet: " + describe(kept, k) + " returned a non-finite value");
+      images[k] = std::move(y);
     } catch (...) {
-      next = count;
-      for (auto& t : threads) t.join();
-      throw;
+      errors[k] = std::current_exception();
     }
-    for (auto& t : threads) t.join();
-  }
+  });
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   result.map_evaluations = static_cast<int>(count);

@@ -23,6 +23,8 @@
 
 #include "core/error.h"
 #include "doe/csv.h"
+#include "doe/designs.h"
+#include "doe/executor.h"
 #include "doe/results.h"
 #include "doe/runner.h"
 #include "doe/seed.h"
@@ -173,15 +175,6 @@ class Cache {
 
 // ---- helpers ----
 
-std::uint64_t fnv1a64(const std::string& bytes) {
-  std::uint64_t h = 0xCBF29CE484222325ULL;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001B3ULL;
-  }
-  return h;
-}
-
 ordered_json variable_value(const Variable& v, double value) {
   if (v.integer) return static_cast<std::int64_t>(value);
   return value;
@@ -211,22 +204,18 @@ const char* result_name(nlopt_result r) {
 }
 
 
-// Latin hypercube of n points in the bounds: per variable, a random permutation of the n strata
-// and a uniform position inside each.
+// Latin hypercube of n points in the bounds (doe's, seeded from the spec's seed): per variable, a
+// random permutation of the n strata and a uniform position inside each.
 std::vector<std::vector<double>> latin_hypercube_starts(const Spec& spec) {
-  const std::size_t n = static_cast<std::size_t>(spec.starts), k = spec.variables.size();
-  doe::SplitMix64 rng(doe::splitmix64_mix(spec.seed ^ 0x6F7074696D697A65ULL));  // "optimize"
-  std::vector<std::vector<double>> x(n, std::vector<double>(k));
-  for (std::size_t j = 0; j < k; ++j) {
-    std::vector<std::size_t> strata(n);
-    for (std::size_t i = 0; i < n; ++i) strata[i] = i;
-    for (std::size_t i = n; i > 1; --i) std::swap(strata[i - 1], strata[rng.below(i)]);
-    const Variable& v = spec.variables[j];
-    for (std::size_t i = 0; i < n; ++i) {
-      const double t = (static_cast<double>(strata[i]) + rng.uniform()) / static_cast<double>(n);
-      x[i][j] = std::min(v.hi, std::max(v.lo, v.lo + t * (v.hi - v.lo)));
+  const int k = static_cast<int>(spec.variables.size());
+  std::vector<std::vector<double>> x =
+      doe::latin_hypercube(spec.starts, k, doe::splitmix64_mix(spec.seed ^ 0x6F7074696D697A65ULL),  // "optimize"
+                           /*centered=*/false);
+  for (auto& row : x)
+    for (int j = 0; j < k; ++j) {
+      const Variable& v = spec.variables[j];
+      row[j] = std::min(v.hi, std::max(v.lo, v.lo + row[j] * (v.hi - v.lo)));
     }
-  }
   return x;
 }
 
@@ -440,7 +429,7 @@ struct Search {
     row.step = static_cast<int>(rows.size());
     row.key = key;
     row.values = values;
-    row.seed = doe::run_seed(spec().seed, fnv1a64(key));
+    row.seed = doe::run_seed(spec().seed, doe::fnv1a64(key));
     row.cached = seen.count(key) > 0;
     if (!row.cached) {
       if (static_cast<int>(seen.size()) >= budget) {
@@ -721,26 +710,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     searches.push_back(std::make_unique<Search>(engine, 0, x0, spec.max_evaluations));
   }
 
-  const std::size_t hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t jobs =
-      std::min(searches.size(), options.jobs > 0 ? static_cast<std::size_t>(options.jobs) : hw);
-  if (jobs <= 1) {
-    for (auto& s : searches) run_search(*s);
-  } else {
-    std::atomic<std::size_t> next{0};
-    const auto worker = [&] {
-      for (std::size_t k; (k = next++) < searches.size();) run_search(*searches[k]);
-    };
-    std::vector<std::thread> threads;
-    try {
-      for (std::size_t t = 0; t < jobs; ++t) threads.emplace_back(worker);
-    } catch (...) {
-      next = searches.size();
-      for (auto& t : threads) t.join();
-      throw;
-    }
-    for (auto& t : threads) t.join();
-  }
+  doe::parallel_for(searches.size(), options.jobs, [&](std::size_t k) { run_search(*searches[k]); });
   progress.finish();
   for (const auto& s : searches)
     if (s->error) std::rethrow_exception(s->error);

@@ -7,6 +7,7 @@ function(sprawl_test_folder name folder)
   endif()
   add_executable(${name} ${_srcs})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock sprawl_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # "common/files.h"
   target_compile_definitions(${name} PRIVATE
     SPRAWL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SPRAWL_CLI="$<TARGET_FILE:sprawl>")
@@ -22,7 +23,7 @@ endif()
 if(TARGET sprawl_optimize)
   sprawl_test_folder(sprawl_optimize_tests optimize sprawl_optimize)
 endif()
-sprawl_test_folder(sprawl_cli_tests apps sprawl_core sprawl_view)
+sprawl_test_folder(sprawl_cli_tests apps sprawl_core sprawl_view sprawl_plot)
 
 # The Python module's pytest suite (tests/python/), only when the module is built. pytest's exit
 # code 5 (no tests collected) fails the test like any other non-zero code.

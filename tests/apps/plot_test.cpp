@@ -1,11 +1,9 @@
 // The figures of `sprawl plot` (apps/plot.h): the gnuplot scripts built from small synthetic result
 // tables, the PNG and SVG files gnuplot renders from them, and the messages for bad input.
-//
-// apps/plot.cpp is compiled into this test by the #include below (one translation unit): the
-// tests/apps executable is globbed by CMake and links sprawl_core only, not the sources of the
-// sprawl CLI, and plot.cpp depends on nothing but the standard library, nlohmann-json and the
-// header-only core/error.h, so including it is the way to unit-test it without editing CMake.
-#include "apps/plot.cpp"
+// Links the library sprawl_plot (apps/plot.cpp) and uses only its public header.
+#include "apps/plot.h"
+#include "common/files.h"
+#include "core/error.h"
 
 #include <stdlib.h>
 #include <unistd.h>
@@ -107,29 +105,14 @@ std::string message_of(const std::function<void()>& f) {
 
 bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
-class TempDir {
+// tests/common/files.h's scratch directory, giving paths as std::filesystem::path.
+class TempDir : public sprawl::test::ScratchDir {
  public:
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "sprawl_plot_XXXXXX").string();
-    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::filesystem::path operator/(const std::string& n) const { return path_ / n; }
-
- private:
-  std::filesystem::path path_;
+  TempDir() : sprawl::test::ScratchDir("sprawl_plot") {}
+  std::filesystem::path operator/(const std::string& n) const { return std::filesystem::path(str()) / n; }
 };
 
-std::string read(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read(const std::filesystem::path& p) { return sprawl::test::read_file(p.string()); }
 
 // The PATH variable replaced for one scope.
 class PathOverride {

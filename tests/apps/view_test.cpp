@@ -9,6 +9,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "common/files.h"
 #include <nlohmann/json.hpp>
 
 #include "apps/view.h"
@@ -68,12 +70,7 @@ std::string write_file(const std::string& name, const std::string& text) {
   return path;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using sprawl::test::read_file;
 
 TEST(View, PageInlinesThreeAndEmbedsEveryFrame) {
   const std::string page = view::build_run_page(page_of(walking(501), 0.5));

@@ -13,43 +13,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/files.h"
+
 #include "doe/runner.h"
 #include "doe/seed.h"
 
 namespace sprawl::doe::testing {
 
-// A fresh directory under the system temp dir, removed with everything in it at scope exit.
-class ScratchDir {
+using sprawl::test::read_file;
+using sprawl::test::write_file;
+// A scratch directory (tests/common/files.h) named after this test folder.
+class ScratchDir : public sprawl::test::ScratchDir {
  public:
-  ScratchDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "sprawl_doe_XXXXXX").string();
-    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-  std::string str() const { return path_.string(); }
-
- private:
-  std::filesystem::path path_;
+  ScratchDir() : sprawl::test::ScratchDir("sprawl_doe") {}
 };
-
-inline void write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-inline std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // speed = 1 - (x - 0.3)^2 - (y + 0.1)^2 + noise, noise uniform in [-0.005, 0.005) from the run's
 // seed; period1 = speed > 0.5. Factors "x" and "y" are the paths "legs.intersection.x" and
