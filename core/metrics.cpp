@@ -260,7 +260,28 @@ double fore_aft(const Sample& s, int sphere) {
   return s.contact_force[sphere][0] * std::cos(s.yaw) + s.contact_force[sphere][1] * std::sin(s.yaw);
 }
 
+// Per stride and leg, from the simulator's every-step accumulators (core/trajectory.h): the
+// impulse over [t_start, t_end) is the difference of the cumulative sums at the two strobes [N*s],
+// the peak the largest F_z of the steps in it, carried by the end strobe [N].
+GrfPair grf_pair_per_step(const std::vector<Stride>& strides, int pair) {
+  std::vector<double> ix, prop, brake, peak, swing;
+  for (const Stride& s : strides) {
+    const Sample& a = *s.start;
+    const Sample& b = *s.end;
+    for (int leg = 2 * pair; leg < 2 * pair + 2; ++leg) {
+      ix.push_back(b.grf_cum_x[leg] - a.grf_cum_x[leg]);
+      prop.push_back(b.grf_cum_prop[leg] - a.grf_cum_prop[leg]);
+      brake.push_back(b.grf_cum_brake[leg] - a.grf_cum_brake[leg]);
+      peak.push_back(std::isfinite(b.grf_peak_z[leg]) ? b.grf_peak_z[leg] : kNaN);
+      swing.push_back(b.grf_cum_swing[leg] - a.grf_cum_swing[leg]);
+    }
+  }
+  return {mean(ix), mean(prop), mean(brake), mean(peak), mean(swing)};
+}
+
 GrfPair grf_pair(const Trajectory& tr, const std::vector<Stride>& strides, int pair) {
+  if (tr.grf_per_step) return grf_pair_per_step(strides, pair);
+  // Measured or synthetic data: the trapezoid rule over the recorded samples.
   std::vector<double> ix, prop, brake, peak, swing;
   for (const Stride& s : strides) {
     for (int leg = 2 * pair; leg < 2 * pair + 2; ++leg) {

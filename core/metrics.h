@@ -67,7 +67,11 @@ struct MetricsOptions {
 // Ground reaction force of one leg pair, per leg: averaged over the pair's two legs and the analysed
 // strides (paper, Fig. 5 and "Ground Reaction Forces": rear legs propel, front legs brake, middle
 // legs do both, and the hind legs drag). Fore-aft = contact force projected on that sample's heading
-// (cos yaw, sin yaw, 0), positive forward; vertical = world z. Trapezoid rule on the samples.
+// (cos yaw, sin yaw, 0), positive forward; vertical = world z. A simulated trajectory
+// (Trajectory::grf_per_step) integrates every integration step, sum F_n * dt over the stride's
+// steps, and takes the peak over every step, so neither depends on simulation.record_rate (at
+// 1 kHz the samples miss the touchdown spikes of a few steps). Other trajectories (measured data):
+// trapezoid rule and maximum over the samples.
 struct GrfPair {
   double impulse_x = kNaN;            // integral of fore-aft force over a stride [N*s]
   double propulsive_impulse = kNaN;   // integral of its positive part [N*s], >= 0

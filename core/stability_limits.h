@@ -1,7 +1,7 @@
 // Explicit time-step limits of the stiff modes (semi-implicit Euler, forces at (x_n, v_n)):
 // a mode of mass m, stiffness k and damping b is stable when
 //   h < (2/omega) (sqrt(1 + zeta^2) - zeta),  omega = sqrt(k/m), zeta = b / (2 sqrt(k m))
-// (../shared/notes/bullet_multibody.md sec. 6; for k = 0 it is h < 2 m / b).
+// (docs/timestep.md, "Stability limit"; for k = 0 it is h < 2 m / b).
 #pragma once
 
 #include <string>

@@ -41,6 +41,17 @@ struct Sample {
   std::array<Vec3, kSpheres> contact_force{};  // total ground force on the robot at that sphere, world [N]
   std::array<Vec3, kSpheres> contact_point{};  // contact point on the ground, world [m] (0 if none)
   std::array<double, kSpheres> penetration{};  // [m], 0 if not in contact
+  // Ground-reaction accumulators over every integration step (core/metrics.h, "Ground reaction
+  // forces"), filled by simulate() when Trajectory::grf_per_step is set. With the step's forces
+  // held over [t_n, t_n + dt) (semi-implicit Euler, docs/timestep.md), the impulse a foot applied
+  // from t = 0 to this sample is sum over steps t_n < t of F_n * dt. fx is the fore-aft force
+  // F_x cos(yaw) + F_y sin(yaw) at that step [N].
+  std::array<double, kLegs> grf_cum_x{};      // sum fx * dt [N*s]
+  std::array<double, kLegs> grf_cum_prop{};   // sum max(fx, 0) * dt [N*s]
+  std::array<double, kLegs> grf_cum_brake{};  // sum min(fx, 0) * dt [N*s]
+  std::array<double, kLegs> grf_cum_swing{};  // sum fx * dt over the steps whose valve is 0 [N*s]
+  std::array<double, kLegs> grf_peak_z{};     // max foot F_z over the steps from the last stride
+                                              // start (strobe) up to, not including, this sample [N]
 };
 
 struct Trajectory {
@@ -53,6 +64,8 @@ struct Trajectory {
   std::string status = "ok";   // "ok", or why the run ended early: "flip", "nonfinite", "timeout"
   double end_time = 0;         // time the run ended [s]
   long steps = 0;              // integration steps taken
+  bool grf_per_step = false;   // the samples' grf_* accumulators hold every step's forces; if
+                               // not (measured or synthetic data), GRF metrics integrate samples
 };
 
 }  // namespace sprawl

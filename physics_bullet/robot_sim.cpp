@@ -145,7 +145,7 @@ struct RobotSim::Impl {
                          btVector3(0, 0, -(l.length - l.com_distance)), btVector3(0, 0, 0), true);
     }
     mb->finalizeMultiDof();
-    // Bullet defaults that would corrupt this model (../shared/notes/bullet_multibody.md, sec. 4):
+    // Bullet defaults that would corrupt this model (tests/physics_bullet/bullet_settings_test.cpp):
     mb->setLinearDamping(0.0);    // 0.04 by default, on every link and the base
     mb->setAngularDamping(0.0);
     mb->setMaxCoordinateVelocity(1e12);  // generalized velocities are clamped to +-100 by default
@@ -533,6 +533,13 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
   tr.samples.reserve(static_cast<std::size_t>(sim.duration * sim.record_rate) + 2);
   tr.strobe.reserve(static_cast<std::size_t>(sim.duration / s.gait.stride_period) + 2);
   long next_sample = 0, next_strobe = 0;
+  // Ground-reaction accumulators over every step (core/trajectory.h, Sample::grf_*): the force of
+  // step n acts over [t_n, t_n + dt), so its impulse is F_n * dt exactly [N*s]; the stride peak is
+  // the largest F_z of the steps since the last strobe [N]. Independent of record_rate.
+  tr.grf_per_step = true;
+  std::array<double, kLegs> cum_x{}, cum_prop{}, cum_brake{}, cum_swing{};
+  std::array<double, kLegs> peak_z;
+  peak_z.fill(-HUGE_VAL);
   const auto wall_start = std::chrono::steady_clock::now();
   for (long n = 0; n <= total_steps; ++n) {
     if (sim.max_wall_s > 0 && n % 2000 == 0 &&
@@ -546,7 +553,12 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
     const bool record = t >= next_sample / sim.record_rate - half;
     const bool strobe = t >= next_strobe * s.gait.stride_period - half;
     if (record || strobe) {
-      const Sample smp = rs.sample();
+      Sample smp = rs.sample();
+      smp.grf_cum_x = cum_x;
+      smp.grf_cum_prop = cum_prop;
+      smp.grf_cum_brake = cum_brake;
+      smp.grf_cum_swing = cum_swing;
+      smp.grf_peak_z = peak_z;
       if (record) {
         tr.samples.push_back(smp);
         ++next_sample;
@@ -564,8 +576,22 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
         break;
       }
     }
+    if (strobe) peak_z.fill(-HUGE_VAL);
     if (n == total_steps) break;
+    // Heading of the body x axis in the ground plane at t_n, as Sample::yaw [rad].
+    const btMatrix3x3 R(rs.impl_->mb->getWorldToBaseRot().inverse());
+    const double yaw = std::atan2(R[1][0], R[0][0]), cy = std::cos(yaw), sy = std::sin(yaw);
     rs.impl_->integrate();
+    const RobotSim::Impl& m = *rs.impl_;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Vec3& F = m.contact_force[leg];
+      const double fx = F[0] * cy + F[1] * sy;  // fore-aft force [N] (core/metrics.cpp fore_aft)
+      cum_x[leg] += fx * sim.dt;
+      cum_prop[leg] += std::max(fx, 0.0) * sim.dt;
+      cum_brake[leg] += std::min(fx, 0.0) * sim.dt;
+      if (m.valve[leg] == 0) cum_swing[leg] += fx * sim.dt;
+      peak_z[leg] = std::max(peak_z[leg], F[2]);
+    }
   }
   tr.end_time = rs.time();
   tr.steps = rs.steps();

@@ -1,0 +1,85 @@
+// Ground-reaction metrics (core/metrics.h, "Ground reaction forces") are accumulated at every
+// integration step inside simulate(), not integrated from the recorded samples: the same run at two
+// record rates reports the same impulses and peaks, and each impulse equals sum F_n * dt over the
+// stride's steps (semi-implicit Euler holds step n's force over [t_n, t_n + dt), docs/timestep.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/metrics.h"
+#include "physics_bullet/robot_sim.h"
+#include "physics_bullet/run.h"
+#include "test_util.h"
+
+namespace sprawl {
+namespace {
+
+Scenario shipped(double record_rate) {
+  Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita.json");
+  return test::scenario_with({"simulation.duration=2.0", "simulation.transient=1.0", "simulation.dt=1e-4",
+                              "simulation.record_rate=" + std::to_string(record_rate)},
+                             s);
+}
+
+TEST(GrfPerStep, IndependentOfRecordRate) {
+  const RunResult a = run_scenario(shipped(1000.0));
+  const RunResult b = run_scenario(shipped(250.0));
+  ASSERT_EQ(a.metrics.status, "ok");
+  ASSERT_GE(a.metrics.strides, 3);
+  for (int p = 0; p < 3; ++p) {
+    const GrfPair& x = a.metrics.grf[p];
+    const GrfPair& y = b.metrics.grf[p];
+    // The dynamics do not depend on the record rate, so the accumulators agree to rounding.
+    EXPECT_NEAR(x.impulse_x, y.impulse_x, 1e-12) << "pair " << p;
+    EXPECT_NEAR(x.propulsive_impulse, y.propulsive_impulse, 1e-12) << "pair " << p;
+    EXPECT_NEAR(x.braking_impulse, y.braking_impulse, 1e-12) << "pair " << p;
+    EXPECT_NEAR(x.swing_impulse_x, y.swing_impulse_x, 1e-12) << "pair " << p;
+    EXPECT_DOUBLE_EQ(x.peak_z, y.peak_z) << "pair " << p;
+  }
+  // The sample-based integrals (the old behaviour) do depend on it: a touchdown spike lasts a few
+  // steps, and 1 kHz or 250 Hz samples miss most of it.
+  Trajectory ta = a.trajectory, tb = b.trajectory;
+  ta.grf_per_step = tb.grf_per_step = false;
+  const Metrics oa = compute_metrics(ta, metrics_options(shipped(1000.0)));
+  const Metrics ob = compute_metrics(tb, metrics_options(shipped(250.0)));
+  std::printf("front peak_z: per step %.3f N, 1 kHz samples %.3f N, 250 Hz samples %.3f N\n",
+              a.metrics.grf[0].peak_z, oa.grf[0].peak_z, ob.grf[0].peak_z);
+  std::printf("front braking impulse: per step %.3f mN*s, 1 kHz samples %.3f, 250 Hz samples %.3f\n",
+              1e3 * a.metrics.grf[0].braking_impulse, 1e3 * oa.grf[0].braking_impulse,
+              1e3 * ob.grf[0].braking_impulse);
+  EXPECT_GE(a.metrics.grf[0].peak_z, oa.grf[0].peak_z);
+  EXPECT_NE(oa.grf[0].peak_z, ob.grf[0].peak_z);
+}
+
+// Recomputes the front-left foot's impulses over the analysed strides by stepping a RobotSim by
+// hand and summing F_n * dt, n over the steps with t_start <= t_n < t_end.
+TEST(GrfPerStep, ImpulseIsSumOfStepForces) {
+  const Scenario s = shipped(1000.0);
+  const RunResult r = run_scenario(s);
+  ASSERT_EQ(r.metrics.status, "ok");
+  const double dt = s.simulation.dt, T = s.gait.stride_period;
+  const long n0 = std::lround(r.metrics.analysis_start / dt), n1 = std::lround(r.metrics.analysis_end / dt);
+  const double strides = std::round((r.metrics.analysis_end - r.metrics.analysis_start) / T);
+  ASSERT_EQ(strides, r.metrics.strides);
+  RobotSim sim(compile_model(s), SimOptions{});
+  double ix[2] = {0, 0};
+  for (long n = 0; n < n1; ++n) {
+    // step() computes the forces at t_n from the state at t_n, then integrates; the sample after it
+    // holds those forces, the sample before it the heading at t_n.
+    const double yaw = sim.sample().yaw;
+    sim.step();
+    if (n < n0) continue;
+    const Sample x = sim.sample();
+    for (int leg = 0; leg < 2; ++leg)
+      ix[leg] += (x.contact_force[leg][0] * std::cos(yaw) + x.contact_force[leg][1] * std::sin(yaw)) * dt;
+  }
+  // grf_front_impulse_x is the mean over the two front legs and the strides.
+  const double expected = 0.5 * (ix[0] + ix[1]) / strides;
+  std::printf("front impulse_x: metric %.6f mN*s, hand sum %.6f mN*s\n", 1e3 * r.metrics.grf[0].impulse_x,
+              1e3 * expected);
+  EXPECT_NEAR(r.metrics.grf[0].impulse_x, expected, 1e-9 * std::abs(expected) + 1e-12);
+}
+
+}  // namespace
+}  // namespace sprawl
