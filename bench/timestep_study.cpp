@@ -1,7 +1,7 @@
 // Time-step convergence study (docs/timestep.md): steady speed and Table 2 metrics at several
 // dt, as means over runs whose initial forward velocity is perturbed by a seeded 1e-3 m/s, so
 // that an irregular (chaotic) gait measures step error and not chaos
-// (../shared/notes/calibration_probe.md sec. 0). Prints a Markdown table.
+// (docs/timestep.md). Prints a Markdown table.
 //
 //   sprawl_timestep_study [--runs N] [--duration S] [--set PATH=VALUE]... [--dt a,b,c]
 #include <cmath>

@@ -52,3 +52,14 @@ if(SPRAWL_WITH_MPI)
            $<TARGET_FILE:sprawl> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_study PROPERTIES TIMEOUT 900 LABELS mpi)
 endif()
+
+# CI slice of the time-step validation set (docs/timestep.md, "Converged verdicts"): designs that
+# meet the verdict-agreement criteria at the default step, each run at simulation.dt = 2e-4 s and at
+# dt/8 by bench/verdict_agreement.py (--fresh: no journal of an earlier build is reused).
+if(Python3_Interpreter_FOUND)
+  add_test(NAME timestep_verdict_slice
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/bench/verdict_agreement.py --fresh
+                   --sprawl $<TARGET_FILE:sprawl> --out ${CMAKE_CURRENT_BINARY_DIR}/verdict_slice --jobs 2
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/verdict_slice.json)
+  set_tests_properties(timestep_verdict_slice PROPERTIES TIMEOUT 120)
+endif()
