@@ -131,7 +131,7 @@ def main():
 
     cand_extra = extras(a.candidate_set, "--candidate-set")
     ref_extra = extras(a.reference_set, "--reference-set")
-    dt_ref = a.dt / a.ratio
+    dt_ref = float("%.12g" % (a.dt / a.ratio))  # 3e-4 / 12 is 2.5e-5, not 2.4999999999999998e-05
     tag = "".join("_%s=%s" % (k, v) for k, v in sorted(cand_extra.items()))
 
     pairs = []  # (study name, run index, candidate row, reference row)

@@ -156,6 +156,11 @@ struct Simulation {
                                // "timeout" (machine-dependent: for studies, not for results)
   bool stability = false;      // also compute Floquet multipliers and disturbance rejection
   int disturbance_trials = 8;  // seeded disturbances when `stability` is on
+  // "explicit": semi-implicit Euler, every force at (x_n, v_n) (the reference). "linearly_implicit":
+  // the stiff force elements (piston hard stops, spring and damping along the prismatic joint;
+  // foot contact normal; regularized friction's viscous branch) linearized in the velocities they
+  // act on and integrated implicitly inside the step (docs/timestep.md, "Integrators").
+  std::string integrator = "explicit";
 };
 
 struct Scenario {
@@ -290,6 +295,7 @@ template <class V> void visit(V& v, Simulation& s) {
   v.num("max_wall_s", s.max_wall_s, "s", Range::non_negative());
   v.flag("stability", s.stability);
   v.integer("disturbance_trials", s.disturbance_trials, "-", {0, 1000, false, false});
+  v.choice("integrator", s.integrator, {"explicit", "linearly_implicit"});
 }
 template <class V> void visit(V& v, Scenario& s) {
   v.obj("body", s.body);

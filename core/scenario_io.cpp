@@ -326,7 +326,8 @@ void validate_scenario(const Scenario& s, const std::string& source) {
     throw InputError(source, "simulation.duration",
                      "got " + std::to_string(sim.duration) + ", expected at least transient + 2 strides = " +
                          std::to_string(needed) + " s so that strides can be analysed");
-  const StepLimit limit = step_limits(s).front();
+  const std::vector<StepLimit> limits = step_limits(s);
+  const StepLimit limit = limits.empty() ? StepLimit{"", "", HUGE_VAL} : limits.front();
   if (sim.dt >= limit.h_max)
     throw InputError(source, "simulation.dt",
                      "got " + std::to_string(sim.dt) + " s, expected below the explicit stability limit " +

@@ -15,17 +15,23 @@ std::vector<StepLimit> step_limits(const Scenario& s) {
   const double rod = s.piston.moving_mass;
   const double tangential = rod + s.legs.inertia / (s.legs.length * s.legs.length);
   std::vector<StepLimit> out;
-  out.push_back({"piston hard stop on the moving rod", "piston.stop_stiffness",
-                 explicit_step_limit(rod, s.piston.stop_stiffness, s.piston.stop_damping)});
+  // The linearly implicit integrator (simulation.integrator, docs/timestep.md) treats the stop,
+  // the foot normal and the regularized friction implicitly: none of the three limits it.
+  const bool implicit = s.simulation.integrator == "linearly_implicit";
+  if (!implicit)
+    out.push_back({"piston hard stop on the moving rod", "piston.stop_stiffness",
+                   explicit_step_limit(rod, s.piston.stop_stiffness, s.piston.stop_damping)});
   // Foot normal: damping-dominated (eq. 3's b on the rod), the spring linearised at the whole
   // robot's weight on one foot, a generous peak.
   const double weight = 9.81 * 0.4;
   const Contact& c = s.contact;
   const double x_peak = std::pow(weight / c.k, 1.0 / c.n);
   const double k_lin = c.n * c.k * std::pow(x_peak, c.n - 1.0);
-  out.push_back({"foot contact normal (eq. 3) on the moving rod", "contact.b", explicit_step_limit(rod, k_lin, c.b)});
+  if (!implicit)
+    out.push_back({"foot contact normal (eq. 3) on the moving rod", "contact.b", explicit_step_limit(rod, k_lin, c.b)});
   const Friction& f = c.friction;
   if (f.law == "regularized") {
+    if (implicit) return out;
     // Below v_s the law is a viscous damper of slope ~ mu_s Fn / v_s at most 1.5 mu_s Fn / v_s (cubic step).
     const double b_eq = 1.5 * f.mu_s * weight / f.v_s;
     out.push_back({"regularized friction below v_s on the foot", "contact.friction.v_s",

@@ -21,7 +21,8 @@ struct StepLimit {
 
 // The binding modes of this model with the effective masses they act on (lower bounds:
 // the piston rod alone for the stop and the foot normal, rod + leg inertia / length^2 for
-// the foot's tangential direction), smallest limit first.
+// the foot's tangential direction), smallest limit first. Empty when no mode limits the step
+// (the linearly implicit integrator with regularized friction).
 std::vector<StepLimit> step_limits(const Scenario& s);
 
 }  // namespace sprawl

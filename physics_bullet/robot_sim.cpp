@@ -19,6 +19,8 @@
 #include <BulletCollision/CollisionShapes/btStaticPlaneShape.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <Eigen/Geometry>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include "core/laws.h"
 
@@ -97,6 +99,25 @@ struct RobotSim::Impl {
   std::array<StickSlipState, kSpheres> stick{};
   std::array<Vec3, kSpheres> contact_force{}, contact_point{};
   std::array<double, kSpheres> penetration{};
+
+  // Linearly implicit treatment of the stiff force elements (simulation.integrator =
+  // "linearly_implicit", docs/timestep.md "Integrators"). Each element acts along a row J of the
+  // generalized velocity (a prismatic joint coordinate, or a world direction at a foot's contact
+  // point), with scalar force f(y, r) in that direction, r = J v its rate [m/s], y its coordinate.
+  // contact_forces() records each foot's contact geometry here.
+  struct FootContact {
+    bool active = false;
+    Eigen::Vector3d point, normal, v;  // contact point, ground normal, material point velocity [m/s]
+    double depth = 0, fn = 0, ramp = 0;
+  };
+  std::array<FootContact, kLegs> foot{};
+  static constexpr int kMaxRows = 4 * kLegs;   // piston + normal + 2 tangential per leg
+  static constexpr int kMaxDofs = 6 + 3 * kLegs;
+  using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows, kMaxRows>;
+  using RowVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
+  std::array<std::array<double, kMaxDofs>, kMaxRows> row_j{}, row_y{};  // J, and M^-1 J^T
+  std::array<int, kMaxRows> row_sphere{};           // foot whose contact force the row adds to, -1: a joint
+  std::array<Eigen::Vector3d, kMaxRows> row_dir{};  // world direction of a contact row
 
   Impl(const RobotModel& m, const SimOptions& o)
       : model(m), options(o), foot_shape(m.scenario.contact.foot_radius),
@@ -234,6 +255,7 @@ struct RobotSim::Impl {
   }
 
   void contact_forces() {
+    for (FootContact& f : foot) f.active = false;
     penetration.fill(0.0);
     contact_force.fill(Vec3{0, 0, 0});
     contact_point.fill(Vec3{0, 0, 0});
@@ -293,6 +315,7 @@ struct RobotSim::Impl {
                                      ? stick_slip_friction(stick[k], point[k], v_t, nrm, fn, ramp, c.friction)
                                      : regularized_friction(v_t, fn, ramp, c.friction);
       const Eigen::Vector3d F = fn * nrm + ft;
+      if (k < kLegs) foot[k] = {true, point[k], nrm, v, penetration[k], fn, ramp};
       apply_force(k, point[k], com, F);
       contact_force[k] = {F.x(), F.y(), F.z()};
       contact_point[k] = {point[k].x(), point[k].y(), point[k].z()};
@@ -342,9 +365,155 @@ struct RobotSim::Impl {
     tether_force();
   }
 
+  // Foot normal force (paper eq. 3, or the ground_compliance belt in series) [N] at depth [m] and
+  // depth rate [m/s], as contact_forces() applies it.
+  double normal_law(double depth, double depth_rate) const {
+    const Contact& c = s().contact;
+    const GroundComplianceExt& belt = s().extensions.ground_compliance;
+    return belt.enabled ? belt_contact_normal_force(depth, depth_rate, c, belt.stiffness, belt.damping)
+                        : contact_normal_force(depth, depth_rate, c);
+  }
+
+  // After the explicit velocity update v_e = v_0 + dt M^-1 F(x_0, v_0) of the articulated-body
+  // algorithm, the linearly implicit correction: every stiff row i has force f_i(y, r) with slopes
+  // D = df/dr, K = df/dy (matrices over the rows: diagonal for the piston and normal rows, a 2 x 2
+  // block per foot's friction and the friction's dependence on its foot's normal row), and the row forces at the end of the step are linearized,
+  //   f(y_1, r_1) = f_0 + D (r_1 - r_0) + K dt r_1,   r = J v, y_1 = y_0 + dt r_1
+  // (linearly implicit Euler: backward Euler with one Newton step). The extra force dl = f_1 - f_0
+  // changes the velocity by dt M^-1 J^T dl, so with W = J M^-1 J^T (Bullet's
+  // calcAccelerationDeltasMultiDof on each row, on the articulated inertias of this step's ABA)
+  // and A = -(D + dt K):
+  //   (I + dt A W) dl = -A J (v_e - v_0) + dt K r_0.
+  // The explicit part and the correction together are the force that acts over the step; it is
+  // what contact_force reports.
+  void implicit_correction(double dt, const std::array<double, kMaxDofs>& v0) {
+    const int nv = 6 + mb->getNumDofs();
+    const btScalar* v = mb->getVelocityVector();
+    int m = 0;
+    RowMat D = RowMat::Zero(kMaxRows, kMaxRows), K = RowMat::Zero(kMaxRows, kMaxRows);
+    const auto zero_row = [&](int i) { std::fill(row_j[i].begin(), row_j[i].begin() + nv, 0.0); };
+    // Pistons: f = pressure force - preload - spring_k x - damping xdot + hard stop (core/laws.cpp
+    // piston_force), along the prismatic joint. Slopes from the law's terms [N*s/m], [N/m].
+    const Piston& pp = s().piston;
+    for (int i = 0; i < kLegs; ++i) {
+      const int link = rod0 + i;
+      const double x = mb->getJointPos(link), xd = mb->getJointVel(link);
+      zero_row(m);
+      row_j[m][6 + mb->getLink(link).m_dofOffset] = 1.0;
+      row_sphere[m] = -1;
+      double d = -pp.damping, k = -pp.spring_k;
+      if (hard_stop_force(x, xd, pp) != 0.0) {  // in a stop and pushing (the stop only pushes)
+        d -= pp.stop_damping;
+        k -= pp.stop_stiffness;
+      }
+      D(m, m) = d;
+      K(m, m) = k;
+      ++m;
+    }
+    const Friction& fr = s().contact.friction;
+    const bool regularized = fr.law == "regularized";
+    for (int k = 0; k < kLegs; ++k) {
+      const FootContact& f = foot[k];
+      if (!f.active) continue;
+      // Normal row along the ground normal: r = v.n = -depth rate, y = -depth, so
+      // D = -df/d(depth rate), K = -df/d(depth); one-sided differences of the law itself
+      // (exact where it is linear in the rate, eq. 3), zero where the law clamps f at 0.
+      const double rate = -f.v.dot(f.normal);
+      const double f0 = normal_law(f.depth, rate);
+      int normal_row = -1;
+      if (f0 > 0.0) {
+        normal_row = m;
+        const double hr = 1e-6;                         // [m/s]
+        const double hx = 1e-6 * std::max(f.depth, 1e-6);  // [m]
+        zero_row(m);
+        mb->fillContactJacobianMultiDof(rod0 + k, bt(f.point), bt(f.normal), row_j[m].data(), scratch_r, scratch_v,
+                                        scratch_m);
+        row_sphere[m] = k;
+        row_dir[m] = f.normal;
+        D(m, m) = std::min(0.0, -(normal_law(f.depth, rate + hr) - f0) / hr);
+        K(m, m) = std::min(0.0, -(normal_law(f.depth + hx, rate) - f0) / hx);
+        ++m;
+      }
+      // Regularized friction (core/laws.cpp regularized_friction): the 2 x 2 slope of the
+      // tangential force in the slip velocity, by differences of the law at the same normal force
+      // [N*s/m]. Below v_s (the viscous branch) it is a damper in both directions; above, a damper
+      // of mu F_n / |v| across the slip and a negative slope along it where mu falls to mu_d. Only
+      // the dissipative part is implicit: the symmetric slope with its positive eigenvalues
+      // (energy sources) set to 0.
+      if (!regularized || f.fn <= 0.0) continue;
+      const Eigen::Vector3d vt = f.v - f.v.dot(f.normal) * f.normal;
+      Eigen::Vector3d e1 = f.normal.cross(Eigen::Vector3d::UnitX());
+      if (e1.norm() < 0.5) e1 = f.normal.cross(Eigen::Vector3d::UnitY());
+      e1.normalize();
+      const Eigen::Vector3d e2 = f.normal.cross(e1);
+      const Eigen::Vector3d ft0 = regularized_friction(vt, f.fn, f.ramp, fr);
+      const double h = 1e-6 * fr.v_s;  // [m/s]
+      const Eigen::Vector3d g1 = (regularized_friction(vt + h * e1, f.fn, f.ramp, fr) - ft0) / h;
+      const Eigen::Vector3d g2 = (regularized_friction(vt + h * e2, f.fn, f.ramp, fr) - ft0) / h;
+      for (int a = 0; a < 2; ++a) {
+        const Eigen::Vector3d& e = a == 0 ? e1 : e2;
+        zero_row(m + a);
+        mb->fillContactJacobianMultiDof(rod0 + k, bt(f.point), bt(e), row_j[m + a].data(), scratch_r, scratch_v,
+                                        scratch_m);
+        row_sphere[m + a] = k;
+        row_dir[m + a] = e;
+      }
+      Eigen::Matrix2d G;
+      G << e1.dot(g1), e1.dot(g2), e2.dot(g1), e2.dot(g2);
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig2(0.5 * (G + G.transpose()));
+      const Eigen::Vector2d lambda = eig2.eigenvalues().cwiseMin(0.0);
+      D.block<2, 2>(m, m) = eig2.eigenvectors() * lambda.asDiagonal() * eig2.eigenvectors().transpose();
+      // The friction force is proportional to the normal force (f_t = mu(v) f_n ...), so it follows
+      // the normal row's implicit change: d f_t / d(normal row) = (f_t / f_n) d f_n / d(normal row).
+      if (normal_row >= 0)
+        for (int a = 0; a < 2; ++a) {
+          const double ratio = (a == 0 ? e1 : e2).dot(ft0) / f.fn;
+          D(m + a, normal_row) = ratio * D(normal_row, normal_row);
+          K(m + a, normal_row) = ratio * K(normal_row, normal_row);
+        }
+      m += 2;
+    }
+    if (m == 0) return;
+    RowMat W(m, m);
+    RowVec u_e(m), r0(m);
+    for (int i = 0; i < m; ++i) {
+      mb->calcAccelerationDeltasMultiDof(row_j[i].data(), row_y[i].data(), scratch_r, scratch_v);
+      double ue = 0, r = 0;
+      for (int q = 0; q < nv; ++q) {
+        ue += row_j[i][q] * (v[q] - v0[q]);
+        r += row_j[i][q] * v0[q];
+      }
+      u_e(i) = ue;
+      r0(i) = r;
+    }
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) {
+        double w = 0;
+        for (int q = 0; q < nv; ++q) w += row_j[i][q] * row_y[j][q];
+        W(i, j) = w;
+      }
+    const RowMat A = -(D.topLeftCorner(m, m) + dt * K.topLeftCorner(m, m));
+    const RowMat S = RowMat::Identity(m, m) + dt * A * W;
+    const RowVec rhs = -A * u_e + dt * K.topLeftCorner(m, m) * r0;
+    const RowVec dl = S.partialPivLu().solve(rhs);
+    std::array<double, kMaxDofs> dv{};
+    for (int j = 0; j < m; ++j)
+      for (int q = 0; q < nv; ++q) dv[q] += dt * row_y[j][q] * dl(j);
+    mb->applyDeltaVeeMultiDof(dv.data(), 1.0);
+    for (int j = 0; j < m; ++j) {
+      if (row_sphere[j] < 0) continue;
+      Vec3& F = contact_force[row_sphere[j]];
+      for (int a = 0; a < 3; ++a) F[a] += dl(j) * row_dir[j][a];
+    }
+  }
+
   void integrate() {
     const double dt = s().simulation.dt;
+    const bool implicit = s().simulation.integrator == "linearly_implicit";
+    std::array<double, kMaxDofs> v0{};
+    if (implicit) std::copy(mb->getVelocityVector(), mb->getVelocityVector() + 6 + mb->getNumDofs(), v0.begin());
     mb->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, scratch_r, scratch_v, scratch_m, false, false, false);
+    if (implicit) implicit_correction(dt, v0);
     mb->stepPositionsMultiDof(dt);
     mb->clearForcesAndTorques();
     const Extensions& x = s().extensions;
@@ -582,7 +751,12 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
     const btMatrix3x3 R(rs.impl_->mb->getWorldToBaseRot().inverse());
     const double yaw = std::atan2(R[1][0], R[0][0]), cy = std::cos(yaw), sy = std::sin(yaw);
     rs.impl_->integrate();
+    // The contact forces that acted over the step: the explicit ones, plus the linearly implicit
+    // correction (integrate()) when simulation.integrator asks for it; the recorded sample of t_n
+    // reports them too.
     const RobotSim::Impl& m = *rs.impl_;
+    if (record) tr.samples.back().contact_force = m.contact_force;
+    if (strobe) tr.strobe.back().contact_force = m.contact_force;
     for (int leg = 0; leg < kLegs; ++leg) {
       const Vec3& F = m.contact_force[leg];
       const double fx = F[0] * cy + F[1] * sy;  // fore-aft force [N] (core/metrics.cpp fore_aft)

@@ -139,6 +139,27 @@ TEST(ParameterPaths, InvalidValueThroughSetIsRejected) {
               HasSubstr("gait.duty"));
 }
 
+// simulation.integrator (docs/timestep.md, "Integrators"): one of two names, and the linearly
+// implicit one lifts the explicit limits of the modes it treats (stop, foot normal, friction) only.
+TEST(ParameterPaths, IntegratorKeyAndItsStepLimits) {
+  EXPECT_THAT(error_of([] { apply_overrides(Scenario{}, {parse_set_argument("simulation.integrator=rk4")}); }),
+              HasSubstr("simulation.integrator"));
+  EXPECT_THAT(error_of([] { apply_overrides(Scenario{}, {parse_set_argument("simulation.dt=5e-4")}); }),
+              HasSubstr("simulation.dt"));
+  EXPECT_EQ(error_of([] {
+              apply_overrides(Scenario{}, {parse_set_argument("simulation.integrator=linearly_implicit"),
+                                           parse_set_argument("simulation.dt=5e-4")});
+            }),
+            "(no error)");
+  // The stick-slip anchor spring is not treated implicitly: its limit still applies.
+  EXPECT_THAT(error_of([] {
+                apply_overrides(Scenario{}, {parse_set_argument("simulation.integrator=linearly_implicit"),
+                                             parse_set_argument("contact.friction.law=stick_slip"),
+                                             parse_set_argument("simulation.dt=5e-3")});
+              }),
+              HasSubstr("simulation.dt"));
+}
+
 TEST(ParameterPaths, ListCoversEveryLeafWithUnits) {
   const auto& list = parameter_list();
   EXPECT_GT(list.size(), 60u);
