@@ -1,5 +1,5 @@
-// Bullet's btMultiBody defaults that would corrupt this model (../shared/notes/bullet_multibody.md,
-// sec. 4): link damping 0.04 (linear + quadratic, on every link and the base), generalized
+// Bullet's btMultiBody defaults that would corrupt this model (Bullet 3.24's btMultiBody.h
+// constructor defaults): link damping 0.04 (linear + quadratic, on every link and the base), generalized
 // velocities clamped to +-100 (rad/s or m/s), sleeping below 0.05 (m/s)^2 after 2 s. Read back from
 // the btMultiBody, and checked by behaviour: a leg swinging well above 100 rad/s, undamped.
 #include <gtest/gtest.h>
