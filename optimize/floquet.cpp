@@ -105,7 +105,7 @@ FloquetResult floquet_multipliers(const StroboscopicMap& map, const Eigen::Vecto
 
   Eigen::EigenSolver<Eigen::MatrixXd> solver(result.jacobian, /*computeEigenvectors=*/false);
   if (solver.info() != Eigen::Success) throw std::runtime_error("floquet: the eigenvalue iteration did not converge");
-  const Eigen::VectorXcd mu = solver.eigenvalues();
+  const Eigen::VectorXcd& mu = solver.eigenvalues();
   result.multipliers.assign(mu.data(), mu.data() + mu.size());
   std::sort(result.multipliers.begin(), result.multipliers.end(),
             [](const std::complex<double>& a, const std::complex<double>& b) {
