@@ -7,6 +7,7 @@
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "apps/plot.h"
+#include "core/json_io.h"
 #include "doe/doe.h"
 #ifdef SPRAWL_WITH_MPI
 #include "mpi/distributed.h"
@@ -63,14 +64,7 @@ int run_analyze() {
 }
 
 int run_plot() {
-  std::ifstream in(g_plot.results);
-  if (!in) throw InputError(g_plot.results, "", "cannot open the results file");
-  nlohmann::json results;
-  try {
-    results = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(g_plot.results, "", std::string("malformed JSON: ") + e.what());
-  }
+  const nlohmann::json results = load_json_file(g_plot.results, "results file");
   std::string out = g_plot.out;
   if (out.empty()) {
     const auto slash = g_plot.results.rfind('/');

@@ -9,6 +9,7 @@
 
 #include "apps/commands.h"
 #include "core/measured.h"
+#include "core/json_io.h"
 
 namespace sprawl::cli {
 namespace {
@@ -20,15 +21,7 @@ struct ScoreArgs {
 } g_score;
 CLI::App* g_score_cmd = nullptr;
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the file");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, "", std::string("malformed JSON: ") + e.what());
-  }
-}
+nlohmann::json read_json(const std::string& path) { return load_json_file(path, "results file"); }
 
 int run_score() {
   const nlohmann::json results = read_json(g_score.results);

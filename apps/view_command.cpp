@@ -10,6 +10,7 @@
 #include "apps/commands.h"
 #include "apps/view.h"
 #include "core/trajectory_io.h"
+#include "core/json_io.h"
 
 namespace sprawl::cli {
 namespace {
@@ -21,15 +22,7 @@ struct ViewArgs {
 } g_view;
 CLI::App* g_view_cmd = nullptr;
 
-nlohmann::json read_json_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the " + what);
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, "", std::string("malformed JSON: ") + e.what());
-  }
-}
+nlohmann::json read_json_file(const std::string& path, const std::string& what) { return load_json_file(path, what); }
 
 // The run page of trajectory `csv`: the design from `design` if given, else the summary's
 // "scenario", else the shipped design with `fallback_sets`.

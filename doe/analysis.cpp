@@ -8,6 +8,7 @@
 
 #include <boost/math/distributions/fisher_f.hpp>
 
+#include "core/json_io.h"
 #include "doe/linear_model.h"
 #include "doe/spec_reader.h"
 
@@ -449,12 +450,7 @@ ordered_json analyze(const json& results_json, const std::string& speed_response
 
 ordered_json analyze_file(const std::string& results_file, const std::string& speed_response) {
   const spec::Reader in(results_file);
-  json results;
-  try {
-    results = json::parse(in.read_file(results_file, ""));
-  } catch (const json::parse_error& e) {
-    in.fail("", std::string("not valid JSON: ") + e.what());
-  }
+  const json results = parse_json_text(in.read_file(results_file, ""), results_file);  // core/json_io.h
   return analyze_table(in, results, speed_response);
 }
 

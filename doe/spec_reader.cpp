@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_io.h"
 
 namespace sprawl::doe::spec {
 
@@ -18,10 +19,7 @@ std::string item(const std::string& key, std::size_t index) {
   return key + "[" + std::to_string(index) + "]";
 }
 
-std::string shown(const json& value) {
-  std::string s = value.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
-}
+std::string shown(const json& value) { return excerpt(value, 80); }  // bounded: never dumps all of a deep value
 
 void Reader::fail(const std::string& key, const std::string& message) const {
   throw InputError(file_, key, message);
@@ -91,11 +89,13 @@ std::string Reader::resolve(const std::string& path) const {
 }
 
 std::string Reader::read_file(const std::string& path, const std::string& key) const {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(key, "cannot read file '" + path + "'");
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
+  // core/json_io.h: refuses a directory, an unreadable or oversized file, naming it.
+  try {
+    return read_input_file(path);
+  } catch (const InputError& e) {
+    if (key.empty()) throw;
+    fail(key, e.what());  // e.g. "base.design": "study/../x.json: cannot read the file: it is a directory, ..."
+  }
 }
 
 }  // namespace sprawl::doe::spec

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/json_io.h"
 #include "doe/seed.h"
 #include "doe/spec_reader.h"
 #include "doe/study_design.h"
@@ -307,12 +308,7 @@ Study parse_study(const json& spec, const std::string& file, const PathValidator
 Study load_study(const std::string& file, const PathValidator& validate) {
   const spec::Reader in(file);
   const std::string text = in.read_file(file, "");
-  json spec;
-  try {
-    spec = json::parse(text);
-  } catch (const json::parse_error& e) {
-    in.fail("", std::string("not valid JSON: ") + e.what());
-  }
+  const json spec = parse_json_text(text, file);  // depth, number range, UTF-8 (core/json_io.h)
   return parse_study(spec, file, validate);
 }
 
