@@ -10,6 +10,7 @@
 #include "apps/stability.h"
 #include "core/metrics.h"
 #include "core/robot_model.h"
+#include "core/scenario_io.h"
 #include "doe/doe.h"
 
 namespace sprawl::api {
@@ -46,7 +47,8 @@ Scenario resolve_design_json(const Json& design, const std::string& name, const 
 }
 
 Overrides simulate_overrides(Overrides sets, double duration, bool stability) {
-  if (duration > 0) sets.emplace_back("simulation.duration", duration);
+  // 0 = not given. Anything else (negative, nan, inf) goes to the reader, which names it.
+  if (duration != 0) sets.emplace_back("simulation.duration", duration);
   if (stability) sets.emplace_back("simulation.stability", true);
   return sets;
 }
@@ -75,7 +77,21 @@ nlohmann::ordered_json step_response(Scenario s, const std::string& source, cons
                                      StepResponseRun* series) {
   if (o.leg < 0 || o.leg >= kLegs)
     throw InputError("--leg", "--leg", "got " + std::to_string(o.leg) + ", expected 0..5 (L1 R1 L2 R2 L3 R3)");
-  if (!(o.duration > 0)) throw InputError("--duration", "--duration", "expected a positive number [s]");
+  if (!(o.duration > 0) || !std::isfinite(o.duration))
+    throw InputError("--duration", "--duration", "got " + std::to_string(o.duration) + ", expected a positive finite number [s]");
+  if (!(std::fabs(o.deflection_deg) <= 90.0))
+    throw InputError("--deflection-deg", "--deflection-deg",
+                     "got " + std::to_string(o.deflection_deg) + ", expected a finite angle in [-90, 90] deg");
+  if (!(o.duration / s.simulation.dt <= kMaxRunSteps))
+    throw InputError("--duration", "--duration",
+                     "got " + std::to_string(o.duration) + " s: " + std::to_string(o.duration / s.simulation.dt) +
+                         " steps at simulation.dt, expected at most " + std::to_string(kMaxRunSteps) +
+                         " (docs/input_limits.md)");
+  if (!(o.duration / 1e-4 * 2 * sizeof(double) <= kMaxRecordBytes))  // t and q every 1e-4 s
+    throw InputError("--duration", "--duration",
+                     "got " + std::to_string(o.duration) + " s: the recording would need " +
+                         std::to_string(o.duration / 1e-4 * 2 * sizeof(double) / (1 << 30)) +
+                         " GiB, expected at most 4 GiB (docs/input_limits.md)");
   if (!o.gravity) s.environment.gravity = 0.0;
   const RobotModel model = compile_model(s);
   const double q0 = o.deflection_deg * M_PI / 180.0;

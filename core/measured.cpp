@@ -6,6 +6,8 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/json_io.h"
+#include "core/metrics.h"
 #include "core/scenario_io.h"
 
 namespace sprawl {
@@ -21,8 +23,16 @@ void only_keys(const nlohmann::json& j, const std::string& file, const std::stri
 
 double number(const nlohmann::json& j, const std::string& file, const std::string& key) {
   if (!j.is_number() || !std::isfinite(j.get<double>()))
-    throw InputError(file, key, "got " + j.dump() + ", expected a finite number");
+    throw InputError(file, key, "got " + excerpt(j) + ", expected a finite number");
   return j.get<double>();
+}
+
+std::string optional_string(const nlohmann::json& j, const char* key, const std::string& file, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end()) return "";
+  if (!it->is_string())
+    throw InputError(file, where.empty() ? key : where + "." + key, "got " + excerpt(*it) + ", expected a string");
+  return it->get<std::string>();
 }
 
 }  // namespace
@@ -34,22 +44,17 @@ const Experiment* MeasuredData::find(const std::string& id) const {
 }
 
 MeasuredData load_measured(const std::string& path, const std::vector<std::string>& known_metrics) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the measured-data file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, "", std::string("malformed JSON: ") + e.what());
-  }
+  const nlohmann::json j = load_json_file(path, "measured-data file");
   only_keys(j, path, "", {"name", "source", "sigma_note", "experiments"});
   MeasuredData d;
-  d.name = j.value("name", "");
-  d.source = j.value("source", "");
+  d.name = optional_string(j, "name", path, "");
+  d.source = optional_string(j, "source", path, "");
+  optional_string(j, "sigma_note", path, "");
   if (!j.contains("experiments") || !j["experiments"].is_array() || j["experiments"].empty())
     throw InputError(path, "experiments", "expected a non-empty list of experiments");
-  for (std::size_t i = 0; i < j["experiments"].size(); ++i) {
-    const nlohmann::json& ej = j["experiments"][i];
+  const nlohmann::json& list = j["experiments"];
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const nlohmann::json& ej = list[i];
     const std::string where = "experiments[" + std::to_string(i) + "]";
     only_keys(ej, path, where, {"id", "conditions", "observations", "series", "note"});
     Experiment e;
@@ -63,14 +68,19 @@ MeasuredData load_measured(const std::string& path, const std::vector<std::strin
       check_parameter_path(it.key(), path + " " + where + ".conditions");
       e.conditions.emplace_back(it.key(), *it);
     }
+    optional_string(ej, "note", path, where);
     if (!ej.contains("observations") || !ej["observations"].is_object() || ej["observations"].empty())
       throw InputError(path, where + ".observations", "expected an object of observations");
-    for (auto it = ej["observations"].begin(); it != ej["observations"].end(); ++it) {
+    const nlohmann::json& observations = ej["observations"];
+    for (auto it = observations.begin(); it != observations.end(); ++it) {
       const std::string key = where + ".observations." + it.key();
-      if (!known_metrics.empty() &&
-          std::find(known_metrics.begin(), known_metrics.end(), it.key()) == known_metrics.end())
+      // Checked here, before any simulation: an unknown name would count as a failed metric
+      // (z = 100) in every cost. Empty `known_metrics`: the run-summary metrics.
+      if (known_metrics.empty()) check_metric_name(it.key(), path, where + ".observations");
+      else if (std::find(known_metrics.begin(), known_metrics.end(), it.key()) == known_metrics.end())
         throw InputError(path, key, "unknown metric (see the keys of `sprawl simulate`'s summary)");
       only_keys(*it, path, key, {"value", "sigma", "note"});
+      optional_string(*it, "note", path, key);
       Observation o;
       o.name = it.key();
       o.value = number(it->value("value", nlohmann::json()), path, key + ".value");

@@ -1,5 +1,8 @@
 #include "core/metrics.h"
 
+#include "core/error.h"
+#include "core/json_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -483,6 +486,44 @@ nlohmann::ordered_json step_response_to_json(const StepResponse& r) {
   j["units"] = {{"t_max_overshoot", "s"}, {"overshoot_ratio", "-"}, {"log_decrement", "-"},
                 {"settling_time", "s"},   {"initial", "unit of q"},  {"peaks", "-"}};
   return j;
+}
+
+const std::vector<std::string>& summary_metric_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    const nlohmann::ordered_json j = metrics_to_json(Metrics{});
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key() != "units") out.push_back(it.key());
+    for (const char* k : {"steps", "dt", "duration", "wall_time_s", "floquet_max", "floquet_multipliers",
+                          "floquet_fixed_point_residual", "disturbance_trials", "disturbance_survived",
+                          "disturbance_recovery_strides"})
+      if (std::find(out.begin(), out.end(), k) == out.end()) out.push_back(k);
+    return out;
+  }();
+  return names;
+}
+
+void check_metric_name(const std::string& name, const std::string& file, const std::string& key) {
+  const auto& names = summary_metric_names();
+  if (std::find(names.begin(), names.end(), name) != names.end()) return;
+  // The three nearest by a bounded edit distance (names are short; `name` is cut to 64).
+  const std::string a = name.substr(0, 64);
+  std::vector<std::pair<std::size_t, std::string>> scored;
+  for (const std::string& b : names) {
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      cur[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j)
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      std::swap(prev, cur);
+    }
+    scored.emplace_back(prev[b.size()], b);
+  }
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::string near;
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, scored.size()); ++i) near += " " + scored[i].second;
+  throw InputError(file, key, "got \"" + excerpt_text(name) + "\", expected the name of a run-summary metric; nearest:" + near);
 }
 
 }  // namespace sprawl

@@ -117,6 +117,15 @@ Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt);
 // "units": {key: unit} for every numeric key.
 nlohmann::ordered_json metrics_to_json(const Metrics& m);
 
+// Every key a run summary of `sprawl simulate` can hold (metrics_to_json, the run's steps, dt,
+// duration, wall_time_s, and the stability keys of --stability): the names a study response,
+// a measured observation or an optimizer objective may use. Checked before the first run.
+const std::vector<std::string>& summary_metric_names();
+
+// Throws InputError(file, key, ...) if `name` is not in summary_metric_names(); the message
+// lists the nearest names.
+void check_metric_name(const std::string& name, const std::string& file, const std::string& key);
+
 // ---- Leg step response (paper, "Leg stiffness": "the maximum overshoot occurs at 55 ms, which is
 // the nominal duration of swing phase") ----------------------------------------------------------
 // q(t) released at t[0] from q[0] != 0 at rest, settling to 0. Half-period peaks are the extrema of

@@ -1,6 +1,8 @@
 #include "core/scenario_io.h"
 
+#include "core/json_io.h"
 #include "core/stability_limits.h"
+#include "core/trajectory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -40,7 +42,7 @@ class Reader {
       : j_(j), source_(std::move(source)), prefix_(std::move(prefix)) {
     if (!j_.is_object())
       throw InputError(source_, prefix_.empty() ? "(top level)" : prefix_,
-                       "got " + j_.dump() + ", expected a JSON object");
+                       "got " + excerpt(j_) + ", expected a JSON object");
   }
   ~Reader() = default;
 
@@ -91,7 +93,7 @@ class Reader {
     for (auto it = j_.begin(); it != j_.end(); ++it) {
       if (std::find(seen_.begin(), seen_.end(), it.key()) == seen_.end()) {
         const std::string path = join(prefix_, it.key());
-        throw InputError(source_, path, "unknown key" + suggestion(path));
+        throw InputError(source_, excerpt_text(path, kMaxKeyShown), "unknown key" + suggestion(path));
       }
     }
   }
@@ -104,7 +106,7 @@ class Reader {
     return it == j_.end() ? nullptr : &*it;
   }
   [[noreturn]] void fail(const char* key, const Json& v, const std::string& expected) const {
-    throw InputError(source_, join(prefix_, key), "got " + v.dump() + ", expected " + expected);
+    throw InputError(source_, join(prefix_, key), "got " + excerpt(v) + ", expected " + expected);
   }
   const Json& j_;
   std::string source_, prefix_;
@@ -154,7 +156,12 @@ class Lister {
   std::string prefix_;
 };
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
+// Keys longer than this are compared by their first kMaxKeyCompared characters only (the
+// distance is quadratic) and shown cut to kMaxKeyShown (docs/input_limits.md).
+constexpr std::size_t kMaxKeyCompared = 128;
+
+std::size_t edit_distance(const std::string& a_in, const std::string& b) {
+  const std::string a = a_in.substr(0, kMaxKeyCompared);
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
   for (std::size_t i = 1; i <= a.size(); ++i) {
@@ -229,17 +236,7 @@ Json scenario_to_json(const Scenario& s) {
   return j;
 }
 
-Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the design file");
-  Json j;
-  try {
-    j = Json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, "", std::string("malformed JSON: ") + e.what());
-  }
-  return scenario_from_json(j, path);
-}
+Scenario load_scenario(const std::string& path) { return scenario_from_json(load_json_file(path, "design file"), path); }
 
 void save_scenario(const Scenario& s, const std::string& path) {
   std::ofstream out(path);
@@ -266,22 +263,33 @@ const ParamInfo* find_parameter(const std::string& path) {
 
 void check_parameter_path(const std::string& path, const std::string& source) {
   if (find_parameter(path)) return;
-  throw InputError(source, path, "unknown parameter path" + Reader::suggestion(path));
+  throw InputError(source, excerpt_text(path, kMaxKeyShown), "unknown parameter path" + Reader::suggestion(path));
 }
 
-Json parse_set_value(const std::string& text) {
+Json parse_set_value(const std::string& text, const std::string& key) {
+  std::size_t bad = 0;
+  if (!valid_utf8(text, &bad))
+    throw InputError("--set", key,
+                     "got \"" + excerpt_text(text) + "\", expected valid UTF-8 (invalid byte at offset " +
+                         std::to_string(bad) + ")");
+  Json v;
   try {
-    return Json::parse(text);
+    v = Json::parse(text);
   } catch (const nlohmann::json::parse_error&) {
-    return Json(text);
+    return Json(text);  // a bare word: a string
+  } catch (const nlohmann::json::exception&) {
+    // number overflow and the like: parse_json_text gives the message.
   }
+  return parse_json_text(text, "--set", key);  // depth, number range: as in any file
 }
 
 std::pair<std::string, Json> parse_set_argument(const std::string& arg) {
   const auto eq = arg.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw InputError("--set", arg, "expected PATH=VALUE, e.g. hip.stiffness=0.094");
-  return {arg.substr(0, eq), parse_set_value(arg.substr(eq + 1))};
+    throw InputError("--set", excerpt_text(arg, kMaxKeyShown), "expected PATH=VALUE, e.g. hip.stiffness=0.094");
+  const std::string path = arg.substr(0, eq);
+  if (!valid_utf8(path)) throw InputError("--set", excerpt_text(path, kMaxKeyShown), "expected a parameter path in valid UTF-8");
+  return {path, parse_set_value(arg.substr(eq + 1), path)};
 }
 
 Scenario apply_overrides(const Scenario& s, const std::vector<std::pair<std::string, Json>>& sets,
@@ -293,6 +301,29 @@ Scenario apply_overrides(const Scenario& s, const std::vector<std::pair<std::str
     set_at(j, path, value);
   }
   return scenario_from_json(j, source);
+}
+
+void check_run_size(const Scenario& s, const std::string& source) {
+  const Simulation& sim = s.simulation;
+  const double steps = sim.duration / sim.dt;
+  if (!(steps <= kMaxRunSteps)) {
+    std::ostringstream m;
+    m << "got " << sim.duration << " s at simulation.dt = " << sim.dt << " s: " << steps
+      << " steps, expected at most " << kMaxRunSteps << " (docs/input_limits.md)";
+    throw InputError(source, "simulation.duration", m.str());
+  }
+  const double samples = sim.duration * std::min(sim.record_rate, 1.0 / sim.dt) + 2.0;
+  const double strobes = sim.duration / s.gait.stride_period + 2.0;
+  const double bytes = (samples + strobes) * static_cast<double>(sizeof(Sample));
+  if (!(bytes <= kMaxRecordBytes)) {
+    const bool by_strobe = strobes > samples;
+    std::ostringstream m;
+    m << "the recording would need " << bytes / (1024.0 * 1024 * 1024) << " GiB (" << samples
+      << " samples at simulation.record_rate, " << strobes << " stride samples at gait.stride_period = "
+      << s.gait.stride_period << " s), expected at most " << kMaxRecordBytes / (1024.0 * 1024 * 1024)
+      << " GiB (docs/input_limits.md)";
+    throw InputError(source, by_strobe ? "gait.stride_period" : "simulation.duration", m.str());
+  }
 }
 
 void validate_scenario(const Scenario& s, const std::string& source) {
@@ -320,6 +351,7 @@ void validate_scenario(const Scenario& s, const std::string& source) {
                          " kg*m^2 of legs.mass at legs.com_distance plus piston.moving_mass at legs.length");
   if (l.com_distance > l.length)
     throw InputError(source, "legs.com_distance", "expected at most legs.length");
+  check_run_size(s, source);
   const Simulation& sim = s.simulation;
   const double needed = sim.transient + 2.0 * s.gait.stride_period;
   if (sim.duration < needed)

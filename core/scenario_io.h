@@ -42,8 +42,9 @@ const ParamInfo* find_parameter(const std::string& path);
 void check_parameter_path(const std::string& path, const std::string& source = "--set");
 
 // Parses the text after '=' of a --set: JSON if it parses (numbers, true/false, "strings"),
-// otherwise the bare text as a string.
-Json parse_set_value(const std::string& text);
+// otherwise the bare text as a string. Invalid UTF-8, nesting deeper than kMaxJsonDepth and
+// numbers beyond a double are an InputError naming "--set" and `key` (core/json_io.h).
+Json parse_set_value(const std::string& text, const std::string& key = "");
 
 // Applies path=value overrides in order. `source` names where they came from in messages.
 Scenario apply_overrides(const Scenario& s, const std::vector<std::pair<std::string, Json>>& sets,
@@ -51,6 +52,15 @@ Scenario apply_overrides(const Scenario& s, const std::vector<std::pair<std::str
 
 // Parses "PATH=VALUE". Throws InputError without '='.
 std::pair<std::string, Json> parse_set_argument(const std::string& arg);
+
+// Run size (docs/input_limits.md): a run integrates duration / dt steps and records
+// duration * record_rate trajectory samples plus duration / stride_period strobe samples. More
+// than kMaxRunSteps steps, or a recording beyond kMaxRecordBytes, is refused before the run
+// with the number it would need (not a std::bad_alloc after a long wait, nor an overflowed
+// step count that ends the run at once).
+inline constexpr double kMaxRunSteps = 1e9;
+inline constexpr double kMaxRecordBytes = 4.0 * 1024 * 1024 * 1024;  // 4 GiB
+void check_run_size(const Scenario& s, const std::string& source);
 
 // Cross-field checks the per-field ranges cannot express (mu_d <= mu_s, leg inertia larger than
 // its point masses, duration long enough to analyse). Throws InputError.

@@ -1,11 +1,17 @@
 #include "core/trajectory_io.h"
 
+#include <cctype>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <type_traits>
 #include <istream>
 #include <ostream>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_io.h"
 
 namespace sprawl {
 namespace {
@@ -91,7 +97,8 @@ Trajectory read_trajectory_csv(std::istream& in, const std::string& source) {
     std::size_t i = 0;
     while (std::getline(header, name, ',')) {
       if (i >= cols.size() || cols[i].name != name)
-        throw InputError(source, "header", "unexpected column '" + name + "' at position " + std::to_string(i));
+        throw InputError(source, "header", "unexpected column '" + excerpt_text(name) + "' at position " + std::to_string(i) +
+                                               (i < cols.size() ? ", expected '" + cols[i].name + "'" : ""));
       ++i;
     }
     if (i != cols.size()) throw InputError(source, "header", "expected " + std::to_string(cols.size()) + " columns");
@@ -106,12 +113,25 @@ Trajectory read_trajectory_csv(std::istream& in, const std::string& source) {
     for_each_column(s, [&](const std::string& name, const char*, auto& v) {
       if (!std::getline(ls, cell, ','))
         throw InputError(source, "row " + std::to_string(row), "missing column " + name);
-      try {
-        v = static_cast<std::remove_reference_t<decltype(v)>>(std::stod(cell));
-      } catch (const std::exception&) {
-        throw InputError(source, "row " + std::to_string(row), "column " + name + ": not a number: " + cell);
-      }
+      // The whole cell is the number ("0.12abc" is not), an int column an integer that fits.
+      using T = std::remove_reference_t<decltype(v)>;
+      if (!cell.empty() && cell.back() == '\r') cell.pop_back();
+      const char* begin = cell.c_str();
+      char* end = nullptr;
+      errno = 0;
+      const double d = std::strtod(begin, &end);
+      const bool whole = !cell.empty() && end == begin + cell.size() && !std::isspace(static_cast<unsigned char>(cell[0]));
+      const bool fits = std::is_floating_point_v<T> ? errno != ERANGE || std::fabs(d) < 1.0
+                                                   : (d == std::floor(d) && std::fabs(d) <= 2147483647.0);
+      if (!whole || !fits)
+        throw InputError(source, "row " + std::to_string(row) + ", column " + name,
+                         "got '" + excerpt_text(cell) + "', expected " + (std::is_floating_point_v<T> ? "a number" : "an integer"));
+      v = static_cast<T>(d);
     });
+    if (std::getline(ls, cell, ','))
+      throw InputError(source, "row " + std::to_string(row),
+                       "got more than the " + std::to_string(cols.size()) + " columns of the header (extra cell '" +
+                           excerpt_text(cell) + "')");
     tr.samples.push_back(s);
   }
   if (!tr.samples.empty()) tr.end_time = tr.samples.back().t;

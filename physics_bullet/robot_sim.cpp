@@ -21,6 +21,7 @@
 #include <Eigen/Geometry>
 
 #include "core/laws.h"
+#include "core/scenario_io.h"
 
 namespace sprawl {
 namespace {
@@ -527,6 +528,7 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
   tr.stride_period = s.gait.stride_period;
   tr.duty = s.gait.duty;
   tr.body_weight = model.total_mass * s.environment.gravity;
+  check_run_size(s, "simulation");  // also for scenarios built in code: no lround overflow, no bad_alloc
   const long total_steps = std::lround(sim.duration / sim.dt);
   const double half = 0.5 * sim.dt;
   const double flip = sim.flip_deg * kDeg;
