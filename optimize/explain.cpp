@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -71,11 +72,32 @@ class Evaluator {
       auto it = cache_.find(k);
       if (it != cache_.end()) return it->second;
     }
-    nlohmann::json s = run_(all);
+    // A point the model refuses (the dt stability check, a run-size limit: an InputError) is a
+    // failed evaluation with its reason, as in `sprawl optimize`: its metrics are missing, so it
+    // costs kMissingZ per observation. Nothing is thrown out of here into NLopt's C frames or
+    // out of a worker thread.
+    nlohmann::json s;
+    bool refused = false;
+    try {
+      s = run_(all);
+    } catch (const InputError& refusal) {
+      s = {{"status", "refused"}, {"failure_reason", refusal.what()}};
+      refused = true;
+    }
     std::lock_guard<std::mutex> lock(mu_);
     ++runs_;
+    if (refused) {
+      ++refused_;
+      if (first_refusal_.empty()) first_refusal_ = s["failure_reason"].get<std::string>();
+    }
     cache_.emplace(k, s);
     return s;
+  }
+
+  // Points the model refused, and the reason of the first.
+  std::pair<long, std::string> refusals() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return {refused_, first_refusal_};
   }
 
   double cost(const Sets& sets, const std::vector<std::size_t>& experiments) {
@@ -97,6 +119,8 @@ class Evaluator {
   std::mutex mu_;
   std::map<std::string, nlohmann::json> cache_;
   long runs_ = 0;
+  long refused_ = 0;
+  std::string first_refusal_;
 };
 
 struct FitResult {
@@ -112,10 +136,11 @@ struct Objective {
   int evaluations = 0;
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_u;
+  nlopt_opt opt = nullptr;            // set while NLopt runs: objective() stops it on a failure
+  std::exception_ptr failure;         // an internal failure inside NLopt, rethrown after it returns
 };
 
-double objective(unsigned n, const double* x, double*, void* data) {
-  auto* o = static_cast<Objective*>(data);
+double evaluate(Objective* o, unsigned n, const double* x) {
   std::vector<double> u(x, x + n);
   const double c = o->ev->cost(o->model->sets(u), *o->experiments);
   ++o->evaluations;
@@ -124,6 +149,19 @@ double objective(unsigned n, const double* x, double*, void* data) {
     o->best_u = u;
   }
   return c;
+}
+
+// NLopt's callback: no exception may unwind through its C frames. An internal failure is kept,
+// the search stopped, and the exception rethrown once nlopt_optimize has returned.
+double objective(unsigned n, const double* x, double*, void* data) {
+  auto* o = static_cast<Objective*>(data);
+  try {
+    return evaluate(o, n, x);
+  } catch (...) {
+    if (!o->failure) o->failure = std::current_exception();
+    if (o->opt) nlopt_force_stop(o->opt);
+    return std::numeric_limits<double>::infinity();
+  }
 }
 
 // Local least squares in the unit box from u0: golden section on [u0 - step, u0 + step] for one
@@ -142,7 +180,7 @@ FitResult fit(Evaluator& ev, const Model& m, std::vector<double> u0, const std::
     return r;
   }
   o.best_u = u0;
-  o.best = objective(n, u0.data(), nullptr, &o);
+  o.best = evaluate(&o, n, u0.data());
   if (n == 1 && max_evaluations > 2) {
     // One parameter: golden-section search on [u0 - step, u0 + step] (clipped to the box), the
     // bracket the coarse scan leaves around its best point. Robust where the cost is not smooth
@@ -150,20 +188,20 @@ FitResult fit(Evaluator& ev, const Model& m, std::vector<double> u0, const std::
     constexpr double kInvPhi = 0.6180339887498949;
     double a = std::max(0.0, u0[0] - step), b = std::min(1.0, u0[0] + step);
     double x1 = b - kInvPhi * (b - a), x2 = a + kInvPhi * (b - a);
-    double f1 = objective(1, &x1, nullptr, &o), f2 = objective(1, &x2, nullptr, &o);
+    double f1 = evaluate(&o, 1, &x1), f2 = evaluate(&o, 1, &x2);
     while (o.evaluations < max_evaluations && b - a > 1e-4) {
       if (f1 <= f2) {
         b = x2;
         x2 = x1;
         f2 = f1;
         x1 = b - kInvPhi * (b - a);
-        f1 = objective(1, &x1, nullptr, &o);
+        f1 = evaluate(&o, 1, &x1);
       } else {
         a = x1;
         x1 = x2;
         f1 = f2;
         x2 = a + kInvPhi * (b - a);
-        f2 = objective(1, &x2, nullptr, &o);
+        f2 = evaluate(&o, 1, &x2);
       }
     }
   } else if (max_evaluations > 1) {
@@ -178,7 +216,10 @@ FitResult fit(Evaluator& ev, const Model& m, std::vector<double> u0, const std::
     nlopt_set_xtol_abs1(opt.get(), 2e-3);
     std::vector<double> x = u0;
     double f = 0;
+    o.opt = opt.get();
     nlopt_optimize(opt.get(), x.data(), &f);  // the best point seen is kept whatever it returns
+    o.opt = nullptr;
+    if (o.failure) std::rethrow_exception(o.failure);
   }
   r.u = o.best_u;
   r.cost = o.best;
@@ -394,9 +435,23 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   if (jobs == 1) {
     worker();
   } else {
+    // No exception leaves a thread (that is std::terminate): the first is kept, the other
+    // workers stop taking candidates, and it is rethrown here after the join.
+    std::mutex failure_mu;
+    std::exception_ptr failure;
+    auto guarded = [&] {
+      try {
+        worker();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mu);
+        if (!failure) failure = std::current_exception();
+        next.store(candidates.size());
+      }
+    };
     std::vector<std::thread> pool;
-    for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(guarded);
     for (auto& t : pool) t.join();
+    if (failure) std::rethrow_exception(failure);
   }
 
   // 4. The cause.
@@ -515,6 +570,9 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                     {"train_cost_before", baseline.full.cost},
                     {"train_cost_after", chosen ? chosen->full.cost : baseline.full.cost}};
   report["runs"] = ev.runs();
+  const auto [refused, first_reason] = ev.refusals();
+  report["refused_runs"] = refused;  // points the model refused: failed evaluations (cost kMissingZ)
+  report["first_refusal"] = refused ? nlohmann::ordered_json(first_reason) : nlohmann::ordered_json(nullptr);
   return report;
 }
 
