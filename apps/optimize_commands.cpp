@@ -10,6 +10,7 @@
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "core/measured.h"
+#include "core/metrics.h"
 #include "optimize/optimizer.h"
 #ifdef SPRAWL_WITH_MPI
 #include "mpi/distributed.h"
@@ -55,6 +56,11 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
       << (have ? std::to_string(best) : "NaN") << "\n";
   }
   d.close();
+  if (!have) {
+    // Nothing to draw (gnuplot would fail on an all-NaN column): say so instead of "gnuplot failed".
+    std::cerr << "sprawl optimize: no feasible point, so no convergence figure (the points are in " << dat << ")\n";
+    return;
+  }
   std::ofstream g(gp);
   g << "set terminal png size 900,560 noenhanced\nset output 'convergence.png'\n"
     << "set title \"" << spec.name << ": " << spec.algorithm << ", " << (spec.maximize ? "maximize " : "minimize ")
@@ -76,6 +82,14 @@ namespace sprawl::api {
 nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOptions& o) {
   using namespace cli;
   const opt::Spec spec = opt::load_spec(spec_file, scenario_path_validator());
+  // Every response name checked before the first run ("misfit" is added with --measured).
+  const auto check_name = [&](const std::string& name, const std::string& key) {
+    if (name == "misfit" && !o.measured.empty()) return;
+    check_metric_name(name, spec_file, key);
+  };
+  check_name(spec.objective, "objective");
+  for (std::size_t i = 0; i < spec.constraints.size(); ++i)
+    check_name(spec.constraints[i].response, "constraints[" + std::to_string(i) + "].response");
   doe::Evaluator evaluate = make_simulation_evaluator(spec.base_design);
   if (!o.measured.empty()) {
     // The evaluator keeps its own copy of the experiment.

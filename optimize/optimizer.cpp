@@ -557,6 +557,12 @@ void run_search(Search& s) {
     nlopt_set_xtol_rel(s.opt, spec.xtol_rel);
     nlopt_set_maxeval(s.opt, s.nlopt_calls_cap);
     nlopt_set_min_objective(s.opt, objective_callback, &s);
+    if (s.engine.has_deadline) {
+      // NLopt's own clock too, checked inside the algorithm between evaluations (the deadline
+      // check in request() only runs when NLopt calls back).
+      const double left = std::chrono::duration<double>(s.engine.deadline - Clock::now()).count();
+      nlopt_set_maxtime(s.opt, std::max(left, 1e-3));
+    }
     if (spec.native_constraints()) {
       std::vector<double> tol;
       for (const auto& c : spec.constraints) tol.push_back(c.tolerance);

@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_io.h"
+#include "core/scenario_io.h"
 
 namespace sprawl::opt {
 
@@ -19,13 +21,14 @@ namespace {
 using nlohmann::json;
 using nlohmann::ordered_json;
 
+// Largest |bound| of a variable: NLopt's derivative-free algorithms scale their steps by the box
+// and overflow on spans near the double range (docs/input_limits.md).
+constexpr double kMaxBound = 1e12;
+
 std::string child(const std::string& key, const std::string& name) { return key.empty() ? name : key + "." + name; }
 std::string item(const std::string& key, std::size_t i) { return key + "[" + std::to_string(i) + "]"; }
 
-std::string shown(const json& value) {
-  std::string s = value.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
-}
+std::string shown(const json& value) { return excerpt(value, 80); }  // bounded: never dumps all of a deep value
 
 // Errors that name the file and the dotted key (core/error.h).
 class Reader {
@@ -86,11 +89,13 @@ class Reader {
     return (std::filesystem::path(file_).parent_path() / p).lexically_normal().string();
   }
   std::string read_file(const std::string& path, const std::string& key) const {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(key, "cannot read file '" + path + "'");
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    return bytes.str();
+    // core/json_io.h: refuses a directory, an unreadable or oversized file, naming it.
+    try {
+      return read_input_file(path);
+    } catch (const InputError& e) {
+      if (key.empty()) throw;
+      fail(key, e.what());  // e.g. "base.design": "study/../x.json: cannot read the file: it is a directory, ..."
+    }
   }
 
  private:
@@ -187,6 +192,21 @@ Variable read_variable(const Reader& in, const json& v, const std::string& key, 
   var.lo = in.number(b[0], item(bkey, 0));
   var.hi = in.number(b[1], item(bkey, 1));
   if (!(var.lo < var.hi)) in.expected(bkey, b, "[lo, hi] with lo < hi");
+  // Bounds inside the parameter's documented range (core/scenario.h): NLopt's COBYLA never
+  // returns on bounds like [-1e308, 1e308] (its steps overflow), and a point outside the range
+  // could only fail.
+  if (const ParamInfo* p = find_parameter(var.path); p && (p->kind == "number" || p->kind == "integer")) {
+    const Range& r = p->range;
+    const auto inside = [&](double x) {
+      return std::isfinite(x) && (r.lo_open ? x > r.lo : x >= r.lo) && (r.hi_open ? x < r.hi : x <= r.hi);
+    };
+    if (!inside(var.lo) || !inside(var.hi))
+      in.expected(bkey, b, "bounds inside the range of " + var.path + ": " + (r.lo_open ? "(" : "[") +
+                               number_text(r.lo) + ", " + number_text(r.hi) + (r.hi_open ? ")" : "]") +
+                               (p->unit.empty() || p->unit == "-" ? "" : " " + p->unit));
+  }
+  if (!std::isfinite(var.hi - var.lo) || std::max(std::fabs(var.lo), std::fabs(var.hi)) > kMaxBound)
+    in.expected(bkey, b, "bounds within +-" + number_text(kMaxBound) + " (docs/input_limits.md)");
   if (v.contains("integer")) var.integer = in.boolean(v["integer"], child(key, "integer"));
   if (var.integer) {
     if (std::ceil(var.lo) > std::floor(var.hi)) in.expected(bkey, b, "bounds that hold at least one integer (integer: true)");
@@ -429,12 +449,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
 Spec load_spec(const std::string& file, const doe::PathValidator& validate) {
   const Reader in(file);
   const std::string text = in.read_file(file, "");
-  json spec;
-  try {
-    spec = json::parse(text);
-  } catch (const json::parse_error& e) {
-    in.fail("", std::string("not valid JSON: ") + e.what());
-  }
+  const json spec = parse_json_text(text, file);  // depth, number range, UTF-8 (core/json_io.h)
   return parse_spec(spec, file, validate);
 }
 
