@@ -125,6 +125,7 @@ void run_study(const std::string& study_file, const nlohmann::json* study_json, 
                int jobs, bool quiet) {
   const doe::Study study = study_json ? doe::parse_study(*study_json, study_file, cli::scenario_path_validator())
                                       : doe::load_study(study_file, cli::scenario_path_validator());
+  cli::check_study_responses(study, study_file);
   const doe::Evaluator evaluate = cli::make_simulation_evaluator(study.base_design);
   doe::RunOptions options;
   options.jobs = jobs;

@@ -38,6 +38,7 @@ int run_doe() {
 #ifdef SPRAWL_WITH_MPI
   if (mpi::size() > 1) {  // rank 0 journals and writes; the other ranks only compute
     const doe::Study study = doe::load_study(g_doe.study, scenario_path_validator());
+    check_study_responses(study, g_doe.study);
     const doe::Evaluator evaluate = make_simulation_evaluator(study.base_design);
     doe::RunOptions options;
     options.jobs = g_doe.jobs;

@@ -1,11 +1,21 @@
 #include "apps/evaluator.h"
 
 #include "apps/commands.h"
+#include "core/metrics.h"
 #include "core/scenario_io.h"
 #include "apps/stability.h"
 #include "physics_bullet/run.h"
 
 namespace sprawl::cli {
+
+void check_study_responses(const doe::Study& study, const std::string& file) {
+  for (std::size_t i = 0; i < study.responses.size(); ++i) {
+    const std::string& name = study.responses[i].name;
+    // The evaluator reports these two as the run's status, not as responses.
+    if (name == "status" || name == "failure_reason") continue;
+    check_metric_name(name, file, "responses[" + std::to_string(i) + "]");
+  }
+}
 
 doe::Evaluator make_simulation_evaluator(const std::string& base_design) {
   std::string source;

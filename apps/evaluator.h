@@ -5,6 +5,7 @@
 #include <string>
 
 #include "doe/runner.h"
+#include "doe/study.h"
 
 namespace sprawl::cli {
 
@@ -14,6 +15,11 @@ namespace sprawl::cli {
 // simulation.max_wall_s) -> timeout; anything else -> failed;
 // the metrics status leads failure_reason ("nose_dive: ...").
 doe::Evaluator make_simulation_evaluator(const std::string& base_design);
+
+// Every response name of `study` must be a run-summary metric (the evaluator's responses):
+// checked before the first run, so a misspelt response does not fail every run after the work
+// (InputError naming `file` and "responses[i]").
+void check_study_responses(const doe::Study& study, const std::string& file);
 
 // A PathValidator over the scenario's parameter paths (throws InputError with the nearest paths).
 doe::PathValidator scenario_path_validator();

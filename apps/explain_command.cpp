@@ -16,6 +16,7 @@
 #include "core/measured.h"
 #include "optimize/explain.h"
 #include "physics_bullet/run.h"
+#include "core/json_io.h"
 
 namespace sprawl::cli {
 namespace {
@@ -70,6 +71,8 @@ std::vector<opt::FitParam> uncertain_params(const Scenario& s) {
       throw InputError("--calibrate", arg, "LO and HI must be numbers");
     }
     p.log_scale = parts.size() == 3;
+    if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || std::fabs(p.lo) > 1e12 || std::fabs(p.hi) > 1e12)
+      throw InputError("--calibrate", excerpt_text(arg), "expected finite LO and HI within +-1e12 (docs/input_limits.md)");
     if (!(p.lo < p.hi) || (p.log_scale && p.lo <= 0))
       throw InputError("--calibrate", arg, "expected LO < HI (and LO > 0 for :log)");
     p.start = number_at(s, path);
@@ -159,7 +162,7 @@ int run_explain() {
         opt::Sets s;
         for (const auto& c : e.conditions)
           if (c.first != path) s.push_back(c);
-        s.emplace_back(path, nlohmann::json::parse(v));
+        s.emplace_back(path, parse_set_value(v, path));  // a bad value is an InputError, not a parse_error
         st.proposals.push_back(s);
       }
   }

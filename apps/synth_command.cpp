@@ -11,6 +11,8 @@
 
 #include "apps/commands.h"
 #include "physics_bullet/run.h"
+#include "core/json_io.h"
+#include "core/metrics.h"
 
 namespace sprawl::cli {
 namespace {
@@ -30,15 +32,9 @@ double normal_deviate(std::mt19937_64& rng) {
 }
 
 int run_synth() {
-  std::ifstream in(g_synth.experiments);
-  if (!in) throw InputError(g_synth.experiments, "", "cannot open the experiments file");
-  nlohmann::json spec;
-  try {
-    spec = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(g_synth.experiments, "", std::string("malformed JSON: ") + e.what());
-  }
+  const nlohmann::json spec = load_json_file(g_synth.experiments, "experiments file");
   const std::string& f = g_synth.experiments;
+  if (!spec.is_object()) throw InputError(f, "(top level)", "got " + excerpt(spec) + ", expected a JSON object");
   for (auto it = spec.begin(); it != spec.end(); ++it)
     if (it.key() != "experiments" && it.key() != "observables" && it.key() != "simulation" && it.key() != "name")
       throw InputError(f, it.key(), "unknown key (expected experiments, observables, simulation, name)");
@@ -46,6 +42,26 @@ int run_synth() {
     throw InputError(f, "experiments", "expected a non-empty list of {\"id\", \"conditions\"}");
   if (!spec.contains("observables") || !spec["observables"].is_array() || spec["observables"].empty())
     throw InputError(f, "observables", "expected a non-empty list of run-summary metric names");
+  // Every name checked before the first simulation.
+  for (std::size_t i = 0; i < spec["observables"].size(); ++i) {
+    const nlohmann::json& o = spec["observables"][i];
+    const std::string key = "observables[" + std::to_string(i) + "]";
+    if (!o.is_string()) throw InputError(f, key, "got " + excerpt(o) + ", expected a run-summary metric name");
+    check_metric_name(o.get<std::string>(), f, key);
+  }
+  if (spec.contains("name") && !spec["name"].is_string())
+    throw InputError(f, "name", "got " + excerpt(spec["name"]) + ", expected a string");
+  for (std::size_t i = 0; i < spec["experiments"].size(); ++i) {
+    const nlohmann::json& e = spec["experiments"][i];
+    const std::string where = "experiments[" + std::to_string(i) + "]";
+    if (!e.is_object() || !e.contains("id") || !e["id"].is_string())
+      throw InputError(f, where + ".id", "got " + excerpt(e) + ", expected an object with a string id");
+    if (e.contains("conditions") && !e["conditions"].is_object())
+      throw InputError(f, where + ".conditions", "got " + excerpt(e["conditions"]) + ", expected an object of path: value");
+    for (auto it = e.begin(); it != e.end(); ++it)
+      if (it.key() != "id" && it.key() != "conditions" && it.key() != "note")
+        throw InputError(f, where + "." + excerpt_text(it.key(), kMaxKeyShown), "unknown key (expected id, conditions, note)");
+  }
   if (!(g_synth.noise >= 0)) throw InputError("--noise", "--noise", "expected a relative noise >= 0");
 
   std::string source;
@@ -75,10 +91,10 @@ int run_synth() {
     nlohmann::ordered_json obs;
     for (const auto& name_json : spec["observables"]) {
       const std::string name = name_json.get<std::string>();
-      if (!summary.contains(name)) throw InputError(f, "observables", "'" + name + "' is not a run-summary metric");
+      if (!summary.contains(name)) throw InputError(f, "observables", "'" + excerpt_text(name) + "' is not in this run's summary");
       if (!summary[name].is_number())
         throw InputError(f, where, "the truth run gave no value for '" + name + "' (status " +
-                                       summary["status"].get<std::string>() + ")");
+                                       summary.value("status", std::string("?")) + ")");
       const double v = summary[name].get<double>();
       const double sigma = g_synth.noise > 0 ? g_synth.noise * std::abs(v) : 1e-9 * std::max(std::abs(v), 1.0);
       obs[name] = {{"value", v + (g_synth.noise > 0 ? sigma * normal_deviate(rng) : 0.0)},
