@@ -184,6 +184,16 @@ void register_design_commands(CLI::App& app) {
 }
 
 int run_selected(CLI::App& app) {
+  // An output path given as "" is a mistake (it would write into the current folder or to stdout
+  // unasked): refuse it for every subcommand.
+  for (const CLI::App* sub : app.get_subcommands()) {
+    for (const char* name : {"--out", "--trajectory", "--extended"}) {
+      const CLI::Option* opt = sub->get_option_no_throw(name);
+      if (!opt || opt->count() == 0) continue;
+      for (const std::string& r : opt->results())
+        if (r.empty()) throw InputError(name, name, "got an empty path, expected a file or folder name");
+    }
+  }
   if (const int rc = run_doe_commands(); rc >= 0) return rc;
   if (const int rc = run_score_commands(); rc >= 0) return rc;
   if (const int rc = run_optimize_commands(); rc >= 0) return rc;

@@ -17,6 +17,10 @@
 #include <stdexcept>
 #include <utility>
 
+#include <unistd.h>
+#include <cerrno>
+#include <cstring>
+
 #include "core/error.h"
 
 namespace sprawl::plot {
@@ -998,13 +1002,17 @@ void render(const json& results, const std::string& figure, const std::string& o
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
     throw std::runtime_error("gnuplot is not on PATH (install the Debian package gnuplot-nox)");
   std::error_code ec;
-  if (!dir.empty() && !fs::is_directory(dir)) throw std::runtime_error("cannot write '" + out_file + "': no folder '" + dir.string() + "'");
+  // The output folder is the user's choice: a missing or read-only one is bad input (exit 2).
+  if (!dir.empty() && !fs::is_directory(dir))
+    throw InputError(out_file, "--out", "cannot write: no folder '" + dir.string() + "'");
+  if (!dir.empty() && ::access(dir.c_str(), W_OK) != 0)
+    throw InputError(out_file, "--out", "cannot write into the folder '" + dir.string() + "': " + std::strerror(errno));
   const fs::path script = dir / (name + ".gp"), data = dir / (name + ".dat"), log = dir / (name + ".gnuplot.log");
   auto write = [](const fs::path& p, const std::string& text) {
     std::ofstream f(p, std::ios::binary);
     f << text;
     f.close();
-    if (!f) throw std::runtime_error("cannot write '" + p.string() + "'");
+    if (!f) throw InputError(p.string(), "--out", "cannot write the file");
   };
   write(script, fig.script);
   write(data, fig.data);

@@ -25,6 +25,11 @@ JsonlJournal::JsonlJournal(const std::string& path, const JsonlJournalMessages& 
                            const JsonlJournalHooks& hooks, bool quiet)
     : path_(path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0 && (errno == EACCES || errno == EPERM || errno == EROFS || errno == EISDIR || errno == ENOTDIR ||
+                  errno == ENOENT))
+    // The output folder is the user's: read-only, or the journal's name taken by a folder.
+    throw InputError(path, "--out", std::string("cannot create the journal: ") + std::strerror(errno) +
+                                        " (expected a writable output folder)");
   if (fd_ < 0) system_failure("cannot open journal", path);
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     ::close(fd_);
