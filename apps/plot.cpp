@@ -998,15 +998,15 @@ void render(const json& results, const std::string& figure, const std::string& o
   const std::string name = out.filename().string();
   // The script names the output by its file name only and runs in its folder, so the folder can
   // be moved and the script rerun there.
-  const Figure fig = build_figure(results, figure, name, results_file);
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
-    throw std::runtime_error("gnuplot is not on PATH (install the Debian package gnuplot-nox)");
-  std::error_code ec;
   // The output folder is the user's choice: a missing or read-only one is bad input (exit 2).
   if (!dir.empty() && !fs::is_directory(dir))
     throw InputError(out_file, "--out", "cannot write: no folder '" + dir.string() + "'");
   if (!dir.empty() && ::access(dir.c_str(), W_OK) != 0)
     throw InputError(out_file, "--out", "cannot write into the folder '" + dir.string() + "': " + std::strerror(errno));
+  const Figure fig = build_figure(results, figure, name, results_file);
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+    throw std::runtime_error("gnuplot is not on PATH (install the Debian package gnuplot-nox)");
+  std::error_code ec;
   const fs::path script = dir / (name + ".gp"), data = dir / (name + ".dat"), log = dir / (name + ".gnuplot.log");
   auto write = [](const fs::path& p, const std::string& text) {
     std::ofstream f(p, std::ios::binary);

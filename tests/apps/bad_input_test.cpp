@@ -1,0 +1,200 @@
+// The bad-input table of issue 15 (docs/input_limits.md): one row per class of hostile input,
+// each run through the CLI as a user would, with the exit code it must give (2 = bad input, 0 =
+// a result) and a word its message must contain. Never a signal, never exit 1, never a hang
+// (every row runs under `timeout`). Rows use tiny durations so that each takes well under a
+// second (the explain row a little more: it fits).
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/apps/cli_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string g_dir;  // the fixtures' folder, "$T" in a row's arguments
+
+void write(const std::string& name, const std::string& text) {
+  std::ofstream(g_dir + "/" + name, std::ios::binary) << text;
+}
+
+std::string nested(int depth) { return std::string(depth, '[') + std::string(depth, ']'); }
+
+struct Row {
+  const char* name;     // the issue's case
+  std::string args;     // after `sprawl`; $T is the fixtures' folder, $D the source tree
+  int code;             // expected exit code
+  const char* word;     // the message must contain this
+};
+
+std::string expand(std::string s) {
+  for (std::size_t at; (at = s.find("$T")) != std::string::npos;) s.replace(at, 2, g_dir);
+  for (std::size_t at; (at = s.find("$D")) != std::string::npos;) s.replace(at, 2, SPRAWL_SOURCE_DIR);
+  return s;
+}
+
+class BadInput : public ::testing::TestWithParam<Row> {
+ public:
+  static void SetUpTestSuite() {
+    char tmpl[] = "/tmp/sprawl_bad_input_XXXXXX";
+    g_dir = mkdtemp(tmpl);
+    const std::string design = std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita.json";
+    const std::string fast = R"("simulation": {"duration": 0.35, "transient": 0.05})";
+    // 1. deep nesting, in every reader
+    write("deep.json", "{\"body\":{\"mass\":" + nested(100000) + "}}");
+    // 4. a number beyond a double in a file
+    write("overflow.json", R"({"hip": {"stiffness": 1e309}})");
+    // 6. wrong JSON types
+    write("E_name.json", R"({"name": 5, "experiments": [{"id": "a"}], "observables": ["speed"]})");
+    write("E_cond.json", R"({"experiments": [{"id": "a", "conditions": 3}], "observables": ["speed"]})");
+    write("E_obs.json", R"({"experiments": [{"id": "a"}], "observables": [7]})");
+    write("M_name.json", R"({"name": 5, "experiments": [{"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
+    write("M_val.json", R"({"experiments": [{"id": "a", "observations": {"speed": {"value": "fast", "sigma": 0.05}}}]})");
+    // explain's data: two experiments
+    write("M.json", R"({"experiments": [
+      {"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}},
+      {"id": "b", "conditions": {"gait.stride_period": 0.15}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
+    // 9. unknown names
+    write("M_speeed.json", R"({"experiments": [{"id": "a", "observations": {"speeed": {"value": 0.3, "sigma": 0.05}}},
+      {"id": "b", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
+    const std::string study_head = R"({"name": "s", "base": {"design": ")" + design +
+                                   R"("}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
+      "design": {"type": "full_factorial"}, )" + fast + ", ";
+    write("study_metric.json", study_head + R"("responses": ["nonexistent_metric"]})");
+    write("study_ok.json", study_head + R"("responses": ["speed"]})");
+    write("study_dir.json", R"({"name": "s", "base": {"design": "/tmp"}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
+      "design": {"type": "full_factorial"}, "responses": ["speed"]})");
+    write("results_rows.json", R"({"columns": [], "rows": 5})");
+    // 3. extreme bounds; 13. no feasible point
+    const auto spec = [&](const std::string& bounds, const std::string& objective, const std::string& extra) {
+      return R"({"name": "t", "base": {"design": ")" + design + R"("}, "variables": [{"path": "hip.stiffness", "bounds": )" +
+             bounds + R"(}], "objective": {"maximize": ")" + objective +
+             R"("}, "algorithm": "LN_COBYLA", "max_evaluations": 3, "seed": 1, )" + extra + fast + "}";
+    };
+    write("opt_huge.json", spec("[-1e308, 1e308]", "speed", ""));
+    write("opt_half.json", spec("[0.05, 1e308]", "speed", ""));
+    write("opt_1e300.json", spec("[0.05, 1e300]", "speed", ""));
+    write("opt_speeed.json", spec("[0.05, 0.25]", "speeed", ""));
+    write("opt_infeasible.json", spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
+    // 12. a 1 MB unknown key
+    write("bigkey.json", "{\"" + std::string(1 << 20, 'a') + "\": 1}");
+    // 13. view: a trajectory with a bad cell and one with an extra cell
+    const auto sim = sprawl::test::run_cli("simulate --duration 0.35 --set simulation.transient=0.05 --trajectory " +
+                                           g_dir + "/t.csv --out " + g_dir + "/t.json 2>/dev/null");
+    ASSERT_EQ(sim.code, 0);
+    std::ifstream in(g_dir + "/t.csv");
+    std::string header, row, rest, line;
+    std::getline(in, header);
+    std::getline(in, row);
+    while (std::getline(in, line)) rest += line + "\n";
+    const std::string bad_cell = row.substr(0, row.find(',')) + "abc" + row.substr(row.find(','));
+    write("t_abc.csv", header + "\n" + row + "\n" + bad_cell + "\n" + rest);
+    write("t_extra.csv", header + "\n" + row + ",7\n" + rest);
+    // 10. the journal's name taken by a folder (a read-only folder as root cannot be made)
+    fs::create_directories(g_dir + "/jd/runs.jsonl");
+    fs::create_directories(g_dir + "/ro");
+    chmod((g_dir + "/ro").c_str(), 0555);
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    chmod((g_dir + "/ro").c_str(), 0755);
+    fs::remove_all(g_dir, ec);
+  }
+};
+
+TEST_P(BadInput, ExitCodeAndMessage) {
+  const Row& r = GetParam();
+  const auto res = sprawl::test::run_cli_timed(expand(r.args) + " 2>&1", 60);
+  EXPECT_EQ(res.code, r.code) << r.name << ": sprawl " << expand(r.args) << "\n" << res.out.substr(0, 2000);
+  EXPECT_NE(res.out.find(r.word), std::string::npos)
+      << r.name << ": the message lacks '" << r.word << "':\n" << res.out.substr(0, 2000);
+  EXPECT_EQ(res.out.find("internal error"), std::string::npos) << res.out.substr(0, 2000);
+  EXPECT_LT(res.out.size(), 20000u) << r.name << ": the message echoes too much";
+}
+
+const std::string kExplain =
+    "explain --set simulation.duration=0.35 --set simulation.transient=0.05 --measured $T/M.json --scan 2 "
+    "--fold-evaluations 1 --max-evaluations 3 --candidates com_offset,valve_delay --propose gait.stride_period=0.13 "
+    "--figure $T/B.png";
+
+INSTANTIATE_TEST_SUITE_P(
+    Issue15, BadInput,
+    ::testing::Values(
+        // 1. deep nesting: every reader
+        Row{"1 design", "design $T/deep.json", 2, "nested deeper than 64"},
+        Row{"1 --set", "design --set 'hip.stiffness=" + nested(200) + "'", 2, "nested deeper than 64"},
+        Row{"1 study", "doe $T/deep.json --out $T/deep_doe", 2, "nested deeper than 64"},
+        Row{"1 optimizer spec", "optimize $T/deep.json --out $T/deep_opt", 2, "nested deeper than 64"},
+        Row{"1 measured", "explain --measured $T/deep.json", 2, "nested deeper than 64"},
+        Row{"1 experiments", "synth --experiments $T/deep.json", 2, "nested deeper than 64"},
+        Row{"1 results (plot)", "plot $T/deep.json --figure stride_period --out $T/x.png", 2, "nested deeper than 64"},
+        Row{"1 results (analyze)", "analyze $T/deep.json", 2, "nested deeper than 64"},
+        Row{"1 results (score)", "score $T/deep.json --measured $T/M.json", 2, "nested deeper than 64"},
+        Row{"1 run summary (view)", "view $T/t.csv --summary $T/deep.json --out $T/v.html", 2, "nested deeper than 64"},
+        // 2. a refused point inside explain's worker threads and NLopt: a failed evaluation
+        Row{"2 explain --jobs 2", kExplain + " --calibrate piston.stop_stiffness=1e4:1e9 --jobs 2 --out $T/B2.json", 0, "cause:"},
+        Row{"2 explain --jobs 1", kExplain + " --calibrate piston.stop_stiffness=1e4:1e9 --jobs 1 --out $T/B1.json", 0, "cause:"},
+        // 3. extreme bounds
+        Row{"3 bounds +-1e308", "optimize $T/opt_huge.json --out $T/o1 --quiet", 2, "range of hip.stiffness"},
+        Row{"3 bounds [0.05, 1e308]", "optimize $T/opt_half.json --out $T/o2 --quiet", 2, "range of hip.stiffness"},
+        Row{"3 bounds [0.05, 1e300]", "optimize $T/opt_1e300.json --out $T/o3 --quiet", 2, "variables[0].bounds"},
+        // 4. numbers beyond a double
+        Row{"4 --set 1e309", "design --set hip.stiffness=1e309", 2, "beyond the range of a double"},
+        Row{"4 file 1e309", "design $T/overflow.json", 2, "beyond the range of a double"},
+        // 5. a directory as a file
+        Row{"5 design", "design /tmp", 2, "directory"},
+        Row{"5 simulate", "simulate /tmp", 2, "directory"},
+        Row{"5 step-response", "step-response /tmp", 2, "directory"},
+        Row{"5 score", "score /tmp --measured $T/M.json", 2, "directory"},
+        Row{"5 synth", "synth --experiments /tmp", 2, "directory"},
+        Row{"5 explain --measured", "explain --measured /tmp", 2, "directory"},
+        Row{"5 plot", "plot /tmp --figure stride_period", 2, "directory"},
+        Row{"5 study base.design", "doe $T/study_dir.json --out $T/sd", 2, "base.design"},
+        // 6. wrong JSON types; invalid UTF-8 in --set
+        Row{"6 experiments name", "synth --experiments $T/E_name.json", 2, "name"},
+        Row{"6 experiments conditions", "synth --experiments $T/E_cond.json", 2, "conditions"},
+        Row{"6 experiments observables", "synth --experiments $T/E_obs.json", 2, "observables[0]"},
+        Row{"6 measured name", "explain --measured $T/M_name.json", 2, "name"},
+        Row{"6 measured value", "explain --measured $T/M_val.json", 2, "value"},
+        Row{"6 results rows", "score $T/results_rows.json --measured $T/M.json", 2, "rows"},
+        Row{"6 --set UTF-8", "design --set \"hip.stiffness=$(printf '\\377\\376')\"", 2, "UTF-8"},
+        // 7. runs too big for memory
+        Row{"7 --duration 1e6", "simulate --duration 1e6", 2, "steps"},
+        Row{"7 stride_period 1e-9", "simulate --set gait.stride_period=1e-9", 2, "GiB"},
+        // 8. silent overflow and nan
+        Row{"8 --duration 1e300", "simulate --duration 1e300", 2, "simulation.duration"},
+        Row{"8 dt 1e-300", "simulate --set simulation.dt=1e-300", 2, "steps"},
+        Row{"8 --duration nan", "simulate --duration nan", 2, "simulation.duration"},
+        Row{"8 step-response nan", "step-response --deflection-deg nan", 2, "deflection"},
+        Row{"8 step-response 1e300", "step-response --duration 1e300", 2, "--duration"},
+        // 9. names checked before the first simulation
+        Row{"9 study response", "doe $T/study_metric.json --out $T/sm --quiet", 2, "run-summary metric"},
+        Row{"9 explain observable", "explain --measured $T/M_speeed.json", 2, "speeed"},
+        Row{"9 score observable", "score $T/results_rows.json --measured $T/M_speeed.json", 2, "speeed"},
+        Row{"9 optimize --measured", "optimize $T/opt_infeasible.json --measured $T/M_speeed.json --out $T/om", 2, "speeed"},
+        Row{"9 optimize objective", "optimize $T/opt_speeed.json --out $T/os", 2, "speeed"},
+        // 10. output folders
+        Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
+        Row{"10 plot folder", "plot $T/results_rows.json --figure stride_period --out $T/nowhere/x.png", 2, "nowhere"},
+        // 12. a 1 MB unknown key: capped in time and echo (the size check above)
+        Row{"12 1 MB key", "design $T/bigkey.json", 2, "unknown key"},
+        // 13. minor
+        Row{"13 view 0.12abc", "view $T/t_abc.csv --out $T/v1.html", 2, "expected a number"},
+        Row{"13 view extra cell", "view $T/t_extra.csv --out $T/v2.html", 2, "columns of the header"},
+        Row{"13 --out \"\"", "design --out ''", 2, "empty path"},
+        Row{"13 no feasible point", "optimize $T/opt_infeasible.json --out $T/oi", 0, "no feasible point"}),
+    [](const ::testing::TestParamInfo<Row>& p) {
+      std::string n;
+      for (char c : std::string(p.param.name)) n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return n + "_" + std::to_string(p.index);
+    });
+
+}  // namespace
