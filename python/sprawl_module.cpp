@@ -19,6 +19,7 @@
 #include "apps/api.h"
 #include "apps/commands.h"
 #include "core/error.h"
+#include "core/json_io.h"
 #include "core/scenario_io.h"
 #include "core/trajectory_io.h"
 #include "doe/analysis.h"
@@ -63,36 +64,61 @@ py::object to_python(const J& j) {
   }
 }
 
-Json to_json(const py::handle& o, const std::string& where) {
+// repr(o), bounded (a 1 MB str is not echoed whole).
+std::string shown_repr(const py::handle& o) { return sprawl::excerpt_text(py::repr(o).cast<std::string>()); }
+
+// A Python str as UTF-8, or InputError naming `where` (a lone surrogate cannot be encoded: the
+// cast would be pybind11's RuntimeError).
+std::string utf8(const py::handle& o, const std::string& where) {
+  if (!py::isinstance<py::str>(o)) throw sprawl::InputError(where, "", "got " + shown_repr(o) + ", expected a str");
+  Py_ssize_t size = 0;
+  const char* data = PyUnicode_AsUTF8AndSize(o.ptr(), &size);
+  if (!data) {
+    PyErr_Clear();
+    throw sprawl::InputError(where, "", "got a str that is not valid Unicode (a lone surrogate?), expected text encodable as UTF-8");
+  }
+  return std::string(data, static_cast<std::size_t>(size));
+}
+
+// Nested at most kMaxJsonDepth deep, as a JSON file (core/json_io.h): the conversion recurses.
+Json to_json(const py::handle& o, const std::string& where, int depth = 0) {
   if (o.is_none()) return nullptr;
+  if (depth > sprawl::kMaxJsonDepth)
+    throw sprawl::InputError(where, "", "nested deeper than " + std::to_string(sprawl::kMaxJsonDepth) +
+                                            " levels (docs/input_limits.md)");
   if (py::isinstance<py::bool_>(o)) return o.cast<bool>();
   if (py::isinstance<py::int_>(o)) {
     // Python ints are unbounded; JSON here is int64 (or uint64 for large positives).
     try {
       return o.cast<std::int64_t>();
     } catch (const py::cast_error&) {
+    }
+    try {
       return o.cast<std::uint64_t>();
+    } catch (const py::cast_error&) {
+      throw sprawl::InputError(where, "", "got the integer " + shown_repr(o) +
+                                              ", expected one within 64 bits (-2^63 .. 2^64-1)");
     }
   }
   if (py::isinstance<py::float_>(o)) return o.cast<double>();  // includes numpy.float64
-  if (py::isinstance<py::str>(o)) return o.cast<std::string>();
+  if (py::isinstance<py::str>(o)) return utf8(o, where);
   if (py::isinstance<py::dict>(o)) {
     Json j = Json::object();
     for (const auto& kv : o.cast<py::dict>()) {
       if (!py::isinstance<py::str>(kv.first))
-        throw sprawl::InputError(where, "", "dictionary keys must be strings, got " + py::repr(kv.first).cast<std::string>());
-      const std::string k = kv.first.cast<std::string>();
-      j[k] = to_json(kv.second, where);
+        throw sprawl::InputError(where, "", "dictionary keys must be strings, got " + shown_repr(kv.first));
+      const std::string k = utf8(kv.first, where);
+      j[k] = to_json(kv.second, where, depth + 1);
     }
     return j;
   }
   if (py::isinstance<py::list>(o) || py::isinstance<py::tuple>(o)) {
     Json j = Json::array();
-    for (const auto& e : o) j.push_back(to_json(e, where));
+    for (const auto& e : o) j.push_back(to_json(e, where, depth + 1));
     return j;
   }
-  if (py::hasattr(o, "item") && py::hasattr(o, "dtype")) return to_json(o.attr("item")(), where);  // numpy scalar
-  throw sprawl::InputError(where, "", "cannot convert " + py::repr(o).cast<std::string>() +
+  if (py::hasattr(o, "item") && py::hasattr(o, "dtype")) return to_json(o.attr("item")(), where, depth + 1);  // numpy scalar
+  throw sprawl::InputError(where, "", "cannot convert " + shown_repr(o) +
                                           " to JSON (expected None, bool, int, float, str, list or dict)");
 }
 
@@ -101,11 +127,11 @@ sprawl::api::Overrides overrides(const py::object& sets) {
   sprawl::api::Overrides out;
   if (sets.is_none()) return out;
   if (!py::isinstance<py::dict>(sets))
-    throw sprawl::InputError("set", "", "expected a dict {path: value}, got " + py::repr(sets).cast<std::string>());
+    throw sprawl::InputError("set", "", "expected a dict {path: value}, got " + shown_repr(sets));
   for (const auto& kv : sets.cast<py::dict>()) {
     if (!py::isinstance<py::str>(kv.first))
-      throw sprawl::InputError("set", "", "parameter paths must be strings, got " + py::repr(kv.first).cast<std::string>());
-    out.emplace_back(kv.first.cast<std::string>(), to_json(kv.second, "set"));
+      throw sprawl::InputError("set", "", "parameter paths must be strings, got " + shown_repr(kv.first));
+    out.emplace_back(utf8(kv.first, "set"), to_json(kv.second, "set"));
   }
   return out;
 }
@@ -121,7 +147,7 @@ DesignArg design_arg(const py::object& design) {
   DesignArg d;
   if (design.is_none()) return d;
   if (py::isinstance<py::str>(design)) {
-    d.path = design.cast<std::string>();
+    d.path = utf8(design, "design");
     return d;
   }
   if (py::isinstance<py::dict>(design)) {
@@ -130,7 +156,7 @@ DesignArg design_arg(const py::object& design) {
     return d;
   }
   throw sprawl::InputError("design", "", "expected None, a design file's path or a dict, got " +
-                                             py::repr(design).cast<std::string>());
+                                             shown_repr(design));
 }
 
 sprawl::Scenario resolve(const DesignArg& d, const sprawl::api::Overrides& sets, std::string* source) {
@@ -194,8 +220,13 @@ py::object simulate(const py::object& design, const py::object& sets, const py::
   sprawl::api::Overrides o = overrides(sets);
   double dur = 0;
   if (!duration.is_none()) {
+    if (py::isinstance<py::bool_>(duration) || !(py::isinstance<py::float_>(duration) || py::isinstance<py::int_>(duration)))
+      throw sprawl::InputError("duration", "duration",
+                               "got " + shown_repr(duration) +
+                                   ", expected a positive number [s] (or None)");
     dur = duration.cast<double>();
-    if (!(dur > 0)) throw sprawl::InputError("duration", "duration", "expected a positive number [s]");
+    if (!(dur > 0) || !std::isfinite(dur))
+      throw sprawl::InputError("duration", "duration", "got " + std::to_string(dur) + ", expected a positive finite number [s]");
   }
   nlohmann::ordered_json summary;
   sprawl::RunResult run;
@@ -252,7 +283,7 @@ void run_study(const py::object& study, const std::string& name, const std::stri
     py::gil_scoped_release release;
     sprawl::api::run_study(name, &j, out_dir, jobs, quiet);
   } else {
-    const std::string file = study.cast<std::string>();
+    const std::string file = utf8(study, "study");
     py::gil_scoped_release release;
     sprawl::api::run_study(file, nullptr, out_dir, jobs, quiet);
   }
