@@ -27,6 +27,28 @@ int run_score() {
   const nlohmann::json results = read_json(g_score.results);
   if (!results.contains("rows") || !results.contains("columns"))
     throw InputError(g_score.results, "rows", "expected a results.json written by sprawl doe");
+  // The table's shape, before anything reads it (type_error.302/306 were exit 1).
+  const std::string& rf = g_score.results;
+  if (!results["columns"].is_array())
+    throw InputError(rf, "columns", "got " + excerpt(results["columns"]) + ", expected a list of {name, unit, role}");
+  for (std::size_t i = 0; i < results["columns"].size(); ++i) {
+    const nlohmann::json& c = results["columns"][i];
+    const std::string key = "columns[" + std::to_string(i) + "]";
+    if (!c.is_object() || !c.contains("name") || !c["name"].is_string() || (c.contains("role") && !c["role"].is_string()))
+      throw InputError(rf, key, "got " + excerpt(c) + ", expected {\"name\": string, \"unit\", \"role\": string}");
+  }
+  if (!results["rows"].is_array())
+    throw InputError(rf, "rows", "got " + excerpt(results["rows"]) + ", expected a list of run objects");
+  for (std::size_t i = 0; i < results["rows"].size(); ++i) {
+    const nlohmann::json& row = results["rows"][i];
+    const std::string key = "rows[" + std::to_string(i) + "]";
+    if (!row.is_object()) throw InputError(rf, key, "got " + excerpt(row) + ", expected an object");
+    if (row.contains("status") && !row["status"].is_string())
+      throw InputError(rf, key + ".status", "got " + excerpt(row["status"]) + ", expected a string");
+    if (!row.contains("run_index") || !row["run_index"].is_number_integer())
+      throw InputError(rf, key + ".run_index", "got " + (row.contains("run_index") ? excerpt(row["run_index"]) : std::string("nothing")) +
+                                                  ", expected an integer");
+  }
   const MeasuredData data = load_measured(g_score.measured, {});
   const Experiment* e = g_score.experiment.empty() ? &data.experiments.front() : data.find(g_score.experiment);
   if (!e) throw InputError(g_score.measured, "--experiment", "no experiment '" + g_score.experiment + "'");
@@ -63,7 +85,7 @@ int run_score() {
     r["run_index"] = row["run_index"];
     r["misfit"] = scored[i].misfit;
     nlohmann::ordered_json f, z;
-    for (const auto& name : factors) f[name] = row[name];
+    for (const auto& name : factors) f[name] = row.contains(name) ? row[name] : nlohmann::json();
     const auto zs = z_scores(row, *e);
     for (std::size_t k = 0; k < zs.size(); ++k) z[e->observations[k].name] = zs[k];
     r["factors"] = f;
@@ -76,7 +98,7 @@ int run_score() {
   std::printf("%zu runs scored against %s/%s (sum of squared z-scores)%s\n", scored.size(), data.name.c_str(),
               e->id.c_str(), g_score.require_period1 ? ", period-1 runs only" : "");
   for (const auto& r : out["ranked"]) {
-    std::printf("run %5d  misfit %8.2f", r["run_index"].get<int>(), r["misfit"].get<double>());
+    std::printf("run %5lld  misfit %8.2f", r["run_index"].get<long long>(), r["misfit"].get<double>());
     if (r.contains("speed") && r["speed"].is_number()) std::printf("  speed %.3f", r["speed"].get<double>());
     if (r.contains("period1")) std::printf("  period1 %s", r["period1"] == true ? "yes" : "no");
     std::printf("\n   z:");

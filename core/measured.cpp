@@ -44,7 +44,10 @@ const Experiment* MeasuredData::find(const std::string& id) const {
 }
 
 MeasuredData load_measured(const std::string& path, const std::vector<std::string>& known_metrics) {
-  const nlohmann::json j = load_json_file(path, "measured-data file");
+  return parse_measured(load_json_file(path, "measured-data file"), path, known_metrics);
+}
+
+MeasuredData parse_measured(const nlohmann::json& j, const std::string& path, const std::vector<std::string>& known_metrics) {
   only_keys(j, path, "", {"name", "source", "sigma_note", "experiments"});
   MeasuredData d;
   d.name = optional_string(j, "name", path, "");

@@ -33,6 +33,8 @@ struct MeasuredData {
 // Strict: unknown keys, a non-positive sigma, an unknown metric name (checked against
 // `known_metrics` when it is not empty) or an unknown condition path are InputErrors.
 MeasuredData load_measured(const std::string& path, const std::vector<std::string>& known_metrics);
+// The same checks on JSON already read (`path` names it in messages).
+MeasuredData parse_measured(const nlohmann::json& j, const std::string& path, const std::vector<std::string>& known_metrics);
 
 // z-scores (simulated - value) / sigma of one experiment's observations against a run summary;
 // a metric that is null or missing in the summary gives NaN.

@@ -6,5 +6,5 @@ file(GLOB SPRAWL_DOE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 add_library(sprawl_doe STATIC ${SPRAWL_DOE_SOURCES})
 target_include_directories(sprawl_doe PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sprawl_doe
-  PUBLIC nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC nlohmann_json::nlohmann_json Threads::Threads sprawl_json_io
   PRIVATE Boost::headers sprawl_warnings)
