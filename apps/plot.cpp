@@ -22,6 +22,7 @@
 #include <cstring>
 
 #include "core/error.h"
+#include "core/json_io.h"
 
 namespace sprawl::plot {
 
@@ -133,7 +134,7 @@ Table read_table(const json& results, const std::string& figure, const std::stri
   for (std::size_t i = 0; i < cols.size(); ++i) {
     const json& c = cols[i];
     if (!c.is_object() || !c.contains("name") || !c["name"].is_string())
-      throw InputError(source, "columns[" + std::to_string(i) + "]", "got " + c.dump() + ", expected {\"name\", \"unit\", \"role\"}");
+      throw InputError(source, "columns[" + std::to_string(i) + "]", "got " + excerpt(c) + ", expected {\"name\", \"unit\", \"role\"}");
     Column col;
     col.name = c["name"].get<std::string>();
     if (c.contains("unit") && c["unit"].is_string()) col.unit = c["unit"].get<std::string>();
@@ -143,7 +144,7 @@ Table read_table(const json& results, const std::string& figure, const std::stri
   t.rows = &results["rows"];
   for (std::size_t i = 0; i < t.rows->size(); ++i)
     if (!(*t.rows)[i].is_object())
-      throw InputError(source, "rows[" + std::to_string(i) + "]", "got " + (*t.rows)[i].dump() + ", expected an object");
+      throw InputError(source, "rows[" + std::to_string(i) + "]", "got " + excerpt((*t.rows)[i]) + ", expected an object");
   if (t.rows->empty()) throw InputError(source, "rows", "the table has no runs; nothing to plot");
   if (results.contains("study") && results["study"].is_object() && results["study"].contains("name") &&
       results["study"]["name"].is_string())
@@ -192,7 +193,7 @@ double factor_value(const Table& t, std::size_t i, const std::string& path) {
   auto it = row.find(path);
   if (it == row.end() || !it->is_number())
     throw InputError(t.source, "rows[" + std::to_string(i) + "]." + path,
-                     "got " + (it == row.end() ? std::string("nothing") : it->dump()) + ", expected a number (figure '" +
+                     "got " + (it == row.end() ? std::string("nothing") : excerpt(*it)) + ", expected a number (figure '" +
                          t.figure + "' plots this factor on an axis)");
   return it->get<double>();
 }

@@ -37,7 +37,7 @@ int run_synth() {
   if (!spec.is_object()) throw InputError(f, "(top level)", "got " + excerpt(spec) + ", expected a JSON object");
   for (auto it = spec.begin(); it != spec.end(); ++it)
     if (it.key() != "experiments" && it.key() != "observables" && it.key() != "simulation" && it.key() != "name")
-      throw InputError(f, it.key(), "unknown key (expected experiments, observables, simulation, name)");
+      throw InputError(f, excerpt_text(it.key(), kMaxKeyShown), "unknown key (expected experiments, observables, simulation, name)");
   if (!spec.contains("experiments") || !spec["experiments"].is_array() || spec["experiments"].empty())
     throw InputError(f, "experiments", "expected a non-empty list of {\"id\", \"conditions\"}");
   if (!spec.contains("observables") || !spec["observables"].is_array() || spec["observables"].empty())

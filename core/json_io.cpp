@@ -38,7 +38,8 @@ J parse_checked(const std::string& text, const std::string& source, const std::s
   try {
     return J::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(source, key, "malformed JSON: " + bounded_what(e));
+    // Both phrases: the design/measured readers said "malformed JSON", the spec readers "not valid JSON".
+    throw InputError(source, key, "not valid JSON (malformed JSON): " + bounded_what(e));
   } catch (const nlohmann::json::out_of_range& e) {
     // 406: "number overflow parsing '1e309'"
     throw InputError(source, key,
@@ -115,22 +116,29 @@ std::string excerpt_of(const J& j, std::size_t max_chars) {
 
 }  // namespace
 
-std::string read_input_file(const std::string& path, const std::string& what) {
-  if (path.empty()) throw InputError("", what, "got an empty path, expected a file name");
+std::string input_file_problem(const std::string& path) {
+  if (path.empty()) return "an empty path, expected a file name";
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status))
-    throw InputError(path, "", "cannot open the " + what + ": no such file");
-  if (std::filesystem::is_directory(status))
-    throw InputError(path, "", "cannot read the " + what + ": it is a directory, expected a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open the " + what + ": not readable");
+  if (ec || !std::filesystem::exists(status)) return "no such file";
+  if (std::filesystem::is_directory(status)) return "it is a directory, expected a file";
+  if (!std::ifstream(path, std::ios::binary)) return "not readable";
   if (std::filesystem::is_regular_file(status)) {
     const auto size = std::filesystem::file_size(path, ec);
     if (!ec && size > kMaxJsonFileBytes)
-      throw InputError(path, "", "the " + what + " has " + std::to_string(size) + " bytes, expected at most " +
-                                     std::to_string(kMaxJsonFileBytes) + " (docs/input_limits.md)");
+      return std::to_string(size) + " bytes, expected at most " + std::to_string(kMaxJsonFileBytes) +
+             " (docs/input_limits.md)";
   }
+  return "";
+}
+
+std::string read_input_file(const std::string& path, const std::string& what) {
+  if (path.empty()) throw InputError("", what, "got an empty path, expected a file name");
+  if (const std::string why = input_file_problem(path); !why.empty())
+    throw InputError(path, "", (why == "no such file" || why == "not readable" ? "cannot open the " : "cannot read the ") +
+                                   what + ": " + why);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot read the " + what + ": not readable");
   std::ostringstream bytes;
   bytes << in.rdbuf();
   if (in.bad()) throw InputError(path, "", "cannot read the " + what);

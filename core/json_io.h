@@ -22,6 +22,10 @@ inline constexpr std::size_t kMaxJsonFileBytes = std::size_t(256) << 20;  // 256
 inline constexpr std::size_t kExcerptChars = 80;                      // shown of a value in a message
 inline constexpr std::size_t kMaxKeyShown = 120;                      // shown of an unknown key
 
+// Why `path` cannot be read as an input file ("no such file", "it is a directory, expected a
+// file", "not readable", too large), or "" if it can.
+std::string input_file_problem(const std::string& path);
+
 // The bytes of `path`; `what` names the file in messages ("design file", "study file", ...).
 std::string read_input_file(const std::string& path, const std::string& what = "file");
 

@@ -18,7 +18,7 @@ void only_keys(const nlohmann::json& j, const std::string& file, const std::stri
   if (!j.is_object()) throw InputError(file, where.empty() ? "(top level)" : where, "expected a JSON object");
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; }))
-      throw InputError(file, where.empty() ? it.key() : where + "." + it.key(), "unknown key");
+      throw InputError(file, excerpt_text(where.empty() ? it.key() : where + "." + it.key(), kMaxKeyShown), "unknown key");
 }
 
 double number(const nlohmann::json& j, const std::string& file, const std::string& key) {

@@ -46,7 +46,7 @@ void Reader::only_keys(const json& obj, const std::string& key, std::initializer
     if (known) continue;
     std::string list;
     for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-    fail(child(key, name), "unknown key; expected one of: " + list);
+    fail(child(key, excerpt_text(name, kMaxKeyShown)), "unknown key; expected one of: " + list);  // a 1 MB key is not echoed whole
   }
 }
 
@@ -90,12 +90,9 @@ std::string Reader::resolve(const std::string& path) const {
 
 std::string Reader::read_file(const std::string& path, const std::string& key) const {
   // core/json_io.h: refuses a directory, an unreadable or oversized file, naming it.
-  try {
-    return read_input_file(path);
-  } catch (const InputError& e) {
-    if (key.empty()) throw;
-    fail(key, e.what());  // e.g. "base.design": "study/../x.json: cannot read the file: it is a directory, ..."
-  }
+  if (const std::string why = input_file_problem(path); !why.empty() && !key.empty())
+    fail(key, "cannot read file '" + path + "': " + why);  // e.g. base.design naming a directory
+  return read_input_file(path);
 }
 
 }  // namespace sprawl::doe::spec

@@ -54,7 +54,7 @@ class Reader {
       if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return name == a; })) continue;
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      fail(child(key, name), "unknown key; expected one of: " + list);
+      fail(child(key, excerpt_text(name, kMaxKeyShown)), "unknown key; expected one of: " + list);  // a 1 MB key is not echoed whole
     }
   }
   void require(const json& obj, const std::string& key, const char* name) const {
@@ -90,12 +90,9 @@ class Reader {
   }
   std::string read_file(const std::string& path, const std::string& key) const {
     // core/json_io.h: refuses a directory, an unreadable or oversized file, naming it.
-    try {
-      return read_input_file(path);
-    } catch (const InputError& e) {
-      if (key.empty()) throw;
-      fail(key, e.what());  // e.g. "base.design": "study/../x.json: cannot read the file: it is a directory, ..."
-    }
+    if (const std::string why = input_file_problem(path); !why.empty() && !key.empty())
+      fail(key, "cannot read file '" + path + "': " + why);  // e.g. base.design naming a directory
+    return read_input_file(path);
   }
 
  private:

@@ -8,6 +8,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <ostream>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -34,6 +35,8 @@ struct Row {
   int code;             // expected exit code
   const char* word;     // the message must contain this
 };
+
+void PrintTo(const Row& r, std::ostream* os) { *os << r.name; }  // readable test logs
 
 std::string expand(std::string s) {
   for (std::size_t at; (at = s.find("$T")) != std::string::npos;) s.replace(at, 2, g_dir);
@@ -73,6 +76,7 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("study_dir.json", R"({"name": "s", "base": {"design": "/tmp"}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
       "design": {"type": "full_factorial"}, "responses": ["speed"]})");
     write("results_rows.json", R"({"columns": [], "rows": 5})");
+    write("results_ok.json", R"({"columns": [{"name": "speed", "unit": "m/s", "role": "response"}], "rows": []})");
     // 3. extreme bounds; 13. no feasible point
     const auto spec = [&](const std::string& bounds, const std::string& objective, const std::string& extra) {
       return R"({"name": "t", "base": {"design": ")" + design + R"("}, "variables": [{"path": "hip.stiffness", "bounds": )" +
@@ -178,7 +182,7 @@ INSTANTIATE_TEST_SUITE_P(
         // 9. names checked before the first simulation
         Row{"9 study response", "doe $T/study_metric.json --out $T/sm --quiet", 2, "run-summary metric"},
         Row{"9 explain observable", "explain --measured $T/M_speeed.json", 2, "speeed"},
-        Row{"9 score observable", "score $T/results_rows.json --measured $T/M_speeed.json", 2, "speeed"},
+        Row{"9 score observable", "score $T/results_ok.json --measured $T/M_speeed.json", 2, "speeed"},
         Row{"9 optimize --measured", "optimize $T/opt_infeasible.json --measured $T/M_speeed.json --out $T/om", 2, "speeed"},
         Row{"9 optimize objective", "optimize $T/opt_speeed.json --out $T/os", 2, "speeed"},
         // 10. output folders
