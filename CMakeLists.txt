@@ -16,6 +16,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(SPRAWL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPRAWL_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(SPRAWL_BUILD_PYTHON "Build the Python module (import sprawl) when pybind11 and Python 3 are found" ON)
+option(SPRAWL_FUZZ "Build the libFuzzer targets of the readers in fuzz/ (clang; scripts/fuzz.sh)" OFF)
 option(SPRAWL_WITH_MPI "Spread DOE runs and optimizer evaluations over MPI ranks (Open MPI; mpi/)" OFF)
 
 # All dependencies come from Debian packages (scripts/install_deps.sh).
@@ -63,6 +64,16 @@ target_link_libraries(bullet_float64 INTERFACE ${_bullet_libs})
 add_library(sprawl_warnings INTERFACE)
 target_compile_options(sprawl_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
 
+# The fuzz build (scripts/fuzz.sh): everything instrumented for libFuzzer, AddressSanitizer and
+# UndefinedBehaviorSanitizer; only the fuzz_* targets link libFuzzer's main.
+if(SPRAWL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SPRAWL_FUZZ needs clang (CXX=clang++; Debian packages clang and libclang-rt-14-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(physics_bullet)
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/doe/CMakeLists.txt")
@@ -104,4 +115,8 @@ if(SPRAWL_BUILD_TESTS)
 endif()
 if(SPRAWL_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(SPRAWL_FUZZ)
+  add_subdirectory(fuzz)
 endif()
