@@ -1,6 +1,6 @@
 // Metrics: the run summary computed from a recorded Trajectory (core/trajectory.h), and the
 // leg step-response analysis. Pure functions, no Bullet; the names are the keys of
-// `sprawl simulate`'s summary and of study responses (docs: /work/shared/DESIGN.md, "Run summary").
+// `sprawl simulate`'s summary and of study responses (README.md, `sprawl simulate`).
 //
 // Paper: IMECE2004-62117 (Sprawl dynamic model). Where a definition comes from the paper it is cited
 // below; everything else is this project's definition, stated here.
@@ -28,7 +28,7 @@
 // period1_residual = max over j and over the analysed strides k of |x_j(end of k) - x_j(start of k)| / s_j
 // (end of k = start of k+1, so every consecutive pair of strobe samples in the window is compared);
 // period1 = period1_residual <= period1_tol. The tolerance is relative to each state's own range over
-// a stride, not absolute (/work/shared/notes/calibration_probe.md, section 0: an absolute test fails
+// a stride, not absolute (docs/timestep.md: an absolute test fails
 // steady gaits on large rates). A period-2 gait fails it. period1 says nothing about `status`: read both.
 //
 // ---- Status ---------------------------------------------------------------------------------------

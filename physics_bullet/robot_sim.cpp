@@ -146,7 +146,7 @@ struct RobotSim::Impl {
                          btVector3(0, 0, -(l.length - l.com_distance)), btVector3(0, 0, 0), true);
     }
     mb->finalizeMultiDof();
-    // Bullet defaults that would corrupt this model (../shared/notes/bullet_multibody.md, sec. 4):
+    // Bullet defaults that would corrupt this model (tests/physics_bullet/bullet_settings_test.cpp checks each):
     mb->setLinearDamping(0.0);    // 0.04 by default, on every link and the base
     mb->setAngularDamping(0.0);
     mb->setMaxCoordinateVelocity(1e12);  // generalized velocities are clamped to +-100 by default

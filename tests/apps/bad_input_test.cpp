@@ -47,8 +47,8 @@ std::string expand(std::string s) {
 class BadInput : public ::testing::TestWithParam<Row> {
  public:
   static void SetUpTestSuite() {
-    char tmpl[] = "/tmp/sprawl_bad_input_XXXXXX";
-    g_dir = mkdtemp(tmpl);
+    std::string tmpl = ::testing::TempDir() + "sprawl_bad_input_XXXXXX";
+    g_dir = mkdtemp(tmpl.data());
     const std::string design = std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita.json";
     const std::string fast = R"("simulation": {"duration": 0.35, "transient": 0.05})";
     // 1. deep nesting, in every reader
@@ -73,7 +73,7 @@ class BadInput : public ::testing::TestWithParam<Row> {
       "design": {"type": "full_factorial"}, )" + fast + ", ";
     write("study_metric.json", study_head + R"("responses": ["nonexistent_metric"]})");
     write("study_ok.json", study_head + R"("responses": ["speed"]})");
-    write("study_dir.json", R"({"name": "s", "base": {"design": "/tmp"}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
+    write("study_dir.json", R"({"name": "s", "base": {"design": ")" + g_dir + R"("}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
       "design": {"type": "full_factorial"}, "responses": ["speed"]})");
     write("results_rows.json", R"({"columns": [], "rows": 5})");
     write("results_ok.json", R"({"columns": [{"name": "speed", "unit": "m/s", "role": "response"}], "rows": []})");
@@ -154,13 +154,13 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"4 --set 1e309", "design --set hip.stiffness=1e309", 2, "beyond the range of a double"},
         Row{"4 file 1e309", "design $T/overflow.json", 2, "beyond the range of a double"},
         // 5. a directory as a file
-        Row{"5 design", "design /tmp", 2, "directory"},
-        Row{"5 simulate", "simulate /tmp", 2, "directory"},
-        Row{"5 step-response", "step-response /tmp", 2, "directory"},
-        Row{"5 score", "score /tmp --measured $T/M.json", 2, "directory"},
-        Row{"5 synth", "synth --experiments /tmp", 2, "directory"},
-        Row{"5 explain --measured", "explain --measured /tmp", 2, "directory"},
-        Row{"5 plot", "plot /tmp --figure stride_period", 2, "directory"},
+        Row{"5 design", "design $T", 2, "directory"},
+        Row{"5 simulate", "simulate $T", 2, "directory"},
+        Row{"5 step-response", "step-response $T", 2, "directory"},
+        Row{"5 score", "score $T --measured $T/M.json", 2, "directory"},
+        Row{"5 synth", "synth --experiments $T", 2, "directory"},
+        Row{"5 explain --measured", "explain --measured $T", 2, "directory"},
+        Row{"5 plot", "plot $T --figure stride_period", 2, "directory"},
         Row{"5 study base.design", "doe $T/study_dir.json --out $T/sd", 2, "base.design"},
         // 6. wrong JSON types; invalid UTF-8 in --set
         Row{"6 experiments name", "synth --experiments $T/E_name.json", 2, "name"},
