@@ -50,7 +50,8 @@ class Reader {
     return v;
   }
   void only_keys(const json& obj, const std::string& key, std::initializer_list<const char*> allowed) const {
-    for (const auto& [name, value] : obj.items()) {
+    for (const auto& kv : obj.items()) {
+      const std::string& name = kv.key();  // not a structured binding: clang (C++17) cannot capture one in the lambda
       if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return name == a; })) continue;
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);

@@ -35,7 +35,7 @@ for t in "${targets[@]}"; do
   corpus="$build/corpus/$t"
   mkdir -p "$corpus"
   for d in $(seeds_of "$t") "$here/fuzz/corpus/$t"; do
-    [ -d "$d" ] && find "$d" -maxdepth 1 -type f \( -name '*.json' -o -name '*.csv' -o -name '*.txt' \) -size -1M \
+    [ -d "$d" ] && find "$d" -maxdepth 1 -type f \( -name '*.json' -o -name '*.csv' -o -name '*.txt' \) -size -1048576c \
       -exec cp -n {} "$corpus/" \;
   done
   echo "fuzz.sh: $t for ${per} s ($(ls "$corpus" | wc -l) seeds)"
