@@ -7,6 +7,7 @@
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "apps/plot.h"
+#include "core/json_io.h"
 #include "doe/doe.h"
 #ifdef SPRAWL_WITH_MPI
 #include "mpi/distributed.h"
@@ -37,6 +38,7 @@ int run_doe() {
 #ifdef SPRAWL_WITH_MPI
   if (mpi::size() > 1) {  // rank 0 journals and writes; the other ranks only compute
     const doe::Study study = doe::load_study(g_doe.study, scenario_path_validator());
+    check_study_responses(study, g_doe.study);
     const doe::Evaluator evaluate = make_simulation_evaluator(study.base_design);
     doe::RunOptions options;
     options.jobs = g_doe.jobs;
@@ -63,14 +65,7 @@ int run_analyze() {
 }
 
 int run_plot() {
-  std::ifstream in(g_plot.results);
-  if (!in) throw InputError(g_plot.results, "", "cannot open the results file");
-  nlohmann::json results;
-  try {
-    results = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(g_plot.results, "", std::string("malformed JSON: ") + e.what());
-  }
+  const nlohmann::json results = load_json_file(g_plot.results, "results file");
   std::string out = g_plot.out;
   if (out.empty()) {
     const auto slash = g_plot.results.rfind('/');

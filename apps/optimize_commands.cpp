@@ -13,6 +13,7 @@
 #include "apps/evaluator.h"
 #include "apps/plot.h"
 #include "core/measured.h"
+#include "core/metrics.h"
 #include "optimize/optimizer.h"
 #ifdef SPRAWL_WITH_MPI
 #include "mpi/distributed.h"
@@ -58,6 +59,11 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
       << (have ? std::to_string(best) : "NaN") << "\n";
   }
   d.close();
+  if (!have) {
+    // Nothing to draw (gnuplot would fail on an all-NaN column): say so instead of "gnuplot failed".
+    std::cerr << "sprawl optimize: no feasible point, so no convergence figure (the points are in " << dat << ")\n";
+    return;
+  }
   std::ostringstream g;
   g << plot::gnuplot_terminal("convergence.png", 900, 560)
     << "set title " << plot::gnuplot_string(spec.name + ": " + spec.algorithm + ", " + (spec.maximize ? "maximize " : "minimize ") + spec.objective)
@@ -81,6 +87,14 @@ namespace sprawl::api {
 nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOptions& o) {
   using namespace cli;
   const opt::Spec spec = opt::load_spec(spec_file, scenario_path_validator());
+  // Every response name checked before the first run ("misfit" is added with --measured).
+  const auto check_name = [&](const std::string& name, const std::string& key) {
+    if (name == "misfit" && !o.measured.empty()) return;
+    check_metric_name(name, spec_file, key);
+  };
+  check_name(spec.objective, "objective");
+  for (std::size_t i = 0; i < spec.constraints.size(); ++i)
+    check_name(spec.constraints[i].response, "constraints[" + std::to_string(i) + "].response");
   doe::Evaluator evaluate = make_simulation_evaluator(spec.base_design);
   if (!o.measured.empty()) {
     // The evaluator keeps its own copy of the experiment.

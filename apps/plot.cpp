@@ -17,8 +17,13 @@
 #include <stdexcept>
 #include <utility>
 
+#include <unistd.h>
+#include <cerrno>
+#include <cstring>
+
 #include "core/error.h"
 #include "doe/results.h"
+#include "core/json_io.h"
 
 namespace sprawl::plot {
 
@@ -155,7 +160,7 @@ double factor_value(const Table& t, std::size_t i, const std::string& path) {
   auto it = row.find(path);
   if (it == row.end() || !it->is_number())
     throw InputError(t.source, "rows[" + std::to_string(i) + "]." + path,
-                     "got " + (it == row.end() ? std::string("nothing") : it->dump()) + ", expected a number (figure '" +
+                     "got " + (it == row.end() ? std::string("nothing") : excerpt(*it)) + ", expected a number (figure '" +
                          t.figure + "' plots this factor on an axis)");
   return it->get<double>();
 }
@@ -965,7 +970,7 @@ void write_text(const std::filesystem::path& p, const std::string& text) {
   std::ofstream f(p, std::ios::binary);
   f << text;
   f.close();
-  if (!f) throw std::runtime_error("cannot write '" + p.string() + "'");
+  if (!f) throw InputError(p.string(), "--out", "cannot write the file");
 }
 }  // namespace
 
@@ -1007,8 +1012,12 @@ void render(const json& results, const std::string& figure, const std::string& o
   const std::string name = out.filename().string();
   // The script names the output by its file name only and runs in its folder, so the folder can
   // be moved and the script rerun there.
+  // The output folder is the user's choice: a missing or read-only one is bad input (exit 2).
+  if (!dir.empty() && !fs::is_directory(dir))
+    throw InputError(out_file, "--out", "cannot write: no folder '" + dir.string() + "'");
+  if (!dir.empty() && ::access(dir.c_str(), W_OK) != 0)
+    throw InputError(out_file, "--out", "cannot write into the folder '" + dir.string() + "': " + std::strerror(errno));
   const Figure fig = build_figure(results, figure, name, results_file);
-  if (!dir.empty() && !fs::is_directory(dir)) throw std::runtime_error("cannot write '" + out_file + "': no folder '" + dir.string() + "'");
   write_text(dir / (name + ".dat"), fig.data);
   run_gnuplot((dir / (name + ".gp")).string(), fig.script, out.string());
 }

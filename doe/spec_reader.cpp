@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_io.h"
 
 namespace sprawl::doe::spec {
 
@@ -20,10 +21,7 @@ std::string item(const std::string& key, std::size_t index) {
   return key + "[" + std::to_string(index) + "]";
 }
 
-std::string shown(const json& value) {
-  std::string s = value.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
-}
+std::string shown(const json& value) { return excerpt(value, 80); }  // bounded: never dumps all of a deep value
 
 std::string number_text(double v) {
   char text[32];
@@ -56,7 +54,7 @@ void Reader::only_keys(const json& obj, const std::string& key, std::initializer
     if (known) continue;
     std::string list;
     for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-    fail(child(key, name), "unknown key; expected one of: " + list);
+    fail(child(key, excerpt_text(name, kMaxKeyShown)), "unknown key; expected one of: " + list);  // a 1 MB key is not echoed whole
   }
 }
 
@@ -107,20 +105,15 @@ std::string Reader::resolve(const std::string& path) const {
 }
 
 std::string Reader::read_file(const std::string& path, const std::string& key) const {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(key, "cannot read file '" + path + "'");
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
+  // core/json_io.h: refuses a directory, an unreadable or oversized file, naming it.
+  if (const std::string why = input_file_problem(path); !why.empty() && !key.empty())
+    fail(key, "cannot read file '" + path + "': " + why);  // e.g. base.design naming a directory
+  return read_input_file(path);
 }
 
 json Reader::parse_file() const {
-  const std::string text = read_file(file_, "");
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    fail("", std::string("not valid JSON: ") + e.what());
-  }
+  // Depth, number range and UTF-8 limits (core/json_io.h); malformed JSON names the file.
+  return parse_json_text(read_file(file_, ""), file_);
 }
 
 void check_path(const Reader& in, const std::string& key, const std::string& path, const PathValidator& validate) {

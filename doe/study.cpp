@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/metrics.h"  // metric_unit: the one list of metric units
+#include "core/json_io.h"
 #include "doe/seed.h"
 #include "doe/spec_reader.h"
 #include "doe/study_design.h"

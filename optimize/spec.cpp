@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_io.h"
+#include "core/scenario_io.h"
 
 namespace sprawl::opt {
 
@@ -26,6 +28,11 @@ using doe::spec::number_text;
 using doe::spec::PathOwners;
 using doe::spec::Reader;
 
+// Largest |bound| of a variable: NLopt's derivative-free algorithms scale their steps by the box
+// and overflow on spans near the double range (docs/input_limits.md).
+constexpr double kMaxBound = 1e12;
+
+
 Variable read_variable(const Reader& in, const json& v, const std::string& key, const doe::PathValidator& validate) {
   in.object(v, key);
   in.only_keys(v, key, {"path", "bounds", "integer", "unit", "start", "couple"});
@@ -40,6 +47,21 @@ Variable read_variable(const Reader& in, const json& v, const std::string& key, 
   var.lo = in.number(b[0], item(bkey, 0));
   var.hi = in.number(b[1], item(bkey, 1));
   if (!(var.lo < var.hi)) in.expected(bkey, b, "[lo, hi] with lo < hi");
+  // Bounds inside the parameter's documented range (core/scenario.h): NLopt's COBYLA never
+  // returns on bounds like [-1e308, 1e308] (its steps overflow), and a point outside the range
+  // could only fail.
+  if (const ParamInfo* p = find_parameter(var.path); p && (p->kind == "number" || p->kind == "integer")) {
+    const Range& r = p->range;
+    const auto inside = [&](double x) {
+      return std::isfinite(x) && (r.lo_open ? x > r.lo : x >= r.lo) && (r.hi_open ? x < r.hi : x <= r.hi);
+    };
+    if (!inside(var.lo) || !inside(var.hi))
+      in.expected(bkey, b, "bounds inside the range of " + var.path + ": " + (r.lo_open ? "(" : "[") +
+                               number_text(r.lo) + ", " + number_text(r.hi) + (r.hi_open ? ")" : "]") +
+                               (p->unit.empty() || p->unit == "-" ? "" : " " + p->unit));
+  }
+  if (!std::isfinite(var.hi - var.lo) || std::max(std::fabs(var.lo), std::fabs(var.hi)) > kMaxBound)
+    in.expected(bkey, b, "bounds within +-" + number_text(kMaxBound) + " (docs/input_limits.md)");
   if (v.contains("integer")) var.integer = in.boolean(v["integer"], child(key, "integer"));
   if (var.integer) {
     if (std::ceil(var.lo) > std::floor(var.hi)) in.expected(bkey, b, "bounds that hold at least one integer (integer: true)");
