@@ -1,5 +1,7 @@
 #include "optimize/explain.h"
 
+#include "doe/executor.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -406,12 +408,10 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
 
   // 3. Each candidate: its parameters and the uncertain ones, warm-started from the baseline.
   std::vector<Assessment> results(candidates.size());
-  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> errors(candidates.size());
   std::mutex say_mu;
-  auto worker = [&] {
-    for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= candidates.size()) return;
+  auto fit_candidate = [&](std::size_t i) {
+    try {
       const Candidate& c = candidates[i];
       Model m;
       m.fixed = c.fixed;
@@ -429,30 +429,15 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       std::lock_guard<std::mutex> lock(say_mu);
       say("candidate " + c.id + ": cost " + std::to_string(results[i].full.cost) + ", held-out " +
           std::to_string(results[i].holdout) + ", BIC " + std::to_string(results[i].bic));
+    } catch (...) {
+      // No exception leaves a worker thread (that is std::terminate): kept per candidate and
+      // the first (in candidate order) rethrown after every fit is done.
+      errors[i] = std::current_exception();
     }
   };
-  const int jobs = std::max(1, std::min<int>(st.jobs, static_cast<int>(candidates.size())));
-  if (jobs == 1) {
-    worker();
-  } else {
-    // No exception leaves a thread (that is std::terminate): the first is kept, the other
-    // workers stop taking candidates, and it is rethrown here after the join.
-    std::mutex failure_mu;
-    std::exception_ptr failure;
-    auto guarded = [&] {
-      try {
-        worker();
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mu);
-        if (!failure) failure = std::current_exception();
-        next.store(candidates.size());
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int j = 0; j < jobs; ++j) pool.emplace_back(guarded);
-    for (auto& t : pool) t.join();
-    if (failure) std::rethrow_exception(failure);
-  }
+  doe::parallel_for(candidates.size(), std::max(1, st.jobs), fit_candidate);
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
 
   // 4. The cause.
   auto beats = [&](const Assessment& a) {
