@@ -1,5 +1,7 @@
 #include "core/metrics.h"
 
+#include "core/scenario_io.h"  // edit_distance
+
 #include "core/error.h"
 #include "core/json_io.h"
 
@@ -542,20 +544,9 @@ const std::vector<std::string>& summary_metric_names() {
 void check_metric_name(const std::string& name, const std::string& file, const std::string& key) {
   const auto& names = summary_metric_names();
   if (std::find(names.begin(), names.end(), name) != names.end()) return;
-  // The three nearest by a bounded edit distance (names are short; `name` is cut to 64).
-  const std::string a = name.substr(0, 64);
+  // The three nearest by the bounded edit distance of core/scenario_io.h.
   std::vector<std::pair<std::size_t, std::string>> scored;
-  for (const std::string& b : names) {
-    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-      cur[0] = i;
-      for (std::size_t j = 1; j <= b.size(); ++j)
-        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      std::swap(prev, cur);
-    }
-    scored.emplace_back(prev[b.size()], b);
-  }
+  for (const std::string& b : names) scored.emplace_back(edit_distance(name, b), b);
   std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
   std::string near;
   for (std::size_t i = 0; i < std::min<std::size_t>(3, scored.size()); ++i) near += " " + scored[i].second;

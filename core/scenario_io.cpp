@@ -156,23 +156,6 @@ class Lister {
   std::string prefix_;
 };
 
-// Keys longer than this are compared by their first kMaxKeyCompared characters only (the
-// distance is quadratic) and shown cut to kMaxKeyShown (docs/input_limits.md).
-constexpr std::size_t kMaxKeyCompared = 128;
-
-std::size_t edit_distance(const std::string& a_in, const std::string& b) {
-  const std::string a = a_in.substr(0, kMaxKeyCompared);
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 std::string last_segment(const std::string& p) {
   const auto dot = p.rfind('.');
   return dot == std::string::npos ? p : p.substr(dot + 1);
@@ -368,6 +351,23 @@ void validate_scenario(const Scenario& s, const std::string& source) {
   if (1.0 / sim.record_rate < sim.dt)
     throw InputError(source, "simulation.record_rate",
                      "expected at most 1/dt = " + std::to_string(1.0 / sim.dt) + " Hz");
+}
+
+// Keys longer than this are compared by their first kMaxKeyCompared characters only (the
+// distance is quadratic) and shown cut to kMaxKeyShown (docs/input_limits.md).
+constexpr std::size_t kMaxKeyCompared = 128;
+
+std::size_t edit_distance(const std::string& a_in, const std::string& b) {
+  const std::string a = a_in.substr(0, kMaxKeyCompared);
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
 }
 
 }  // namespace sprawl

@@ -38,6 +38,11 @@ struct ParamInfo {
 const std::vector<ParamInfo>& parameter_list();
 const ParamInfo* find_parameter(const std::string& path);
 
+// Levenshtein distance of a (its first 128 characters: the distance is quadratic, and a 1 MB key
+// must not take seconds) and b. The nearest-name suggestion of every "unknown key" and "unknown
+// metric" message uses it.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
 // Throws InputError if `path` is not a parameter; the message lists the nearest valid paths.
 void check_parameter_path(const std::string& path, const std::string& source = "--set");
 
