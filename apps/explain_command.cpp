@@ -65,12 +65,20 @@ std::vector<opt::FitParam> uncertain_params(const Scenario& s) {
     check_parameter_path(path, "--calibrate");
     opt::FitParam p;
     p.path = path;
-    try {
-      p.lo = std::stod(parts[0]);
-      p.hi = std::stod(parts[1]);
-    } catch (const std::exception&) {
-      throw InputError("--calibrate", arg, "LO and HI must be numbers");
-    }
+    // The whole text must be the number: std::stod alone takes "0.1abc" as 0.1.
+    const auto number = [&](const std::string& text) {
+      std::size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != text.size()) throw InputError("--calibrate", excerpt_text(arg), "LO and HI must be numbers");
+      return v;
+    };
+    p.lo = number(parts[0]);
+    p.hi = number(parts[1]);
     p.log_scale = parts.size() == 3;
     if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || std::fabs(p.lo) > 1e12 || std::fabs(p.hi) > 1e12)
       throw InputError("--calibrate", excerpt_text(arg), "expected finite LO and HI within +-1e12 (docs/input_limits.md)");

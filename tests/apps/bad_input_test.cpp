@@ -192,6 +192,8 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"12 1 MB key", "design $T/bigkey.json", 2, "unknown key"},
         // 13. minor
         Row{"13 view 0.12abc", "view $T/t_abc.csv --out $T/v1.html", 2, "expected a number"},
+        Row{"13 calibrate 0.1abc", "explain --measured $T/M.json --calibrate pneumatics.p_max=2e5abc:3e5 --out $T/c.json", 2,
+            "must be numbers"},
         Row{"13 view extra cell", "view $T/t_extra.csv --out $T/v2.html", 2, "columns of the header"},
         Row{"13 --out \"\"", "design --out ''", 2, "empty path"},
         Row{"13 no feasible point", "optimize $T/opt_infeasible.json --out $T/oi", 0, "no feasible point"}),
