@@ -27,6 +27,7 @@ struct ExplainArgs {
   std::vector<std::string> sets, candidates, calibrate, proposals;
   bool no_calibrate = false;
   int folds = 0, jobs = 2, scan = 9, max_evals = 20, fold_evals = 6;
+  double max_time = 0;
 } g_ex;
 CLI::App* g_ex_cmd = nullptr;
 
@@ -155,6 +156,9 @@ int run_explain() {
   st.scan_points = g_ex.scan;
   st.max_evaluations = g_ex.max_evals;
   st.fold_max_evaluations = g_ex.fold_evals;
+  st.max_time_s = g_ex.max_time;
+  if (!std::isfinite(st.max_time_s) || st.max_time_s < 0)
+    throw InputError("--max-time", std::to_string(st.max_time_s), "expected a finite number of seconds >= 0 (0 = no limit)");
   if (st.jobs < 1) throw InputError("--jobs", std::to_string(st.jobs), "expected at least 1");
   if (st.max_evaluations < 1 || st.fold_max_evaluations < 1 || st.scan_points < 0)
     throw InputError("--max-evaluations", "", "evaluation budgets must be positive");
@@ -213,12 +217,24 @@ int run_explain() {
   }
   write_output(g_ex.out, report.dump(2) + "\n");
   if (!extended_path.empty()) write_output(extended_path, report["extended_design"].dump(2) + "\n");
-  if (!figure.empty()) write_figure(report, figure);
+  if (!figure.empty() && report["baseline"].contains("residuals")) write_figure(report, figure);
 
   // The readable summary.
   const auto& b = report["baseline"];
   std::printf("explain %s against %s (%d observations, %d experiments)\n", source.c_str(), data.name.c_str(),
               b["observations"].get<int>(), b["experiments"].get<int>());
+  const auto runs_line = [&report] {
+    std::printf("%ld simulations in %.1f s%s\n", report["runs"].get<long>(), report["elapsed_s"].get<double>(),
+                report["time_limit_reached"] == true ? " (time limit reached)" : "");
+  };
+  if (!b.contains("cost")) {  // the time limit stopped the baseline's calibration
+    std::printf("cause: incomplete: the time limit of %g s was reached before the baseline was calibrated; no candidate "
+                "was fitted (raise --max-time)\n",
+                g_ex.max_time);
+    runs_line();
+    if (!extended_path.empty()) std::printf("design (unchanged): %s\n", extended_path.c_str());
+    return 0;
+  }
   std::printf("  design as given     cost %10.2f\n", b["cost_as_given"].get<double>());
   std::printf("  baseline            cost %10.2f  held-out %10.2f  BIC %10.2f  calibrated %s\n", b["cost"].get<double>(),
               b["holdout_cost"].get<double>(), b["bic"].get<double>(), b["calibrated"].dump().c_str());
@@ -231,11 +247,20 @@ int run_explain() {
   std::sort(worst.begin(), worst.end());
   for (std::size_t i = 0; i < std::min<std::size_t>(3, worst.size()); ++i) std::printf(" %s;", worst[i].second.c_str());
   std::printf("\n");
-  for (const auto& c : report["candidates"])
+  for (const auto& c : report["candidates"]) {
+    if (c["complete"] == false) {
+      std::printf("  %-20s not fitted (time limit)\n", c["id"].get<std::string>().c_str());
+      continue;
+    }
     std::printf("  %-20s cost %10.2f  held-out %10.2f  BIC %10.2f  dBIC %+9.2f %s  %s\n", c["id"].get<std::string>().c_str(),
                 c["train_cost"].get<double>(), c["holdout_cost"].get<double>(), c["bic"].get<double>(),
                 c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ", c["params"].dump().c_str());
+  }
   std::printf("cause: %s", report["cause"].get<std::string>().c_str());
+  if (report["cause"] == "incomplete")
+    std::printf(" (the time limit of %g s stopped %zu candidates; the finished ones alone say: %s; raise --max-time)",
+                g_ex.max_time, report["incomplete_candidates"].size(),
+                report["provisional_cause"].is_string() ? report["provisional_cause"].get<std::string>().c_str() : "nothing, none finished");
   if (report["cause"] == "ambiguous") {
     std::printf(" between %s", report["ambiguous"].dump().c_str());
     if (report.contains("separating_experiment") && !report["separating_experiment"].is_null())
@@ -249,6 +274,7 @@ int run_explain() {
               g["holdout_cost_after"].get<double>(), 100.0 * g["reduction"].get<double>());
   if (!extended_path.empty()) std::printf("extended design: %s\n", extended_path.c_str());
   if (!figure.empty()) std::printf("residual figure: %s\n", figure.c_str());
+  runs_line();
   return 0;
 }
 
@@ -274,6 +300,10 @@ void register_explain_commands(CLI::App& app) {
                        "PATH=V1,V2,... conditions tried to separate ambiguous candidates "
                        "(default: gait.stride_period=0.08,0.10,0.13,0.16,0.20)");
   g_ex_cmd->add_option("--folds", g_ex.folds, "k of the k-fold held-out cost (0: leave one experiment out, k <= 5)")
+      ->capture_default_str();
+  g_ex_cmd->add_option("--max-time", g_ex.max_time,
+                       "wall-clock limit in seconds (0: none); when it stops the search, no cause is claimed "
+                       "(cause 'incomplete') and the report says what was not finished")
       ->capture_default_str();
   g_ex_cmd->add_option("--jobs", g_ex.jobs, "candidates fitted in parallel")->capture_default_str();
   g_ex_cmd->add_option("--scan", g_ex.scan, "coarse-scan points of each candidate's magnitude")->capture_default_str();

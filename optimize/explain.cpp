@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <map>
@@ -21,6 +22,13 @@ namespace {
 // A missing metric (a run that failed) counts as this z-score: far worse than any fit, finite so
 // that the optimizer can still move away from it.
 constexpr double kMissingZ = 100.0;
+
+using Clock = std::chrono::steady_clock;
+
+// Thrown by Evaluator::summary when a new simulation is asked for after the wall-clock limit. Not
+// a std::exception: it stops the fit under way (through NLopt's callback, which keeps it and
+// rethrows once nlopt_optimize has returned) and is caught by the step that started the fit.
+struct TimeUp {};
 
 double to_value(double u, const FitParam& p) {
   u = std::clamp(u, 0.0, 1.0);
@@ -60,7 +68,22 @@ struct Model {
 
 class Evaluator {
  public:
-  Evaluator(const MeasuredData& d, const SummaryFn& f) : data_(d), run_(f) {}
+  Evaluator(const MeasuredData& d, const SummaryFn& f, double max_time_s) : data_(d), run_(f), start_(Clock::now()) {
+    if (max_time_s > 0) {
+      limited_ = has_deadline_ = true;
+      deadline_ = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(max_time_s));
+    }
+  }
+
+  double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  bool time_limit_reached() const { return time_up_.load(); }
+  // True (and remembered as reached) once the limit has passed.
+  bool past_time_limit() {
+    if (has_deadline_ && Clock::now() >= deadline_) time_up_ = true;
+    return has_deadline_ && time_up_.load();
+  }
+  // New simulations are served again (past_time_limit still tells the truth).
+  void lift_time_limit() { limited_ = false; }
 
   // The summary of experiment e under `sets` (memoized: fits revisit points).
   nlohmann::json summary(const Sets& sets, std::size_t e) {
@@ -73,6 +96,10 @@ class Evaluator {
       std::lock_guard<std::mutex> lock(mu_);
       auto it = cache_.find(k);
       if (it != cache_.end()) return it->second;
+    }
+    if (limited_ && (time_up_.load() || Clock::now() >= deadline_)) {
+      time_up_ = true;
+      throw TimeUp{};
     }
     // A point the model refuses (the dt stability check, a run-size limit: an InputError) is a
     // failed evaluation with its reason, as in `sprawl optimize`: its metrics are missing, so it
@@ -118,6 +145,11 @@ class Evaluator {
  private:
   const MeasuredData& data_;
   const SummaryFn& run_;
+  const Clock::time_point start_;
+  bool limited_ = false;       // summary() refuses new simulations after the deadline
+  bool has_deadline_ = false;
+  Clock::time_point deadline_{};
+  std::atomic<bool> time_up_{false};
   std::mutex mu_;
   std::map<std::string, nlohmann::json> cache_;
   long runs_ = 0;
@@ -379,28 +411,70 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   const std::size_t n_exp = data.experiments.size();
   if (n_exp < 2)
     throw InputError(data.name, "experiments", "explain needs at least two experiments (one is held out at a time)");
+  if (!(st.max_time_s >= 0) || !std::isfinite(st.max_time_s))
+    throw InputError("max_time_s", std::to_string(st.max_time_s), "expected a finite number of seconds >= 0 (0 = no limit)");
   std::size_t n_obs = 0;
   for (const Experiment& e : data.experiments) n_obs += e.observations.size();
   auto say = [&](const std::string& s) {
     if (progress) progress(s);
   };
-  Evaluator ev(data, run);
+  Evaluator ev(data, run, st.max_time_s);
   const Folds folds = make_folds(n_exp, st.folds);
   const double noise = st.holdout_sd * std::sqrt(2.0 * static_cast<double>(n_obs));
-
-  // 1. What the design as given gets wrong.
   nlohmann::ordered_json report;
   const auto all = all_indices(n_exp);
-  const double raw_cost = ev.cost({}, all);
-  say("design as given: cost " + std::to_string(raw_cost) + " over " + std::to_string(n_obs) + " observations in " +
-      std::to_string(n_exp) + " experiments");
+  // The counts every report ends with (wall time, time limit, runs).
+  auto finish = [&](const std::vector<std::string>& unfinished) {
+    report["runs"] = ev.runs();
+    const auto [refused, first_reason] = ev.refusals();
+    report["refused_runs"] = refused;  // points the model refused: failed evaluations (cost kMissingZ)
+    report["first_refusal"] = refused ? nlohmann::ordered_json(first_reason) : nlohmann::ordered_json(nullptr);
+    report["complete"] = unfinished.empty();
+    report["time_limit_s"] = st.max_time_s > 0 ? nlohmann::ordered_json(st.max_time_s) : nlohmann::ordered_json(nullptr);
+    report["time_limit_reached"] = ev.time_limit_reached();
+    report["incomplete_candidates"] = unfinished;
+    report["elapsed_s"] = ev.elapsed_s();
+  };
+  auto time_note = [&](const std::string& what) {
+    say("time limit of " + std::to_string(st.max_time_s) + " s reached " + what);
+  };
 
-  // 2. The baseline: the design with its uncertain parameters calibrated.
+  // 1. What the design as given gets wrong. 2. The baseline: the design with its uncertain
+  // parameters calibrated.
+  double raw_cost = std::numeric_limits<double>::quiet_NaN();
   Model base;
   base.params = st.uncertain;
   std::vector<double> u_base0;
   for (const FitParam& p : st.uncertain) u_base0.push_back(to_unit(std::isfinite(p.start) ? p.start : NAN, p));
-  const Assessment baseline = assess(ev, base, u_base0, /*scan=*/false, 0, st, folds, n_exp, n_obs);
+  Assessment baseline;
+  bool baseline_done = false;
+  try {
+    raw_cost = ev.cost({}, all);
+    say("design as given: cost " + std::to_string(raw_cost) + " over " + std::to_string(n_obs) + " observations in " +
+        std::to_string(n_exp) + " experiments");
+    baseline = assess(ev, base, u_base0, /*scan=*/false, 0, st, folds, n_exp, n_obs);
+    baseline_done = true;
+  } catch (const TimeUp&) {
+  }
+  if (!baseline_done) {
+    time_note("before the baseline was calibrated: no candidate fitted, no cause claimed");
+    nlohmann::ordered_json b;
+    b["cost_as_given"] = std::isfinite(raw_cost) ? nlohmann::ordered_json(raw_cost) : nlohmann::ordered_json(nullptr);
+    b["observations"] = n_obs;
+    b["experiments"] = n_exp;
+    b["parameters"] = st.uncertain.size();
+    report["baseline"] = b;
+    report["candidates"] = nlohmann::ordered_json::array();
+    report["cause"] = "incomplete";
+    report["provisional_cause"] = nullptr;
+    report["ambiguous"] = nlohmann::ordered_json::array();
+    report["extended_sets"] = nlohmann::ordered_json::object();
+    report["gain"] = nullptr;
+    std::vector<std::string> unfinished;
+    for (const Candidate& c : candidates) unfinished.push_back(c.id);
+    finish(unfinished);
+    return report;
+  }
   const Sets base_sets = base.sets(baseline.full.u);
   say("baseline (" + std::to_string(st.uncertain.size()) + " uncertain parameters calibrated): cost " +
       std::to_string(baseline.full.cost) + ", held-out " + std::to_string(baseline.holdout) + ", BIC " +
@@ -409,8 +483,11 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // 3. Each candidate: its parameters and the uncertain ones, warm-started from the baseline.
   std::vector<Assessment> results(candidates.size());
   std::vector<std::exception_ptr> errors(candidates.size());
+  std::vector<char> unfinished(candidates.size(), 0);
   std::mutex say_mu;
   auto fit_candidate = [&](std::size_t i) {
+    results[i].id = candidates[i].id;
+    results[i].description = candidates[i].description;
     try {
       const Candidate& c = candidates[i];
       Model m;
@@ -429,6 +506,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       std::lock_guard<std::mutex> lock(say_mu);
       say("candidate " + c.id + ": cost " + std::to_string(results[i].full.cost) + ", held-out " +
           std::to_string(results[i].holdout) + ", BIC " + std::to_string(results[i].bic));
+    } catch (const TimeUp&) {
+      unfinished[i] = 1;  // the wall-clock limit stopped its fit: reported, never ranked
     } catch (...) {
       // No exception leaves a worker thread (that is std::terminate): kept per candidate and
       // the first (in candidate order) rethrown after every fit is done.
@@ -444,8 +523,14 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     return baseline.bic - a.bic >= st.bic_min && baseline.holdout - a.holdout > noise;
   };
   std::vector<std::size_t> order;
-  for (std::size_t i = 0; i < results.size(); ++i)
-    if (beats(results[i])) order.push_back(i);
+  std::vector<std::string> unfinished_ids;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    if (unfinished[i]) unfinished_ids.push_back(results[i].id);
+    else if (beats(results[i])) order.push_back(i);
+  }
+  if (!unfinished_ids.empty())
+    time_note("with " + std::to_string(unfinished_ids.size()) + " of " + std::to_string(results.size()) +
+              " candidates not fitted: no cause claimed");
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return results[a].bic < results[b].bic; });
   std::string cause = "none";
   std::vector<std::size_t> rivals;
@@ -458,8 +543,17 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     }
     cause = rivals.size() == 1 ? best.id : "ambiguous";
   }
+  // A candidate not fitted could have beaten the one named: no cause is claimed, the finished
+  // ones' verdict is reported as provisional.
+  const std::string provisional = cause;
+  if (!unfinished_ids.empty()) {
+    cause = "incomplete";
+    rivals.clear();
+  }
 
-  // Report.
+  // Report. Its residual tables are of points the fits simulated (memoized): lift the limit so
+  // that a table is never cut short.
+  ev.lift_time_limit();
   nlohmann::ordered_json b;
   b["cost"] = baseline.full.cost;
   b["cost_as_given"] = raw_cost;
@@ -473,10 +567,16 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   b["residuals"] = residual_table(ev, data, base_sets);
   report["baseline"] = b;
   report["candidates"] = nlohmann::ordered_json::array();
-  for (const Assessment& a : results) {
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const Assessment& a = results[i];
     nlohmann::ordered_json c;
     c["id"] = a.id;
     c["description"] = a.description;
+    c["complete"] = !unfinished[i];
+    if (unfinished[i]) {
+      report["candidates"].push_back(c);
+      continue;
+    }
     c["params"] = a.model.values(a.full.u);
     c["train_cost"] = a.full.cost;
     c["holdout_cost"] = a.holdout;
@@ -489,6 +589,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     report["candidates"].push_back(c);
   }
   report["cause"] = cause;
+  if (!unfinished_ids.empty())  // null when no candidate finished
+    report["provisional_cause"] = unfinished_ids.size() < results.size() ? nlohmann::ordered_json(provisional) : nlohmann::ordered_json(nullptr);
   report["criteria"] = {{"bic_min", st.bic_min},
                         {"holdout_noise", noise},
                         {"holdout_sd", st.holdout_sd},
@@ -508,7 +610,13 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       for (const Observation& o : e.observations) sigmas[o.name].push_back(o.sigma);
     double best_sep = -1;
     nlohmann::ordered_json best_prop;
+    bool proposals_cut = false;
     for (const Sets& prop : proposals) {
+      if (ev.past_time_limit()) {  // the proposals seen so far are ranked; the rest are not run
+        proposals_cut = true;
+        time_note("while ranking the separating experiments");
+        break;
+      }
       std::vector<nlohmann::json> preds;
       for (std::size_t i : rivals) {
         Sets s = results[i].model.sets(results[i].full.u);
@@ -538,12 +646,13 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
         }
       }
     }
+    if (!best_prop.empty() && proposals_cut) best_prop["proposals_ranked_before_time_limit"] = true;
     report["separating_experiment"] = best_prop.empty() ? nlohmann::ordered_json(nullptr) : best_prop;
   }
   report["ambiguous"] = ambiguous;
 
   // 5. The extended design's overrides and 6. the gain.
-  const Assessment* chosen = cause == "none" || cause == "ambiguous" ? nullptr : &results[rivals[0]];
+  const Assessment* chosen = cause == "none" || cause == "ambiguous" || cause == "incomplete" ? nullptr : &results[rivals[0]];
   nlohmann::ordered_json ext = nlohmann::ordered_json::object();
   for (const auto& [p, v] : (chosen ? chosen->model.sets(chosen->full.u) : base_sets)) ext[p] = v;
   report["extended_sets"] = ext;
@@ -554,10 +663,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                     {"reduction", baseline.holdout > 0 ? 1.0 - after / baseline.holdout : 0.0},
                     {"train_cost_before", baseline.full.cost},
                     {"train_cost_after", chosen ? chosen->full.cost : baseline.full.cost}};
-  report["runs"] = ev.runs();
-  const auto [refused, first_reason] = ev.refusals();
-  report["refused_runs"] = refused;  // points the model refused: failed evaluations (cost kMissingZ)
-  report["first_refusal"] = refused ? nlohmann::ordered_json(first_reason) : nlohmann::ordered_json(nullptr);
+  finish(unfinished_ids);
   return report;
 }
 

@@ -60,6 +60,13 @@ struct ExplainSettings {
   int max_evaluations = 20;         // cost evaluations of one fit (on all experiments)
   int fold_max_evaluations = 6;     // of one fold's refit (warm-started from the full fit)
   int jobs = 1;                     // candidates fitted in parallel
+  // Wall-clock limit of the whole explain [s], 0 = none. It is checked before every new
+  // simulation (a run under way is never cut short; memoized points are still served): once it
+  // has passed, the fits under way stop, and the report says `complete: false`,
+  // `time_limit_reached: true`, names the candidates not finished, and claims no cause
+  // (`cause: "incomplete"`; `provisional_cause` is what the finished ones alone would say). A run
+  // stopped by time is not reproducible (it depends on the machine's speed).
+  double max_time_s = 0;
   // Selection thresholds (docs/explain.md): a cause must beat the baseline's BIC by at least
   // `bic_min` (Kass & Raftery's "very strong") and its held-out cost by more than `holdout_sd`
   // standard deviations of a chi-square with as many degrees of freedom as observations; a
@@ -77,7 +84,11 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 
 // The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
 // bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
-// separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction}.
+// separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction},
+// runs, refused_runs, first_refusal, complete, time_limit_s, time_limit_reached, incomplete_candidates, elapsed_s.
+// When the time limit stops the baseline's own calibration, the report has only the baseline's
+// counts, `cause: "incomplete"`, every candidate in `incomplete_candidates`, empty `extended_sets`
+// and a null `gain`.
 nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candidate>& candidates,
                                const ExplainSettings& settings, const SummaryFn& run,
                                const ExplainProgress& progress = {});

@@ -146,6 +146,11 @@ INSTANTIATE_TEST_SUITE_P(
         // 2. a refused point inside explain's worker threads and NLopt: a failed evaluation
         Row{"2 explain --jobs 2", kExplain + " --calibrate piston.stop_stiffness=1e4:1e9 --jobs 2 --out $T/B2.json", 0, "cause:"},
         Row{"2 explain --jobs 1", kExplain + " --calibrate piston.stop_stiffness=1e4:1e9 --jobs 1 --out $T/B1.json", 0, "cause:"},
+        // 3. every search has a wall-clock limit it honours: explain's --max-time
+        Row{"3 explain --max-time", kExplain + " --max-time 0.2 --out $T/B3.json", 0, "cause: incomplete"},
+        Row{"3 explain --max-time -1", kExplain + " --max-time -1", 2, "--max-time"},
+        Row{"3 explain --max-time nan", kExplain + " --max-time nan", 2, "--max-time"},
+        Row{"3 explain --max-time abc", kExplain + " --max-time abc", 2, "max-time"},
         // 3. extreme bounds
         Row{"3 bounds +-1e308", "optimize $T/opt_huge.json --out $T/o1 --quiet", 2, "range of hip.stiffness"},
         Row{"3 bounds [0.05, 1e308]", "optimize $T/opt_half.json --out $T/o2 --quiet", 2, "range of hip.stiffness"},

@@ -4,8 +4,11 @@
 // experiment) when two candidates predict the same data.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <thread>
 
 #include "core/error.h"
 #include "optimize/explain.h"
@@ -139,10 +142,84 @@ TEST(Explain, IsDeterministicWhateverTheNumberOfJobs) {
   ExplainSettings one = settings(), two = settings();
   two.jobs = 2;
   auto a = explain(data, library(), one, analytic), b = explain(data, library(), two, analytic);
-  a.erase("runs");
-  b.erase("runs");
+  for (const char* k : {"runs", "elapsed_s"}) {
+    a.erase(k);
+    b.erase(k);
+  }
   EXPECT_EQ(a.dump(), b.dump());
   EXPECT_EQ(a["cause"], "offset");
+}
+
+// The analytic model at >= 2 ms a run: a candidate's fit (scan, golden section, folds: over a
+// hundred runs) cannot finish in 0.1 s, the baseline without uncertain parameters (3 runs) can.
+nlohmann::json slow_analytic(const Sets& sets) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return analytic(sets);
+}
+
+TEST(Explain, AWallClockLimitStopsTheFitsAndClaimsNoCause) {
+  const MeasuredData data = measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}});
+  ExplainSettings st = settings();
+  st.max_time_s = 0.1;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = explain(data, library(), st, slow_analytic);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r["cause"], "incomplete") << r.dump(1);
+  EXPECT_FALSE(r["complete"].get<bool>());
+  EXPECT_TRUE(r["time_limit_reached"].get<bool>());
+  EXPECT_EQ(r["time_limit_s"].get<double>(), 0.1);
+  EXPECT_TRUE(r["extended_sets"].empty()) << "an incomplete search proposes no extension";
+  EXPECT_EQ(r["gain"]["reduction"].get<double>(), 0.0);
+  ASSERT_TRUE(r["baseline"].contains("residuals")) << "the baseline finished";
+  ASSERT_FALSE(r["incomplete_candidates"].empty());
+  for (const auto& c : r["candidates"]) {
+    if (c["complete"] == false) {
+      EXPECT_FALSE(c.contains("bic")) << c.dump();
+    }
+  }
+  // Honoured: one run under way (2 ms) past the limit, not the whole search (several seconds).
+  EXPECT_LT(wall, 1.0);
+  EXPECT_LT(r["elapsed_s"].get<double>(), 1.0);
+}
+
+TEST(Explain, AWallClockLimitInsideTheBaselineReportsOnlyCounts) {
+  const MeasuredData data = measure({{"p", 1.05}});
+  ExplainSettings st = settings();
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});  // its calibration: dozens of runs
+  st.max_time_s = 0.01;
+  const auto r = explain(data, library(), st, slow_analytic);
+  EXPECT_EQ(r["cause"], "incomplete") << r.dump(1);
+  EXPECT_TRUE(r["time_limit_reached"].get<bool>());
+  EXPECT_FALSE(r["baseline"].contains("cost"));
+  EXPECT_EQ(r["baseline"]["observations"], 9);
+  EXPECT_TRUE(r["candidates"].empty());
+  EXPECT_EQ(r["incomplete_candidates"].size(), 3u);
+  EXPECT_TRUE(r["gain"].is_null());
+}
+
+TEST(Explain, AGenerousWallClockLimitChangesNothing) {
+  const MeasuredData data = measure({{"x.delay.enabled", true}, {"x.delay.b", 0.3}});
+  ExplainSettings st = settings();
+  auto a = explain(data, library(), st, analytic);
+  st.max_time_s = 600;
+  auto b = explain(data, library(), st, analytic);
+  EXPECT_FALSE(b["time_limit_reached"].get<bool>());
+  EXPECT_TRUE(b["complete"].get<bool>());
+  EXPECT_EQ(a["cause"], "delay");
+  for (const char* k : {"elapsed_s", "time_limit_s"}) {
+    a.erase(k);
+    b.erase(k);
+  }
+  EXPECT_EQ(a.dump(), b.dump());
+}
+
+TEST(Explain, RefusesANegativeOrNonFiniteTimeLimit) {
+  const MeasuredData data = measure({});
+  for (double t : {-1.0, std::numeric_limits<double>::infinity(), std::nan("")}) {
+    ExplainSettings st = settings();
+    st.max_time_s = t;
+    EXPECT_THROW(explain(data, library(), st, analytic), InputError) << t;
+  }
 }
 
 TEST(Explain, RefusesASingleExperiment) {
