@@ -118,4 +118,55 @@ double misfit(const nlohmann::json& summary, const Experiment& e) {
   return sum;
 }
 
+ExperimentPlan parse_experiment_plan(const nlohmann::json& spec, const std::string& f) {
+  if (!spec.is_object()) throw InputError(f, "(top level)", "got " + excerpt(spec) + ", expected a JSON object");
+  for (auto it = spec.begin(); it != spec.end(); ++it)
+    if (it.key() != "experiments" && it.key() != "observables" && it.key() != "simulation" && it.key() != "name")
+      throw InputError(f, excerpt_text(it.key(), kMaxKeyShown), "unknown key (expected experiments, observables, simulation, name)");
+  if (!spec.contains("experiments") || !spec["experiments"].is_array() || spec["experiments"].empty())
+    throw InputError(f, "experiments", "expected a non-empty list of {\"id\", \"conditions\"}");
+  if (!spec.contains("observables") || !spec["observables"].is_array() || spec["observables"].empty())
+    throw InputError(f, "observables", "expected a non-empty list of run-summary metric names");
+  ExperimentPlan plan;
+  for (std::size_t i = 0; i < spec["observables"].size(); ++i) {
+    const nlohmann::json& o = spec["observables"][i];
+    const std::string key = "observables[" + std::to_string(i) + "]";
+    if (!o.is_string()) throw InputError(f, key, "got " + excerpt(o) + ", expected a run-summary metric name");
+    check_metric_name(o.get<std::string>(), f, key);
+    plan.observables.push_back(o.get<std::string>());
+  }
+  if (spec.contains("name")) {
+    if (!spec["name"].is_string()) throw InputError(f, "name", "got " + excerpt(spec["name"]) + ", expected a string");
+    plan.name = spec["name"].get<std::string>();
+  }
+  if (spec.contains("simulation")) {
+    const nlohmann::json& sim = spec["simulation"];
+    if (!sim.is_object()) throw InputError(f, "simulation", "got " + excerpt(sim) + ", expected an object");
+    for (auto it = sim.begin(); it != sim.end(); ++it) {
+      check_parameter_path("simulation." + it.key(), f + " simulation");
+      plan.simulation.emplace_back("simulation." + it.key(), *it);
+    }
+  }
+  for (std::size_t i = 0; i < spec["experiments"].size(); ++i) {
+    const nlohmann::json& e = spec["experiments"][i];
+    const std::string where = "experiments[" + std::to_string(i) + "]";
+    if (!e.is_object() || !e.contains("id") || !e["id"].is_string())
+      throw InputError(f, where + ".id", "got " + excerpt(e) + ", expected an object with a string id");
+    for (auto it = e.begin(); it != e.end(); ++it)
+      if (it.key() != "id" && it.key() != "conditions" && it.key() != "note")
+        throw InputError(f, where + "." + excerpt_text(it.key(), kMaxKeyShown), "unknown key (expected id, conditions, note)");
+    ExperimentPlan::Entry entry;
+    entry.id = e["id"].get<std::string>();
+    if (e.contains("conditions")) {
+      if (!e["conditions"].is_object())
+        throw InputError(f, where + ".conditions", "got " + excerpt(e["conditions"]) + ", expected an object of path: value");
+      for (auto it = e["conditions"].begin(); it != e["conditions"].end(); ++it)
+        check_parameter_path(it.key(), f + " " + where + ".conditions");
+      entry.conditions = e["conditions"];
+    }
+    plan.experiments.push_back(entry);
+  }
+  return plan;
+}
+
 }  // namespace sprawl

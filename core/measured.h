@@ -36,6 +36,22 @@ MeasuredData load_measured(const std::string& path, const std::vector<std::strin
 // The same checks on JSON already read (`path` names it in messages).
 MeasuredData parse_measured(const nlohmann::json& j, const std::string& path, const std::vector<std::string>& known_metrics);
 
+// An experiments file (docs/architecture.md "Experiments file"; `sprawl synth`): which
+// experiments to simulate and which observables to record, read and checked in full before the
+// first simulation (unknown keys, a non-string id, conditions that are not an object of parameter
+// paths, an observable that is not a run-summary metric, a `simulation` that is not an object).
+struct ExperimentPlan {
+  struct Entry {
+    std::string id;
+    nlohmann::json conditions = nlohmann::json::object();  // parameter path -> value
+  };
+  std::string name = "synthetic";
+  std::vector<std::string> observables;
+  std::vector<std::pair<std::string, nlohmann::json>> simulation;  // "simulation.<key>" -> value
+  std::vector<Entry> experiments;
+};
+ExperimentPlan parse_experiment_plan(const nlohmann::json& spec, const std::string& path);
+
 // z-scores (simulated - value) / sigma of one experiment's observations against a run summary;
 // a metric that is null or missing in the summary gives NaN.
 std::vector<double> z_scores(const nlohmann::json& summary, const Experiment& e);

@@ -2,10 +2,11 @@
 # (scripts/fuzz.sh configures build-fuzz/ and runs them). The whole build then carries
 # -fsanitize=fuzzer-no-link,address,undefined (the top-level CMakeLists.txt); each target links
 # libFuzzer's main.
-set(SPRAWL_FUZZ_TARGETS design set_value measured trajectory_csv study optimizer_spec results)
+set(SPRAWL_FUZZ_TARGETS design set_value measured experiments trajectory_csv study optimizer_spec results)
 set(_libs_design sprawl_core)
 set(_libs_set_value sprawl_core)
 set(_libs_measured sprawl_core)
+set(_libs_experiments sprawl_core)
 set(_libs_trajectory_csv sprawl_core)
 set(_libs_study sprawl_doe sprawl_core)
 set(_libs_results sprawl_doe sprawl_core)

@@ -59,6 +59,9 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("E_name.json", R"({"name": 5, "experiments": [{"id": "a"}], "observables": ["speed"]})");
     write("E_cond.json", R"({"experiments": [{"id": "a", "conditions": 3}], "observables": ["speed"]})");
     write("E_obs.json", R"({"experiments": [{"id": "a"}], "observables": [7]})");
+    // an unknown condition path in the last experiment: refused before the first simulation
+    write("E_path.json", R"({"experiments": [{"id": "a"}, {"id": "b", "conditions": {"gait.strid_period": 0.1}}],
+      "observables": ["speed"], "simulation": {"duration": 100}})");
     write("M_name.json", R"({"name": 5, "experiments": [{"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
     write("M_val.json", R"({"experiments": [{"id": "a", "observations": {"speed": {"value": "fast", "sigma": 0.05}}}]})");
     // explain's data: two experiments
@@ -171,6 +174,7 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"6 experiments name", "synth --experiments $T/E_name.json", 2, "name"},
         Row{"6 experiments conditions", "synth --experiments $T/E_cond.json", 2, "conditions"},
         Row{"6 experiments observables", "synth --experiments $T/E_obs.json", 2, "observables[0]"},
+        Row{"9 experiments condition path", "synth --experiments $T/E_path.json", 2, "gait.stride_period"},
         Row{"6 measured name", "explain --measured $T/M_name.json", 2, "name"},
         Row{"6 measured value", "explain --measured $T/M_val.json", 2, "value"},
         Row{"6 results rows", "score $T/results_rows.json --measured $T/M.json", 2, "rows"},
