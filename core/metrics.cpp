@@ -32,8 +32,6 @@ constexpr double kFloorPressure = 1.0;   // [Pa]
 
 constexpr double kSettlingBand = 0.05;   // step response: settled within 5 % of |q0|
 const char* const kPairNames[3] = {"front", "middle", "rear"};
-constexpr int kFrontCorners[2] = {6, 7};
-constexpr int kRearCorners[2] = {8, 9};
 
 std::string num(double v) {
   char buf[32];
@@ -305,7 +303,7 @@ GrfPair grf_pair(const Trajectory& tr, const std::vector<Stride>& strides, int p
 
 // ---- Body and foot contact --------------------------------------------------------------------
 
-void fill_contacts(const Trajectory& tr, Span window, Metrics& m) {
+void fill_contacts(const Trajectory& tr, const std::vector<Stride>& strides, Span window, Metrics& m) {
   if (window.size() == 0) return;
   double rear = 0, feet = 0;
   for (size_t i = window.first; i < window.last; ++i) {
@@ -316,9 +314,16 @@ void fill_contacts(const Trajectory& tr, Span window, Metrics& m) {
   const double n = static_cast<double>(window.size());
   m.rear_body_contact_fraction = rear / n;
   m.mean_feet_in_contact = feet / n;
-  m.front_body_contact_impulse = trapezoid(tr.samples, window, [](const Sample& s) {
-    return std::abs(s.contact_force[kFrontCorners[0]][2]) + std::abs(s.contact_force[kFrontCorners[1]][2]);
-  });
+  // The nose-dive impulse over the analysis window [first stride start, last stride end): from the
+  // simulator's every-step sum at the two strobes, so the verdict does not depend on record_rate;
+  // measured or synthetic data integrate their samples.
+  if (tr.grf_per_step && !strides.empty()) {
+    m.front_body_contact_impulse = strides.back().end->front_corner_cum_z - strides.front().start->front_corner_cum_z;
+  } else {
+    m.front_body_contact_impulse = trapezoid(tr.samples, window, [](const Sample& s) {
+      return std::abs(s.contact_force[kFrontCorners[0]][2]) + std::abs(s.contact_force[kFrontCorners[1]][2]);
+    });
+  }
 }
 
 // ---- Status -----------------------------------------------------------------------------------
@@ -424,7 +429,7 @@ Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt) {
     m.period1 = m.period1_residual <= opt.period1_tol;
     fill_kinematics(tr, strides, window, m);
     for (int p = 0; p < 3; ++p) m.grf[p] = grf_pair(tr, strides, p);
-    fill_contacts(tr, window, m);
+    fill_contacts(tr, strides, window, m);
   }
   classify(tr, opt, m);
   return m;

@@ -17,6 +17,9 @@ namespace sprawl {
 constexpr int kLegs = 6;
 constexpr int kCorners = 4;
 constexpr int kSpheres = kLegs + kCorners;
+// Contact spheres 0-5 are the feet (leg order), 6-9 the body corners (core/robot_model.h).
+constexpr int kFrontCorners[2] = {6, 7};
+constexpr int kRearCorners[2] = {8, 9};
 
 inline int leg_pair(int leg) { return leg / 2; }
 inline int leg_side(int leg) { return (leg % 2 == 0) ? +1 : -1; }
@@ -52,6 +55,8 @@ struct Sample {
   std::array<double, kLegs> grf_cum_swing{};  // sum fx * dt over the steps whose valve is 0 [N*s]
   std::array<double, kLegs> grf_peak_z{};     // max foot F_z over the steps from the last stride
                                               // start (strobe) up to, not including, this sample [N]
+  double front_corner_cum_z = 0;  // sum (|F_z| of sphere 6 + |F_z| of sphere 7) * dt: the front body
+                                  // corners' normal impulse from t = 0 (the nose-dive test) [N*s]
 };
 
 struct Trajectory {
@@ -64,8 +69,9 @@ struct Trajectory {
   std::string status = "ok";   // "ok", or why the run ended early: "flip", "nonfinite", "timeout"
   double end_time = 0;         // time the run ended [s]
   long steps = 0;              // integration steps taken
-  bool grf_per_step = false;   // the samples' grf_* accumulators hold every step's forces; if
-                               // not (measured or synthetic data), GRF metrics integrate samples
+  bool grf_per_step = false;   // the samples' grf_* and front_corner_cum_z accumulators hold every
+                               // step's forces; if not (measured or synthetic data), the GRF and
+                               // body-contact impulses integrate the recorded samples
 };
 
 }  // namespace sprawl

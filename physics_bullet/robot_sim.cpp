@@ -709,6 +709,7 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
   // the largest F_z of the steps since the last strobe [N]. Independent of record_rate.
   tr.grf_per_step = true;
   std::array<double, kLegs> cum_x{}, cum_prop{}, cum_brake{}, cum_swing{};
+  double cum_front_corners = 0;  // the nose-dive impulse, the same way (Sample::front_corner_cum_z)
   std::array<double, kLegs> peak_z;
   peak_z.fill(-HUGE_VAL);
   const auto wall_start = std::chrono::steady_clock::now();
@@ -730,6 +731,7 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
       smp.grf_cum_brake = cum_brake;
       smp.grf_cum_swing = cum_swing;
       smp.grf_peak_z = peak_z;
+      smp.front_corner_cum_z = cum_front_corners;
       if (record) {
         tr.samples.push_back(smp);
         ++next_sample;
@@ -768,6 +770,7 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
       if (m.valve[leg] == 0) cum_swing[leg] += fx * sim.dt;
       peak_z[leg] = std::max(peak_z[leg], F[2]);
     }
+    cum_front_corners += (std::abs(m.contact_force[kFrontCorners[0]][2]) + std::abs(m.contact_force[kFrontCorners[1]][2])) * sim.dt;
   }
   tr.end_time = rs.time();
   tr.steps = rs.steps();

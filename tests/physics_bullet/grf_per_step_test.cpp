@@ -52,6 +52,37 @@ TEST(GrfPerStep, IndependentOfRecordRate) {
   EXPECT_NE(oa.grf[0].peak_z, ob.grf[0].peak_z);
 }
 
+// The nose-dive test's front-corner impulse is accumulated the same way: a nose-diving run (the
+// shipped Sprawlita at an 80 ms stride) gives the same impulse and verdict at any record rate, and
+// the impulse is the hand sum of |F_z| * dt of spheres 6 and 7 over the analysis window.
+TEST(GrfPerStep, NoseDiveImpulseIndependentOfRecordRate) {
+  auto at = [](double rate) {
+    Scenario s = shipped(rate);
+    s.gait.stride_period = 0.08;
+    return s;
+  };
+  const RunResult a = run_scenario(at(1000.0));
+  const RunResult b = run_scenario(at(100.0));
+  ASSERT_GE(a.metrics.strides, 3);
+  ASSERT_GT(a.metrics.front_body_contact_impulse, 0.0) << "the 80 ms stride touches the nose down";
+  EXPECT_NEAR(a.metrics.front_body_contact_impulse, b.metrics.front_body_contact_impulse, 1e-12);
+  EXPECT_EQ(a.metrics.status, b.metrics.status);
+
+  const Scenario s = at(1000.0);
+  const double dt = s.simulation.dt;
+  const long n0 = std::lround(a.metrics.analysis_start / dt), n1 = std::lround(a.metrics.analysis_end / dt);
+  RobotSim sim(compile_model(s), SimOptions{});
+  double hand = 0;
+  for (long n = 0; n < n1; ++n) {
+    sim.step();
+    if (n < n0) continue;
+    const Sample x = sim.sample();
+    hand += (std::abs(x.contact_force[kFrontCorners[0]][2]) + std::abs(x.contact_force[kFrontCorners[1]][2])) * dt;
+  }
+  std::printf("front-corner impulse: metric %.6f N*s, hand sum %.6f N*s\n", a.metrics.front_body_contact_impulse, hand);
+  EXPECT_NEAR(a.metrics.front_body_contact_impulse, hand, 1e-9 * hand + 1e-12);
+}
+
 // Recomputes the front-left foot's impulses over the analysed strides by stepping a RobotSim by
 // hand and summing F_n * dt, n over the steps with t_start <= t_n < t_end.
 TEST(GrfPerStep, ImpulseIsSumOfStepForces) {
