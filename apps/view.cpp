@@ -137,7 +137,7 @@ nlohmann::ordered_json run_page_data(const RunPage& p) {
   for (int i = 0; i < kLegs; ++i) {
     const LegModel& leg = model.legs[i];
     g["legs"].push_back({{"name", kLegNames[i]}, {"hip", vec(leg.hip)}, {"dir", vec(leg.dir)},
-                         {"axis", vec(leg.axis)}, {"tripod", leg.tripod}});
+                         {"axis", vec(leg.axis)}, {"tripod", leg.tripod}, {"length", leg.length}});
   }
   g["leg_length"] = s.legs.length;
   g["stroke"] = s.piston.stroke;

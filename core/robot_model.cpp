@@ -30,7 +30,7 @@ std::array<double, 3> leg_angles_from_intersection(const Scenario& s) {
   std::array<double, 3> out{};
   for (int pair = 0; pair < 3; ++pair) {
     const double dx = s.legs.intersection.x - hip_x(s.hips, pair);
-    const double dz = s.legs.intersection.z - s.hips.z;
+    const double dz = s.legs.intersection.z - pair_hip_z(s.hips, pair);
     out[pair] = std::atan2(dx, dz);
   }
   return out;
@@ -45,13 +45,15 @@ RobotModel compile_model(const Scenario& s) {
   } else {
     theta = {s.legs.angles.front_deg * kDeg, s.legs.angles.middle_deg * kDeg, s.legs.angles.rear_deg * kDeg};
   }
-  const double phi = s.legs.splay_deg * kDeg;
   for (int i = 0; i < kLegs; ++i) {
     LegModel& leg = m.legs[i];
     const int pair = leg_pair(i), side = leg_side(i);
     leg.theta = theta[pair];
     leg.tripod = leg_tripod(i);
-    leg.hip = {hip_x(s.hips, pair), side * s.hips.y, s.hips.z};
+    leg.length = pair_leg_length(s.legs, pair);
+    leg.splay = pair_splay_deg(s.legs, pair) * kDeg;
+    const double phi = leg.splay;
+    leg.hip = {hip_x(s.hips, pair), side * s.hips.y, pair_hip_z(s.hips, pair)};
     // Sagittal angle theta, then splayed outward by phi: the projection keeps angle theta.
     leg.dir = Eigen::Vector3d(-std::sin(leg.theta) * std::cos(phi), side * std::sin(phi),
                               -std::cos(leg.theta) * std::cos(phi)).normalized();
@@ -74,8 +76,11 @@ RobotModel compile_model(const Scenario& s) {
     m.base_inertia += shifted(box_inertia(bat.mass, bat.length, bat.width, bat.height), bat.mass,
                               bat_com - m.base_com);
 
-  // Leg: hip link (mass at com_distance) + rod (at the foot). legs.inertia is the whole leg about
-  // the hip; the link's own moment about its COM is what remains (validate_scenario keeps it > 0).
+  // Leg: hip link (mass at com_distance) + rod (at the foot). legs.inertia is the whole leg of
+  // length legs.length about the hip; the link's own moment about its COM is what remains
+  // (validate_scenario keeps it > 0). A pair's length offset moves only the rod and foot out
+  // along the leg (the link, its COM and own moment are the same on every leg), so that leg's
+  // inertia about the hip is legs.inertia + rod_mass * (length^2 - legs.length^2).
   const Legs& l = s.legs;
   const double r_foot = s.contact.foot_radius;
   m.rod_mass = s.piston.moving_mass;
@@ -96,7 +101,7 @@ RobotModel compile_model(const Scenario& s) {
   m.total_mass = m.base_mass + kLegs * (m.link_mass + m.rod_mass);
   Eigen::Vector3d moment = m.base_mass * m.base_com;
   for (const LegModel& leg : m.legs)
-    moment += m.link_mass * (leg.hip + l.com_distance * leg.dir) + m.rod_mass * (leg.hip + l.length * leg.dir);
+    moment += m.link_mass * (leg.hip + l.com_distance * leg.dir) + m.rod_mass * (leg.hip + leg.length * leg.dir);
   m.robot_com = moment / m.total_mass;
   return m;
 }

@@ -17,6 +17,8 @@ struct LegModel {
   Eigen::Vector3d dir;    // unit vector hip -> foot at the equilibrium angle, piston retracted
   Eigen::Vector3d axis;   // unit hip bending axis; a positive rotation swings the foot backward
   double theta = 0;       // sagittal leg angle from the body vertical, > 0 foot behind hip [rad]
+  double length = 0;      // hip to foot-sphere centre, piston retracted: legs.length + the pair's offset [m]
+  double splay = 0;       // lateral splay: legs.splay_deg + the pair's offset [rad]
   int tripod = 0;
 };
 
@@ -38,7 +40,10 @@ struct RobotModel {
 };
 
 // Leg angles from the common intersection point (paper, "Leg Orientation"): each leg's line of
-// action passes through (x, z) in the sagittal projection; contralateral legs are equal.
+// action passes through (x, z) in the sagittal projection; contralateral legs are equal. With
+// per-pair hip heights (hips.<pair>_z_offset) every pair's line still passes through the same
+// body-frame point: the pair's angle is atan2(x - hip_x, z - hip_z) from its own hip. The leg
+// lengths and splay do not enter (the angle is the sagittal projection's).
 std::array<double, 3> leg_angles_from_intersection(const Scenario& s);  // front, middle, rear [rad]
 
 RobotModel compile_model(const Scenario& s);

@@ -37,6 +37,13 @@ struct HipLayout {
   double rear_x = -0.055;   // rear hips [m]; estimated
   double y = 0.03;          // half track at the hips [m]; estimated (half the box width)
   double z = 0.0;           // hip plane [m]; the body-frame origin by definition
+  // Per-pair hip heights: each pair's hips sit this far above the hip plane `z` [m]. 0 = the
+  // one plane of every design before them (bit-for-bit the same model). Estimated: the paper
+  // gives no hip heights; a pair's hip must stay inside the body box's height (validate_scenario,
+  // data/parameters.md).
+  double front_z_offset = 0.0;
+  double middle_z_offset = 0.0;
+  double rear_z_offset = 0.0;
 };
 
 // Leg angles in the sagittal plane, from the body's vertical, positive = foot behind the hip.
@@ -52,6 +59,14 @@ struct LegIntersection {
   double z = 0.10;          // [m] above the hip plane; estimated
 };
 
+// Per-pair differences from the legs' common values (both legs of a pair alike, the robot being
+// left-right symmetric). 0 = the common value (bit-for-bit the same model as before they existed).
+struct LegPair {
+  double length_offset = 0.0;     // added to legs.length for this pair [m]; estimated (the paper does not
+                                  // say the legs are equal); the moving rod and foot move out along the leg
+  double splay_offset_deg = 0.0;  // added to legs.splay_deg for this pair [deg]; estimated
+};
+
 struct Legs {
   std::string geometry = "intersection";  // "intersection" or "angles"
   LegIntersection intersection;
@@ -62,6 +77,7 @@ struct Legs {
   double com_distance = 0.030;   // hip to the leg's COM along the leg [m]; estimated
   double inertia = 2.8e-5;       // whole leg about the hip bending axis, retracted [kg*m^2]; derived from
                                  // the 55 ms overshoot of the 0.094 N*m/rad leg (paper, "Leg stiffness")
+  LegPair front, middle, rear;   // per-pair offsets from length and splay_deg
 };
 
 // Hip flexure, fore-aft bending (paper, "Legs - passive rotational elements").
@@ -163,6 +179,16 @@ struct Simulation {
   std::string integrator = "explicit";
 };
 
+// A pair's values (pair 0 front, 1 middle, 2 rear): the common value plus the pair's offset.
+inline const LegPair& leg_pair_offsets(const Legs& l, int pair) {
+  return pair == 0 ? l.front : (pair == 1 ? l.middle : l.rear);
+}
+inline double pair_leg_length(const Legs& l, int pair) { return l.length + leg_pair_offsets(l, pair).length_offset; }
+inline double pair_splay_deg(const Legs& l, int pair) { return l.splay_deg + leg_pair_offsets(l, pair).splay_offset_deg; }
+inline double pair_hip_z(const HipLayout& h, int pair) {
+  return h.z + (pair == 0 ? h.front_z_offset : (pair == 1 ? h.middle_z_offset : h.rear_z_offset));
+}
+
 struct Scenario {
   Body body;
   HipLayout hips;
@@ -199,6 +225,9 @@ template <class V> void visit(V& v, HipLayout& h) {
   v.num("rear_x", h.rear_x, "m", Range::any());
   v.num("y", h.y, "m", Range::positive());
   v.num("z", h.z, "m", Range::any());
+  v.num("front_z_offset", h.front_z_offset, "m", {-0.05, 0.05, false, false});
+  v.num("middle_z_offset", h.middle_z_offset, "m", {-0.05, 0.05, false, false});
+  v.num("rear_z_offset", h.rear_z_offset, "m", {-0.05, 0.05, false, false});
 }
 template <class V> void visit(V& v, LegAngles& a) {
   v.num("front_deg", a.front_deg, "deg", Range::open(-90, 90));
@@ -209,6 +238,10 @@ template <class V> void visit(V& v, LegIntersection& p) {
   v.num("x", p.x, "m", Range::any());
   v.num("z", p.z, "m", Range::positive());
 }
+template <class V> void visit(V& v, LegPair& p) {
+  v.num("length_offset", p.length_offset, "m", {-0.05, 0.05, false, false});
+  v.num("splay_offset_deg", p.splay_offset_deg, "deg", {-90, 90, false, false});
+}
 template <class V> void visit(V& v, Legs& l) {
   v.choice("geometry", l.geometry, {"intersection", "angles"});
   v.obj("intersection", l.intersection);
@@ -218,6 +251,9 @@ template <class V> void visit(V& v, Legs& l) {
   v.num("mass", l.mass, "kg", Range::positive());
   v.num("com_distance", l.com_distance, "m", Range::non_negative());
   v.num("inertia", l.inertia, "kg*m^2", Range::positive());
+  v.obj("front", l.front);
+  v.obj("middle", l.middle);
+  v.obj("rear", l.rear);
 }
 template <class V> void visit(V& v, Hip& h) {
   v.num("stiffness", h.stiffness, "N*m/rad", Range::positive());

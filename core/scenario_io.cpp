@@ -309,6 +309,58 @@ void check_run_size(const Scenario& s, const std::string& source) {
   }
 }
 
+namespace {
+
+std::string mm(double x) {
+  std::ostringstream os;
+  os << x * 1000.0 << " mm";
+  return os.str();
+}
+
+// Per-pair geometry (hips.<pair>_z_offset, legs.<pair>.*; data/parameters.md). Each check names
+// the pair's key when its offset is what broke it, so a design without offsets meets only the
+// checks it met before. A pair's leg must hold its retracted piston (at least the stroke, which
+// the rod slides in) and the foot, and reach beyond the leg's COM; its splay stays within the
+// common splay's range; its hip stays inside the body box's height (or between the box and the
+// hip plane, where a design puts hips.z outside the box).
+void validate_pair_geometry(const Scenario& s, const std::string& source) {
+  static const char* kPair[3] = {"front", "middle", "rear"};
+  const Legs& l = s.legs;
+  const double min_length = s.piston.stroke + s.contact.foot_radius;
+  for (int pair = 0; pair < 3; ++pair) {
+    const LegPair& o = leg_pair_offsets(l, pair);
+    const std::string leg_key = std::string("legs.") + kPair[pair] + ".length_offset";
+    const double L = pair_leg_length(l, pair);
+    if (o.length_offset != 0.0 && !(L >= min_length))
+      throw InputError(source, leg_key,
+                       "got " + mm(o.length_offset) + ": the " + kPair[pair] + " legs would be " + mm(L) +
+                           " long, expected at least piston.stroke + contact.foot_radius = " + mm(min_length) +
+                           " (the retracted piston holds its stroke, plus the foot)");
+    if (o.length_offset != 0.0 && l.com_distance > L)
+      throw InputError(source, leg_key,
+                       "got " + mm(o.length_offset) + ": the " + kPair[pair] + " legs would be " + mm(L) +
+                           " long, expected at least legs.com_distance = " + mm(l.com_distance));
+    const double splay = pair_splay_deg(l, pair);
+    if (!(splay >= -80.0 && splay <= 80.0)) {
+      std::ostringstream m;
+      m << "got " << o.splay_offset_deg << " deg: the " << kPair[pair] << " legs' splay would be " << splay
+        << " deg, expected legs.splay_deg + offset in [-80, 80] deg";
+      throw InputError(source, std::string("legs.") + kPair[pair] + ".splay_offset_deg", m.str());
+    }
+    const double dz = pair == 0 ? s.hips.front_z_offset : (pair == 1 ? s.hips.middle_z_offset : s.hips.rear_z_offset);
+    const double z = pair_hip_z(s.hips, pair);
+    const double lo = std::min(s.body.box_z - 0.5 * s.body.height, s.hips.z);
+    const double hi = std::max(s.body.box_z + 0.5 * s.body.height, s.hips.z);
+    if (dz != 0.0 && !(z >= lo && z <= hi))
+      throw InputError(source, std::string("hips.") + kPair[pair] + "_z_offset",
+                       "got " + mm(dz) + ": the " + kPair[pair] + " hips would sit at z = " + mm(z) +
+                           ", expected inside the body box's height [" + mm(lo) + ", " + mm(hi) +
+                           "] (body.box_z -+ body.height/2, and the hip plane hips.z)");
+  }
+}
+
+}  // namespace
+
 void validate_scenario(const Scenario& s, const std::string& source) {
   const auto& f = s.contact.friction;
   if (f.mu_d > f.mu_s)
@@ -334,6 +386,7 @@ void validate_scenario(const Scenario& s, const std::string& source) {
                          " kg*m^2 of legs.mass at legs.com_distance plus piston.moving_mass at legs.length");
   if (l.com_distance > l.length)
     throw InputError(source, "legs.com_distance", "expected at most legs.length");
+  validate_pair_geometry(s, source);
   check_run_size(s, source);
   const Simulation& sim = s.simulation;
   const double needed = sim.transient + 2.0 * s.gait.stride_period;

@@ -164,7 +164,7 @@ struct RobotSim::Impl {
       }
       mb->setupPrismatic(rod0 + i, m.rod_mass, bt(m.rod_inertia), hip0 + i,
                          btQuaternion::getIdentity(), btVector3(0, 0, -1),
-                         btVector3(0, 0, -(l.length - l.com_distance)), btVector3(0, 0, 0), true);
+                         btVector3(0, 0, -(leg.length - l.com_distance)), btVector3(0, 0, 0), true);
     }
     mb->finalizeMultiDof();
     // Bullet defaults that would corrupt this model (docs/bullet_notes.md, section 1):
@@ -212,7 +212,7 @@ struct RobotSim::Impl {
     const RobotModel& m = model;
     double lowest = 1e9;
     for (const LegModel& leg : m.legs)
-      lowest = std::min(lowest, (leg.hip + s().legs.length * leg.dir).z() - s().contact.foot_radius);
+      lowest = std::min(lowest, (leg.hip + leg.length * leg.dir).z() - s().contact.foot_radius);
     for (const Eigen::Vector3d& c : m.corners) lowest = std::min(lowest, c.z() - s().contact.corner_radius);
     const double a = s().environment.ground.incline_deg * kDeg;
     const Eigen::Quaterniond body_to_world(Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitY()));
