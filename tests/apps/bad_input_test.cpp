@@ -196,7 +196,14 @@ INSTANTIATE_TEST_SUITE_P(
             "must be numbers"},
         Row{"13 view extra cell", "view $T/t_extra.csv --out $T/v2.html", 2, "columns of the header"},
         Row{"13 --out \"\"", "design --out ''", 2, "empty path"},
-        Row{"13 no feasible point", "optimize $T/opt_infeasible.json --out $T/oi", 0, "no feasible point"}),
+        Row{"13 no feasible point", "optimize $T/opt_infeasible.json --out $T/oi", 0, "no feasible point"},
+        // 14. per-pair geometry beyond what a leg or the body can be (data/parameters.md)
+        Row{"14 pair offset range", "design --set legs.middle.length_offset=0.2", 2, "legs.middle.length_offset"},
+        Row{"14 pair leg under its piston", "design --set legs.length=0.06 --set legs.front.length_offset=-0.04", 2,
+            "piston.stroke + contact.foot_radius"},
+        Row{"14 pair leg under its COM", "design --set legs.rear.length_offset=-0.05", 2, "legs.com_distance"},
+        Row{"14 pair splay", "design --set legs.rear.splay_offset_deg=70", 2, "legs.rear.splay_offset_deg"},
+        Row{"14 pair hip below the body", "design --set hips.front_z_offset=-0.005", 2, "body box"}),
     [](const ::testing::TestParamInfo<Row>& p) {
       std::string n;
       for (char c : std::string(p.param.name)) n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';

@@ -33,11 +33,11 @@ Sample settled(const RobotModel& model) {
 
 // Foot sphere centre from the recorded joint state, independently of Bullet: the leg rotates about its
 // hip axis by hip_q (right-handed; > 0 swings the foot backward) and the rod slides out along the leg
-// by piston_x from legs.length. World = base COM + R (p_body - base_com).
+// by piston_x from the leg's length (legs.length + its pair's offset). World = base COM + R (p_body - base_com).
 Eigen::Vector3d foot_centre(const RobotModel& m, const Sample& s, int leg) {
   const LegModel& L = m.legs[leg];
   const Eigen::Vector3d p_body =
-      L.hip + Eigen::AngleAxisd(s.hip_q[leg], L.axis) * (L.dir * (m.scenario.legs.length + s.piston_x[leg]));
+      L.hip + Eigen::AngleAxisd(s.hip_q[leg], L.axis) * (L.dir * (L.length + s.piston_x[leg]));
   const Eigen::Quaterniond R(s.quat[0], s.quat[1], s.quat[2], s.quat[3]);
   return Eigen::Vector3d(s.pos[0], s.pos[1], s.pos[2]) + R * (p_body - m.base_com);
 }
