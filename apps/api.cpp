@@ -37,8 +37,7 @@ Scenario resolve_design(const std::string& design, const Overrides& sets, std::s
   return s;
 }
 
-Scenario resolve_design_json(const Json& design, const std::string& name, const Overrides& sets,
-                             std::string* source) {
+Scenario resolve_design_json(const Json& design, const std::string& name, const Overrides& sets, std::string* source) {
   if (!design.is_object()) throw InputError(name, "", "expected a JSON object (a design's keys)");
   Scenario s = scenario_from_json(design, name);
   s = apply_overrides(s, sets, name + " --set");
@@ -78,7 +77,8 @@ nlohmann::ordered_json step_response(Scenario s, const std::string& source, cons
   if (o.leg < 0 || o.leg >= kLegs)
     throw InputError("--leg", "--leg", "got " + std::to_string(o.leg) + ", expected 0..5 (L1 R1 L2 R2 L3 R3)");
   if (!(o.duration > 0) || !std::isfinite(o.duration))
-    throw InputError("--duration", "--duration", "got " + std::to_string(o.duration) + ", expected a positive finite number [s]");
+    throw InputError("--duration", "--duration",
+                     "got " + std::to_string(o.duration) + ", expected a positive finite number [s]");
   if (!(std::fabs(o.deflection_deg) <= 90.0))
     throw InputError("--deflection-deg", "--deflection-deg",
                      "got " + std::to_string(o.deflection_deg) + ", expected a finite angle in [-90, 90] deg");
@@ -115,14 +115,17 @@ nlohmann::ordered_json step_response(Scenario s, const std::string& source, cons
   ideal["t_max_overshoot"] = zeta < 1 ? M_PI / (wn * std::sqrt(1 - zeta * zeta)) : NAN;
   ideal["overshoot_ratio"] = zeta < 1 ? std::exp(-zeta * M_PI / std::sqrt(1 - zeta * zeta)) : NAN;
   j["oscillator"] = ideal;
-  j["units"] = {{"t_max_overshoot", "s"}, {"settling_time", "s"}, {"natural_frequency_hz", "Hz"},
-                {"deflection_deg", "deg"}, {"initial", "rad"}};
+  j["units"] = {{"t_max_overshoot", "s"},
+                {"settling_time", "s"},
+                {"natural_frequency_hz", "Hz"},
+                {"deflection_deg", "deg"},
+                {"initial", "rad"}};
   if (series) *series = std::move(run);
   return j;
 }
 
-void run_study(const std::string& study_file, const nlohmann::json* study_json, const std::string& out_dir,
-               int jobs, bool quiet) {
+void run_study(const std::string& study_file, const nlohmann::json* study_json, const std::string& out_dir, int jobs,
+               bool quiet) {
   const doe::Study study = study_json ? doe::parse_study(*study_json, study_file, cli::scenario_path_validator())
                                       : doe::load_study(study_file, cli::scenario_path_validator());
   cli::check_study_responses(study, study_file);

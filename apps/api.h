@@ -29,8 +29,7 @@ using Overrides = std::vector<std::pair<std::string, Json>>;
 Scenario resolve_design(const std::string& design, const Overrides& sets, std::string* source);
 // The same from a design given as JSON (keys as in a design file); `name` names it in messages
 // and in `source`.
-Scenario resolve_design_json(const Json& design, const std::string& name, const Overrides& sets,
-                             std::string* source);
+Scenario resolve_design_json(const Json& design, const std::string& name, const Overrides& sets, std::string* source);
 
 // `sets` followed by what `sprawl simulate --duration D --stability` adds:
 // simulation.duration = D when D > 0, simulation.stability = true when `stability`.

@@ -47,7 +47,8 @@ int run_doe() {
     if (!g_doe.quiet && !mpi::is_worker())
       std::cerr << "sprawl doe: " << study.name << ", " << study.runs() << " runs on " << mpi::size() << " ranks x "
                 << mpi::threads_per_rank(g_doe.jobs)
-                << (mpi::threads_per_rank(g_doe.jobs) == 1 ? " thread" : " threads") << " each, into " << g_doe.out << "/\n";
+                << (mpi::threads_per_rank(g_doe.jobs) == 1 ? " thread" : " threads") << " each, into " << g_doe.out
+                << "/\n";
     if (mpi::run_study(study, evaluate, options) && !g_doe.quiet)
       std::cerr << "sprawl doe: wrote " << g_doe.out << "/results.json and results.csv\n";
     return 0;
@@ -69,7 +70,8 @@ int run_plot() {
   std::string out = g_plot.out;
   if (out.empty()) {
     const auto slash = g_plot.results.rfind('/');
-    out = (slash == std::string::npos ? std::string(".") : g_plot.results.substr(0, slash)) + "/" + g_plot.figure + ".png";
+    out = (slash == std::string::npos ? std::string(".") : g_plot.results.substr(0, slash)) + "/" + g_plot.figure +
+          ".png";
   }
   plot::render(results, g_plot.figure, out, g_plot.results);
   std::cerr << "sprawl plot: wrote " << out << " (script " << out << ".gp, data " << out << ".dat)\n";
@@ -88,17 +90,20 @@ void register_plot_command(CLI::App& app) {
 }
 
 void register_doe_commands(CLI::App& app) {
-  g_doe_cmd = app.add_subcommand("doe", "run a design-of-experiments study on every core; resumes from "
-                                        "DIR/runs.jsonl; writes DIR/results.json and DIR/results.csv");
+  g_doe_cmd = app.add_subcommand("doe",
+                                 "run a design-of-experiments study on every core; resumes from "
+                                 "DIR/runs.jsonl; writes DIR/results.json and DIR/results.csv");
   g_doe_cmd->add_option("STUDY", g_doe.study, "study file (JSON, see docs/doe.md)")->required();
   g_doe_cmd->add_option("--out", g_doe.out, "output directory")->capture_default_str();
-  g_doe_cmd->add_option("--jobs", g_doe.jobs, "parallel runs (0: one per hardware thread)")->capture_default_str()
+  g_doe_cmd->add_option("--jobs", g_doe.jobs, "parallel runs (0: one per hardware thread)")
+      ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   g_doe_cmd->add_flag("--quiet", g_doe.quiet, "no progress on stderr");
 
   register_plot_command(app);
-  g_analyze_cmd = app.add_subcommand("analyze", "main effects, interactions, ANOVA, stable fraction and the "
-                                                "fastest stable point of a study's results.json");
+  g_analyze_cmd = app.add_subcommand("analyze",
+                                     "main effects, interactions, ANOVA, stable fraction and the "
+                                     "fastest stable point of a study's results.json");
   g_analyze_cmd->add_option("RESULTS", g_analyze.results, "a results.json written by sprawl doe")->required();
   g_analyze_cmd->add_option("--out", g_analyze.out, "also write the analysis as JSON here");
   g_analyze_cmd->add_option("--speed", g_analyze.speed, "the response to maximize for the fastest stable point")

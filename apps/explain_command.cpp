@@ -75,14 +75,16 @@ std::vector<opt::FitParam> uncertain_params(const Scenario& s) {
       } catch (const std::exception&) {
         used = 0;
       }
-      if (used == 0 || used != text.size()) throw InputError("--calibrate", excerpt_text(arg), "LO and HI must be numbers");
+      if (used == 0 || used != text.size())
+        throw InputError("--calibrate", excerpt_text(arg), "LO and HI must be numbers");
       return v;
     };
     p.lo = number(parts[0]);
     p.hi = number(parts[1]);
     p.log_scale = parts.size() == 3;
     if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || std::fabs(p.lo) > 1e12 || std::fabs(p.hi) > 1e12)
-      throw InputError("--calibrate", excerpt_text(arg), "expected finite LO and HI within +-1e12 (docs/input_limits.md)");
+      throw InputError("--calibrate", excerpt_text(arg),
+                       "expected finite LO and HI within +-1e12 (docs/input_limits.md)");
     if (!(p.lo < p.hi) || (p.log_scale && p.lo <= 0))
       throw InputError("--calibrate", arg, "expected LO < HI (and LO > 0 for :log)");
     p.start = number_at(s, path);
@@ -124,15 +126,16 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
   const auto& cal = report["baseline"]["residuals"];
   const nlohmann::ordered_json* ext = report.contains("extended_residuals") ? &report["extended_residuals"] : nullptr;
   std::ostringstream gp;
-  gp << plot::gnuplot_terminal(std::filesystem::path(png).filename().string(), 1200, 600)
-     << "set title " << plot::gnuplot_string("sprawl explain: z-scores (simulated - measured) / sigma, cause: " +
-                                               report["cause"].get<std::string>())
+  gp << plot::gnuplot_terminal(std::filesystem::path(png).filename().string(), 1200, 600) << "set title "
+     << plot::gnuplot_string("sprawl explain: z-scores (simulated - measured) / sigma, cause: " +
+                             report["cause"].get<std::string>())
      << "\nset style data histogram\nset style histogram clustered gap 1\n"
      << "set style fill solid 0.8 border -1\nset boxwidth 0.9\nset xtics rotate by -45 scale 0 font ',8'\n"
      << "set ylabel 'z'\nset grid ytics\nset key top left\nset yrange [*:*]\n$d << EOD\n";
   for (std::size_t i = 0; i < given.size(); ++i) {
     auto z = [](const nlohmann::ordered_json& r) { return r["z"].is_number() ? r["z"].get<double>() : 0.0; };
-    gp << plot::gnuplot_string(given[i]["experiment"].get<std::string>() + ":" + given[i]["observable"].get<std::string>())
+    gp << plot::gnuplot_string(given[i]["experiment"].get<std::string>() + ":" +
+                               given[i]["observable"].get<std::string>())
        << " " << z(given[i]) << " " << z(cal[i]) << " " << (ext ? z((*ext)[i]) : 0.0) << "\n";
   }
   gp << "EOD\nplot $d using 2:xtic(1) title 'design as given', '' using 3 title 'calibrated baseline'"
@@ -158,7 +161,8 @@ int run_explain() {
   st.fold_max_evaluations = g_ex.fold_evals;
   st.max_time_s = g_ex.max_time;
   if (!std::isfinite(st.max_time_s) || st.max_time_s < 0)
-    throw InputError("--max-time", std::to_string(st.max_time_s), "expected a finite number of seconds >= 0 (0 = no limit)");
+    throw InputError("--max-time", std::to_string(st.max_time_s),
+                     "expected a finite number of seconds >= 0 (0 = no limit)");
   if (st.jobs < 1) throw InputError("--jobs", std::to_string(st.jobs), "expected at least 1");
   if (st.max_evaluations < 1 || st.fold_max_evaluations < 1 || st.scan_points < 0)
     throw InputError("--max-evaluations", "", "evaluation budgets must be positive");
@@ -191,9 +195,8 @@ int run_explain() {
   };
   std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
             << st.uncertain.size() << " uncertain parameters, " << st.jobs << " jobs\n";
-  nlohmann::ordered_json report = opt::explain(data, cands, st, run, [](const std::string& line) {
-    std::cerr << "sprawl explain: " << line << "\n";
-  });
+  nlohmann::ordered_json report = opt::explain(
+      data, cands, st, run, [](const std::string& line) { std::cerr << "sprawl explain: " << line << "\n"; });
 
   // The extended design, as a file that `sprawl simulate` runs.
   std::vector<std::pair<std::string, Json>> ext;
@@ -228,22 +231,24 @@ int run_explain() {
                 report["time_limit_reached"] == true ? " (time limit reached)" : "");
   };
   if (!b.contains("cost")) {  // the time limit stopped the baseline's calibration
-    std::printf("cause: incomplete: the time limit of %g s was reached before the baseline was calibrated; no candidate "
-                "was fitted (raise --max-time)\n",
-                g_ex.max_time);
+    std::printf(
+        "cause: incomplete: the time limit of %g s was reached before the baseline was calibrated; no candidate "
+        "was fitted (raise --max-time)\n",
+        g_ex.max_time);
     runs_line();
     if (!extended_path.empty()) std::printf("design (unchanged): %s\n", extended_path.c_str());
     return 0;
   }
   std::printf("  design as given     cost %10.2f\n", b["cost_as_given"].get<double>());
-  std::printf("  baseline            cost %10.2f  held-out %10.2f  BIC %10.2f  calibrated %s\n", b["cost"].get<double>(),
-              b["holdout_cost"].get<double>(), b["bic"].get<double>(), b["calibrated"].dump().c_str());
+  std::printf("  baseline            cost %10.2f  held-out %10.2f  BIC %10.2f  calibrated %s\n",
+              b["cost"].get<double>(), b["holdout_cost"].get<double>(), b["bic"].get<double>(),
+              b["calibrated"].dump().c_str());
   std::printf("  worst residuals of the baseline:");
   std::vector<std::pair<double, std::string>> worst;
   for (const auto& r : b["residuals"])
     worst.emplace_back(r["z"].is_number() ? -std::abs(r["z"].get<double>()) : -1e300,
-                       r["experiment"].get<std::string>() + ":" + r["observable"].get<std::string>() + " z=" +
-                           (r["z"].is_number() ? std::to_string(r["z"].get<double>()) : std::string("n/a")));
+                       r["experiment"].get<std::string>() + ":" + r["observable"].get<std::string>() +
+                           " z=" + (r["z"].is_number() ? std::to_string(r["z"].get<double>()) : std::string("n/a")));
   std::sort(worst.begin(), worst.end());
   for (std::size_t i = 0; i < std::min<std::size_t>(3, worst.size()); ++i) std::printf(" %s;", worst[i].second.c_str());
   std::printf("\n");
@@ -252,15 +257,17 @@ int run_explain() {
       std::printf("  %-20s not fitted (time limit)\n", c["id"].get<std::string>().c_str());
       continue;
     }
-    std::printf("  %-20s cost %10.2f  held-out %10.2f  BIC %10.2f  dBIC %+9.2f %s  %s\n", c["id"].get<std::string>().c_str(),
-                c["train_cost"].get<double>(), c["holdout_cost"].get<double>(), c["bic"].get<double>(),
-                c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ", c["params"].dump().c_str());
+    std::printf("  %-20s cost %10.2f  held-out %10.2f  BIC %10.2f  dBIC %+9.2f %s  %s\n",
+                c["id"].get<std::string>().c_str(), c["train_cost"].get<double>(), c["holdout_cost"].get<double>(),
+                c["bic"].get<double>(), c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ",
+                c["params"].dump().c_str());
   }
   std::printf("cause: %s", report["cause"].get<std::string>().c_str());
   if (report["cause"] == "incomplete")
     std::printf(" (the time limit of %g s stopped %zu candidates; the finished ones alone say: %s; raise --max-time)",
                 g_ex.max_time, report["incomplete_candidates"].size(),
-                report["provisional_cause"].is_string() ? report["provisional_cause"].get<std::string>().c_str() : "nothing, none finished");
+                report["provisional_cause"].is_string() ? report["provisional_cause"].get<std::string>().c_str()
+                                                        : "nothing, none finished");
   if (report["cause"] == "ambiguous") {
     std::printf(" between %s", report["ambiguous"].dump().c_str());
     if (report.contains("separating_experiment") && !report["separating_experiment"].is_null())
@@ -281,13 +288,16 @@ int run_explain() {
 }  // namespace
 
 void register_explain_commands(CLI::App& app) {
-  g_ex_cmd = app.add_subcommand("explain", "from measured data to the missing physics: residuals, the named cause, "
-                                           "the extended design and its held-out gain (docs/explain.md)");
+  g_ex_cmd = app.add_subcommand("explain",
+                                "from measured data to the missing physics: residuals, the named cause, "
+                                "the extended design and its held-out gain (docs/explain.md)");
   g_ex_cmd->add_option("DESIGN", g_ex.design, "the baseline design (default: the shipped Sprawlita)");
   g_ex_cmd->add_option("--set", g_ex.sets, "PATH=VALUE override of the design, repeatable (e.g. simulation.duration)");
-  g_ex_cmd->add_option("--measured", g_ex.measured, "measured data (docs/architecture.md, data/measured/*.json)")->required();
-  g_ex_cmd->add_option("--out", g_ex.out, "the report (JSON); also writes <out>_extended_design.json and "
-                                          "<out>_residuals.png beside it");
+  g_ex_cmd->add_option("--measured", g_ex.measured, "measured data (docs/architecture.md, data/measured/*.json)")
+      ->required();
+  g_ex_cmd->add_option("--out", g_ex.out,
+                       "the report (JSON); also writes <out>_extended_design.json and "
+                       "<out>_residuals.png beside it");
   g_ex_cmd->add_option("--extended", g_ex.extended, "where to write the extended design");
   g_ex_cmd->add_option("--figure", g_ex.figure, "where to write the residual figure (.png)");
   g_ex_cmd->add_option("--candidates", g_ex.candidates, "candidate ids to try, comma-separated (default: all)")
@@ -301,9 +311,10 @@ void register_explain_commands(CLI::App& app) {
                        "(default: gait.stride_period=0.08,0.10,0.13,0.16,0.20)");
   g_ex_cmd->add_option("--folds", g_ex.folds, "k of the k-fold held-out cost (0: leave one experiment out, k <= 5)")
       ->capture_default_str();
-  g_ex_cmd->add_option("--max-time", g_ex.max_time,
-                       "wall-clock limit in seconds (0: none); when it stops the search, no cause is claimed "
-                       "(cause 'incomplete') and the report says what was not finished")
+  g_ex_cmd
+      ->add_option("--max-time", g_ex.max_time,
+                   "wall-clock limit in seconds (0: none); when it stops the search, no cause is claimed "
+                   "(cause 'incomplete') and the report says what was not finished")
       ->capture_default_str();
   g_ex_cmd->add_option("--jobs", g_ex.jobs, "candidates fitted in parallel")->capture_default_str();
   g_ex_cmd->add_option("--scan", g_ex.scan, "coarse-scan points of each candidate's magnitude")->capture_default_str();

@@ -66,11 +66,16 @@ std::string fmt(double v, int digits = 10) {
 std::string gp_str(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '\\') out += "\\\\";
-    else if (c == '"') out += "\\\"";
-    else if (c == '\n') out += "\\n";
-    else if (c == '\r') out += ' ';
-    else out += c;
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == '"')
+      out += "\\\"";
+    else if (c == '\n')
+      out += "\\n";
+    else if (c == '\r')
+      out += ' ';
+    else
+      out += c;
   }
   return out + "\"";
 }
@@ -117,7 +122,8 @@ Table read_table(const json& results, const std::string& figure, const std::stri
   if (t.rows.empty()) throw InputError(source, "rows", "the table has no runs; nothing to plot");
   t.study_name = t.study;
   if (t.study_name.empty())
-    t.study_name = source.empty() ? std::string("unnamed study") : std::filesystem::path(source).parent_path().filename().string();
+    t.study_name =
+        source.empty() ? std::string("unnamed study") : std::filesystem::path(source).parent_path().filename().string();
   if (t.study_name.empty()) t.study_name = "unnamed study";
   return t;
 }
@@ -127,8 +133,8 @@ const Column& need_factor(const Table& t, const std::string& path, const std::st
   if (c && c->role == "factor") return *c;
   const auto f = t.factors();
   throw InputError(t.source, "columns",
-                   "figure '" + t.figure + "' needs the factor '" + path + "' (" + what + "), but the results' factors are: " +
-                       (f.empty() ? std::string("(none)") : join(f, ", ")));
+                   "figure '" + t.figure + "' needs the factor '" + path + "' (" + what +
+                       "), but the results' factors are: " + (f.empty() ? std::string("(none)") : join(f, ", ")));
 }
 
 const Column& need_response(const Table& t, const std::string& name) {
@@ -136,8 +142,8 @@ const Column& need_response(const Table& t, const std::string& name) {
   if (c && c->role != "factor") return *c;
   const auto r = t.names("response");
   throw InputError(t.source, "columns",
-                   "figure '" + t.figure + "' needs the response '" + name + "', but the results' responses are: " +
-                       (r.empty() ? std::string("(none)") : join(r, ", ")));
+                   "figure '" + t.figure + "' needs the response '" + name +
+                       "', but the results' responses are: " + (r.empty() ? std::string("(none)") : join(r, ", ")));
 }
 
 bool has_response(const Table& t, const std::string& name) {
@@ -160,8 +166,8 @@ double factor_value(const Table& t, std::size_t i, const std::string& path) {
   auto it = row.find(path);
   if (it == row.end() || !it->is_number())
     throw InputError(t.source, "rows[" + std::to_string(i) + "]." + path,
-                     "got " + (it == row.end() ? std::string("nothing") : excerpt(*it)) + ", expected a number (figure '" +
-                         t.figure + "' plots this factor on an axis)");
+                     "got " + (it == row.end() ? std::string("nothing") : excerpt(*it)) +
+                         ", expected a number (figure '" + t.figure + "' plots this factor on an axis)");
   return it->get<double>();
 }
 
@@ -208,7 +214,7 @@ struct Block {
 
 struct Builder {
   std::deque<Block> blocks;  // deque: references to earlier blocks stay valid
-  std::ostringstream cmd;  // commands after the datablocks
+  std::ostringstream cmd;    // commands after the datablocks
 
   Block& block(const std::string& name, const std::string& comment, const std::string& columns) {
     blocks.push_back({name, comment, columns, {}});
@@ -240,8 +246,10 @@ Output check_output(const std::string& out_file) {
   Output o;
   o.file = out_file;
   std::string lower = out_file;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ends_with(lower, ".svg")) o.svg = true;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ends_with(lower, ".svg"))
+    o.svg = true;
   else if (!ends_with(lower, ".png") || lower.size() <= 4)
     throw InputError("", "--out", "got '" + out_file + "', expected a file name ending in .png or .svg");
   return o;
@@ -254,9 +262,11 @@ std::string terminal(const Output& o, int w, int h) {
   } else {
     // pngcairo draws antialiased lines and transparent fills; gnuplot-nox may lack it, png (libgd) works.
     s << "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
-      << "  set terminal pngcairo size " << w << "," << h << " noenhanced font 'Sans,12' linewidth 1.3 background rgb 'white'\n"
+      << "  set terminal pngcairo size " << w << "," << h
+      << " noenhanced font 'Sans,12' linewidth 1.3 background rgb 'white'\n"
       << "} else {\n"
-      << "  set terminal png size " << w << "," << h << " noenhanced font 'Sans,12' linewidth 1.3 background rgb 'white'\n"
+      << "  set terminal png size " << w << "," << h
+      << " noenhanced font 'Sans,12' linewidth 1.3 background rgb 'white'\n"
       << "}\n";
   }
   s << "set output " << gp_str(o.file) << "\n";
@@ -281,7 +291,8 @@ Figure assemble(const Builder& b, const Table& t, const Output& o, int w, int h)
     s << "# " << bl.comment << "\n# columns: " << bl.columns << "\n$" << bl.name << " << EOD\n";
     for (const auto& l : bl.lines) s << l << "\n";
     s << "EOD\n\n";
-    d << (index ? "\n\n" : "\n") << "# index " << index << ": " << bl.name << " - " << bl.comment << "\n# " << bl.columns << "\n";
+    d << (index ? "\n\n" : "\n") << "# index " << index << ": " << bl.name << " - " << bl.comment << "\n# "
+      << bl.columns << "\n";
     for (const auto& l : bl.lines) d << l << "\n";
     ++index;
   }
@@ -370,8 +381,8 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
   }
   if (groups.size() > kMaxSeries)
     throw InputError(t.source, "columns",
-                     "figure '" + t.figure + "' draws one line per combination of " + join(series_factors, ", ") + ": " +
-                         std::to_string(groups.size()) + " lines, more than " + std::to_string(kMaxSeries) +
+                     "figure '" + t.figure + "' draws one line per combination of " + join(series_factors, ", ") +
+                         ": " + std::to_string(groups.size()) + " lines, more than " + std::to_string(kMaxSeries) +
                          "; plot a study that varies fewer factors besides '" + spec.x_path + "'");
 
   auto label_of = [&](const Key& k) {
@@ -397,10 +408,11 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
   for (const auto& [k, by_x] : groups) {
     series_index[k] = si;
     series_labels.push_back(label_of(k));
-    Block& bl = b.block("series" + std::to_string(si),
-                        "mean over the ok runs of each design point" +
-                            (series_labels.back().empty() ? std::string() : " for " + series_labels.back()),
-                        spec.x_path + "[" + x_unit + "] mean_speed min_speed max_speed ok_runs runs all_period1(1/0/-1)");
+    Block& bl =
+        b.block("series" + std::to_string(si),
+                "mean over the ok runs of each design point" +
+                    (series_labels.back().empty() ? std::string() : " for " + series_labels.back()),
+                spec.x_path + "[" + x_unit + "] mean_speed min_speed max_speed ok_runs runs all_period1(1/0/-1)");
     for (const auto& [x, g] : by_x) {
       xmin = std::min(xmin, x);
       xmax = std::max(xmax, x);
@@ -410,7 +422,8 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
       const double mean = sum / static_cast<double>(g.ok_speeds.size());
       if (g.ok_speeds.size() > 1) replicated = true;
       const double p1 = g.period_known ? (g.all_period1 ? 1 : 0) : -1;
-      bl.lines.push_back(row_line({x, mean, lo, hi, static_cast<double>(g.ok_speeds.size()), static_cast<double>(g.runs), p1}));
+      bl.lines.push_back(
+          row_line({x, mean, lo, hi, static_cast<double>(g.ok_speeds.size()), static_cast<double>(g.runs), p1}));
       if (p1 == 0) notp1.lines.push_back(row_line({x, mean}));
       if (mean > best_v) best_v = mean, best_x = x, best_series = series_labels.back();
     }
@@ -418,12 +431,14 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
   }
   Block& unstable = b.block("unstable", "runs with status 'unstable', at their speed (0 if none was recorded)",
                             "x speed_shown speed_recorded series");
-  Block& failed = b.block("failed", "runs with status failed, timeout, nonfinite (or ok without a speed), at their speed or 0",
-                          "x speed_shown speed_recorded series");
+  Block& failed =
+      b.block("failed", "runs with status failed, timeout, nonfinite (or ok without a speed), at their speed or 0",
+              "x speed_shown speed_recorded series");
   std::map<std::string, int> fail_status;
   for (const auto& [k, f] : fails) {
     Block& target = f.status == "unstable" ? unstable : failed;
-    target.lines.push_back(row_line({f.x, f.shown, f.recorded, static_cast<double>(series_index[k])}) + " # " + f.status);
+    target.lines.push_back(row_line({f.x, f.shown, f.recorded, static_cast<double>(series_index[k])}) + " # " +
+                           f.status);
     ++fail_status[f.status];
   }
   Block& best = b.block("maximum", "the design point with the highest mean speed over its ok runs", "x mean_speed");
@@ -433,9 +448,10 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
   std::size_t max_runs = 0;
   for (const auto& kv : groups)
     for (const auto& xg : kv.second) max_runs = std::max(max_runs, static_cast<std::size_t>(xg.second.runs));
-  const std::string sub = max_runs > 1 ? "up to " + std::to_string(max_runs) + " runs per point; line: mean of the ok runs" +
-                                             (replicated ? std::string(", bars: their min to max") : std::string())
-                                       : std::string("one run per point");
+  const std::string sub = max_runs > 1
+                              ? "up to " + std::to_string(max_runs) + " runs per point; line: mean of the ok runs" +
+                                    (replicated ? std::string(", bars: their min to max") : std::string())
+                              : std::string("one run per point");
   c << "set title " << gp_str(study_title(t, spec.title) + "\n" + sub) << "\n"
     << "set xlabel " << gp_str(spec.x_what + " " + with_unit(x_unit) + "   (" + spec.x_path + spec.x_note + ")") << "\n"
     << "set ylabel " << gp_str("speed " + with_unit(speed.unit)) << "\n"
@@ -449,8 +465,9 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
     const bool right_half = xmax > xmin && (best_x - xmin) > 0.6 * (xmax - xmin);
     char txt[200];
     std::snprintf(txt, sizeof txt, "max %.3g %s at %.4g %s", best_v, speed.unit.c_str(), best_x, x_unit.c_str());
-    c << "set label 2 " << gp_str(txt + (groups.size() > 1 ? "\n" + best_series : std::string())) << " at first " << fmt(best_x) << ", first " << fmt(best_v) << " offset "
-      << (right_half ? "-2.2" : "2.2") << ",1.4 " << (right_half ? "right" : "left") << " front font ',12'\n";
+    c << "set label 2 " << gp_str(txt + (groups.size() > 1 ? "\n" + best_series : std::string())) << " at first "
+      << fmt(best_x) << ", first " << fmt(best_v) << " offset " << (right_half ? "-2.2" : "2.2") << ",1.4 "
+      << (right_half ? "right" : "left") << " front font ',12'\n";
   }
   std::vector<std::string> plots;
   for (std::size_t i = 0; i < groups.size(); ++i) {
@@ -459,9 +476,11 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
     const std::string name = "$series" + std::to_string(i);
     if (!b.has(name.substr(1))) continue;
     if (replicated)
-      plots.push_back(name + " using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.2 lc rgb '" + colour + "' title " + gp_str(title));
+      plots.push_back(name + " using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.2 lc rgb '" + colour + "' title " +
+                      gp_str(title));
     else
-      plots.push_back(name + " using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc rgb '" + colour + "' title " + gp_str(title));
+      plots.push_back(name + " using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc rgb '" + colour + "' title " +
+                      gp_str(title));
   }
   if (b.has("not_period1"))
     plots.push_back("$not_period1 using 1:2 with points pt 12 ps 2.4 lw 1.5 lc rgb '#444444' title 'not period-1'");
@@ -469,7 +488,8 @@ Figure sweep_figure(const Table& t, const SweepSpec& spec, const Output& o) {
     plots.push_back("$unstable using 1:2 with points pt 2 ps 1.8 lw 2.5 lc rgb '" + std::string(kFailedColour) +
                     "' title 'unstable run (0: no speed)'");
   if (b.has("failed"))
-    plots.push_back("$failed using 1:2 with points pt 8 ps 1.8 lw 2 lc rgb '#9467bd' title 'failed run (error, timeout)'");
+    plots.push_back(
+        "$failed using 1:2 with points pt 8 ps 1.8 lw 2 lc rgb '#9467bd' title 'failed run (error, timeout)'");
   if (b.has("maximum"))
     plots.push_back("$maximum using 1:2 with points pt 6 ps 3.5 lw 2.5 lc rgb '#000000' title 'maximum'");
   if (plots.empty()) plots.push_back("NaN notitle");
@@ -507,11 +527,11 @@ struct Grid {
 };
 
 struct GridAxes {
-  std::vector<double> xs, zs;  // levels over the whole table
-  double radius_max = 0;       // circle radius at speed v_ref [m]
-  double v_ref = 1;            // [speed unit]
+  std::vector<double> xs, zs;                     // levels over the whole table
+  double radius_max = 0;                          // circle radius at speed v_ref [m]
+  double v_ref = 1;                               // [speed unit]
   double x_lo = 0, x_hi = 0, z_lo = 0, z_hi = 0;  // plot ranges, the same in every panel [m]
-  bool draw_legs = true;       // sketch the legs below the hips (Fig. 7; the Fig. 8 panels leave them out)
+  bool draw_legs = true;  // sketch the legs below the hips (Fig. 7; the Fig. 8 panels leave them out)
 };
 
 // A 1, 2 or 5 times a power of ten near span / target.
@@ -554,8 +574,10 @@ void add_run(Grid& g, const json& row, double x, double z, const std::string& sp
   p.vmin = std::min(p.vmin, lo);
   p.vmax = std::max(p.vmax, hi);
   const int p1 = have_p1 ? period1(row) : -1;
-  if (p1 < 0) p.period = -1;
-  else if (p1 == 0 && p.period != -1) p.period = 0;
+  if (p1 < 0)
+    p.period = -1;
+  else if (p1 == 0 && p.period != -1)
+    p.period = 0;
 }
 
 void finish(Grid& g) {
@@ -620,14 +642,15 @@ std::size_t index_of(const std::vector<double>& v, double x) {
 
 // Writes the blocks of one Fig. 7 panel, suffix `s`.
 void grid_blocks(Builder& b, const Grid& g, const GridAxes& a, const std::string& s) {
-  Block& pts = b.block("grid" + s, "every design point (intersection point of the legs' lines of action)", "x z runs ok_runs");
+  Block& pts =
+      b.block("grid" + s, "every design point (intersection point of the legs' lines of action)", "x z runs ok_runs");
   Block& un = b.block("unstable" + s, "grid cells with a run of status 'unstable' (nose dive, flip, stall)",
                       "x z x_lo x_hi z_lo z_hi runs not_ok_runs");
   Block& fa = b.block("failed" + s, "grid cells with a non-ok run (failed, timeout, nonfinite) and no 'unstable' run",
                       "x z x_lo x_hi z_lo z_hi runs not_ok_runs");
-  Block& ci = b.block("circles" + s,
-                      "two circles per stable point: radius proportional to speed_min (which=0) and speed_max (which=1)",
-                      "x z radius[m] speed which period1(1/0/-1)");
+  Block& ci = b.block(
+      "circles" + s, "two circles per stable point: radius proportional to speed_min (which=0) and speed_max (which=1)",
+      "x z radius[m] speed which period1(1/0/-1)");
   for (const auto& [xz, p] : g.points) {
     const auto [x, z] = xz;
     pts.lines.push_back(row_line({x, z, static_cast<double>(p.runs), static_cast<double>(p.ok)}));
@@ -647,18 +670,20 @@ void grid_blocks(Builder& b, const Grid& g, const GridAxes& a, const std::string
   }
   Block& best = b.block("fastest" + s, "the stable point with the highest mean speed", "x z mean_speed");
   Block& act = b.block("lines_of_action" + s, "from each hip to the fastest stable point", "hip_x hip_z dx dz");
-  Block& legs = b.block("legs" + s, "legs drawn from the hips along the lines of action (sketch, 0.065 m)", "hip_x hip_z dx dz");
+  Block& legs =
+      b.block("legs" + s, "legs drawn from the hips along the lines of action (sketch, 0.065 m)", "hip_x hip_z dx dz");
   if (std::isfinite(g.best_v)) {
     best.lines.push_back(row_line({g.best_x, g.best_z, g.best_v}));
     for (double hx : kHipX) act.lines.push_back(row_line({hx, 0.0, g.best_x - hx, g.best_z}));
     if (a.draw_legs)
-      for (const Leg& l : legs_of(g.best_x, g.best_z)) legs.lines.push_back(row_line({l.hip_x, 0.0, l.foot_x - l.hip_x, l.foot_z}));
+      for (const Leg& l : legs_of(g.best_x, g.best_z))
+        legs.lines.push_back(row_line({l.hip_x, 0.0, l.foot_x - l.hip_x, l.foot_z}));
   }
 }
 
 // The plot commands of one Fig. 7 panel; `key` = draw the legend in it.
-std::string grid_plot(const Builder& b, const Grid& g, const GridAxes& a, const std::string& s, const std::string& speed_unit,
-                      bool key) {
+std::string grid_plot(const Builder& b, const Grid& g, const GridAxes& a, const std::string& s,
+                      const std::string& speed_unit, bool key) {
   std::ostringstream c;
   c << "set size ratio -1\nset style textbox opaque noborder margins 1,1\n"
     << "set xrange [" << fmt(a.x_lo, 6) << ":" << fmt(a.x_hi, 6) << "]\n"
@@ -676,13 +701,15 @@ std::string grid_plot(const Builder& b, const Grid& g, const GridAxes& a, const 
   } else {
     c << "set label 11 'no stable configuration' at graph 0.5, graph 0.9 center front tc rgb '#d62728'\n";
   }
-  if (key) c << "set key outside right top box opaque spacing 1.3\n";
-  else c << "unset key\n";
+  if (key)
+    c << "set key outside right top box opaque spacing 1.3\n";
+  else
+    c << "unset key\n";
   std::vector<std::string> p;
   auto t = [&](const std::string& title) { return key ? "title " + gp_str(title) : std::string("notitle"); };
   if (b.has("unstable" + s))
-    p.push_back("$unstable" + s + " using 1:2:3:4:5:6 with boxxyerror fs solid 0.55 noborder lc rgb '" + kUnstableColour +
-                "' " + t("unstable (nose dive, flip, stall)"));
+    p.push_back("$unstable" + s + " using 1:2:3:4:5:6 with boxxyerror fs solid 0.55 noborder lc rgb '" +
+                kUnstableColour + "' " + t("unstable (nose dive, flip, stall)"));
   if (b.has("failed" + s))
     p.push_back("$failed" + s + " using 1:2:3:4:5:6 with boxxyerror fs pattern 4 lc rgb '" + kFailedColour + "' " +
                 t("failed run (error, timeout, non-finite)"));
@@ -695,8 +722,8 @@ std::string grid_plot(const Builder& b, const Grid& g, const GridAxes& a, const 
     bool unknown = false;
     for (const auto& [xz, pt] : g.points) unknown = unknown || (pt.stable() && pt.period < 0);
     if (unknown)
-      p.push_back("$circles" + s + " using ($6 < 0 ? $1 : NaN):2:3 with circles lw 1.5 lc rgb '" + kUnknownPeriodColour +
-                  "' fs empty " + t("stable, period-1 not recorded"));
+      p.push_back("$circles" + s + " using ($6 < 0 ? $1 : NaN):2:3 with circles lw 1.5 lc rgb '" +
+                  kUnknownPeriodColour + "' fs empty " + t("stable, period-1 not recorded"));
   }
   if (b.has("legs" + s))
     p.push_back("$legs" + s + " using 1:2:3:4 with vectors nohead lw 3 lc rgb '#5a4a2a' " + t("legs (sketch)"));
@@ -705,7 +732,8 @@ std::string grid_plot(const Builder& b, const Grid& g, const GridAxes& a, const 
                 t("lines of action, fastest stable point"));
   p.push_back("$hips using 1:2 with points pt 7 ps 1.1 lc rgb '#000000' " + t("hips"));
   if (b.has("fastest" + s))
-    p.push_back("$fastest" + s + " using 1:2 with points pt 3 ps 2.2 lw 2 lc rgb '#000000' " + t("fastest stable point"));
+    p.push_back("$fastest" + s + " using 1:2 with points pt 3 ps 2.2 lw 2 lc rgb '#000000' " +
+                t("fastest stable point"));
   c << "plot " << join(p, ", \\\n     ") << "\n"
     << "unset object 1\nunset label 10\nunset label 11\n";
   return c.str();
@@ -717,8 +745,10 @@ void hips_block(Builder& b) {
 }
 
 std::string grid_axis_labels(const Column& xcol, const Column& zcol) {
-  return "set xlabel " + gp_str("intersection x  " + with_unit(xcol.unit) + "  (legs.intersection.x, + forward of the middle hips)") +
-         "\nset ylabel " + gp_str("intersection z  " + with_unit(zcol.unit) + "  (legs.intersection.z, above the hips)") + "\n";
+  return "set xlabel " +
+         gp_str("intersection x  " + with_unit(xcol.unit) + "  (legs.intersection.x, + forward of the middle hips)") +
+         "\nset ylabel " +
+         gp_str("intersection z  " + with_unit(zcol.unit) + "  (legs.intersection.z, above the hips)") + "\n";
 }
 
 Figure leg_angles_figure(const Table& t, const Output& o) {
@@ -728,11 +758,13 @@ Figure leg_angles_figure(const Table& t, const Output& o) {
   const auto others = other_varying(t, {xcol.name, zcol.name});
   if (!others.empty()) {
     const bool k = std::find(others.begin(), others.end(), "hip.stiffness") != others.end();
-    throw InputError(t.source, "columns",
-                     "figure 'leg_angles' draws one grid of legs.intersection.x x legs.intersection.z, but the results also vary " +
-                         join(others, ", ") +
-                         (k && others.size() == 1 ? std::string("; use --figure stiffness_x_angle (one grid per hip.stiffness level)")
-                                                  : std::string("; plot a study with only the two intersection factors")));
+    throw InputError(
+        t.source, "columns",
+        "figure 'leg_angles' draws one grid of legs.intersection.x x legs.intersection.z, but the results also vary " +
+            join(others, ", ") +
+            (k && others.size() == 1
+                 ? std::string("; use --figure stiffness_x_angle (one grid per hip.stiffness level)")
+                 : std::string("; plot a study with only the two intersection factors")));
   }
   const bool minmax = has_response(t, "speed_min") && has_response(t, "speed_max");
   const bool p1 = has_response(t, "period1");
@@ -746,8 +778,8 @@ Figure leg_angles_figure(const Table& t, const Output& o) {
   hips_block(b);
   grid_blocks(b, g, a, "");
   char ref[200];
-  std::snprintf(ref, sizeof ref, "circle radius ∝ speed (%.3g %s = radius %.3g mm)%s", a.v_ref, speed.unit.c_str(), 1000 * a.radius_max,
-                minmax ? "" : "; no speed_min/speed_max: both circles at the mean speed");
+  std::snprintf(ref, sizeof ref, "circle radius ∝ speed (%.3g %s = radius %.3g mm)%s", a.v_ref, speed.unit.c_str(),
+                1000 * a.radius_max, minmax ? "" : "; no speed_min/speed_max: both circles at the mean speed");
   std::ostringstream& c = b.cmd;
   c << "set title " << gp_str(study_title(t, "Fig. 7: leg intersection point and speed") + "\n" + ref) << "\n"
     << grid_axis_labels(xcol, zcol) << "set grid lc rgb '#e5e5e5'\n"
@@ -763,14 +795,15 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
   const auto others = other_varying(t, {kcol.name, xcol.name, zcol.name});
   if (!others.empty())
     throw InputError(t.source, "columns",
-                     "figure 'stiffness_x_angle' draws hip.stiffness x legs.intersection.x x legs.intersection.z, but the results also vary " +
+                     "figure 'stiffness_x_angle' draws hip.stiffness x legs.intersection.x x legs.intersection.z, but "
+                     "the results also vary " +
                          join(others, ", ") + "; plot a study with only these three factors");
   const bool minmax = has_response(t, "speed_min") && has_response(t, "speed_max");
   const bool p1 = has_response(t, "period1");
   std::map<double, Grid> grids;
   for (std::size_t i = 0; i < t.rows.size(); ++i)
-    add_run(grids[factor_value(t, i, kcol.name)], t.rows[i], factor_value(t, i, xcol.name), factor_value(t, i, zcol.name),
-            speed.name, minmax, p1);
+    add_run(grids[factor_value(t, i, kcol.name)], t.rows[i], factor_value(t, i, xcol.name),
+            factor_value(t, i, zcol.name), speed.name, minmax, p1);
   std::vector<double> ks;
   std::vector<const Grid*> all;
   for (auto& [k, g] : grids) finish(g), ks.push_back(k), all.push_back(&g);
@@ -790,7 +823,8 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
     chosen = {0, ks.size() - 1};
     if (fastest < ks.size()) chosen.insert(fastest);
     for (std::size_t j = 0; chosen.size() < kMaxPanels && j < kMaxPanels; ++j)
-      chosen.insert(static_cast<std::size_t>(std::lround(static_cast<double>(j) * static_cast<double>(ks.size() - 1) / (kMaxPanels - 1))));
+      chosen.insert(static_cast<std::size_t>(
+          std::lround(static_cast<double>(j) * static_cast<double>(ks.size() - 1) / (kMaxPanels - 1))));
     for (std::size_t j = 0; chosen.size() < kMaxPanels && j < ks.size(); ++j) chosen.insert(j);
   }
 
@@ -806,10 +840,12 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
   for (double k : ks) {
     const Grid& g = grids[k];
     const double total = static_cast<double>(g.points.size());
-    peak.lines.push_back(row_line({k, g.best_v, total, static_cast<double>(g.stable), static_cast<double>(g.stable_period1)}));
+    peak.lines.push_back(
+        row_line({k, g.best_v, total, static_cast<double>(g.stable), static_cast<double>(g.stable_period1)}));
     frac.lines.push_back(row_line({k, 100.0 * g.stable_period1 / total, 100.0 * g.stable / total}));
   }
-  Block& kbest = b.block("peak_maximum", "the stiffness with the highest peak stable speed", "hip.stiffness peak_speed");
+  Block& kbest =
+      b.block("peak_maximum", "the stiffness with the highest peak stable speed", "hip.stiffness peak_speed");
   if (fastest < ks.size()) kbest.lines.push_back(row_line({ks[fastest], grids[ks[fastest]].best_v}));
   Block& dummy = b.block("legend", "an off-range point: the legend panel draws only its key", "x y r");
   dummy.lines.push_back("-10 -10 1");
@@ -834,9 +870,9 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
     if (i + 1 == ks.size() && ks.size() > 1) tags.push_back("stiffest");
     const Grid& g = grids[ks[i]];
     std::string title = letter(n) + " hip.stiffness = " + fmt(ks[i], 6) + " " + kunit +
-                        (tags.empty() ? std::string() : " (" + join(tags, ", ") + ")") + "\n" + std::to_string(g.stable) + " of " +
-                        std::to_string(g.points.size()) + " configurations stable, " + std::to_string(g.stable_period1) +
-                        " period-1";
+                        (tags.empty() ? std::string() : " (" + join(tags, ", ") + ")") + "\n" +
+                        std::to_string(g.stable) + " of " + std::to_string(g.points.size()) +
+                        " configurations stable, " + std::to_string(g.stable_period1) + " period-1";
     c << "set title " << gp_str(title) << "\n"
       << "set xlabel " << gp_str("intersection x " + with_unit(xcol.unit)) << "\n"
       << "set ylabel " << gp_str("intersection z " + with_unit(zcol.unit)) << "\n"
@@ -856,13 +892,16 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
       << " offset 0,1.5 center front\n";
   }
   if (fastest == ks.size()) {  // no stable point anywhere: autoscale would fail on an all-NaN column
-    const double span = ks.back() - ks.front(), pad = span > 0 ? 0.1 * span : 0.1 * std::max(std::abs(ks.front()), 1e-3);
+    const double span = ks.back() - ks.front(),
+                 pad = span > 0 ? 0.1 * span : 0.1 * std::max(std::abs(ks.front()), 1e-3);
     c << "set xrange [" << fmt(ks.front() - pad) << ":" << fmt(ks.back() + pad) << "]\nset yrange [0:1]\n"
       << "set label 12 'no stable configuration at any stiffness' at graph 0.5, graph 0.5 center front tc rgb '"
       << kFailedColour << "'\n";
   }
   c << "plot $peak_speed using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc rgb '#1f77b4' notitle"
-    << (b.has("peak_maximum") ? ", \\\n     $peak_maximum using 1:2 with points pt 6 ps 3 lw 2.5 lc rgb '#000000' notitle" : "")
+    << (b.has("peak_maximum")
+            ? ", \\\n     $peak_maximum using 1:2 with points pt 6 ps 3 lw 2.5 lc rgb '#000000' notitle"
+            : "")
     << "\nunset label 12\n";
   // (e) stable fraction
   c << "set autoscale x\n";
@@ -871,9 +910,11 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
     << "set ylabel 'configurations [%]'\nset yrange [0:130]\nset ytics 0, 20, 100\nset key top left opaque\n"
     << "plot $stable_fraction using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc rgb '" << kPeriod1Colour
     << "' title 'stable and period-1', \\\n"
-    << "     $stable_fraction using 1:3 with linespoints lw 1.5 dt 2 pt 6 ps 1.2 lc rgb '#555555' title 'stable (any period)'\n";
+    << "     $stable_fraction using 1:3 with linespoints lw 1.5 dt 2 pt 6 ps 1.2 lc rgb '#555555' title 'stable (any "
+       "period)'\n";
   // legend panel: the grid panels' key, drawn with off-range samples
-  c << "set title ''\nunset xlabel\nunset ylabel\nunset border\nunset tics\nunset grid\nset xrange [0:1]\nset yrange [0:1]\n"
+  c << "set title ''\nunset xlabel\nunset ylabel\nunset border\nunset tics\nunset grid\nset xrange [0:1]\nset yrange "
+       "[0:1]\n"
     << "set key center center box opaque spacing 1.4 samplen 3\n"
     << "";
   bool any_unstable = false, any_failed = false, any_p1 = false, any_not_p1 = false, any_unknown = false;
@@ -891,13 +932,14 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
   }
   std::vector<std::string> entries;
   if (any_unstable)
-    entries.push_back("$legend using 1:2:1:1:2:2 with boxxyerror fs solid 0.55 noborder lc rgb '" + std::string(kUnstableColour) +
-                      "' title 'unstable (nose dive, flip, stall)'");
+    entries.push_back("$legend using 1:2:1:1:2:2 with boxxyerror fs solid 0.55 noborder lc rgb '" +
+                      std::string(kUnstableColour) + "' title 'unstable (nose dive, flip, stall)'");
   if (any_failed)
     entries.push_back("$legend using 1:2:1:1:2:2 with boxxyerror fs pattern 4 lc rgb '" + std::string(kFailedColour) +
                       "' title 'failed run (error, timeout, non-finite)'");
   if (any_p1)
-    entries.push_back("$legend using 1:2:3 with circles lw 2 lc rgb '" + std::string(kPeriod1Colour) + "' title 'period-1 (radius ∝ speed)'");
+    entries.push_back("$legend using 1:2:3 with circles lw 2 lc rgb '" + std::string(kPeriod1Colour) +
+                      "' title 'period-1 (radius ∝ speed)'");
   if (any_not_p1)
     entries.push_back("$legend using 1:2:3 with circles lw 2 lc rgb '" + std::string(kNotPeriod1Colour) +
                       "' title 'not period-1 (radii ∝ min, max speed)'");
@@ -905,7 +947,8 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
     entries.push_back("$legend using 1:2:3 with circles lw 2 lc rgb '" + std::string(kUnknownPeriodColour) +
                       "' title 'stable, period-1 not recorded'");
   entries.push_back("$legend using 1:2 with points pt 3 ps 2 lw 2 lc rgb '#000000' title 'fastest stable point'");
-  entries.push_back("$legend using 1:2:1:2 with vectors nohead dt 2 lw 1.5 lc rgb '#000000' title 'its lines of action'");
+  entries.push_back(
+      "$legend using 1:2:1:2 with vectors nohead dt 2 lw 1.5 lc rgb '#000000' title 'its lines of action'");
   entries.push_back("$legend using 1:2 with points pt 7 ps 1.1 lc rgb '#000000' title 'hips'");
   c << "plot " << join(entries, ", \\\n     ") << "\n"
     << "unset multiplot\n";
@@ -919,7 +962,8 @@ std::vector<std::string> figure_names() {
   return {"stride_period", "hip_stiffness", "leg_angles", "stiffness_x_angle", "battery"};
 }
 
-Figure build_figure(const json& results, const std::string& figure, const std::string& out_file, const std::string& results_file) {
+Figure build_figure(const json& results, const std::string& figure, const std::string& out_file,
+                    const std::string& results_file) {
   const auto names = figure_names();
   if (std::find(names.begin(), names.end(), figure) == names.end())
     throw InputError("", "--figure", "got '" + figure + "', expected one of: " + join(names, ", "));
@@ -987,8 +1031,8 @@ void run_gnuplot(const std::string& script_file, const std::string& script, cons
   std::error_code ec;
   const fs::path log = dir / (path.filename().string() + ".log");
   fs::remove(out, ec);
-  const std::string cmd = "cd " + sh_quote(dir.string()) + " && gnuplot " + sh_quote(path.filename().string()) + " 2> " +
-                          sh_quote(log.filename().string());
+  const std::string cmd = "cd " + sh_quote(dir.string()) + " && gnuplot " + sh_quote(path.filename().string()) +
+                          " 2> " + sh_quote(log.filename().string());
   const int rc = std::system(cmd.c_str());
   std::string err;
   {
@@ -1002,10 +1046,12 @@ void run_gnuplot(const std::string& script_file, const std::string& script, cons
     throw std::runtime_error("gnuplot failed on '" + path.string() + "' (exit status " +
                              std::to_string((rc & 0x7f) == 0 ? (rc >> 8) & 0xff : rc) + "): " + err);
   if (!fs::exists(out) || fs::file_size(out) == 0)
-    throw std::runtime_error("gnuplot left no output '" + out.string() + "'" + (err.empty() ? std::string() : ": " + err));
+    throw std::runtime_error("gnuplot left no output '" + out.string() + "'" +
+                             (err.empty() ? std::string() : ": " + err));
 }
 
-void render(const json& results, const std::string& figure, const std::string& out_file, const std::string& results_file) {
+void render(const json& results, const std::string& figure, const std::string& out_file,
+            const std::string& results_file) {
   namespace fs = std::filesystem;
   const fs::path out = fs::absolute(fs::path(out_file));
   const fs::path dir = out.parent_path();

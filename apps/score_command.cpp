@@ -34,7 +34,8 @@ int run_score() {
   for (std::size_t i = 0; i < results["columns"].size(); ++i) {
     const nlohmann::json& c = results["columns"][i];
     const std::string key = "columns[" + std::to_string(i) + "]";
-    if (!c.is_object() || !c.contains("name") || !c["name"].is_string() || (c.contains("role") && !c["role"].is_string()))
+    if (!c.is_object() || !c.contains("name") || !c["name"].is_string() ||
+        (c.contains("role") && !c["role"].is_string()))
       throw InputError(rf, key, "got " + excerpt(c) + ", expected {\"name\": string, \"unit\", \"role\": string}");
   }
   if (!results["rows"].is_array())
@@ -46,8 +47,9 @@ int run_score() {
     if (row.contains("status") && !row["status"].is_string())
       throw InputError(rf, key + ".status", "got " + excerpt(row["status"]) + ", expected a string");
     if (!row.contains("run_index") || !row["run_index"].is_number_integer())
-      throw InputError(rf, key + ".run_index", "got " + (row.contains("run_index") ? excerpt(row["run_index"]) : std::string("nothing")) +
-                                                  ", expected an integer");
+      throw InputError(rf, key + ".run_index",
+                       "got " + (row.contains("run_index") ? excerpt(row["run_index"]) : std::string("nothing")) +
+                           ", expected an integer");
   }
   const MeasuredData data = load_measured(g_score.measured, {});
   const Experiment* e = g_score.experiment.empty() ? &data.experiments.front() : data.find(g_score.experiment);
@@ -115,8 +117,9 @@ int run_score() {
 }  // namespace
 
 void register_score_commands(CLI::App& app) {
-  g_score_cmd = app.add_subcommand("score", "rank a study's runs by their misfit against measured observations "
-                                            "(calibration, docs/calibration.md)");
+  g_score_cmd = app.add_subcommand("score",
+                                   "rank a study's runs by their misfit against measured observations "
+                                   "(calibration, docs/calibration.md)");
   g_score_cmd->add_option("RESULTS", g_score.results, "a results.json written by sprawl doe")->required();
   g_score_cmd->add_option("--measured", g_score.measured, "measured data (data/measured/*.json)")->required();
   g_score_cmd->add_option("--experiment", g_score.experiment, "experiment id (default: the first)");

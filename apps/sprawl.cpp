@@ -18,8 +18,9 @@
 namespace {
 
 int run_cli(int argc, char** argv) {
-  CLI::App app{"sprawl-sim: a multibody testbed for passively self-stabilizing hexapedal runners "
-               "(Clark, Cutkosky, Thelen, IMECE2004-62117) on Bullet btMultiBody"};
+  CLI::App app{
+      "sprawl-sim: a multibody testbed for passively self-stabilizing hexapedal runners "
+      "(Clark, Cutkosky, Thelen, IMECE2004-62117) on Bullet btMultiBody"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "sprawl-sim 0.1.0");
   sprawl::cli::register_commands(app);

@@ -52,15 +52,18 @@ int run_synth() {
     const std::string where = "experiments[" + std::to_string(i) + "]";
     std::vector<std::pair<std::string, Json>> sets = sim_sets;
     const nlohmann::json& conditions = e.conditions;
-    for (auto it = conditions.begin(); it != conditions.end(); ++it) sets.emplace_back(it.key(), Json::parse(it->dump()));
+    for (auto it = conditions.begin(); it != conditions.end(); ++it)
+      sets.emplace_back(it.key(), Json::parse(it->dump()));
     const Scenario s = apply_overrides(truth, sets, f + " " + where);
     const nlohmann::ordered_json summary = run_summary(run_scenario(s), s);
     nlohmann::ordered_json obs;
     for (const std::string& name : plan.observables) {
-      if (!summary.contains(name)) throw InputError(f, "observables", "'" + excerpt_text(name) + "' is not in this run's summary");
+      if (!summary.contains(name))
+        throw InputError(f, "observables", "'" + excerpt_text(name) + "' is not in this run's summary");
       if (!summary[name].is_number())
-        throw InputError(f, where, "the truth run gave no value for '" + name + "' (status " +
-                                       summary.value("status", std::string("?")) + ")");
+        throw InputError(f, where,
+                         "the truth run gave no value for '" + name + "' (status " +
+                             summary.value("status", std::string("?")) + ")");
       const double v = summary[name].get<double>();
       const double sigma = g_synth.noise > 0 ? g_synth.noise * std::abs(v) : 1e-9 * std::max(std::abs(v), 1.0);
       obs[name] = {{"value", v + (g_synth.noise > 0 ? sigma * normal_deviate(rng) : 0.0)},
@@ -78,8 +81,9 @@ void register_synth_commands(CLI::App& app) {
   g_synth_cmd = app.add_subcommand("synth", "measured data simulated from a truth design, with seeded Gaussian noise");
   g_synth_cmd->add_option("DESIGN", g_synth.design, "the truth design (default: the shipped Sprawlita)");
   g_synth_cmd->add_option("--set", g_synth.sets, "PATH=VALUE override of the truth, repeatable");
-  g_synth_cmd->add_option("--experiments", g_synth.experiments,
-                          "experiments file {experiments: [{id, conditions}], observables: [...], simulation}")
+  g_synth_cmd
+      ->add_option("--experiments", g_synth.experiments,
+                   "experiments file {experiments: [{id, conditions}], observables: [...], simulation}")
       ->required();
   g_synth_cmd->add_option("--noise", g_synth.noise, "relative noise (standard deviation / |value|)")
       ->capture_default_str();

@@ -128,16 +128,23 @@ nlohmann::ordered_json run_page_data(const RunPage& p) {
 
   // ---- geometry: as compiled for the physics (core/robot_model.h, physics_bullet/robot_sim.cpp)
   nlohmann::ordered_json g;
-  g["body"] = {{"length", s.body.length}, {"width", s.body.width}, {"height", s.body.height},
-               {"box_x", s.body.box_x}, {"box_z", s.body.box_z}};
-  g["battery"] = {{"mass", s.battery.mass}, {"x", s.body.com_x + s.battery.x}, {"z", s.battery.z},
-                  {"length", s.battery.length}, {"width", s.battery.width}, {"height", s.battery.height}};
+  g["body"] = {{"length", s.body.length},
+               {"width", s.body.width},
+               {"height", s.body.height},
+               {"box_x", s.body.box_x},
+               {"box_z", s.body.box_z}};
+  g["battery"] = {{"mass", s.battery.mass},     {"x", s.body.com_x + s.battery.x}, {"z", s.battery.z},
+                  {"length", s.battery.length}, {"width", s.battery.width},        {"height", s.battery.height}};
   g["base_com"] = vec(model.base_com);
   g["legs"] = nlohmann::ordered_json::array();
   for (int i = 0; i < kLegs; ++i) {
     const LegModel& leg = model.legs[i];
-    g["legs"].push_back({{"name", kLegNames[i]}, {"hip", vec(leg.hip)}, {"dir", vec(leg.dir)},
-                         {"axis", vec(leg.axis)}, {"tripod", leg.tripod}, {"length", leg.length}});
+    g["legs"].push_back({{"name", kLegNames[i]},
+                         {"hip", vec(leg.hip)},
+                         {"dir", vec(leg.dir)},
+                         {"axis", vec(leg.axis)},
+                         {"tripod", leg.tripod},
+                         {"length", leg.length}});
   }
   g["leg_length"] = s.legs.length;
   g["stroke"] = s.piston.stroke;
@@ -150,9 +157,9 @@ nlohmann::ordered_json run_page_data(const RunPage& p) {
 
   // ---- frames: flat arrays, rounded (docs/viewer.md, "Data") -------------------------------
   using J = nlohmann::ordered_json;
-  J t = J::array(), pos = J::array(), quat = J::array(), speed = J::array(), height = J::array(),
-    pitch = J::array(), hip_q = J::array(), piston_x = J::array(), valve = J::array(), fn = J::array(),
-    ff = J::array(), cp = J::array(), depth = J::array();
+  J t = J::array(), pos = J::array(), quat = J::array(), speed = J::array(), height = J::array(), pitch = J::array(),
+    hip_q = J::array(), piston_x = J::array(), valve = J::array(), fn = J::array(), ff = J::array(), cp = J::array(),
+    depth = J::array();
   for (const int i : keep) {
     const Sample& m = samples[i];
     t.push_back(rounded(m.t, 1e-6));
@@ -231,8 +238,9 @@ std::string load_three_js() {
   const std::string path = three_js_path();
   std::ifstream in(path, std::ios::binary);
   if (!in)
-    throw InputError(path, "", "cannot read three.js (install Debian's libjs-three, or point SPRAWL_THREE_JS at "
-                               "three.min.js)");
+    throw InputError(path, "",
+                     "cannot read three.js (install Debian's libjs-three, or point SPRAWL_THREE_JS at "
+                     "three.min.js)");
   std::ostringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();

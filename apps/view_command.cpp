@@ -99,8 +99,8 @@ int run_study_view(const std::string& dir, const std::string& three_js) {
       std::vector<std::pair<std::string, Json>> sets;
       for (const std::string& f : factor_paths)
         if (row.contains(f) && !row[f].is_null()) sets.emplace_back(f, row[f]);
-      write_output(html.string(), run_page(csv.string(), fs::exists(summary) ? summary.string() : "", "", sets,
-                                           three_js));
+      write_output(html.string(),
+                   run_page(csv.string(), fs::exists(summary) ? summary.string() : "", "", sets, three_js));
       ++built;
     }
     links.push_back(fs::exists(html) ? link_from(g_view.out, html) : "");
@@ -129,10 +129,10 @@ int run_view() {
 }  // namespace
 
 void register_view_commands(CLI::App& app) {
-  g_view_cmd = app.add_subcommand("view", "one self-contained HTML page that plays a run (FILE.csv from simulate "
-                                          "--trajectory) or tables a study (a folder with results.json)");
-  g_view_cmd->add_option("INPUT", g_view.input, "trajectory CSV, or a study folder holding results.json")
-      ->required();
+  g_view_cmd = app.add_subcommand("view",
+                                  "one self-contained HTML page that plays a run (FILE.csv from simulate "
+                                  "--trajectory) or tables a study (a folder with results.json)");
+  g_view_cmd->add_option("INPUT", g_view.input, "trajectory CSV, or a study folder holding results.json")->required();
   g_view_cmd->add_option("--summary", g_view.summary,
                          "the run's summary JSON (simulate --out): status, metrics and the design as run");
   g_view_cmd->add_option("--design", g_view.design,

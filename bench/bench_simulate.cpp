@@ -53,14 +53,20 @@ int main(int argc, char** argv) {
   std::vector<std::pair<std::string, Json>> sets;
   std::vector<std::string> variants;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--duration") && i + 1 < argc) duration = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) sets.push_back(parse_set_argument(argv[++i]));
-    else if (!std::strcmp(argv[i], "--variant") && i + 1 < argc) variants.push_back(argv[++i]);
+    if (!std::strcmp(argv[i], "--duration") && i + 1 < argc)
+      duration = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+      repeat = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc)
+      sets.push_back(parse_set_argument(argv[++i]));
+    else if (!std::strcmp(argv[i], "--variant") && i + 1 < argc)
+      variants.push_back(argv[++i]);
     else if (!std::strcmp(argv[i], "--help")) {
-      std::puts("sprawl_bench [DESIGN] [--duration S] [--repeat N] [--set PATH=VALUE]... [--variant \"PATH=VALUE ...\"]...");
+      std::puts(
+          "sprawl_bench [DESIGN] [--duration S] [--repeat N] [--set PATH=VALUE]... [--variant \"PATH=VALUE ...\"]...");
       return 0;
-    } else design = argv[i];
+    } else
+      design = argv[i];
   }
   try {
     Scenario s = design.empty() ? Scenario{} : load_scenario(design);
@@ -89,7 +95,8 @@ int main(int argc, char** argv) {
     };
     const Timing f = median(full), b = median(bare);
     std::printf("design            %s\n", design.empty() ? "(built-in defaults)" : design.c_str());
-    std::printf("dt                %.3g s, %.3g s simulated, median of %d runs, one core\n", s.simulation.dt, f.sim_s, repeat);
+    std::printf("dt                %.3g s, %.3g s simulated, median of %d runs, one core\n", s.simulation.dt, f.sim_s,
+                repeat);
     std::printf("steps per second  %.0f\n", f.steps / f.wall_s);
     std::printf("real-time factor  %.1fx (simulated s per wall s)\n", f.sim_s / f.wall_s);
     std::printf("us per step       %.2f (fixed body, no contact: %.2f; contact + free base cost %.2f)\n",

@@ -23,15 +23,19 @@ int main(int argc, char** argv) {
   std::vector<double> dts = {2.5e-5, 5e-5, 1e-4, 2e-4, 3e-4};
   std::vector<std::pair<std::string, Json>> sets;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc) duration = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) sets.push_back(parse_set_argument(argv[++i]));
+    if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
+      runs = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc)
+      duration = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc)
+      sets.push_back(parse_set_argument(argv[++i]));
     else if (!std::strcmp(argv[i], "--dt") && i + 1 < argc) {
       dts.clear();
       std::stringstream ss(argv[++i]);
       for (std::string tok; std::getline(ss, tok, ',');) dts.push_back(std::stod(tok));
     } else {
-      std::fprintf(stderr, "usage: sprawl_timestep_study [--runs N] [--duration S] [--dt a,b,c] [--set PATH=VALUE]...\n");
+      std::fprintf(stderr,
+                   "usage: sprawl_timestep_study [--runs N] [--duration S] [--dt a,b,c] [--set PATH=VALUE]...\n");
       return 2;
     }
   }
@@ -41,7 +45,9 @@ int main(int argc, char** argv) {
     sets.emplace_back("simulation.analysis_strides", 20);
     sets.emplace_back("simulation.perturbation", 1e-3);
     const Scenario base = apply_overrides(Scenario{}, sets, "study");
-    std::printf("| dt (s) | runs | speed mean (m/s) | speed sd | delta speed vs previous | period-1 runs | delta_com_z (mm) | delta_pitch (deg) | mean_pitch (deg) | front/mid/rear dtheta (deg) |\n");
+    std::printf(
+        "| dt (s) | runs | speed mean (m/s) | speed sd | delta speed vs previous | period-1 runs | delta_com_z (mm) | "
+        "delta_pitch (deg) | mean_pitch (deg) | front/mid/rear dtheta (deg) |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     double prev = NAN;
     for (double dt : dts) {
@@ -69,8 +75,9 @@ int main(int argc, char** argv) {
         p1 += m.period1;
       }
       const double mean = sum / ok, sd = std::sqrt(std::max(0.0, sum2 / ok - mean * mean));
-      std::printf("| %.3g | %d ok of %d | %.4f | %.4f | %s | %d | %.2f | %.2f | %.2f | %.1f / %.1f / %.1f |\n", dt, ok, runs,
-                  mean, sd, std::isnan(prev) ? "-" : (std::to_string(100.0 * (mean - prev) / prev).substr(0, 5) + " %").c_str(),
+      std::printf("| %.3g | %d ok of %d | %.4f | %.4f | %s | %d | %.2f | %.2f | %.2f | %.1f / %.1f / %.1f |\n", dt, ok,
+                  runs, mean, sd,
+                  std::isnan(prev) ? "-" : (std::to_string(100.0 * (mean - prev) / prev).substr(0, 5) + " %").c_str(),
                   p1, 1e3 * dz / ok, dp / ok, mp / ok, tf / ok, tm / ok, tr / ok);
       std::fflush(stdout);
       prev = mean;

@@ -30,7 +30,7 @@ struct TetherDragExt {
 // fore-aft bending, tau = -damping * qdot.
 struct HipTubingDragExt {
   bool enabled = false;
-  double damping = 2.3e-4;   // [N*m*s/rad] extra, on top of hip.damping
+  double damping = 2.3e-4;  // [N*m*s/rad] extra, on top of hip.damping
 };
 
 // A compliant treadmill belt under the feet: a massless spring-damper (stiffness, damping) in
@@ -86,38 +86,46 @@ struct Extensions {
   ComOffsetExt com_offset;
 };
 
-template <class V> void visit(V& v, TetherDragExt& e) {
+template <class V>
+void visit(V& v, TetherDragExt& e) {
   v.flag("enabled", e.enabled);
   v.num("c", e.c, "N*s/m", Range::non_negative());
   v.num("filter_tau", e.filter_tau, "s", Range::positive());
 }
-template <class V> void visit(V& v, HipTubingDragExt& e) {
+template <class V>
+void visit(V& v, HipTubingDragExt& e) {
   v.flag("enabled", e.enabled);
   v.num("damping", e.damping, "N*m*s/rad", Range::non_negative());
 }
-template <class V> void visit(V& v, GroundComplianceExt& e) {
+template <class V>
+void visit(V& v, GroundComplianceExt& e) {
   v.flag("enabled", e.enabled);
   v.num("stiffness", e.stiffness, "N/m", Range::positive());
   v.num("damping", e.damping, "N*s/m", Range::positive());
 }
-template <class V> void visit(V& v, ValveDelayExt& e) {
+template <class V>
+void visit(V& v, ValveDelayExt& e) {
   v.flag("enabled", e.enabled);
   v.num("delay", e.delay, "s", {0.0, 0.1, false, false});
 }
-template <class V> void visit(V& v, PressureAsymmetryExt& e) {
+template <class V>
+void visit(V& v, PressureAsymmetryExt& e) {
   v.flag("enabled", e.enabled);
   v.num("vent_ratio", e.vent_ratio, "-", {0.05, 20.0, false, false});
 }
-template <class V> void visit(V& v, LateralHipFlexureExt& e) {
+template <class V>
+void visit(V& v, LateralHipFlexureExt& e) {
   v.flag("enabled", e.enabled);
   v.num("stiffness", e.stiffness, "N*m/rad", Range::positive());
   v.num("damping", e.damping, "N*m*s/rad", Range::non_negative());
 }
-template <class V> void visit(V& v, ComOffsetExt& e) {
+template <class V>
+void visit(V& v, ComOffsetExt& e) {
   v.flag("enabled", e.enabled);
   v.num("dx", e.dx, "m", {-0.05, 0.05, false, false});
 }
-template <class V> void visit(V& v, Extensions& x) {
+template <class V>
+void visit(V& v, Extensions& x) {
   v.obj("tether_drag", x.tether_drag);
   v.obj("hip_tubing_drag", x.hip_tubing_drag);
   v.obj("ground_compliance", x.ground_compliance);
@@ -129,10 +137,10 @@ template <class V> void visit(V& v, Extensions& x) {
 
 // One parameter that explain fits: its path under extensions.<id>., bounds and how to search.
 struct CandidateParam {
-  std::string name;      // e.g. "delay" -> extensions.valve_delay.delay
+  std::string name;  // e.g. "delay" -> extensions.valve_delay.delay
   std::string unit;
-  double lo = 0, hi = 0; // search bounds
-  bool log_scale = false;// search log(value) (bounds span decades)
+  double lo = 0, hi = 0;   // search bounds
+  bool log_scale = false;  // search log(value) (bounds span decades)
 };
 
 struct CandidateInfo {

@@ -42,9 +42,9 @@ J parse_checked(const std::string& text, const std::string& source, const std::s
     throw InputError(source, key, "not valid JSON (malformed JSON): " + bounded_what(e));
   } catch (const nlohmann::json::out_of_range& e) {
     // 406: "number overflow parsing '1e309'"
-    throw InputError(source, key,
-                     "a number beyond the range of a double (|x| <= 1.8e308, docs/input_limits.md): " +
-                         bounded_what(e));
+    throw InputError(
+        source, key,
+        "a number beyond the range of a double (|x| <= 1.8e308, docs/input_limits.md): " + bounded_what(e));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source, key, "unreadable JSON: " + bounded_what(e));
   }
@@ -98,9 +98,12 @@ std::string excerpt_of(const J& j, std::size_t max_chars) {
     bool in_string = false, escaped = false;
     for (char c : out) {
       if (in_string) {
-        if (escaped) escaped = false;
-        else if (c == '\\') escaped = true;
-        else if (c == '"') in_string = false;
+        if (escaped)
+          escaped = false;
+        else if (c == '\\')
+          escaped = true;
+        else if (c == '"')
+          in_string = false;
       } else if (c == '"') {
         in_string = true;
       } else if (c == '[' || c == '{') {
@@ -135,8 +138,9 @@ std::string input_file_problem(const std::string& path) {
 std::string read_input_file(const std::string& path, const std::string& what) {
   if (path.empty()) throw InputError("", what, "got an empty path, expected a file name");
   if (const std::string why = input_file_problem(path); !why.empty())
-    throw InputError(path, "", (why == "no such file" || why == "not readable" ? "cannot open the " : "cannot read the ") +
-                                   what + ": " + why);
+    throw InputError(
+        path, "",
+        (why == "no such file" || why == "not readable" ? "cannot open the " : "cannot read the ") + what + ": " + why);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot read the " + what + ": not readable");
   std::ostringstream bytes;
@@ -144,8 +148,9 @@ std::string read_input_file(const std::string& path, const std::string& what) {
   if (in.bad()) throw InputError(path, "", "cannot read the " + what);
   std::string s = bytes.str();
   if (s.size() > kMaxJsonFileBytes)
-    throw InputError(path, "", "the " + what + " has more than " + std::to_string(kMaxJsonFileBytes) +
-                                   " bytes (docs/input_limits.md)");
+    throw InputError(
+        path, "",
+        "the " + what + " has more than " + std::to_string(kMaxJsonFileBytes) + " bytes (docs/input_limits.md)");
   return s;
 }
 
@@ -172,9 +177,12 @@ int json_text_depth(const std::string& text, int limit, std::size_t* where) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
     if (c == '"') {

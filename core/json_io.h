@@ -17,10 +17,10 @@
 
 namespace sprawl {
 
-inline constexpr int kMaxJsonDepth = 64;                              // nested arrays/objects
+inline constexpr int kMaxJsonDepth = 64;                                  // nested arrays/objects
 inline constexpr std::size_t kMaxJsonFileBytes = std::size_t(256) << 20;  // 256 MiB
-inline constexpr std::size_t kExcerptChars = 80;                      // shown of a value in a message
-inline constexpr std::size_t kMaxKeyShown = 120;                      // shown of an unknown key
+inline constexpr std::size_t kExcerptChars = 80;                          // shown of a value in a message
+inline constexpr std::size_t kMaxKeyShown = 120;                          // shown of an unknown key
 
 // Why `path` cannot be read as an input file ("no such file", "it is a directory, expected a
 // file", "not readable", too large), or "" if it can.

@@ -29,8 +29,8 @@ double regularized_mu(double slip_speed, const Friction& f) {
   return smooth_step(v, f.v_s, f.mu_s, f.v_t, f.mu_d);
 }
 
-Eigen::Vector3d regularized_friction(const Eigen::Vector3d& slip_velocity, double normal_force,
-                                     double ramp, const Friction& f) {
+Eigen::Vector3d regularized_friction(const Eigen::Vector3d& slip_velocity, double normal_force, double ramp,
+                                     const Friction& f) {
   const double v = slip_velocity.norm();
   if (v <= 0.0 || normal_force <= 0.0) return Eigen::Vector3d::Zero();
   return -(regularized_mu(v, f) * ramp * normal_force / v) * slip_velocity;
@@ -63,9 +63,7 @@ Eigen::Vector3d stick_slip_friction(StickSlipState& s, const Eigen::Vector3d& co
   return slide_limit * dir;
 }
 
-double pressure_step(double p, double p0, double dt, double tau) {
-  return p0 + (p - p0) * std::exp(-dt / tau);
-}
+double pressure_step(double p, double p0, double dt, double tau) { return p0 + (p - p0) * std::exp(-dt / tau); }
 
 bool valve_open(double t, int tripod, const Gait& g) {
   // Phase in cycles. A time that is a whole number of cycles (t = k T, up to rounding of
@@ -86,8 +84,7 @@ double hard_stop_force(double x, double xdot, const Piston& p) {
 double piston_area(const Piston& p) { return M_PI * 0.25 * p.bore * p.bore; }
 
 double piston_force(double x, double xdot, double pressure, const Piston& p) {
-  return pressure * piston_area(p) - (p.preload + p.spring_k * x) - p.damping * xdot +
-         hard_stop_force(x, xdot, p);
+  return pressure * piston_area(p) - (p.preload + p.spring_k * x) - p.damping * xdot + hard_stop_force(x, xdot, p);
 }
 
 double hip_torque(double q, double qdot, const Hip& h) { return -h.stiffness * q - h.damping * qdot; }

@@ -25,14 +25,14 @@ double contact_normal_force(double depth, double depth_rate, const Contact& c);
 double regularized_mu(double slip_speed, const Friction& f);
 
 // Regularized friction force on the robot [N]: -mu(|v_t|) * ramp * Fn * v_t / |v_t|.
-Eigen::Vector3d regularized_friction(const Eigen::Vector3d& slip_velocity, double normal_force,
-                                     double ramp, const Friction& f);
+Eigen::Vector3d regularized_friction(const Eigen::Vector3d& slip_velocity, double normal_force, double ramp,
+                                     const Friction& f);
 
 // Stick-slip friction: a tangential anchor spring-damper while sticking (|F| <= mu_s Fn), Coulomb
 // mu_d Fn while slipping; the anchor follows the contact so the spring carries mu_d Fn while
 // slipping, and sticking resumes when the trial force falls below mu_d Fn.
 struct StickSlipState {
-  bool active = false;   // in contact at the previous evaluation
+  bool active = false;  // in contact at the previous evaluation
   bool sliding = false;
   Eigen::Vector3d anchor = Eigen::Vector3d::Zero();  // world [m]
 };

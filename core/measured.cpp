@@ -18,7 +18,8 @@ void only_keys(const nlohmann::json& j, const std::string& file, const std::stri
   if (!j.is_object()) throw InputError(file, where.empty() ? "(top level)" : where, "expected a JSON object");
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; }))
-      throw InputError(file, excerpt_text(where.empty() ? it.key() : where + "." + it.key(), kMaxKeyShown), "unknown key");
+      throw InputError(file, excerpt_text(where.empty() ? it.key() : where + "." + it.key(), kMaxKeyShown),
+                       "unknown key");
 }
 
 double number(const nlohmann::json& j, const std::string& file, const std::string& key) {
@@ -27,7 +28,8 @@ double number(const nlohmann::json& j, const std::string& file, const std::strin
   return j.get<double>();
 }
 
-std::string optional_string(const nlohmann::json& j, const char* key, const std::string& file, const std::string& where) {
+std::string optional_string(const nlohmann::json& j, const char* key, const std::string& file,
+                            const std::string& where) {
   const auto it = j.find(key);
   if (it == j.end()) return "";
   if (!it->is_string())
@@ -47,7 +49,8 @@ MeasuredData load_measured(const std::string& path, const std::vector<std::strin
   return parse_measured(load_json_file(path, "measured-data file"), path, known_metrics);
 }
 
-MeasuredData parse_measured(const nlohmann::json& j, const std::string& path, const std::vector<std::string>& known_metrics) {
+MeasuredData parse_measured(const nlohmann::json& j, const std::string& path,
+                            const std::vector<std::string>& known_metrics) {
   only_keys(j, path, "", {"name", "source", "sigma_note", "experiments"});
   MeasuredData d;
   d.name = optional_string(j, "name", path, "");
@@ -79,7 +82,8 @@ MeasuredData parse_measured(const nlohmann::json& j, const std::string& path, co
       const std::string key = where + ".observations." + it.key();
       // Checked here, before any simulation: an unknown name would count as a failed metric
       // (z = 100) in every cost. Empty `known_metrics`: the run-summary metrics.
-      if (known_metrics.empty()) check_metric_name(it.key(), path, where + ".observations");
+      if (known_metrics.empty())
+        check_metric_name(it.key(), path, where + ".observations");
       else if (std::find(known_metrics.begin(), known_metrics.end(), it.key()) == known_metrics.end())
         throw InputError(path, key, "unknown metric (see the keys of `sprawl simulate`'s summary)");
       only_keys(*it, path, key, {"value", "sigma", "note"});
@@ -122,7 +126,8 @@ ExperimentPlan parse_experiment_plan(const nlohmann::json& spec, const std::stri
   if (!spec.is_object()) throw InputError(f, "(top level)", "got " + excerpt(spec) + ", expected a JSON object");
   for (auto it = spec.begin(); it != spec.end(); ++it)
     if (it.key() != "experiments" && it.key() != "observables" && it.key() != "simulation" && it.key() != "name")
-      throw InputError(f, excerpt_text(it.key(), kMaxKeyShown), "unknown key (expected experiments, observables, simulation, name)");
+      throw InputError(f, excerpt_text(it.key(), kMaxKeyShown),
+                       "unknown key (expected experiments, observables, simulation, name)");
   if (!spec.contains("experiments") || !spec["experiments"].is_array() || spec["experiments"].empty())
     throw InputError(f, "experiments", "expected a non-empty list of {\"id\", \"conditions\"}");
   if (!spec.contains("observables") || !spec["observables"].is_array() || spec["observables"].empty())
@@ -154,12 +159,14 @@ ExperimentPlan parse_experiment_plan(const nlohmann::json& spec, const std::stri
       throw InputError(f, where + ".id", "got " + excerpt(e) + ", expected an object with a string id");
     for (auto it = e.begin(); it != e.end(); ++it)
       if (it.key() != "id" && it.key() != "conditions" && it.key() != "note")
-        throw InputError(f, where + "." + excerpt_text(it.key(), kMaxKeyShown), "unknown key (expected id, conditions, note)");
+        throw InputError(f, where + "." + excerpt_text(it.key(), kMaxKeyShown),
+                         "unknown key (expected id, conditions, note)");
     ExperimentPlan::Entry entry;
     entry.id = e["id"].get<std::string>();
     if (e.contains("conditions")) {
       if (!e["conditions"].is_object())
-        throw InputError(f, where + ".conditions", "got " + excerpt(e["conditions"]) + ", expected an object of path: value");
+        throw InputError(f, where + ".conditions",
+                         "got " + excerpt(e["conditions"]) + ", expected an object of path: value");
       for (auto it = e["conditions"].begin(); it != e["conditions"].end(); ++it)
         check_parameter_path(it.key(), f + " " + where + ".conditions");
       entry.conditions = e["conditions"];

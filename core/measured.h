@@ -34,7 +34,8 @@ struct MeasuredData {
 // `known_metrics` when it is not empty) or an unknown condition path are InputErrors.
 MeasuredData load_measured(const std::string& path, const std::vector<std::string>& known_metrics);
 // The same checks on JSON already read (`path` names it in messages).
-MeasuredData parse_measured(const nlohmann::json& j, const std::string& path, const std::vector<std::string>& known_metrics);
+MeasuredData parse_measured(const nlohmann::json& j, const std::string& path,
+                            const std::vector<std::string>& known_metrics);
 
 // An experiments file (docs/architecture.md "Experiments file"; `sprawl synth`): which
 // experiments to simulate and which observables to record, read and checked in full before the

@@ -23,14 +23,14 @@ constexpr double kDeg = 180.0 / kPi;
 constexpr double kTimeEps = 1e-9;  // a sample within this of a window end belongs to the window [s]
 
 // Floors of the period-1 scales (metrics.h, "Period-1").
-constexpr double kFloorZ = 1e-4;         // [m]
-constexpr double kFloorAngle = 1e-3;     // [rad]
-constexpr double kFloorVel = 1e-3;       // [m/s]
-constexpr double kFloorRate = 1e-2;      // [rad/s]
-constexpr double kFloorPiston = 1e-5;    // [m]
-constexpr double kFloorPressure = 1.0;   // [Pa]
+constexpr double kFloorZ = 1e-4;        // [m]
+constexpr double kFloorAngle = 1e-3;    // [rad]
+constexpr double kFloorVel = 1e-3;      // [m/s]
+constexpr double kFloorRate = 1e-2;     // [rad/s]
+constexpr double kFloorPiston = 1e-5;   // [m]
+constexpr double kFloorPressure = 1.0;  // [Pa]
 
-constexpr double kSettlingBand = 0.05;   // step response: settled within 5 % of |q0|
+constexpr double kSettlingBand = 0.05;  // step response: settled within 5 % of |q0|
 const char* const kPairNames[3] = {"front", "middle", "rear"};
 
 std::string num(double v) {
@@ -46,10 +46,8 @@ struct Span {
 };
 
 Span sample_span(const std::vector<Sample>& s, double t0, double t1) {
-  auto lo = std::lower_bound(s.begin(), s.end(), t0 - kTimeEps,
-                             [](const Sample& a, double t) { return a.t < t; });
-  auto hi = std::upper_bound(lo, s.end(), t1 + kTimeEps,
-                             [](double t, const Sample& a) { return t < a.t; });
+  auto lo = std::lower_bound(s.begin(), s.end(), t0 - kTimeEps, [](const Sample& a, double t) { return a.t < t; });
+  auto hi = std::upper_bound(lo, s.end(), t1 + kTimeEps, [](double t, const Sample& a) { return t < a.t; });
   return {static_cast<size_t>(lo - s.begin()), static_cast<size_t>(hi - s.begin())};
 }
 
@@ -147,8 +145,8 @@ void fill_speed(const std::vector<Stride>& strides, Metrics& m) {
   const Sample& b = *strides.back().end;
   m.speed_forward = (b.pos[0] - a.pos[0]) / (b.t - a.t);
   m.yaw_rate = kDeg * mean_over_strides(strides, [](const Stride& s) {
-    return std::remainder(s.end->yaw - s.start->yaw, 2 * kPi) / s.duration();
-  });
+                 return std::remainder(s.end->yaw - s.start->yaw, 2 * kPi) / s.duration();
+               });
 }
 
 // ---- Period-1 ---------------------------------------------------------------------------------
@@ -198,8 +196,8 @@ std::vector<double> state_ranges(const Trajectory& tr, const Stride& s) {
 
 // Names of the return-map components, in the order of return_map_state.
 std::string return_map_name(std::size_t j) {
-  static const char* body[9] = {"z", "roll", "pitch", "v_forward", "v_lateral", "v_vertical",
-                                "omega_x_body", "omega_y_body", "omega_z_body"};
+  static const char* body[9] = {"z",          "roll",         "pitch",        "v_forward",   "v_lateral",
+                                "v_vertical", "omega_x_body", "omega_y_body", "omega_z_body"};
   static const char* legs[5] = {"hip_q", "hip_qd", "piston_x", "piston_xd", "pressure"};
   static const char* leg_names[kLegs] = {"L1", "R1", "L2", "R2", "L3", "R3"};
   if (j < 9) return body[j];
@@ -237,21 +235,22 @@ double period1_residual(const Trajectory& tr, const std::vector<Stride>& strides
 
 void fill_kinematics(const Trajectory& tr, const std::vector<Stride>& strides, Span window, Metrics& m) {
   const auto& S = tr.samples;
-  m.delta_com_z = mean_over_strides(strides, [&](const Stride& s) {
-    return range_of(S, s.span, [](const Sample& x) { return x.pos[2]; });
-  });
+  m.delta_com_z = mean_over_strides(
+      strides, [&](const Stride& s) { return range_of(S, s.span, [](const Sample& x) { return x.pos[2]; }); });
   const auto delta_theta = [&](int pair) {
     return kDeg * mean_over_strides(strides, [&](const Stride& s) {
-      const auto hip = [&](int leg) { return range_of(S, s.span, [leg](const Sample& x) { return x.hip_q[leg]; }); };
-      return 0.5 * (hip(2 * pair) + hip(2 * pair + 1));
-    });
+             const auto hip = [&](int leg) {
+               return range_of(S, s.span, [leg](const Sample& x) { return x.hip_q[leg]; });
+             };
+             return 0.5 * (hip(2 * pair) + hip(2 * pair + 1));
+           });
   };
   m.delta_theta_front = delta_theta(0);
   m.delta_theta_middle = delta_theta(1);
   m.delta_theta_rear = delta_theta(2);
   m.delta_pitch = kDeg * mean_over_strides(strides, [&](const Stride& s) {
-    return range_of(S, s.span, [](const Sample& x) { return x.pitch; });
-  });
+                    return range_of(S, s.span, [](const Sample& x) { return x.pitch; });
+                  });
   if (window.size() >= 2) {
     const double duration = S[window.last - 1].t - S[window.first].t;
     m.mean_pitch = kDeg * trapezoid(S, window, [](const Sample& x) { return x.pitch; }) / duration;
@@ -294,8 +293,7 @@ GrfPair grf_pair(const Trajectory& tr, const std::vector<Stride>& strides, int p
       prop.push_back(trapezoid(tr.samples, s.span, [&](const Sample& x) { return std::max(fx(x), 0.0); }));
       brake.push_back(trapezoid(tr.samples, s.span, [&](const Sample& x) { return std::min(fx(x), 0.0); }));
       peak.push_back(extrema(tr.samples, s.span, [leg](const Sample& x) { return x.contact_force[leg][2]; }).second);
-      swing.push_back(trapezoid(tr.samples, s.span,
-                                [&](const Sample& x) { return x.valve[leg] == 0 ? fx(x) : 0.0; }));
+      swing.push_back(trapezoid(tr.samples, s.span, [&](const Sample& x) { return x.valve[leg] == 0 ? fx(x) : 0.0; }));
     }
   }
   return {mean(ix), mean(prop), mean(brake), mean(peak), mean(swing)};
@@ -527,7 +525,7 @@ nlohmann::ordered_json step_response_to_json(const StepResponse& r) {
   j["initial"] = number_or_null(r.initial);
   j["peaks"] = r.peaks;
   j["units"] = {{"t_max_overshoot", "s"}, {"overshoot_ratio", "-"}, {"log_decrement", "-"},
-                {"settling_time", "s"},   {"initial", "unit of q"},  {"peaks", "-"}};
+                {"settling_time", "s"},   {"initial", "unit of q"}, {"peaks", "-"}};
   return j;
 }
 
@@ -555,7 +553,8 @@ void check_metric_name(const std::string& name, const std::string& file, const s
   std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
   std::string near;
   for (std::size_t i = 0; i < std::min<std::size_t>(3, scored.size()); ++i) near += " " + scored[i].second;
-  throw InputError(file, key, "got \"" + excerpt_text(name) + "\", expected the name of a run-summary metric; nearest:" + near);
+  throw InputError(file, key,
+                   "got \"" + excerpt_text(name) + "\", expected the name of a run-summary metric; nearest:" + near);
 }
 
 }  // namespace sprawl

@@ -74,11 +74,11 @@ struct MetricsOptions {
 // 1 kHz the samples miss the touchdown spikes of a few steps). Other trajectories (measured data):
 // trapezoid rule and maximum over the samples.
 struct GrfPair {
-  double impulse_x = kNaN;            // integral of fore-aft force over a stride [N*s]
-  double propulsive_impulse = kNaN;   // integral of its positive part [N*s], >= 0
-  double braking_impulse = kNaN;      // integral of its negative part [N*s], <= 0
-  double peak_z = kNaN;               // max vertical force within a stride [N]
-  double swing_impulse_x = kNaN;      // fore-aft integral while the leg's valve is 0 (swing drag) [N*s]
+  double impulse_x = kNaN;           // integral of fore-aft force over a stride [N*s]
+  double propulsive_impulse = kNaN;  // integral of its positive part [N*s], >= 0
+  double braking_impulse = kNaN;     // integral of its negative part [N*s], <= 0
+  double peak_z = kNaN;              // max vertical force within a stride [N]
+  double swing_impulse_x = kNaN;     // fore-aft integral while the leg's valve is 0 (swing drag) [N*s]
 };
 
 struct Metrics {
@@ -90,16 +90,16 @@ struct Metrics {
 
   // Per-stride speed = horizontal displacement of the body COM between the stride's two strobe
   // samples / stride time (paper, Fig. 7: min and max speed at steady state, equal for period-1).
-  double speed = kNaN;               // mean per-stride speed [m/s]
-  double speed_min = kNaN;           // [m/s]
-  double speed_max = kNaN;           // [m/s]
-  double speed_cv = kNaN;            // population std / mean of the per-stride speed [-]
-  double speed_forward = kNaN;       // net world-x displacement over the window / window time [m/s]
-  double yaw_rate = kNaN;            // mean heading rate [deg/s]
+  double speed = kNaN;          // mean per-stride speed [m/s]
+  double speed_min = kNaN;      // [m/s]
+  double speed_max = kNaN;      // [m/s]
+  double speed_cv = kNaN;       // population std / mean of the per-stride speed [-]
+  double speed_forward = kNaN;  // net world-x displacement over the window / window time [m/s]
+  double yaw_rate = kNaN;       // mean heading rate [deg/s]
 
-  bool period1 = false;              // see "Period-1" above
-  double period1_residual = kNaN;    // [-]
-  std::string period1_worst;         // the return-map component that sets the residual
+  bool period1 = false;            // see "Period-1" above
+  double period1_residual = kNaN;  // [-]
+  std::string period1_worst;       // the return-map component that sets the residual
 
   // Paper, Table 2 ("Value per Stride"), means over analysed strides of max - min within a stride.
   double delta_com_z = kNaN;         // body COM height [m]
@@ -109,7 +109,7 @@ struct Metrics {
   double delta_pitch = kNaN;         // body pitch [deg]
   double mean_pitch = kNaN;          // time mean of pitch over the window [deg], > 0 nose up
 
-  std::array<GrfPair, 3> grf;        // indexed by leg_pair(): 0 front, 1 middle, 2 rear
+  std::array<GrfPair, 3> grf;  // indexed by leg_pair(): 0 front, 1 middle, 2 rear
 
   double rear_body_contact_fraction = kNaN;  // window samples where sphere 8 or 9 penetrates [-]
   double front_body_contact_impulse = kNaN;  // |normal (z) force| of spheres 6, 7 over the window [N*s]

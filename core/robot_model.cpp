@@ -9,9 +9,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-double hip_x(const HipLayout& h, int pair) {
-  return pair == 0 ? h.front_x : (pair == 1 ? h.middle_x : h.rear_x);
-}
+double hip_x(const HipLayout& h, int pair) { return pair == 0 ? h.front_x : (pair == 1 ? h.middle_x : h.rear_x); }
 
 // Solid box inertia about its centre [kg*m^2].
 Eigen::Vector3d box_inertia(double m, double lx, double ly, double lz) {
@@ -56,7 +54,8 @@ RobotModel compile_model(const Scenario& s) {
     leg.hip = {hip_x(s.hips, pair), side * s.hips.y, pair_hip_z(s.hips, pair)};
     // Sagittal angle theta, then splayed outward by phi: the projection keeps angle theta.
     leg.dir = Eigen::Vector3d(-std::sin(leg.theta) * std::cos(phi), side * std::sin(phi),
-                              -std::cos(leg.theta) * std::cos(phi)).normalized();
+                              -std::cos(leg.theta) * std::cos(phi))
+                  .normalized();
     const Eigen::Vector3d y = Eigen::Vector3d::UnitY();
     leg.axis = (y - y.dot(leg.dir) * leg.dir).normalized();
   }
@@ -73,8 +72,7 @@ RobotModel compile_model(const Scenario& s) {
   m.base_com = (b.mass * body_com + bat.mass * bat_com) / m.base_mass;
   m.base_inertia = shifted(box_inertia(b.mass, b.length, b.width, b.height), b.mass, body_com - m.base_com);
   if (bat.mass > 0.0)
-    m.base_inertia += shifted(box_inertia(bat.mass, bat.length, bat.width, bat.height), bat.mass,
-                              bat_com - m.base_com);
+    m.base_inertia += shifted(box_inertia(bat.mass, bat.length, bat.width, bat.height), bat.mass, bat_com - m.base_com);
 
   // Leg: hip link (mass at com_distance) + rod (at the foot). legs.inertia is the whole leg of
   // length legs.length about the hip; the link's own moment about its COM is what remains

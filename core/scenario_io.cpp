@@ -22,8 +22,7 @@ std::string describe(const Range& r, const std::string& unit) {
   os << "a finite number";
   if (has_lo && !has_hi) os << (r.lo_open ? " > " : " >= ") << r.lo;
   if (!has_lo && has_hi) os << (r.hi_open ? " < " : " <= ") << r.hi;
-  if (has_lo && has_hi)
-    os << " in " << (r.lo_open ? "(" : "[") << r.lo << ", " << r.hi << (r.hi_open ? ")" : "]");
+  if (has_lo && has_hi) os << " in " << (r.lo_open ? "(" : "[") << r.lo << ", " << r.hi << (r.hi_open ? ")" : "]");
   if (!unit.empty() && unit != "-") os << " [" << unit << "]";
   return os.str();
 }
@@ -76,8 +75,7 @@ class Reader {
     for (const char* o : options) expected += std::string(" \"") + o + "\"";
     if (!v->is_string()) fail(key, *v, expected);
     const std::string s = v->get<std::string>();
-    if (std::none_of(options.begin(), options.end(), [&](const char* o) { return s == o; }))
-      fail(key, *v, expected);
+    if (std::none_of(options.begin(), options.end(), [&](const char* o) { return s == o; })) fail(key, *v, expected);
     x = s;
   }
   template <class T>
@@ -169,8 +167,7 @@ std::vector<std::string> nearest_paths(const std::string& path, std::size_t coun
     d = std::min(d, edit_distance(last_segment(path), last_segment(p.path)) + 2);
     scored.emplace_back(d, p.path);
   }
-  std::stable_sort(scored.begin(), scored.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<std::string> out;
   for (std::size_t i = 0; i < std::min(count, scored.size()); ++i) out.push_back(scored[i].second);
   return out;
@@ -219,7 +216,9 @@ Json scenario_to_json(const Scenario& s) {
   return j;
 }
 
-Scenario load_scenario(const std::string& path) { return scenario_from_json(load_json_file(path, "design file"), path); }
+Scenario load_scenario(const std::string& path) {
+  return scenario_from_json(load_json_file(path, "design file"), path);
+}
 
 void save_scenario(const Scenario& s, const std::string& path) {
   std::ofstream out(path);
@@ -271,7 +270,8 @@ std::pair<std::string, Json> parse_set_argument(const std::string& arg) {
   if (eq == std::string::npos || eq == 0)
     throw InputError("--set", excerpt_text(arg, kMaxKeyShown), "expected PATH=VALUE, e.g. hip.stiffness=0.094");
   const std::string path = arg.substr(0, eq);
-  if (!valid_utf8(path)) throw InputError("--set", excerpt_text(path, kMaxKeyShown), "expected a parameter path in valid UTF-8");
+  if (!valid_utf8(path))
+    throw InputError("--set", excerpt_text(path, kMaxKeyShown), "expected a parameter path in valid UTF-8");
   return {path, parse_set_value(arg.substr(eq + 1), path)};
 }
 
@@ -291,8 +291,8 @@ void check_run_size(const Scenario& s, const std::string& source) {
   const double steps = sim.duration / sim.dt;
   if (!(steps <= kMaxRunSteps)) {
     std::ostringstream m;
-    m << "got " << sim.duration << " s at simulation.dt = " << sim.dt << " s: " << steps
-      << " steps, expected at most " << kMaxRunSteps << " (docs/input_limits.md)";
+    m << "got " << sim.duration << " s at simulation.dt = " << sim.dt << " s: " << steps << " steps, expected at most "
+      << kMaxRunSteps << " (docs/input_limits.md)";
     throw InputError(source, "simulation.duration", m.str());
   }
   const double samples = sim.duration * std::min(sim.record_rate, 1.0 / sim.dt) + 2.0;
@@ -302,9 +302,9 @@ void check_run_size(const Scenario& s, const std::string& source) {
     const bool by_strobe = strobes > samples;
     std::ostringstream m;
     m << "the recording would need " << bytes / (1024.0 * 1024 * 1024) << " GiB (" << samples
-      << " samples at simulation.record_rate, " << strobes << " stride samples at gait.stride_period = "
-      << s.gait.stride_period << " s), expected at most " << kMaxRecordBytes / (1024.0 * 1024 * 1024)
-      << " GiB (docs/input_limits.md)";
+      << " samples at simulation.record_rate, " << strobes
+      << " stride samples at gait.stride_period = " << s.gait.stride_period << " s), expected at most "
+      << kMaxRecordBytes / (1024.0 * 1024 * 1024) << " GiB (docs/input_limits.md)";
     throw InputError(source, by_strobe ? "gait.stride_period" : "simulation.duration", m.str());
   }
 }
@@ -377,15 +377,13 @@ void validate_scenario(const Scenario& s, const std::string& source) {
                      "got " + std::to_string(s.environment.ground.step_x) +
                          ", expected at least 0.15 m: the step must lie ahead of the robot's start at x = 0");
   const Legs& l = s.legs;
-  const double point_inertia = l.mass * l.com_distance * l.com_distance +
-                               s.piston.moving_mass * l.length * l.length;
+  const double point_inertia = l.mass * l.com_distance * l.com_distance + s.piston.moving_mass * l.length * l.length;
   if (l.inertia <= point_inertia)
     throw InputError(source, "legs.inertia",
                      "got " + std::to_string(l.inertia) + ", expected more than the point-mass inertia " +
                          std::to_string(point_inertia) +
                          " kg*m^2 of legs.mass at legs.com_distance plus piston.moving_mass at legs.length");
-  if (l.com_distance > l.length)
-    throw InputError(source, "legs.com_distance", "expected at most legs.length");
+  if (l.com_distance > l.length) throw InputError(source, "legs.com_distance", "expected at most legs.length");
   validate_pair_geometry(s, source);
   check_run_size(s, source);
   const Simulation& sim = s.simulation;

@@ -29,18 +29,18 @@ using Vec3 = std::array<double, 3>;
 
 // The state and forces at one instant.
 struct Sample {
-  double t = 0;                    // [s]
-  Vec3 pos{};                      // body (base, incl. battery) COM, world [m]
-  std::array<double, 4> quat{1, 0, 0, 0};  // body->world rotation (w, x, y, z)
-  Vec3 vel{};                      // body COM velocity, world [m/s]
-  Vec3 omega{};                    // body angular velocity, world [rad/s]
-  double roll = 0, pitch = 0, yaw = 0;  // [rad]; pitch > 0 nose up; yaw about world z
-  std::array<double, kLegs> hip_q{};     // hip flexure deflection [rad], > 0 foot swings backward
-  std::array<double, kLegs> hip_qd{};    // [rad/s]
-  std::array<double, kLegs> piston_x{};  // piston extension from retracted [m]
-  std::array<double, kLegs> piston_xd{}; // [m/s]
-  std::array<double, kLegs> pressure{};  // piston gauge pressure [Pa]
-  std::array<int, kLegs> valve{};        // 1 = valve open (pressurising), 0 = venting
+  double t = 0;                                // [s]
+  Vec3 pos{};                                  // body (base, incl. battery) COM, world [m]
+  std::array<double, 4> quat{1, 0, 0, 0};      // body->world rotation (w, x, y, z)
+  Vec3 vel{};                                  // body COM velocity, world [m/s]
+  Vec3 omega{};                                // body angular velocity, world [rad/s]
+  double roll = 0, pitch = 0, yaw = 0;         // [rad]; pitch > 0 nose up; yaw about world z
+  std::array<double, kLegs> hip_q{};           // hip flexure deflection [rad], > 0 foot swings backward
+  std::array<double, kLegs> hip_qd{};          // [rad/s]
+  std::array<double, kLegs> piston_x{};        // piston extension from retracted [m]
+  std::array<double, kLegs> piston_xd{};       // [m/s]
+  std::array<double, kLegs> pressure{};        // piston gauge pressure [Pa]
+  std::array<int, kLegs> valve{};              // 1 = valve open (pressurising), 0 = venting
   std::array<Vec3, kSpheres> contact_force{};  // total ground force on the robot at that sphere, world [N]
   std::array<Vec3, kSpheres> contact_point{};  // contact point on the ground, world [m] (0 if none)
   std::array<double, kSpheres> penetration{};  // [m], 0 if not in contact
@@ -55,23 +55,23 @@ struct Sample {
   std::array<double, kLegs> grf_cum_swing{};  // sum fx * dt over the steps whose valve is 0 [N*s]
   std::array<double, kLegs> grf_peak_z{};     // max foot F_z over the steps from the last stride
                                               // start (strobe) up to, not including, this sample [N]
-  double front_corner_cum_z = 0;  // sum (|F_z| of sphere 6 + |F_z| of sphere 7) * dt: the front body
-                                  // corners' normal impulse from t = 0 (the nose-dive test) [N*s]
+  double front_corner_cum_z = 0;              // sum (|F_z| of sphere 6 + |F_z| of sphere 7) * dt: the front body
+                                              // corners' normal impulse from t = 0 (the nose-dive test) [N*s]
 };
 
 struct Trajectory {
-  double dt = 0;               // integration step [s]
-  double stride_period = 0;    // valve clock period [s]; tripod A opens at t = k * stride_period
-  double duty = 0.5;           // valve on-fraction [-]
-  double body_weight = 0;      // total robot weight m*g [N], to normalise forces
-  std::vector<Sample> samples; // at the record rate, t increasing, first at t = 0
-  std::vector<Sample> strobe;  // one sample at each stride start t = k * stride_period, k = 0, 1, ...
-  std::string status = "ok";   // "ok", or why the run ended early: "flip", "nonfinite", "timeout"
-  double end_time = 0;         // time the run ended [s]
-  long steps = 0;              // integration steps taken
-  bool grf_per_step = false;   // the samples' grf_* and front_corner_cum_z accumulators hold every
-                               // step's forces; if not (measured or synthetic data), the GRF and
-                               // body-contact impulses integrate the recorded samples
+  double dt = 0;                // integration step [s]
+  double stride_period = 0;     // valve clock period [s]; tripod A opens at t = k * stride_period
+  double duty = 0.5;            // valve on-fraction [-]
+  double body_weight = 0;       // total robot weight m*g [N], to normalise forces
+  std::vector<Sample> samples;  // at the record rate, t increasing, first at t = 0
+  std::vector<Sample> strobe;   // one sample at each stride start t = k * stride_period, k = 0, 1, ...
+  std::string status = "ok";    // "ok", or why the run ended early: "flip", "nonfinite", "timeout"
+  double end_time = 0;          // time the run ended [s]
+  long steps = 0;               // integration steps taken
+  bool grf_per_step = false;    // the samples' grf_* and front_corner_cum_z accumulators hold every
+                                // step's forces; if not (measured or synthetic data), the GRF and
+                                // body-contact impulses integrate the recorded samples
 };
 
 }  // namespace sprawl

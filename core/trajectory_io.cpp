@@ -63,7 +63,8 @@ std::vector<double> trajectory_table(const std::vector<Sample>& samples) {
   std::vector<double> table;
   table.reserve(samples.size() * trajectory_csv_columns().size());
   for (const Sample& smp : samples)
-    for_each_column(smp, [&](const std::string&, const char*, const auto& v) { table.push_back(static_cast<double>(v)); });
+    for_each_column(smp,
+                    [&](const std::string&, const char*, const auto& v) { table.push_back(static_cast<double>(v)); });
   return table;
 }
 
@@ -97,8 +98,9 @@ Trajectory read_trajectory_csv(std::istream& in, const std::string& source) {
     std::size_t i = 0;
     while (std::getline(header, name, ',')) {
       if (i >= cols.size() || cols[i].name != name)
-        throw InputError(source, "header", "unexpected column '" + excerpt_text(name) + "' at position " + std::to_string(i) +
-                                               (i < cols.size() ? ", expected '" + cols[i].name + "'" : ""));
+        throw InputError(source, "header",
+                         "unexpected column '" + excerpt_text(name) + "' at position " + std::to_string(i) +
+                             (i < cols.size() ? ", expected '" + cols[i].name + "'" : ""));
       ++i;
     }
     if (i != cols.size()) throw InputError(source, "header", "expected " + std::to_string(cols.size()) + " columns");
@@ -120,12 +122,14 @@ Trajectory read_trajectory_csv(std::istream& in, const std::string& source) {
       char* end = nullptr;
       errno = 0;
       const double d = std::strtod(begin, &end);
-      const bool whole = !cell.empty() && end == begin + cell.size() && !std::isspace(static_cast<unsigned char>(cell[0]));
+      const bool whole =
+          !cell.empty() && end == begin + cell.size() && !std::isspace(static_cast<unsigned char>(cell[0]));
       const bool fits = std::is_floating_point_v<T> ? errno != ERANGE || std::fabs(d) < 1.0
-                                                   : (d == std::floor(d) && std::fabs(d) <= 2147483647.0);
+                                                    : (d == std::floor(d) && std::fabs(d) <= 2147483647.0);
       if (!whole || !fits)
-        throw InputError(source, "row " + std::to_string(row) + ", column " + name,
-                         "got '" + excerpt_text(cell) + "', expected " + (std::is_floating_point_v<T> ? "a number" : "an integer"));
+        throw InputError(
+            source, "row " + std::to_string(row) + ", column " + name,
+            "got '" + excerpt_text(cell) + "', expected " + (std::is_floating_point_v<T> ? "a number" : "an integer"));
       v = static_cast<T>(d);
     });
     if (std::getline(ls, cell, ','))

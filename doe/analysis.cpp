@@ -43,8 +43,10 @@ Table read_table(const spec::Reader& in, const json& results) {
   t.study = r.study;
   t.hash = r.hash;
   for (const auto& c : r.columns) {
-    if (c.role == "factor") t.factors.push_back({c.name, c.unit});
-    else if (c.role == "response") t.responses.push_back({c.name, c.unit});
+    if (c.role == "factor")
+      t.factors.push_back({c.name, c.unit});
+    else if (c.role == "response")
+      t.responses.push_back({c.name, c.unit});
   }
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
     const std::string key = spec::item("rows", i);
@@ -59,9 +61,9 @@ Table read_table(const spec::Reader& in, const json& results) {
 struct Coding {
   std::string name, unit;
   bool categorical = true;
-  std::vector<json> levels;    // distinct values, ascending
-  std::vector<int> level_of;   // per run: index into levels
-  std::vector<double> x;       // per run: the value (linear coding)
+  std::vector<json> levels;   // distinct values, ascending
+  std::vector<int> level_of;  // per run: index into levels
+  std::vector<double> x;      // per run: the value (linear coding)
   Columns columns;
 };
 
@@ -136,9 +138,12 @@ ordered_json nullable(double v, bool defined) { return defined ? ordered_json(v)
 ordered_json anova_table(const std::vector<Term>& terms, const SequentialFit& fit, std::vector<std::string>& notes) {
   const bool exact = fit.residual_ss <= kExactFit * fit.total_ss;
   const bool testable = fit.residual_df > 0 && fit.total_ss > 0 && !exact;
-  if (fit.total_ss == 0) notes.push_back("the response is the same in every analysed run: no F or p");
-  else if (fit.residual_df == 0) notes.push_back("no residual degrees of freedom: no F or p");
-  else if (exact) notes.push_back("the model fits exactly (residual ~ 0, e.g. identical replicates): no F or p");
+  if (fit.total_ss == 0)
+    notes.push_back("the response is the same in every analysed run: no F or p");
+  else if (fit.residual_df == 0)
+    notes.push_back("no residual degrees of freedom: no F or p");
+  else if (exact)
+    notes.push_back("the model fits exactly (residual ~ 0, e.g. identical replicates): no F or p");
   const double mse = testable ? fit.residual_ss / fit.residual_df : 0;
   ordered_json rows = ordered_json::array();
   for (std::size_t t = 0; t < terms.size(); ++t) {
@@ -151,13 +156,18 @@ ordered_json anova_table(const std::vector<Term>& terms, const SequentialFit& fi
       const boost::math::fisher_f_distribution<double> dist(s.df, fit.residual_df);
       p = boost::math::cdf(boost::math::complement(dist, f));
     }
-    ordered_json row = {{"source", terms[t].source}, {"ss", estimable ? s.ss : 0.0}, {"df", s.df},
-                        {"ms", nullable(ms, estimable)}, {"f", nullable(f, testable && estimable)},
+    ordered_json row = {{"source", terms[t].source},
+                        {"ss", estimable ? s.ss : 0.0},
+                        {"df", s.df},
+                        {"ms", nullable(ms, estimable)},
+                        {"f", nullable(f, testable && estimable)},
                         {"p", nullable(p, testable && estimable)}};
     if (!estimable) row["note"] = "aliased with earlier terms: not estimable";
     rows.push_back(row);
   }
-  rows.push_back({{"source", "residual"}, {"ss", fit.residual_ss}, {"df", fit.residual_df},
+  rows.push_back({{"source", "residual"},
+                  {"ss", fit.residual_ss},
+                  {"df", fit.residual_df},
                   {"ms", nullable(fit.residual_ss / std::max(fit.residual_df, 1), fit.residual_df > 0)}});
   rows.push_back({{"source", "total"}, {"ss", fit.total_ss}, {"df", fit.total_df}});
   return rows;
@@ -198,7 +208,8 @@ ordered_json cell_means(const Coding& a, const Coding& b, const std::vector<doub
   }
   ordered_json out = ordered_json::array();
   for (const auto& [key, c] : cells)
-    out.push_back({{"levels", {a.levels[key.first], b.levels[key.second]}}, {"mean", c.first / c.second}, {"n", c.second}});
+    out.push_back(
+        {{"levels", {a.levels[key.first], b.levels[key.second]}}, {"mean", c.first / c.second}, {"n", c.second}});
   return {{"factors", {a.name, b.name}}, {"cells", out}};
 }
 
@@ -213,7 +224,8 @@ std::vector<Term> model_terms(const std::vector<Coding>& f, bool interactions) {
   for (const auto& c : f) terms.push_back({c.name, c.columns});
   if (interactions)
     for (std::size_t a = 0; a < f.size(); ++a)
-      for (std::size_t b = a + 1; b < f.size(); ++b) terms.push_back({f[a].name + ":" + f[b].name, products(f[a], f[b])});
+      for (std::size_t b = a + 1; b < f.size(); ++b)
+        terms.push_back({f[a].name + ":" + f[b].name, products(f[a], f[b])});
   return terms;
 }
 
@@ -225,8 +237,10 @@ void effects(const Table& t, const std::vector<const json*>& used, const std::ve
     std::vector<json> values;
     for (const json* r : used) values.push_back((*r)[c.name]);
     Coding f = code_factor(c, values);
-    if (f.levels.size() < 2) notes.push_back("factor '" + c.name + "' has one value in the analysed runs: left out");
-    else coded.push_back(std::move(f));
+    if (f.levels.size() < 2)
+      notes.push_back("factor '" + c.name + "' has one value in the analysed runs: left out");
+    else
+      coded.push_back(std::move(f));
   }
   std::vector<Term> terms = model_terms(coded, true);
   SequentialFit fit = fit_terms(y, terms);
@@ -234,7 +248,9 @@ void effects(const Table& t, const std::vector<const json*>& used, const std::ve
   if (fit.residual_df == 0 && terms.size() > coded.size()) {
     terms = model_terms(coded, false);
     fit = fit_terms(y, terms);
-    model = "main effects only (two-factor interactions pooled into the residual: with them no residual degrees of freedom remain)";
+    model =
+        "main effects only (two-factor interactions pooled into the residual: with them no residual degrees of freedom "
+        "remain)";
   }
   const bool is_balanced = balanced(coded);
   out["model"] = model;
@@ -262,8 +278,10 @@ ordered_json analyze_response(const Table& t, const Column& resp) {
   for (const auto& r : t.rows) {
     const json& v = r[resp.name];
     const std::string status = r["status"].is_string() ? r["status"].get<std::string>() : "?";
-    if (status != "ok") ++excluded[status];
-    else if (v.is_null()) ++excluded["ok without a value"];
+    if (status != "ok")
+      ++excluded[status];
+    else if (v.is_null())
+      ++excluded["ok without a value"];
     else {
       boolean = boolean || v.is_boolean();
       n_true += v == true;
@@ -309,7 +327,9 @@ ordered_json stable_fraction(const Table& t) {
     if (std::any_of(levels.begin(), levels.end(), [](const auto& l) { return l.second.second < 2; })) continue;
     ordered_json rows = ordered_json::array();
     for (const auto& [value, l] : levels)
-      rows.push_back({{"value", value}, {"stable", l.first}, {"runs", l.second},
+      rows.push_back({{"value", value},
+                      {"stable", l.first},
+                      {"runs", l.second},
                       {"fraction", static_cast<double>(l.first) / l.second}});
     by_factor.push_back({{"factor", c.name}, {"levels", rows}});
   }
@@ -360,9 +380,12 @@ ordered_json analyze_table(const spec::Reader& in, const json& results, const st
   }
   ordered_json responses = ordered_json::array();
   for (const auto& c : t.responses) responses.push_back(analyze_response(t, c));
-  return {{"study", t.study},       {"hash", t.hash},
-          {"runs", t.rows.size()},  {"status_counts", counts},
-          {"responses", responses}, {"stable_fraction", stable_fraction(t)},
+  return {{"study", t.study},
+          {"hash", t.hash},
+          {"runs", t.rows.size()},
+          {"status_counts", counts},
+          {"responses", responses},
+          {"stable_fraction", stable_fraction(t)},
           {"fastest_stable", fastest_stable(t, speed)}};
 }
 
@@ -409,10 +432,11 @@ void main_effects_text(const ordered_json& mains, std::ostringstream& o) {
 }
 
 void response_text(const ordered_json& r, std::ostringstream& o) {
-  o << "\nResponse " << r["name"].get<std::string>() << " [" << r["unit"].get<std::string>() << "]: "
-    << r["n_used"].dump() << " runs analysed";
+  o << "\nResponse " << r["name"].get<std::string>() << " [" << r["unit"].get<std::string>()
+    << "]: " << r["n_used"].dump() << " runs analysed";
   std::string excluded;
-  for (const auto& [status, n] : r["excluded"].items()) excluded += (excluded.empty() ? "" : ", ") + n.dump() + " " + status;
+  for (const auto& [status, n] : r["excluded"].items())
+    excluded += (excluded.empty() ? "" : ", ") + n.dump() + " " + status;
   o << "; excluded: " << (excluded.empty() ? "none" : excluded) << "\n";
   if (r["kind"] == "bool") {
     o << "  fraction true: " << num(r["fraction_true"]) << "\n";
@@ -441,10 +465,11 @@ ordered_json analyze_file(const std::string& results_file, const std::string& sp
 
 std::string analysis_text(const ordered_json& a) {
   std::ostringstream o;
-  o << "Study '" << a["study"].get<std::string>() << "' (hash " << a["hash"].get<std::string>() << "): "
-    << a["runs"].dump() << " runs:";
+  o << "Study '" << a["study"].get<std::string>() << "' (hash " << a["hash"].get<std::string>()
+    << "): " << a["runs"].dump() << " runs:";
   std::string counts;
-  for (const auto& [status, n] : a["status_counts"].items()) counts += (counts.empty() ? " " : ", ") + n.dump() + " " + status;
+  for (const auto& [status, n] : a["status_counts"].items())
+    counts += (counts.empty() ? " " : ", ") + n.dump() + " " + status;
   o << counts;
   o << "\n";
   for (const auto& r : a["responses"]) response_text(r, o);

@@ -19,9 +19,12 @@ std::vector<std::string> split_line(const std::string& line, const std::string& 
   for (std::size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c != '"') field += c;
-      else if (i + 1 < line.size() && line[i + 1] == '"') field += line[++i];
-      else quoted = false;
+      if (c != '"')
+        field += c;
+      else if (i + 1 < line.size() && line[i + 1] == '"')
+        field += line[++i];
+      else
+        quoted = false;
     } else if (c == '"') {
       quoted = was_quoted = true;
     } else if (c == ',') {

@@ -47,9 +47,8 @@ int letter_index(char c, const std::string& generator, int factors) {
                                 "' is not a factor letter (A..H, J..Z; I is the identity)");
   const int index = u < 'I' ? u - 'A' : u - 'A' - 1;
   if (index >= factors)
-    throw std::invalid_argument("generator '" + generator + "': letter " + std::string(1, u) +
-                                " is beyond the " + std::to_string(factors) + " factors (A.." +
-                                factor_letter(factors - 1) + ")");
+    throw std::invalid_argument("generator '" + generator + "': letter " + std::string(1, u) + " is beyond the " +
+                                std::to_string(factors) + " factors (A.." + factor_letter(factors - 1) + ")");
   return index;
 }
 
@@ -85,8 +84,7 @@ void check_generators(const std::vector<Generator>& gens, const std::vector<std:
   }
   for (std::size_t i = 0; i < gens.size(); ++i)
     if (gens[i].word & generated)
-      throw std::invalid_argument("generator '" + texts[i] +
-                                  "': words may use only base (not generated) factors");
+      throw std::invalid_argument("generator '" + texts[i] + "': words may use only base (not generated) factors");
 }
 
 // The defining contrast subgroup: all products of the defining words I = sign * word * letter.
@@ -103,8 +101,7 @@ std::vector<Word> defining_group(const std::vector<Generator>& gens) {
 std::vector<std::vector<int>> two_level_matrix(int factors, const std::vector<Generator>& gens) {
   std::vector<int> base;
   for (int j = 0; j < factors; ++j)
-    if (std::none_of(gens.begin(), gens.end(), [j](const Generator& g) { return g.letter == j; }))
-      base.push_back(j);
+    if (std::none_of(gens.begin(), gens.end(), [j](const Generator& g) { return g.letter == j; })) base.push_back(j);
   std::vector<std::vector<int>> rows(std::size_t{1} << base.size(), std::vector<int>(factors, 0));
   for (std::size_t r = 0; r < rows.size(); ++r) {
     for (std::size_t b = 0; b < base.size(); ++b) rows[r][base[b]] = ((r >> b) & 1) ? +1 : -1;
@@ -125,7 +122,7 @@ bool by_length_then_letters(std::uint32_t a, std::uint32_t b) {
 
 // Main effects and two-factor interactions, each with the effects of order <= 3 aliased with it.
 std::vector<std::pair<std::string, std::vector<std::string>>> alias_chains(int factors,
-                                                                          const std::vector<Word>& group) {
+                                                                           const std::vector<Word>& group) {
   std::vector<std::uint32_t> effects;
   for (int a = 0; a < factors; ++a) effects.push_back(1u << a);
   for (int a = 0; a < factors; ++a)
@@ -282,8 +279,8 @@ FractionalFactorial fractional_factorial(int factors, const std::vector<std::str
   check_generators(gens, generators);
   FractionalFactorial f = build_fraction(factors, gens);
   if (!gens.empty() && f.resolution < 3)
-    throw std::invalid_argument("the generators give resolution " + std::to_string(f.resolution) +
-                                " (defining word " + f.defining_relation[1] +
+    throw std::invalid_argument("the generators give resolution " + std::to_string(f.resolution) + " (defining word " +
+                                f.defining_relation[1] +
                                 "): main effects would be aliased with each other; resolution III is the minimum");
   return f;
 }

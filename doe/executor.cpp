@@ -10,7 +10,8 @@ namespace sprawl::doe {
 
 void ThreadExecutor::run(const std::vector<std::size_t>& indices, const RunTask& task, const RunDone& on_done) {
   const std::size_t hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t n = std::min(jobs_ > 0 ? static_cast<std::size_t>(jobs_) : hw, std::max<std::size_t>(indices.size(), 1));
+  const std::size_t n =
+      std::min(jobs_ > 0 ? static_cast<std::size_t>(jobs_) : hw, std::max<std::size_t>(indices.size(), 1));
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex mutex;  // serializes on_done and guards error

@@ -11,8 +11,11 @@ using nlohmann::json;
 constexpr int kJournalVersion = 1;
 
 std::string header_line(const Study& study) {
-  nlohmann::ordered_json h = {{"journal", "sprawl-doe"}, {"version", kJournalVersion}, {"study", study.name},
-                              {"hash", study.hash}, {"runs", study.runs()}};
+  nlohmann::ordered_json h = {{"journal", "sprawl-doe"},
+                              {"version", kJournalVersion},
+                              {"study", study.name},
+                              {"hash", study.hash},
+                              {"runs", study.runs()}};
   return h.dump();
 }
 
@@ -25,7 +28,8 @@ void check_header(const std::string& path, const std::string& line, const Study&
   if (hash != study.hash)
     throw InputError(path, "hash",
                      "this journal was written by a different study (journal hash " + hash + ", study '" + study.file +
-                         "' hash " + study.hash + "): the study, its base design or its matrix CSV changed (or the journal "
+                         "' hash " + study.hash +
+                         "): the study, its base design or its matrix CSV changed (or the journal "
                          "predates the units given to the speed_cv, period1_residual and grf_* responses). "
                          "Use another output directory, or delete the journal to start over");
 }
@@ -36,14 +40,14 @@ Journal::Journal(const std::string& path, const Study& study, bool quiet)
     : path_(path),
       records_(study.runs()),
       jsonl_(path,
-            {"doe", "another process is running this study in the same directory (the journal is locked)",
-             "its run will be redone"},
-            {[&](const std::string& line) { check_header(path, line, study); },
-             [this](const std::string& line, std::size_t line_no, bool last) {
-               return accept_record(line, line_no, last);
-             },
-             [&] { return header_line(study); }},
-            quiet) {}
+             {"doe", "another process is running this study in the same directory (the journal is locked)",
+              "its run will be redone"},
+             {[&](const std::string& line) { check_header(path, line, study); },
+              [this](const std::string& line, std::size_t line_no, bool last) {
+                return accept_record(line, line_no, last);
+              },
+              [&] { return header_line(study); }},
+             quiet) {}
 
 Journal::~Journal() = default;  // closing the file releases the flock
 
@@ -59,8 +63,9 @@ bool Journal::accept_record(const std::string& line, std::size_t line_no, bool l
   }
   const std::size_t index = r["run_index"].get<std::size_t>();
   if (index >= records_.size())
-    throw InputError(path_, key, "run " + std::to_string(index) + " is outside this study's " +
-                                     std::to_string(records_.size()) + " runs: the journal is damaged");
+    throw InputError(path_, key,
+                     "run " + std::to_string(index) + " is outside this study's " + std::to_string(records_.size()) +
+                         " runs: the journal is damaged");
   if (!records_[index].is_null())
     throw InputError(path_, key, "run " + std::to_string(index) + " appears twice: the journal is damaged");
   records_[index] = r;

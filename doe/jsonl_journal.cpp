@@ -25,11 +25,12 @@ JsonlJournal::JsonlJournal(const std::string& path, const JsonlJournalMessages& 
                            const JsonlJournalHooks& hooks, bool quiet)
     : path_(path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0 && (errno == EACCES || errno == EPERM || errno == EROFS || errno == EISDIR || errno == ENOTDIR ||
-                  errno == ENOENT))
+  if (fd_ < 0 &&
+      (errno == EACCES || errno == EPERM || errno == EROFS || errno == EISDIR || errno == ENOTDIR || errno == ENOENT))
     // The output folder is the user's: read-only, or the journal's name taken by a folder.
-    throw InputError(path, "--out", std::string("cannot create the journal: ") + std::strerror(errno) +
-                                        " (expected a writable output folder)");
+    throw InputError(
+        path, "--out",
+        std::string("cannot create the journal: ") + std::strerror(errno) + " (expected a writable output folder)");
   if (fd_ < 0) system_failure("cannot open journal", path);
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     ::close(fd_);
@@ -42,8 +43,10 @@ JsonlJournal::JsonlJournal(const std::string& path, const JsonlJournalMessages& 
     if (!file_) system_failure("cannot open journal", path);
     if (valid == 0) append(hooks.header_line());
   } catch (...) {
-    if (file_) std::fclose(file_);
-    else ::close(fd_);
+    if (file_)
+      std::fclose(file_);
+    else
+      ::close(fd_);
     throw;
   }
 }
@@ -74,8 +77,7 @@ std::size_t JsonlJournal::read_existing(const JsonlJournalMessages& messages, co
 
 void JsonlJournal::append(const std::string& line) {
   const std::string text = line + "\n";
-  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0 ||
-      ::fsync(fd_) != 0)
+  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0 || ::fsync(fd_) != 0)
     system_failure("cannot write journal", path_);
 }
 

@@ -51,7 +51,6 @@ std::string csv_value(const ordered_json& v) {
   return v.dump();
 }
 
-
 }  // namespace
 
 void write_atomically(const std::string& path, const std::string& bytes) {
@@ -63,7 +62,6 @@ void write_atomically(const std::string& path, const std::string& bytes) {
   if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
 }
-
 
 ordered_json results_json(const Study& study, const std::vector<json>& records) {
   ordered_json s = study.canonical;
@@ -80,7 +78,8 @@ std::string results_csv(const ordered_json& results) {
   for (std::size_t c = 0; c < cols.size(); ++c) out += (c ? "," : "") + csv_field(cols[c]["name"].get<std::string>());
   out += "\n";
   for (const auto& r : results["rows"]) {
-    for (std::size_t c = 0; c < cols.size(); ++c) out += (c ? "," : "") + csv_value(r.at(cols[c].at("name").get<std::string>()));
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      out += (c ? "," : "") + csv_value(r.at(cols[c].at("name").get<std::string>()));
     out += "\n";
   }
   return out;
@@ -93,7 +92,9 @@ ordered_json timing_json(const Study& study, const std::vector<json>& records) {
     runs.push_back({{"run_index", r.at("run_index")}, {"wall_time_s", r.at("wall_time_s")}});
     total += r.at("wall_time_s").get<double>();
   }
-  return {{"schema_version", kResultsSchemaVersion}, {"study_hash", study.hash}, {"total_wall_time_s", total},
+  return {{"schema_version", kResultsSchemaVersion},
+          {"study_hash", study.hash},
+          {"total_wall_time_s", total},
           {"runs", runs}};
 }
 
@@ -120,8 +121,7 @@ std::vector<TableColumn> ResultTable::with_role(const std::string& role) const {
 
 ResultTable read_result_table(const nlohmann::json& results, const std::string& source) {
   const spec::Reader in(source);
-  if (!results.is_object())
-    in.expected("", results, "a results table object (results.json of `sprawl doe`)");
+  if (!results.is_object()) in.expected("", results, "a results table object (results.json of `sprawl doe`)");
   in.require(results, "", "columns");
   in.require(results, "", "rows");
   ResultTable t;

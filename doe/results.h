@@ -47,9 +47,9 @@ struct TableColumn {
   std::string name, unit, role;  // role: "factor", "response" or "meta"
 };
 struct ResultTable {
-  std::string source;                // the file, for messages
-  std::string study, hash;           // study.name and study.hash ("" when absent)
-  std::vector<TableColumn> columns;  // in the table's order
+  std::string source;                             // the file, for messages
+  std::string study, hash;                        // study.name and study.hash ("" when absent)
+  std::vector<TableColumn> columns;               // in the table's order
   nlohmann::json rows = nlohmann::json::array();  // one object per run, each with "status"
 
   const TableColumn* find(const std::string& name) const;

@@ -23,7 +23,6 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
 
-
 struct Outcome {
   std::string status, reason;
   ordered_json responses = ordered_json::object();
@@ -34,7 +33,8 @@ Outcome check_outcome(const RunRecord& r, const std::vector<Response>& wanted) {
   Outcome o{r.status, r.failure_reason};
   if (!known_status(r.status)) {
     o.status = "failed";
-    o.reason = "evaluator returned unknown status '" + r.status + "'" + (r.failure_reason.empty() ? "" : ": " + r.failure_reason);
+    o.reason = "evaluator returned unknown status '" + r.status + "'" +
+               (r.failure_reason.empty() ? "" : ": " + r.failure_reason);
   }
   const bool object = r.responses.is_object();
   std::vector<std::string> missing, nonfinite, mistyped;
@@ -45,31 +45,42 @@ Outcome check_outcome(const RunRecord& r, const std::vector<Response>& wanted) {
       continue;
     }
     const ordered_json& got = r.responses[resp.name];
-    if (got.is_number() && !std::isfinite(got.get<double>())) nonfinite.push_back(resp.name);
-    else if (got.is_number() || got.is_boolean() || got.is_null()) v = got;
-    else mistyped.push_back(resp.name);
+    if (got.is_number() && !std::isfinite(got.get<double>()))
+      nonfinite.push_back(resp.name);
+    else if (got.is_number() || got.is_boolean() || got.is_null())
+      v = got;
+    else
+      mistyped.push_back(resp.name);
   }
   if (o.status == "ok" && !(missing.empty() && mistyped.empty())) {
     o.status = "failed";
     o.reason = missing.empty() ? "" : "evaluator returned no value for: " + joined(missing);
-    if (!mistyped.empty()) o.reason += (o.reason.empty() ? "" : "; ") + ("not a number, bool or null: " + joined(mistyped));
+    if (!mistyped.empty())
+      o.reason += (o.reason.empty() ? "" : "; ") + ("not a number, bool or null: " + joined(mistyped));
   } else if (o.status == "ok" && !nonfinite.empty()) {
     o.status = "nonfinite";
     o.reason = "non-finite value of: " + joined(nonfinite);
   }
-  if (o.status == "ok") o.reason.clear();
-  else if (o.reason.empty()) o.reason = "evaluator gave no reason";
+  if (o.status == "ok")
+    o.reason.clear();
+  else if (o.reason.empty())
+    o.reason = "evaluator gave no reason";
   return o;
 }
 
 // The journal line of one finished run (keys in the order of journal.h), with the status and
 // response checks of runner.h applied to what the evaluator returned.
-ordered_json journal_record(const RunRequest& request, const RunRecord& returned, const std::vector<Response>& responses,
-                            double wall_time_s) {
+ordered_json journal_record(const RunRequest& request, const RunRecord& returned,
+                            const std::vector<Response>& responses, double wall_time_s) {
   Outcome o = check_outcome(returned, responses);
-  return {{"run_index", request.run_index}, {"replicate", request.replicate}, {"seed", request.seed},
-          {"factors", request.factors},     {"status", o.status},             {"failure_reason", o.reason},
-          {"responses", o.responses},       {"wall_time_s", wall_time_s}};
+  return {{"run_index", request.run_index},
+          {"replicate", request.replicate},
+          {"seed", request.seed},
+          {"factors", request.factors},
+          {"status", o.status},
+          {"failure_reason", o.reason},
+          {"responses", o.responses},
+          {"wall_time_s", wall_time_s}};
 }
 
 RunRecord evaluate_safely(const Evaluator& evaluate, const RunRequest& request) {
@@ -100,7 +111,8 @@ class Progress {
     last_print_ = now;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const double eta = elapsed / static_cast<double>(session_done_) * static_cast<double>(total_ - done_);
-    std::fprintf(stderr, "\r%s\033[K%s", progress_line(done_, total_, failed_, eta).c_str(), done_ == total_ ? "\n" : "");
+    std::fprintf(stderr, "\r%s\033[K%s", progress_line(done_, total_, failed_, eta).c_str(),
+                 done_ == total_ ? "\n" : "");
     std::fflush(stderr);
   }
 
@@ -141,8 +153,10 @@ void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& 
   std::size_t failed = 0;
   for (std::size_t i = 0; i < journal.records().size(); ++i) {
     const json& r = journal.records()[i];
-    if (r.is_null()) pending.push_back(i);
-    else if (r["status"] != "ok") ++failed;
+    if (r.is_null())
+      pending.push_back(i);
+    else if (r["status"] != "ok")
+      ++failed;
   }
   const std::size_t done = study.runs() - pending.size();
   if (!options.quiet && done > 0)
@@ -160,7 +174,8 @@ void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& 
         try {
           record = json::parse(line);
         } catch (const json::parse_error& e) {
-          throw std::runtime_error("run " + std::to_string(index) + ": the executor returned a malformed record: " + e.what());
+          throw std::runtime_error("run " + std::to_string(index) +
+                                   ": the executor returned a malformed record: " + e.what());
         }
         if (!record.is_object() || record.value("run_index", json()) != json(index) || !record.contains("status"))
           throw std::runtime_error("run " + std::to_string(index) + ": the executor returned another run's record");

@@ -25,8 +25,8 @@
 // Non-finite response values are stored as null; failure_reason says what happened ("" for ok).
 //
 // Progress (done/total, failures so far, ETA) goes to stderr when it is a terminal and
-// `quiet` is false; notes (resuming, a dropped torn line) go to stderr unless `quiet`. Memory: the study's design matrix and one record per run; requests are
-// built when a worker takes them.
+// `quiet` is false; notes (resuming, a dropped torn line) go to stderr unless `quiet`. Memory: the study's design
+// matrix and one record per run; requests are built when a worker takes them.
 #pragma once
 
 #include <cstddef>
@@ -42,7 +42,7 @@
 namespace sprawl::doe {
 
 struct RunRecord {
-  std::string status = "ok";         // ok | unstable | failed | timeout | nonfinite
+  std::string status = "ok";  // ok | unstable | failed | timeout | nonfinite
   std::string failure_reason;
   nlohmann::ordered_json responses;  // name -> value (number, bool or null)
 };
@@ -53,9 +53,9 @@ using Evaluator = std::function<RunRecord(const RunRequest&)>;
 class RunExecutor;  // doe/executor.h
 
 struct RunOptions {
-  int jobs = 0;         // worker threads; 0: one per hardware thread
-  bool quiet = false;   // no progress or notes on stderr
-  std::string out_dir;  // "" = the current directory
+  int jobs = 0;                     // worker threads; 0: one per hardware thread
+  bool quiet = false;               // no progress or notes on stderr
+  std::string out_dir;              // "" = the current directory
   RunExecutor* executor = nullptr;  // who computes the runs; nullptr: a ThreadExecutor(jobs)
 };
 

@@ -13,13 +13,9 @@ namespace sprawl::doe::spec {
 
 using nlohmann::json;
 
-std::string child(const std::string& key, const std::string& name) {
-  return key.empty() ? name : key + "." + name;
-}
+std::string child(const std::string& key, const std::string& name) { return key.empty() ? name : key + "." + name; }
 
-std::string item(const std::string& key, std::size_t index) {
-  return key + "[" + std::to_string(index) + "]";
-}
+std::string item(const std::string& key, std::size_t index) { return key + "[" + std::to_string(index) + "]"; }
 
 std::string shown(const json& value) { return excerpt(value, 80); }  // bounded: never dumps all of a deep value
 
@@ -29,9 +25,7 @@ std::string number_text(double v) {
   return text;
 }
 
-void Reader::fail(const std::string& key, const std::string& message) const {
-  throw InputError(file_, key, message);
-}
+void Reader::fail(const std::string& key, const std::string& message) const { throw InputError(file_, key, message); }
 
 void Reader::expected(const std::string& key, const json& got, const std::string& what) const {
   fail(key, "got " + shown(got) + ", expected " + what);
@@ -54,7 +48,8 @@ void Reader::only_keys(const json& obj, const std::string& key, std::initializer
     if (known) continue;
     std::string list;
     for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-    fail(child(key, excerpt_text(name, kMaxKeyShown)), "unknown key; expected one of: " + list);  // a 1 MB key is not echoed whole
+    fail(child(key, excerpt_text(name, kMaxKeyShown)),
+         "unknown key; expected one of: " + list);  // a 1 MB key is not echoed whole
   }
 }
 
@@ -79,13 +74,11 @@ bool Reader::boolean(const json& value, const std::string& key) const {
 }
 
 long long Reader::integer(const json& value, const std::string& key, long long min, long long max) const {
-  const bool in_range =
-      value.is_number_integer() &&
-      !(value.is_number_unsigned() && value.get<std::uint64_t>() > static_cast<std::uint64_t>(max)) &&
-      value.get<long long>() >= min && value.get<long long>() <= max;
+  const bool in_range = value.is_number_integer() &&
+                        !(value.is_number_unsigned() && value.get<std::uint64_t>() > static_cast<std::uint64_t>(max)) &&
+                        value.get<long long>() >= min && value.get<long long>() <= max;
   if (!in_range) {
-    if (max == std::numeric_limits<long long>::max())
-      expected(key, value, "an integer >= " + std::to_string(min));
+    if (max == std::numeric_limits<long long>::max()) expected(key, value, "an integer >= " + std::to_string(min));
     expected(key, value, "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
   }
   return value.get<long long>();
@@ -133,7 +126,8 @@ void check_scalar(const Reader& in, const std::string& key, const json& v) {
 
 void PathOwners::claim(const std::string& path, const std::string& key) {
   const auto [it, fresh] = owners_.emplace(path, key);
-  if (!fresh) in_.fail(key, "path '" + path + "' is already set by key '" + it->second + "'; a path takes one value per run");
+  if (!fresh)
+    in_.fail(key, "path '" + path + "' is already set by key '" + it->second + "'; a path takes one value per run");
 }
 
 Base read_base(const Reader& in, const json& spec, const PathValidator& validate, PathOwners& owners) {
@@ -176,7 +170,7 @@ Base read_base(const Reader& in, const json& spec, const PathValidator& validate
 }
 
 std::vector<Coupling> read_couple(const Reader& in, const json& couple, const std::string& key,
-                                     const PathValidator& validate) {
+                                  const PathValidator& validate) {
   in.object(couple, key);
   std::vector<Coupling> out;
   for (const auto& [path, rule] : couple.items()) {  // sorted by path

@@ -88,16 +88,16 @@ class PathOwners {
 // The sections every spec shares: "base": {"design": FILE, "set": {PATH: VALUE}} and
 // "simulation": {KEY: VALUE} (key k is the path simulation.k).
 struct Base {
-  std::string design;                                                  // resolved ("" = none)
-  nlohmann::ordered_json set = nlohmann::ordered_json::object();       // path -> value, sorted
+  std::string design;                                                    // resolved ("" = none)
+  nlohmann::ordered_json set = nlohmann::ordered_json::object();         // path -> value, sorted
   nlohmann::ordered_json simulation = nlohmann::ordered_json::object();  // key -> value, sorted
-  nlohmann::json canonical = nlohmann::json::object();  // {"design": as written, "set": {...}}
-  std::string design_bytes;                             // the design file's bytes (for the hash)
+  nlohmann::json canonical = nlohmann::json::object();                   // {"design": as written, "set": {...}}
+  std::string design_bytes;                                              // the design file's bytes (for the hash)
 };
 Base read_base(const Reader& in, const nlohmann::json& spec, const PathValidator& validate, PathOwners& owners);
 
 // "couple": {PATH: {"scale": S}, ...} at `key` (doe::Coupling), sorted by path.
 std::vector<Coupling> read_couple(const Reader& in, const nlohmann::json& couple, const std::string& key,
-                                     const PathValidator& validate);
+                                  const PathValidator& validate);
 
 }  // namespace sprawl::doe::spec

@@ -48,14 +48,14 @@ double interpolate(double lo, double hi, double t, bool log_scale) {
 
 void read_levels(const spec::Reader& in, const json& levels, const std::string& key, Factor& f) {
   in.array(levels, key);
-  if (levels.size() < 2)
-    in.expected(key, levels, "at least 2 levels (a factor with one value belongs in base.set)");
+  if (levels.size() < 2) in.expected(key, levels, "at least 2 levels (a factor with one value belongs in base.set)");
   for (std::size_t i = 0; i < levels.size(); ++i) {
     check_scalar(in, item(key, i), levels[i]);
     if (levels[i].is_number() != levels[0].is_number())
       in.expected(item(key, i), levels[i], "levels that are all numbers or all strings/bools");
     for (std::size_t k = 0; k < i; ++k)
-      if (levels[k] == levels[i]) in.expected(item(key, i), levels[i], "distinct levels (it repeats level " + std::to_string(k) + ")");
+      if (levels[k] == levels[i])
+        in.expected(item(key, i), levels[i], "distinct levels (it repeats level " + std::to_string(k) + ")");
     f.levels.push_back(levels[i]);
   }
 }
@@ -68,7 +68,8 @@ void read_range(const spec::Reader& in, const json& spec, const std::string& key
   if (!(lo < hi)) in.expected(child(key, "range"), range, "[lo, hi] with lo < hi");
   in.require(spec, key, "count");
   const long long count = in.integer(spec["count"], child(key, "count"), 2);
-  if (static_cast<std::size_t>(count) > kMaxRuns) in.expected(child(key, "count"), spec["count"], "at most " + std::to_string(kMaxRuns));
+  if (static_cast<std::size_t>(count) > kMaxRuns)
+    in.expected(child(key, "count"), spec["count"], "at most " + std::to_string(kMaxRuns));
   const std::string scale = spec.contains("scale") ? in.string(spec["scale"], child(key, "scale")) : "linear";
   if (scale != "linear" && scale != "log") in.expected(child(key, "scale"), spec["scale"], "\"linear\" or \"log\"");
   f.log_scale = scale == "log";
@@ -101,28 +102,32 @@ Factor read_factor(const spec::Reader& in, const json& spec, const std::string& 
     canonical["count"] = f.levels.size();
     canonical["scale"] = f.log_scale ? "log" : "linear";
   }
-  const std::string type = spec.contains("type") ? in.string(spec["type"], child(key, "type"))
-                                                 : (f.numeric() ? "continuous" : "discrete");
-  if (type != "continuous" && type != "discrete") in.expected(child(key, "type"), spec["type"], "\"continuous\" or \"discrete\"");
-  if (type == "continuous" && !f.numeric()) in.expected(child(key, "type"), spec["type"], "\"discrete\" for non-numeric levels");
+  const std::string type =
+      spec.contains("type") ? in.string(spec["type"], child(key, "type")) : (f.numeric() ? "continuous" : "discrete");
+  if (type != "continuous" && type != "discrete")
+    in.expected(child(key, "type"), spec["type"], "\"continuous\" or \"discrete\"");
+  if (type == "continuous" && !f.numeric())
+    in.expected(child(key, "type"), spec["type"], "\"discrete\" for non-numeric levels");
   f.continuous = type == "continuous";
   canonical["type"] = type;
   if (f.numeric()) {
-    const auto [lo, hi] = std::minmax_element(f.levels.begin(), f.levels.end(),
-                                              [](const json& a, const json& b) { return a.get<double>() < b.get<double>(); });
+    const auto [lo, hi] = std::minmax_element(f.levels.begin(), f.levels.end(), [](const json& a, const json& b) {
+      return a.get<double>() < b.get<double>();
+    });
     f.lo = lo->get<double>();
     f.hi = hi->get<double>();
   }
   if (spec.contains("couple")) {
-    if (!f.numeric()) in.fail(child(key, "couple"), "factor '" + f.path + "' has non-numeric levels; a coupled path needs numbers");
+    if (!f.numeric())
+      in.fail(child(key, "couple"), "factor '" + f.path + "' has non-numeric levels; a coupled path needs numbers");
     f.couple = spec::read_couple(in, spec["couple"], child(key, "couple"), validate);
     canonical["couple"] = spec["couple"];
   }
   return f;
 }
 
-void read_factors(const spec::Reader& in, const json& spec, const PathValidator& validate, Study& s,
-                  PathOwners& owners, json& canonical) {
+void read_factors(const spec::Reader& in, const json& spec, const PathValidator& validate, Study& s, PathOwners& owners,
+                  json& canonical) {
   const json& list = in.array(spec["factors"], "factors");
   if (list.empty()) in.expected("factors", list, "at least one factor");
   canonical = json::array();
@@ -178,8 +183,8 @@ nlohmann::json Factor::value_at(double t) const {
 Study parse_study(const json& spec, const std::string& file, const PathValidator& validate) {
   const spec::Reader in(file);
   in.object(spec, "");
-  in.only_keys(spec, "", {"name", "description", "base", "factors", "design", "replicates", "seed", "responses",
-                          "simulation"});
+  in.only_keys(spec, "",
+               {"name", "description", "base", "factors", "design", "replicates", "seed", "responses", "simulation"});
   for (const char* k : {"factors", "design", "responses"}) in.require(spec, "", k);
   Study s;
   s.file = file;

@@ -80,10 +80,10 @@ struct Response {
 };
 
 struct Study {
-  std::string file;                 // the study file, for messages
+  std::string file;  // the study file, for messages
   std::string name;
-  std::string base_design;          // the base design file, resolved ("" = none: the CLI's defaults)
-  nlohmann::ordered_json base_set;  // path -> value for every run, sorted by path
+  std::string base_design;            // the base design file, resolved ("" = none: the CLI's defaults)
+  nlohmann::ordered_json base_set;    // path -> value for every run, sorted by path
   nlohmann::ordered_json simulation;  // key -> value, sorted by key
   std::vector<Factor> factors;
   std::vector<std::vector<nlohmann::json>> points;  // the design matrix in factor values

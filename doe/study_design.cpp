@@ -79,8 +79,11 @@ ordered_json fraction_summary(const FractionalFactorial& ff, const std::vector<F
   for (const auto& w : ff.defining_relation) relation += (relation.empty() ? "" : "=") + w;
   ordered_json aliases = ordered_json::object();
   for (const auto& [effect, aliased] : ff.aliases) aliases[effect] = aliased;
-  ordered_json s = {{"type", "fractional_factorial"}, {"points", ff.matrix.size()}, {"letters", letters},
-                    {"generators", ff.generators}, {"defining_relation", relation}};
+  ordered_json s = {{"type", "fractional_factorial"},
+                    {"points", ff.matrix.size()},
+                    {"letters", letters},
+                    {"generators", ff.generators},
+                    {"defining_relation", relation}};
   // A resolution-3+ request that only a full factorial satisfies has no defining words.
   s["resolution"] = ff.resolution == 0 ? ordered_json("full") : ordered_json(ff.resolution);
   s["word_length_pattern"] = ff.word_length_pattern;
@@ -133,11 +136,12 @@ BuiltDesign latin(const spec::Reader& in, const json& d, const std::vector<Facto
   in.require(d, "design", "samples");
   require_continuous(in, factors, "latin_hypercube");
   const long long n = in.integer(d["samples"], "design.samples", 2);
-  if (static_cast<std::size_t>(n) > kMaxRuns) in.expected("design.samples", d["samples"], "at most " + std::to_string(kMaxRuns));
+  if (static_cast<std::size_t>(n) > kMaxRuns)
+    in.expected("design.samples", d["samples"], "at most " + std::to_string(kMaxRuns));
   const std::uint64_t seed = d.contains("seed") ? in.unsigned_integer(d["seed"], "design.seed") : study_seed;
   const bool centered = d.contains("centered") && in.boolean(d["centered"], "design.centered");
-  const CodedMatrix u = latin_hypercube(static_cast<int>(n), static_cast<int>(factors.size()),
-                                        seed ^ kLatinHypercubeStream, centered);
+  const CodedMatrix u =
+      latin_hypercube(static_cast<int>(n), static_cast<int>(factors.size()), seed ^ kLatinHypercubeStream, centered);
   BuiltDesign b;
   for (const auto& row : u) {
     std::vector<json> point;
@@ -158,7 +162,8 @@ double ccd_alpha(const spec::Reader& in, const json& d, int k) {
   const json& a = d["alpha"];
   if (a == "face") return 1.0;
   if (a == "rotatable") return rotatable_alpha(k);
-  if (!a.is_number() || !(a.get<double>() > 0)) in.expected("design.alpha", a, "\"face\", \"rotatable\" or a number > 0");
+  if (!a.is_number() || !(a.get<double>() > 0))
+    in.expected("design.alpha", a, "\"face\", \"rotatable\" or a number > 0");
   return a.get<double>();
 }
 
@@ -166,7 +171,9 @@ BuiltDesign composite(const spec::Reader& in, const json& d, const std::vector<F
   in.only_keys(d, "design", {"type", "alpha", "allow_outside", "center_points"});
   require_continuous(in, factors, "central_composite");
   const int k = static_cast<int>(factors.size());
-  if (k < 2 || k > 19) in.fail("factors", "a central composite design takes 2 to 19 factors (2^k factorial core), got " + std::to_string(k));
+  if (k < 2 || k > 19)
+    in.fail("factors",
+            "a central composite design takes 2 to 19 factors (2^k factorial core), got " + std::to_string(k));
   const double alpha = ccd_alpha(in, d, k);
   const bool outside = d.contains("allow_outside") && in.boolean(d["allow_outside"], "design.allow_outside");
   if (alpha > 1 && !outside)
@@ -176,16 +183,19 @@ BuiltDesign composite(const spec::Reader& in, const json& d, const std::vector<F
   BuiltDesign b;
   b.points = decode(central_composite(k, alpha, centers), factors);
   b.summary = {{"type", "central_composite"}, {"points", b.points.size()}, {"alpha", alpha},
-               {"factorial_points", 1 << k}, {"axial_points", 2 * k}, {"center_points", centers}};
-  b.normalized = {{"type", "central_composite"}, {"alpha", d.value("alpha", json("face"))},
-                  {"allow_outside", outside}, {"center_points", centers}};
+               {"factorial_points", 1 << k},  {"axial_points", 2 * k},     {"center_points", centers}};
+  b.normalized = {{"type", "central_composite"},
+                  {"alpha", d.value("alpha", json("face"))},
+                  {"allow_outside", outside},
+                  {"center_points", centers}};
   return b;
 }
 
 BuiltDesign behnken(const spec::Reader& in, const json& d, const std::vector<Factor>& factors) {
   in.only_keys(d, "design", {"type", "center_points"});
   require_continuous(in, factors, "box_behnken");
-  if (factors.size() < 3) in.fail("factors", "a Box-Behnken design needs at least 3 factors, got " + std::to_string(factors.size()));
+  if (factors.size() < 3)
+    in.fail("factors", "a Box-Behnken design needs at least 3 factors, got " + std::to_string(factors.size()));
   const int centers = center_points(in, d);
   BuiltDesign b;
   b.points = decode(box_behnken(static_cast<int>(factors.size()), centers), factors);
@@ -205,7 +215,8 @@ json matrix_value(const spec::Reader& csv, const std::string& key, const std::st
       if (level.get<double>() == v) return level;
     if (!f.continuous) csv.expected(key, field, "one of the levels of discrete factor '" + f.path + "'");
     if (v < f.lo || v > f.hi)
-      csv.expected(key, field, "a value in the factor's interval [" + json(f.lo).dump() + ", " + json(f.hi).dump() + "]");
+      csv.expected(key, field,
+                   "a value in the factor's interval [" + json(f.lo).dump() + ", " + json(f.hi).dump() + "]");
     return v;
   }
   for (const auto& level : f.levels)
@@ -215,7 +226,8 @@ json matrix_value(const spec::Reader& csv, const std::string& key, const std::st
 }
 
 // Column of each factor in the CSV header; every factor exactly once, nothing else.
-std::vector<std::size_t> matrix_columns(const spec::Reader& csv, const CsvTable& t, const std::vector<Factor>& factors) {
+std::vector<std::size_t> matrix_columns(const spec::Reader& csv, const CsvTable& t,
+                                        const std::vector<Factor>& factors) {
   std::vector<std::size_t> column(factors.size(), t.header.size());
   for (std::size_t c = 0; c < t.header.size(); ++c) {
     std::size_t j = 0;

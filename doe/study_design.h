@@ -20,7 +20,7 @@ struct BuiltDesign {
 };
 
 // Throws InputError naming "design.<key>" (or the factor) when the design cannot be built.
-BuiltDesign build_design(const spec::Reader& in, const nlohmann::json& design,
-                         const std::vector<Factor>& factors, std::uint64_t study_seed);
+BuiltDesign build_design(const spec::Reader& in, const nlohmann::json& design, const std::vector<Factor>& factors,
+                         std::uint64_t study_seed);
 
 }  // namespace sprawl::doe

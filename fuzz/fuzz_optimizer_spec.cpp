@@ -7,5 +7,5 @@
 SPRAWL_FUZZ_TARGET({
   const nlohmann::json j = sprawl::parse_json_text(text, "fuzz.json");
   (void)sprawl::opt::parse_spec(j, "data/optimize/fuzz.json",  // cwd = the repository: base.design resolves
-                                 [](const std::string& p) { sprawl::check_parameter_path(p, "spec"); });
+                                [](const std::string& p) { sprawl::check_parameter_path(p, "spec"); });
 })

@@ -7,5 +7,5 @@
 SPRAWL_FUZZ_TARGET({
   const nlohmann::json j = sprawl::parse_json_text(text, "fuzz.json");
   (void)sprawl::doe::parse_study(j, "data/studies/fuzz.json",  // cwd = the repository: base.design resolves
-                                  [](const std::string& p) { sprawl::check_parameter_path(p, "study"); });
+                                 [](const std::string& p) { sprawl::check_parameter_path(p, "study"); });
 })

@@ -9,12 +9,12 @@
 
 #include "core/error.h"
 
-#define SPRAWL_FUZZ_TARGET(body)                                                    \
+#define SPRAWL_FUZZ_TARGET(body)                                                      \
   extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) { \
-    const std::string text(reinterpret_cast<const char*>(data), size);              \
-    try {                                                                           \
-      body                                                                          \
-    } catch (const sprawl::InputError&) {                                           \
-    }                                                                               \
-    return 0;                                                                       \
+    const std::string text(reinterpret_cast<const char*>(data), size);                \
+    try {                                                                             \
+      body                                                                            \
+    } catch (const sprawl::InputError&) {                                             \
+    }                                                                                 \
+    return 0;                                                                         \
   }

@@ -127,8 +127,8 @@ bool run_study(const doe::Study& study, const doe::Evaluator& evaluate, doe::Run
 }
 
 std::string request_text(const doe::RunRequest& r) {
-  return ordered_json{{"run_index", r.run_index}, {"replicate", r.replicate}, {"seed", r.seed},
-                      {"set", r.set},             {"factors", r.factors}}
+  return ordered_json{
+      {"run_index", r.run_index}, {"replicate", r.replicate}, {"seed", r.seed}, {"set", r.set}, {"factors", r.factors}}
       .dump(-1, ' ', false, ordered_json::error_handler_t::replace);
 }
 

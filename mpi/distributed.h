@@ -40,8 +40,8 @@ class Session {
   bool initialized_ = false;
 };
 
-int rank();  // 0 without MPI
-int size();  // 1 without MPI
+int rank();        // 0 without MPI
+int size();        // 1 without MPI
 bool is_worker();  // rank() != 0
 
 // The doe::RunExecutor over a Pool: every index is a task "INDEX"; the worker ranks compute

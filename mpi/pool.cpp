@@ -112,7 +112,8 @@ void Pool::submit(Task task) {
 std::size_t Pool::cancel(std::uint64_t batch) {
   std::lock_guard<std::mutex> lock(mutex_);
   const std::size_t before = queue_.size();
-  queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](const Task& t) { return t.batch == batch; }), queue_.end());
+  queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](const Task& t) { return t.batch == batch; }),
+               queue_.end());
   return before - queue_.size();
 }
 

@@ -32,10 +32,10 @@
 namespace sprawl::mpi {
 
 struct Task {
-  std::string text;                          // what a worker rank gets
-  std::function<std::string()> local;        // the same computation, on rank 0 (must not throw)
-  std::function<void(std::string)> done;     // the answer; called on a pool thread (must not throw)
-  std::uint64_t batch = 0;                   // for cancel()
+  std::string text;                       // what a worker rank gets
+  std::function<std::string()> local;     // the same computation, on rank 0 (must not throw)
+  std::function<void(std::string)> done;  // the answer; called on a pool thread (must not throw)
+  std::uint64_t batch = 0;                // for cancel()
 };
 
 // Rank 0 only, in a job of size() > 1.
@@ -63,7 +63,7 @@ class Pool {
   std::condition_variable cv_;
   std::deque<Task> queue_;
   std::map<std::uint64_t, std::function<void(std::string)>> in_flight_;  // id -> done
-  std::vector<int> free_;     // free slots per rank (index 0 unused)
+  std::vector<int> free_;                                                // free slots per rank (index 0 unused)
   std::uint64_t next_id_ = 0, batches_ = 0;
   int local_busy_ = 0;
   bool stopping_ = false;

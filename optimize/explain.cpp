@@ -132,7 +132,8 @@ class Evaluator {
   double cost(const Sets& sets, const std::vector<std::size_t>& experiments) {
     double sum = 0;
     for (std::size_t e : experiments) {
-      for (double z : z_scores(summary(sets, e), data_.experiments[e])) sum += std::isfinite(z) ? z * z : kMissingZ * kMissingZ;
+      for (double z : z_scores(summary(sets, e), data_.experiments[e]))
+        sum += std::isfinite(z) ? z * z : kMissingZ * kMissingZ;
     }
     return sum;
   }
@@ -146,7 +147,7 @@ class Evaluator {
   const MeasuredData& data_;
   const SummaryFn& run_;
   const Clock::time_point start_;
-  bool limited_ = false;       // summary() refuses new simulations after the deadline
+  bool limited_ = false;  // summary() refuses new simulations after the deadline
   bool has_deadline_ = false;
   Clock::time_point deadline_{};
   std::atomic<bool> time_up_{false};
@@ -170,8 +171,8 @@ struct Objective {
   int evaluations = 0;
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_u;
-  nlopt_opt opt = nullptr;            // set while NLopt runs: objective() stops it on a failure
-  std::exception_ptr failure;         // an internal failure inside NLopt, rethrown after it returns
+  nlopt_opt opt = nullptr;     // set while NLopt runs: objective() stops it on a failure
+  std::exception_ptr failure;  // an internal failure inside NLopt, rethrown after it returns
 };
 
 double evaluate(Objective* o, unsigned n, const double* x) {
@@ -239,8 +240,7 @@ FitResult fit(Evaluator& ev, const Model& m, std::vector<double> u0, const std::
       }
     }
   } else if (max_evaluations > 1) {
-    std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt)> opt(nlopt_create(NLOPT_LN_BOBYQA, n),
-                                                       nlopt_destroy);
+    std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt)> opt(nlopt_create(NLOPT_LN_BOBYQA, n), nlopt_destroy);
     std::vector<double> lo(n, 0.0), hi(n, 1.0), dx(n, 0.5 * step);
     nlopt_set_lower_bounds(opt.get(), lo.data());
     nlopt_set_upper_bounds(opt.get(), hi.data());
@@ -262,12 +262,14 @@ FitResult fit(Evaluator& ev, const Model& m, std::vector<double> u0, const std::
 }
 
 // fit() over the parameters `which` of m only, the others held at u; returns the updated u.
-std::vector<double> fit_block(Evaluator& ev, const Model& m, std::vector<double> u, const std::vector<std::size_t>& which,
-                              const std::vector<std::size_t>& experiments, int max_evaluations, double step, int* evals) {
+std::vector<double> fit_block(Evaluator& ev, const Model& m, std::vector<double> u,
+                              const std::vector<std::size_t>& which, const std::vector<std::size_t>& experiments,
+                              int max_evaluations, double step, int* evals) {
   Model sub;
   sub.fixed = m.fixed;
   for (std::size_t k = 0; k < m.params.size(); ++k)
-    if (std::find(which.begin(), which.end(), k) == which.end()) sub.fixed.emplace_back(m.params[k].path, to_value(u[k], m.params[k]));
+    if (std::find(which.begin(), which.end(), k) == which.end())
+      sub.fixed.emplace_back(m.params[k].path, to_value(u[k], m.params[k]));
   std::vector<double> u0;
   for (std::size_t k : which) {
     sub.params.push_back(m.params[k]);
@@ -277,7 +279,8 @@ std::vector<double> fit_block(Evaluator& ev, const Model& m, std::vector<double>
   for (const Coupled& c : m.coupled) {
     bool inside = false;
     for (std::size_t k : which) inside = inside || m.params[k].path == c.of;
-    if (inside) sub.coupled.push_back(c);
+    if (inside)
+      sub.coupled.push_back(c);
     else
       for (std::size_t k = 0; k < m.params.size(); ++k)
         if (m.params[k].path == c.of) sub.fixed.emplace_back(c.path, c.factor * to_value(u[k], m.params[k]));
@@ -412,7 +415,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   if (n_exp < 2)
     throw InputError(data.name, "experiments", "explain needs at least two experiments (one is held out at a time)");
   if (!(st.max_time_s >= 0) || !std::isfinite(st.max_time_s))
-    throw InputError("max_time_s", std::to_string(st.max_time_s), "expected a finite number of seconds >= 0 (0 = no limit)");
+    throw InputError("max_time_s", std::to_string(st.max_time_s),
+                     "expected a finite number of seconds >= 0 (0 = no limit)");
   std::size_t n_obs = 0;
   for (const Experiment& e : data.experiments) n_obs += e.observations.size();
   auto say = [&](const std::string& s) {
@@ -430,7 +434,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     report["refused_runs"] = refused;  // points the model refused: failed evaluations (cost kMissingZ)
     report["first_refusal"] = refused ? nlohmann::ordered_json(first_reason) : nlohmann::ordered_json(nullptr);
     report["complete"] = unfinished.empty();
-    report["time_limit_s"] = st.max_time_s > 0 ? nlohmann::ordered_json(st.max_time_s) : nlohmann::ordered_json(nullptr);
+    report["time_limit_s"] =
+        st.max_time_s > 0 ? nlohmann::ordered_json(st.max_time_s) : nlohmann::ordered_json(nullptr);
     report["time_limit_reached"] = ev.time_limit_reached();
     report["incomplete_candidates"] = unfinished;
     report["elapsed_s"] = ev.elapsed_s();
@@ -525,13 +530,16 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   std::vector<std::size_t> order;
   std::vector<std::string> unfinished_ids;
   for (std::size_t i = 0; i < results.size(); ++i) {
-    if (unfinished[i]) unfinished_ids.push_back(results[i].id);
-    else if (beats(results[i])) order.push_back(i);
+    if (unfinished[i])
+      unfinished_ids.push_back(results[i].id);
+    else if (beats(results[i]))
+      order.push_back(i);
   }
   if (!unfinished_ids.empty())
     time_note("with " + std::to_string(unfinished_ids.size()) + " of " + std::to_string(results.size()) +
               " candidates not fitted: no cause claimed");
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return results[a].bic < results[b].bic; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return results[a].bic < results[b].bic; });
   std::string cause = "none";
   std::vector<std::size_t> rivals;
   if (!order.empty()) {
@@ -590,7 +598,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   }
   report["cause"] = cause;
   if (!unfinished_ids.empty())  // null when no candidate finished
-    report["provisional_cause"] = unfinished_ids.size() < results.size() ? nlohmann::ordered_json(provisional) : nlohmann::ordered_json(nullptr);
+    report["provisional_cause"] =
+        unfinished_ids.size() < results.size() ? nlohmann::ordered_json(provisional) : nlohmann::ordered_json(nullptr);
   report["criteria"] = {{"bic_min", st.bic_min},
                         {"holdout_noise", noise},
                         {"holdout_sd", st.holdout_sd},
@@ -652,7 +661,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   report["ambiguous"] = ambiguous;
 
   // 5. The extended design's overrides and 6. the gain.
-  const Assessment* chosen = cause == "none" || cause == "ambiguous" || cause == "incomplete" ? nullptr : &results[rivals[0]];
+  const Assessment* chosen =
+      cause == "none" || cause == "ambiguous" || cause == "incomplete" ? nullptr : &results[rivals[0]];
   nlohmann::ordered_json ext = nlohmann::ordered_json::object();
   for (const auto& [p, v] : (chosen ? chosen->model.sets(chosen->full.u) : base_sets)) ext[p] = v;
   report["extended_sets"] = ext;

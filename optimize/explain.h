@@ -35,8 +35,8 @@ using SummaryFn = std::function<nlohmann::json(const Sets& sets)>;
 struct FitParam {
   std::string path;
   std::string unit;
-  double lo = 0, hi = 1;   // bounds
-  bool log_scale = false;  // search in log(value)
+  double lo = 0, hi = 1;                                    // bounds
+  bool log_scale = false;                                   // search in log(value)
   double start = std::numeric_limits<double>::quiet_NaN();  // first guess (NaN = mid-range)
 };
 
@@ -49,7 +49,7 @@ struct Candidate {
   std::string id;
   std::string description;
   std::vector<FitParam> params;
-  Sets fixed;                   // set with every evaluation, e.g. extensions.<id>.enabled = true
+  Sets fixed;  // set with every evaluation, e.g. extensions.<id>.enabled = true
   std::vector<Coupled> coupled;
 };
 

@@ -41,16 +41,19 @@ FloquetResult floquet_multipliers(const StroboscopicMap& map, const Eigen::Vecto
   const int n = static_cast<int>(x0.size());
   if (n == 0) throw InputError("", "x0", "empty state");
   if (h.size() != n)
-    throw InputError("", "h", "got " + std::to_string(h.size()) + " steps, expected one per state component (" +
-                                  std::to_string(n) + ")");
+    throw InputError(
+        "", "h",
+        "got " + std::to_string(h.size()) + " steps, expected one per state component (" + std::to_string(n) + ")");
   if (jobs < 0) throw InputError("", "jobs", "got " + std::to_string(jobs) + ", expected >= 0 (0: one per core)");
   if (!map) throw InputError("", "map", "no map given");
   std::vector<bool> dropped(static_cast<std::size_t>(n), false);
   for (std::size_t i = 0; i < drop.size(); ++i) {
     const int d = drop[i];
     const std::string key = "drop[" + std::to_string(i) + "]";
-    if (d < 0 || d >= n) throw InputError("", key, "got " + std::to_string(d) + ", expected an index in [0, " + std::to_string(n) + ")");
-    if (dropped[static_cast<std::size_t>(d)]) throw InputError("", key, "index " + std::to_string(d) + " is dropped twice");
+    if (d < 0 || d >= n)
+      throw InputError("", key, "got " + std::to_string(d) + ", expected an index in [0, " + std::to_string(n) + ")");
+    if (dropped[static_cast<std::size_t>(d)])
+      throw InputError("", key, "index " + std::to_string(d) + " is dropped twice");
     dropped[static_cast<std::size_t>(d)] = true;
   }
   FloquetResult result;
@@ -58,7 +61,8 @@ FloquetResult floquet_multipliers(const StroboscopicMap& map, const Eigen::Vecto
     if (dropped[static_cast<std::size_t>(j)]) continue;
     if (!std::isfinite(x0[j])) throw InputError("", "x0[" + std::to_string(j) + "]", "not finite");
     if (!(std::isfinite(h[j]) && h[j] > 0))
-      throw InputError("", "h[" + std::to_string(j) + "]", "got " + std::to_string(h[j]) + ", expected a finite step > 0");
+      throw InputError("", "h[" + std::to_string(j) + "]",
+                       "got " + std::to_string(h[j]) + ", expected a finite step > 0");
     result.kept.push_back(j);
   }
   if (result.kept.empty()) throw InputError("", "drop", "every component is dropped; nothing is left to analyse");

@@ -37,13 +37,13 @@ namespace sprawl::opt {
 using StroboscopicMap = std::function<Eigen::VectorXd(const Eigen::VectorXd&)>;
 
 struct FloquetResult {
-  std::vector<int> kept;                         // state components kept, ascending
-  Eigen::MatrixXd jacobian;                      // dP/dx on the kept components  (kept x kept)
-  std::vector<std::complex<double>> multipliers; // eigenvalues of `jacobian`, largest |mu| first
-  double max_magnitude = 0;                      // |multipliers[0]|; < 1: stable
-  double fixed_point_residual = 0;               // || (P(x0) - x0)_j / h_j || over kept j
-  Eigen::VectorXd image;                         // P(x0)                           (n)
-  int map_evaluations = 0;                       // 2 * kept + 1
+  std::vector<int> kept;                          // state components kept, ascending
+  Eigen::MatrixXd jacobian;                       // dP/dx on the kept components  (kept x kept)
+  std::vector<std::complex<double>> multipliers;  // eigenvalues of `jacobian`, largest |mu| first
+  double max_magnitude = 0;                       // |multipliers[0]|; < 1: stable
+  double fixed_point_residual = 0;                // || (P(x0) - x0)_j / h_j || over kept j
+  Eigen::VectorXd image;                          // P(x0)                           (n)
+  int map_evaluations = 0;                        // 2 * kept + 1
 };
 
 // Multipliers of the map P at x0 with finite-difference steps h (one per component, > 0 for the

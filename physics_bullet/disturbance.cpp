@@ -11,8 +11,8 @@
 namespace sprawl {
 namespace {
 
-constexpr const char* kKinds[] = {"push_forward", "push_back", "push_left",  "push_right",
-                                  "push_down",    "state",     "step_up",    "step_down"};
+constexpr const char* kKinds[] = {"push_forward", "push_back", "push_left", "push_right",
+                                  "push_down",    "state",     "step_up",   "step_down"};
 constexpr int kKindCount = 8;
 
 double uniform(std::mt19937_64& rng) { return (static_cast<double>(rng() >> 11) + 0.5) / 9007199254740992.0; }
@@ -116,8 +116,10 @@ DisturbanceResult disturbance_rejection(const RobotModel& model, const Disturban
         tail += after[k].speed;
       }
       tail /= std::max<std::size_t>(1, after.size() - after.size() / 2);
-      if (hit) trial.status = "nose_dive";
-      else if (tail < 0.05) trial.status = "stall";
+      if (hit)
+        trial.status = "nose_dive";
+      else if (tail < 0.05)
+        trial.status = "stall";
     }
     trial.survived = trial.status == "ok";
     if (trial.survived) {

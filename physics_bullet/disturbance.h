@@ -37,7 +37,7 @@ struct DisturbanceOptions {
 
 struct DisturbanceTrial {
   std::string kind;
-  double magnitude = 0;       // [m/s] for pushes, [-] scale for state, [m] for steps
+  double magnitude = 0;  // [m/s] for pushes, [-] scale for state, [m] for steps
   bool survived = false;
   std::string status;         // "ok" or the failure ("flip", "nonfinite", "nose_dive", "stall")
   int recovery_strides = -1;  // strides after the disturbance until recovered; -1: never
@@ -45,10 +45,10 @@ struct DisturbanceTrial {
 
 struct DisturbanceResult {
   int trials = 0, survived = 0, recovered = 0;
-  double survived_fraction = 0;       // [-]
-  double mean_recovery_strides = 0;   // over recovered trials; NaN if none
-  double reference_speed = 0;         // undisturbed mean stride speed [m/s]
-  std::string reference_status;       // how the undisturbed continuation ended ("ok" or its failure)
+  double survived_fraction = 0;      // [-]
+  double mean_recovery_strides = 0;  // over recovered trials; NaN if none
+  double reference_speed = 0;        // undisturbed mean stride speed [m/s]
+  std::string reference_status;      // how the undisturbed continuation ended ("ok" or its failure)
   std::vector<DisturbanceTrial> detail;
 };
 

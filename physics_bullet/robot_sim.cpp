@@ -92,10 +92,10 @@ struct RobotSim::Impl {
   double t = 0;
   long n = 0;
   std::array<double, kLegs> pressure{};
-  std::array<int, kLegs> valve{};       // commanded valve state
-  double tether_vx = 0, tether_vy = 0;  // filtered velocity [m/s]
+  std::array<int, kLegs> valve{};               // commanded valve state
+  double tether_vx = 0, tether_vy = 0;          // filtered velocity [m/s]
   double ext_tether_vx = 0, ext_tether_vy = 0;  // extensions.tether_drag's filter [m/s]
-  int hip0 = 0, rod0 = kLegs, lat0 = -1;  // link offsets (see the layout above)
+  int hip0 = 0, rod0 = kLegs, lat0 = -1;        // link offsets (see the layout above)
   int links = 2 * kLegs;
   std::array<StickSlipState, kSpheres> stick{};
   std::array<Vec3, kSpheres> contact_force{}, contact_point{};
@@ -112,7 +112,7 @@ struct RobotSim::Impl {
     double depth = 0, fn = 0, ramp = 0;
   };
   std::array<FootContact, kLegs> foot{};
-  static constexpr int kMaxRows = 4 * kLegs;   // piston + normal + 2 tangential per leg
+  static constexpr int kMaxRows = 4 * kLegs;  // piston + normal + 2 tangential per leg
   static constexpr int kMaxDofs = 6 + 3 * kLegs;
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows, kMaxRows>;
   using RowVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
@@ -121,7 +121,9 @@ struct RobotSim::Impl {
   std::array<Eigen::Vector3d, kMaxRows> row_dir{};  // world direction of a contact row
 
   Impl(const RobotModel& m, const SimOptions& o)
-      : model(m), options(o), foot_shape(m.scenario.contact.foot_radius),
+      : model(m),
+        options(o),
+        foot_shape(m.scenario.contact.foot_radius),
         corner_shape(m.scenario.contact.corner_radius) {
     build_multibody();
     build_collision();
@@ -152,26 +154,26 @@ struct RobotSim::Impl {
         // A light carrier at the hip (body-frame axes) turning about the lateral bending axis:
         // normal to the leg and to the fore-aft bending axis (roughly the body's x axis).
         const Eigen::Vector3d lat_axis = leg.dir.cross(leg.axis).normalized();
-        mb->setupRevolute(lat0 + i, kLateralCarrierMass, btVector3(kLateralCarrierInertia, kLateralCarrierInertia,
-                                                                   kLateralCarrierInertia),
-                          kBase, btQuaternion::getIdentity(), bt(lat_axis), bt(leg.hip - m.base_com),
-                          btVector3(0, 0, 0), true);
+        mb->setupRevolute(lat0 + i, kLateralCarrierMass,
+                          btVector3(kLateralCarrierInertia, kLateralCarrierInertia, kLateralCarrierInertia), kBase,
+                          btQuaternion::getIdentity(), bt(lat_axis), bt(leg.hip - m.base_com), btVector3(0, 0, 0),
+                          true);
         mb->setupRevolute(hip0 + i, m.link_mass, bt(m.link_inertia), lat0 + i, rot, btVector3(0, 1, 0),
                           btVector3(0, 0, 0), btVector3(0, 0, -l.com_distance), true);
       } else {
         mb->setupRevolute(hip0 + i, m.link_mass, bt(m.link_inertia), kBase, rot, btVector3(0, 1, 0),
                           bt(leg.hip - m.base_com), btVector3(0, 0, -l.com_distance), true);
       }
-      mb->setupPrismatic(rod0 + i, m.rod_mass, bt(m.rod_inertia), hip0 + i,
-                         btQuaternion::getIdentity(), btVector3(0, 0, -1),
-                         btVector3(0, 0, -(leg.length - l.com_distance)), btVector3(0, 0, 0), true);
+      mb->setupPrismatic(rod0 + i, m.rod_mass, bt(m.rod_inertia), hip0 + i, btQuaternion::getIdentity(),
+                         btVector3(0, 0, -1), btVector3(0, 0, -(leg.length - l.com_distance)), btVector3(0, 0, 0),
+                         true);
     }
     mb->finalizeMultiDof();
     // Bullet defaults that would corrupt this model (docs/bullet_notes.md, section 1):
-    mb->setLinearDamping(0.0);    // 0.04 by default, on every link and the base
+    mb->setLinearDamping(0.0);  // 0.04 by default, on every link and the base
     mb->setAngularDamping(0.0);
     mb->setMaxCoordinateVelocity(1e12);  // generalized velocities are clamped to +-100 by default
-    mb->setCanSleep(false);       // sleeping freezes the body below 0.05 (m/s)^2 after 2 s
+    mb->setCanSleep(false);              // sleeping freezes the body below 0.05 (m/s)^2 after 2 s
     mb->setHasSelfCollision(false);
     mb->setUseGyroTerm(true);
   }
@@ -193,7 +195,8 @@ struct RobotSim::Impl {
       step_shape = std::make_unique<btBoxShape>(btVector3(kHalf, kHalf, 0.5 * (high - low) + 0.5));
       const double cx = g.step_height > 0 ? g.step_x + kHalf : g.step_x - kHalf;
       step.setCollisionShape(step_shape.get());
-      step.setWorldTransform(btTransform(btQuaternion::getIdentity(), btVector3(cx, 0, high - 0.5 * (high - low) - 0.5)));
+      step.setWorldTransform(
+          btTransform(btQuaternion::getIdentity(), btVector3(cx, 0, high - 0.5 * (high - low) - 0.5)));
       step.setCollisionFlags(step.getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
       step.setUserIndex(-1);
       collision_world.addCollisionObject(&step, kGroundGroup, kSphereGroup);
@@ -335,8 +338,8 @@ struct RobotSim::Impl {
       double tau = hip_torque(mb->getJointPos(hip0 + i), qd, s().hip);
       if (x.hip_tubing_drag.enabled) tau -= x.hip_tubing_drag.damping * qd;
       mb->addJointTorque(hip0 + i, tau);
-      mb->addJointTorque(rod0 + i, piston_force(mb->getJointPos(rod0 + i), mb->getJointVel(rod0 + i),
-                                                pressure[i], s().piston));
+      mb->addJointTorque(rod0 + i,
+                         piston_force(mb->getJointPos(rod0 + i), mb->getJointVel(rod0 + i), pressure[i], s().piston));
       if (lat0 >= 0) {
         const LateralHipFlexureExt& f = x.lateral_hip_flexure;
         mb->addJointTorque(lat0 + i, -f.stiffness * mb->getJointPos(lat0 + i) - f.damping * mb->getJointVel(lat0 + i));
@@ -378,7 +381,8 @@ struct RobotSim::Impl {
   // After the explicit velocity update v_e = v_0 + dt M^-1 F(x_0, v_0) of the articulated-body
   // algorithm, the linearly implicit correction: every stiff row i has force f_i(y, r) with slopes
   // D = df/dr, K = df/dy (matrices over the rows: diagonal for the piston and normal rows, a 2 x 2
-  // block per foot's friction and the friction's dependence on its foot's normal row), and the row forces at the end of the step are linearized,
+  // block per foot's friction and the friction's dependence on its foot's normal row), and the row forces at the end of
+  // the step are linearized,
   //   f(y_1, r_1) = f_0 + D (r_1 - r_0) + K dt r_1,   r = J v, y_1 = y_0 + dt r_1
   // (linearly implicit Euler: backward Euler with one Newton step). The extra force dl = f_1 - f_0
   // changes the velocity by dt M^-1 J^T dl, so with W = J M^-1 J^T (Bullet's
@@ -424,7 +428,7 @@ struct RobotSim::Impl {
       int normal_row = -1;
       if (f0 > 0.0) {
         normal_row = m;
-        const double hr = 1e-6;                         // [m/s]
+        const double hr = 1e-6;                            // [m/s]
         const double hx = 1e-6 * std::max(f.depth, 1e-6);  // [m]
         zero_row(m);
         mb->fillContactJacobianMultiDof(rod0 + k, bt(f.point), bt(f.normal), row_j[m].data(), scratch_r, scratch_v,
@@ -770,7 +774,8 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
       if (m.valve[leg] == 0) cum_swing[leg] += fx * sim.dt;
       peak_z[leg] = std::max(peak_z[leg], F[2]);
     }
-    cum_front_corners += (std::abs(m.contact_force[kFrontCorners[0]][2]) + std::abs(m.contact_force[kFrontCorners[1]][2])) * sim.dt;
+    cum_front_corners +=
+        (std::abs(m.contact_force[kFrontCorners[0]][2]) + std::abs(m.contact_force[kFrontCorners[1]][2])) * sim.dt;
   }
   tr.end_time = rs.time();
   tr.steps = rs.steps();

@@ -24,16 +24,16 @@ namespace sprawl {
 
 // The complete dynamic state at a step boundary: everything the next step depends on.
 struct SimState {
-  long step = 0;                              // time = step * dt
-  Vec3 pos{};                                 // base COM, world [m]
-  std::array<double, 4> quat{1, 0, 0, 0};     // body->world (w, x, y, z)
-  Vec3 vel{}, omega{};                        // world [m/s], [rad/s]
-  std::array<double, 2 * kLegs> q{}, qd{};    // joints: hips 0..5 [rad], rods 6..11 [m]
-  std::array<double, kLegs> pressure{};       // [Pa]
-  double tether_vx = 0, tether_vy = 0;        // filtered velocity [m/s]
-  double ext_tether_vx = 0, ext_tether_vy = 0;  // extensions.tether_drag's filter [m/s]
+  long step = 0;                                        // time = step * dt
+  Vec3 pos{};                                           // base COM, world [m]
+  std::array<double, 4> quat{1, 0, 0, 0};               // body->world (w, x, y, z)
+  Vec3 vel{}, omega{};                                  // world [m/s], [rad/s]
+  std::array<double, 2 * kLegs> q{}, qd{};              // joints: hips 0..5 [rad], rods 6..11 [m]
+  std::array<double, kLegs> pressure{};                 // [Pa]
+  double tether_vx = 0, tether_vy = 0;                  // filtered velocity [m/s]
+  double ext_tether_vx = 0, ext_tether_vy = 0;          // extensions.tether_drag's filter [m/s]
   std::array<double, kLegs> lateral_q{}, lateral_qd{};  // extensions.lateral_hip_flexure [rad], [rad/s]
-  std::array<StickSlipState, kSpheres> stick{};  // stick-slip anchors (history of that law)
+  std::array<StickSlipState, kSpheres> stick{};         // stick-slip anchors (history of that law)
 };
 
 struct SimOptions {
@@ -62,20 +62,20 @@ class RobotSim {
   RobotSim(const RobotSim&) = delete;
   RobotSim& operator=(const RobotSim&) = delete;
 
-  void step();                 // advance by one dt
-  double time() const;         // [s]
+  void step();          // advance by one dt
+  double time() const;  // [s]
   long steps() const;
-  Sample sample() const;       // the current state; valve, contact forces and penetration are those
-                               // of the last force evaluation (at time() - dt after step())
-  bool finite() const;         // every generalized position and velocity is finite
+  Sample sample() const;  // the current state; valve, contact forces and penetration are those
+                          // of the last force evaluation (at time() - dt after step())
+  bool finite() const;    // every generalized position and velocity is finite
 
   // Kinetic + potential energy [J]: gravity, hip and piston springs, hard stops, contact springs.
   // Conserved when every damper, actuator, friction and the tether are off.
   double energy() const;
 
   SimState state() const;
-  void set_state(const SimState& st);  // the step count sets the valve clock
-  void set_hip_angle(int leg, double q);                 // [rad]
+  void set_state(const SimState& st);                       // the step count sets the valve clock
+  void set_hip_angle(int leg, double q);                    // [rad]
   void set_base_velocity(double vx, double vy, double vz);  // world [m/s]
   BulletSettings bullet_settings() const;
 
@@ -90,7 +90,6 @@ class RobotSim {
 struct StepResponseRun {
   std::vector<double> t, q;
 };
-StepResponseRun leg_step_response(const RobotModel& model, int leg, double q0, double duration,
-                                  double sample_dt);
+StepResponseRun leg_step_response(const RobotModel& model, int leg, double q0, double duration, double sample_dt);
 
 }  // namespace sprawl

@@ -71,8 +71,8 @@ SimState expand_state(const Eigen::VectorXd& r, const SimState& reference) {
 }
 
 std::vector<std::string> reduced_names() {
-  std::vector<std::string> n = {"z", "roll", "pitch", "v_forward", "v_lateral", "v_vertical",
-                                "omega_x_body", "omega_y_body", "omega_z_body"};
+  std::vector<std::string> n = {"z",          "roll",         "pitch",        "v_forward",   "v_lateral",
+                                "v_vertical", "omega_x_body", "omega_y_body", "omega_z_body"};
   const char* legs[kLegs] = {"L1", "R1", "L2", "R2", "L3", "R3"};
   for (const char* kind : {"hip_q_", "rod_x_"})
     for (const char* l : legs) n.push_back(std::string(kind) + l);
@@ -92,17 +92,17 @@ Eigen::VectorXd reduced_steps() {
   // quantity's range over a stride.
   Eigen::VectorXd h(kReducedDim);
   int k = 0;
-  h[k++] = 1e-4;                                  // z [m]
-  h[k++] = 1e-3;                                  // roll [rad]
-  h[k++] = 1e-3;                                  // pitch [rad]
-  for (int i = 0; i < 3; ++i) h[k++] = 1e-3;      // velocity [m/s]
-  for (int i = 0; i < 3; ++i) h[k++] = 1e-2;      // angular velocity [rad/s]
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-3;  // hip angles [rad]
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-5;  // rod extensions [m]
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-2;  // hip rates [rad/s]
-  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-3;  // rod rates [m/s]
-  for (int i = 0; i < kLegs; ++i) h[k++] = 100.0; // pressures [Pa]
-  h[k++] = 1e-3;                                  // tether filter [m/s]
+  h[k++] = 1e-4;                                   // z [m]
+  h[k++] = 1e-3;                                   // roll [rad]
+  h[k++] = 1e-3;                                   // pitch [rad]
+  for (int i = 0; i < 3; ++i) h[k++] = 1e-3;       // velocity [m/s]
+  for (int i = 0; i < 3; ++i) h[k++] = 1e-2;       // angular velocity [rad/s]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-3;   // hip angles [rad]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-5;   // rod extensions [m]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-2;   // hip rates [rad/s]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 1e-3;   // rod rates [m/s]
+  for (int i = 0; i < kLegs; ++i) h[k++] = 100.0;  // pressures [Pa]
+  h[k++] = 1e-3;                                   // tether filter [m/s]
   h[k++] = 1e-3;
   return h;
 }

@@ -43,6 +43,7 @@ class StrideMap {
   SimState advance(const SimState& start) const;
   // The map in reduced coordinates around `reference` (a stride-start state).
   Eigen::VectorXd operator()(const Eigen::VectorXd& r, const SimState& reference) const;
+
  private:
   RobotModel model_;
   long steps_ = 0;

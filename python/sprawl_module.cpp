@@ -75,7 +75,8 @@ std::string utf8(const py::handle& o, const std::string& where) {
   const char* data = PyUnicode_AsUTF8AndSize(o.ptr(), &size);
   if (!data) {
     PyErr_Clear();
-    throw sprawl::InputError(where, "", "got a str that is not valid Unicode (a lone surrogate?), expected text encodable as UTF-8");
+    throw sprawl::InputError(
+        where, "", "got a str that is not valid Unicode (a lone surrogate?), expected text encodable as UTF-8");
   }
   return std::string(data, static_cast<std::size_t>(size));
 }
@@ -84,8 +85,8 @@ std::string utf8(const py::handle& o, const std::string& where) {
 Json to_json(const py::handle& o, const std::string& where, int depth = 0) {
   if (o.is_none()) return nullptr;
   if (depth > sprawl::kMaxJsonDepth)
-    throw sprawl::InputError(where, "", "nested deeper than " + std::to_string(sprawl::kMaxJsonDepth) +
-                                            " levels (docs/input_limits.md)");
+    throw sprawl::InputError(
+        where, "", "nested deeper than " + std::to_string(sprawl::kMaxJsonDepth) + " levels (docs/input_limits.md)");
   if (py::isinstance<py::bool_>(o)) return o.cast<bool>();
   if (py::isinstance<py::int_>(o)) {
     // Python ints are unbounded; JSON here is int64 (or uint64 for large positives).
@@ -96,8 +97,8 @@ Json to_json(const py::handle& o, const std::string& where, int depth = 0) {
     try {
       return o.cast<std::uint64_t>();
     } catch (const py::cast_error&) {
-      throw sprawl::InputError(where, "", "got the integer " + shown_repr(o) +
-                                              ", expected one within 64 bits (-2^63 .. 2^64-1)");
+      throw sprawl::InputError(where, "",
+                               "got the integer " + shown_repr(o) + ", expected one within 64 bits (-2^63 .. 2^64-1)");
     }
   }
   if (py::isinstance<py::float_>(o)) return o.cast<double>();  // includes numpy.float64
@@ -117,9 +118,10 @@ Json to_json(const py::handle& o, const std::string& where, int depth = 0) {
     for (const auto& e : o) j.push_back(to_json(e, where, depth + 1));
     return j;
   }
-  if (py::hasattr(o, "item") && py::hasattr(o, "dtype")) return to_json(o.attr("item")(), where, depth + 1);  // numpy scalar
-  throw sprawl::InputError(where, "", "cannot convert " + shown_repr(o) +
-                                          " to JSON (expected None, bool, int, float, str, list or dict)");
+  if (py::hasattr(o, "item") && py::hasattr(o, "dtype"))
+    return to_json(o.attr("item")(), where, depth + 1);  // numpy scalar
+  throw sprawl::InputError(
+      where, "", "cannot convert " + shown_repr(o) + " to JSON (expected None, bool, int, float, str, list or dict)");
 }
 
 // {path: value, ...} -> overrides in the dict's order.
@@ -155,8 +157,7 @@ DesignArg design_arg(const py::object& design) {
     d.json = to_json(design, "design");
     return d;
   }
-  throw sprawl::InputError("design", "", "expected None, a design file's path or a dict, got " +
-                                             shown_repr(design));
+  throw sprawl::InputError("design", "", "expected None, a design file's path or a dict, got " + shown_repr(design));
 }
 
 sprawl::Scenario resolve(const DesignArg& d, const sprawl::api::Overrides& sets, std::string* source) {
@@ -180,8 +181,8 @@ py::array_t<double> owned_vector(std::vector<double>&& v) {
   const std::size_t n = v.size();
   auto* heap = new std::vector<double>(std::move(v));
   py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<double>*>(p); });
-  return py::array_t<double>({static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(sizeof(double))},
-                             heap->data(), owner);
+  return py::array_t<double>({static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(sizeof(double))}, heap->data(),
+                             owner);
 }
 
 py::dict trajectory_dict(sprawl::Trajectory&& tr) {
@@ -220,13 +221,14 @@ py::object simulate(const py::object& design, const py::object& sets, const py::
   sprawl::api::Overrides o = overrides(sets);
   double dur = 0;
   if (!duration.is_none()) {
-    if (py::isinstance<py::bool_>(duration) || !(py::isinstance<py::float_>(duration) || py::isinstance<py::int_>(duration)))
+    if (py::isinstance<py::bool_>(duration) ||
+        !(py::isinstance<py::float_>(duration) || py::isinstance<py::int_>(duration)))
       throw sprawl::InputError("duration", "duration",
-                               "got " + shown_repr(duration) +
-                                   ", expected a positive number [s] (or None)");
+                               "got " + shown_repr(duration) + ", expected a positive number [s] (or None)");
     dur = duration.cast<double>();
     if (!(dur > 0) || !std::isfinite(dur))
-      throw sprawl::InputError("duration", "duration", "got " + std::to_string(dur) + ", expected a positive finite number [s]");
+      throw sprawl::InputError("duration", "duration",
+                               "got " + std::to_string(dur) + ", expected a positive finite number [s]");
   }
   nlohmann::ordered_json summary;
   sprawl::RunResult run;
@@ -358,8 +360,8 @@ PYBIND11_MODULE(_sprawl, m) {
 
   m.def("simulate", &simulate, py::arg("design"), py::arg("set"), py::arg("duration"), py::arg("stability"),
         py::arg("trajectory"));
-  m.def("step_response", &step_response, py::arg("design"), py::arg("set"), py::arg("leg"),
-        py::arg("deflection_deg"), py::arg("duration"), py::arg("gravity"), py::arg("series"));
+  m.def("step_response", &step_response, py::arg("design"), py::arg("set"), py::arg("leg"), py::arg("deflection_deg"),
+        py::arg("duration"), py::arg("gravity"), py::arg("series"));
   m.def("design", &design, py::arg("design"), py::arg("set"));
   m.def("run_study", &run_study, py::arg("study"), py::arg("name"), py::arg("out_dir"), py::arg("jobs"),
         py::arg("quiet"));

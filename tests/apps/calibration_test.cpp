@@ -13,17 +13,15 @@
 namespace {
 
 nlohmann::json simulate(const std::string& design, const std::string& sets = "") {
-  return nlohmann::json::parse(
-      sprawl::test::run_cli(std::string("simulate ") + SPRAWL_SOURCE_DIR + "/data/designs/" + design + " " + sets +
-                            " 2>/dev/null")
-          .out);
+  return nlohmann::json::parse(sprawl::test::run_cli(std::string("simulate ") + SPRAWL_SOURCE_DIR + "/data/designs/" +
+                                                     design + " " + sets + " 2>/dev/null")
+                                   .out);
 }
 
 // The shipped Sprawlita (the joint calibration, stage 4 of docs/calibration.md): stable period-1
 // running at 130 ms, and Fig. 4's shape, a speed optimum inside 100-160 ms that beats both
-// ends of the sweep (100 and 180 ms) by more than 3 % (the calibration found it at 120 ms, 0.542 m/s; 0.481 at 100 ms, 0.455
-// at 180 ms).
-// Table 2's model column with its 30 % sigmas (data/measured/paper_table2.json).
+// ends of the sweep (100 and 180 ms) by more than 3 % (the calibration found it at 120 ms, 0.542 m/s; 0.481 at 100 ms,
+// 0.455 at 180 ms). Table 2's model column with its 30 % sigmas (data/measured/paper_table2.json).
 const sprawl::Experiment* table2_model() {
   static const sprawl::MeasuredData d =
       sprawl::load_measured(std::string(SPRAWL_SOURCE_DIR) + "/data/measured/paper_table2.json", {});

@@ -31,8 +31,8 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }
 
 TEST(Cli, HelpForEveryVerb) {
-  for (const char* verb : {"", "simulate", "step-response", "doe", "analyze", "plot", "score", "optimize", "synth",
-                           "design", "params"}) {
+  for (const char* verb :
+       {"", "simulate", "step-response", "doe", "analyze", "plot", "score", "optimize", "synth", "design", "params"}) {
     const Result r = run(std::string(verb) + " --help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << verb;
@@ -101,8 +101,9 @@ TEST(Cli, SameDesignSameSummary) {
 
 TEST(Cli, StepResponseReportsOvershootTime) {
   // The paper's model leg: the flexure alone, without the tubing's drag (which the paper left out).
-  const Result r = run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
-                       "--set extensions.hip_tubing_drag.enabled=false 2>/dev/null");
+  const Result r =
+      run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
+          "--set extensions.hip_tubing_drag.enabled=false 2>/dev/null");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   const double t = j["simulated"]["t_max_overshoot"].get<double>();
@@ -114,9 +115,10 @@ TEST(Cli, StepResponseReportsOvershootTime) {
 TEST(Cli, StepResponseOscillatorIncludesTheTubingDrag) {
   // With the tubing's drag on (as in the shipped design) the leg is more damped, and the
   // comparison oscillator's damping is the sum of both dampers.
-  const Result r = run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
-                       "--set extensions.hip_tubing_drag.enabled=true "
-                       "--set extensions.hip_tubing_drag.damping=1.25e-3 2>/dev/null");
+  const Result r =
+      run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
+          "--set extensions.hip_tubing_drag.enabled=true "
+          "--set extensions.hip_tubing_drag.damping=1.25e-3 2>/dev/null");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   const double zeta = j["oscillator"]["damping_ratio"].get<double>();
@@ -179,7 +181,8 @@ TEST(Cli, OptimizeWritesABestDesignThatSimulateRunsAndResumesFromItsJournal) {
   std::system(("rm -rf " + dir).c_str());
   const std::string spec = write_temp("tiny_opt.json", R"({
     "name": "tiny",
-    "base": {"design": ")" + std::string(SPRAWL_SOURCE_DIR) + R"(/data/designs/sprawlita.json"},
+    "base": {"design": ")" + std::string(SPRAWL_SOURCE_DIR) +
+                                                           R"(/data/designs/sprawlita.json"},
     "variables": [{"path": "gait.stride_period", "bounds": [0.10, 0.16]}],
     "objective": {"maximize": "speed"},
     "algorithm": "LN_COBYLA", "max_evaluations": 4,
@@ -208,7 +211,8 @@ TEST(Cli, OptimizeWritesABestDesignThatSimulateRunsAndResumesFromItsJournal) {
   EXPECT_EQ(j2["best_point"], j["best_point"]);
   // A bad spec is exit 2 naming the key.
   const Result bad = run("optimize " + write_temp("bad_opt.json", R"({"name": "b",
-    "variables": [{"path": "gait.stride_period", "bounds": [0.16, 0.10]}]})") + " --out " + dir + "_bad");
+    "variables": [{"path": "gait.stride_period", "bounds": [0.16, 0.10]}]})") +
+                         " --out " + dir + "_bad");
   EXPECT_EQ(bad.code, 2) << bad.out;
   EXPECT_THAT(bad.out, HasSubstr("bounds"));
 }
@@ -230,7 +234,9 @@ TEST(Cli, ScoreAndPlotReadAStudy) {
   EXPECT_THAT(score.out, HasSubstr("3 runs scored"));
   EXPECT_THAT(score.out, HasSubstr("delta_theta_front"));
   EXPECT_EQ(run("score " + dir + "/results.json --measured " + std::string(SPRAWL_SOURCE_DIR) +
-                "/data/measured/paper_table2.json --experiment nope").code, 2);
+                "/data/measured/paper_table2.json --experiment nope")
+                .code,
+            2);
   const Result plot = run("plot " + dir + "/results.json --figure stride_period --out " + dir + "/fig4.png");
   ASSERT_EQ(plot.code, 0) << plot.out;
   std::ifstream png(dir + "/fig4.png", std::ios::binary);
@@ -275,12 +281,14 @@ TEST(Cli, SynthSimulatesMeasuredDataWithSeededNoise) {
 TEST(Cli, BadStudyExitsTwoNamingTheKey) {
   const Result path = run("doe " + write_temp("bad_path.json", R"({"name": "b",
     "factors": [{"path": "hip.stifness", "unit": "N*m/rad", "levels": [0.05, 0.1]}],
-    "design": {"type": "full_factorial"}, "responses": ["speed"]})") + " --out " + ::testing::TempDir() + "/bad1");
+    "design": {"type": "full_factorial"}, "responses": ["speed"]})") +
+                          " --out " + ::testing::TempDir() + "/bad1");
   EXPECT_EQ(path.code, 2) << path.out;
   EXPECT_THAT(path.out, HasSubstr("hip.stiffness"));  // the nearest valid path
   const Result empty = run("doe " + write_temp("empty_levels.json", R"({"name": "b",
     "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": []}],
-    "design": {"type": "full_factorial"}, "responses": ["speed"]})") + " --out " + ::testing::TempDir() + "/bad2");
+    "design": {"type": "full_factorial"}, "responses": ["speed"]})") +
+                           " --out " + ::testing::TempDir() + "/bad2");
   EXPECT_EQ(empty.code, 2) << empty.out;
   EXPECT_THAT(empty.out, HasSubstr("levels"));
   EXPECT_EQ(run("analyze /nonexistent/results.json").code, 2);

@@ -35,10 +35,12 @@ fs::path scratch(const std::string& name) {
   return d;
 }
 
-nlohmann::json hide_and_explain(const std::string& name, const std::string& truth_sets, const std::string& explain_args) {
+nlohmann::json hide_and_explain(const std::string& name, const std::string& truth_sets,
+                                const std::string& explain_args) {
   const fs::path d = scratch(name);
-  const auto synth = run_cli("synth " + kDesign + " " + truth_sets + " --experiments " + (d / "experiments.json").string() +
-                             " --noise 0.02 --seed 3 --out " + (d / "measured.json").string() + " 2>&1");
+  const auto synth =
+      run_cli("synth " + kDesign + " " + truth_sets + " --experiments " + (d / "experiments.json").string() +
+              " --noise 0.02 --seed 3 --out " + (d / "measured.json").string() + " 2>&1");
   EXPECT_EQ(synth.code, 0) << synth.out;
   const auto ex = run_cli("explain " + kDesign + kShort + " --measured " + (d / "measured.json").string() + " --out " +
                           (d / "report.json").string() + " " + explain_args + " 2>/dev/null");
@@ -68,8 +70,8 @@ void expect_found(const nlohmann::json& r, const std::string& id, const std::str
 }
 
 TEST(ExplainHidden, TetherDrag) {
-  const auto r = hide_and_explain("tether", "--set extensions.tether_drag.enabled=true --set extensions.tether_drag.c=0.15",
-                                  "--no-calibrate");
+  const auto r = hide_and_explain(
+      "tether", "--set extensions.tether_drag.enabled=true --set extensions.tether_drag.c=0.15", "--no-calibrate");
   expect_found(r, "tether_drag", "c", 0.15);
 }
 
@@ -81,10 +83,11 @@ TEST(ExplainHidden, HipTubingDrag) {
 }
 
 TEST(ExplainHidden, GroundCompliance) {
-  const auto r = hide_and_explain("ground",
-                                  "--set extensions.ground_compliance.enabled=true --set extensions.ground_compliance.stiffness=2000 "
-                                  "--set extensions.ground_compliance.damping=20",
-                                  "--no-calibrate");
+  const auto r = hide_and_explain(
+      "ground",
+      "--set extensions.ground_compliance.enabled=true --set extensions.ground_compliance.stiffness=2000 "
+      "--set extensions.ground_compliance.damping=20",
+      "--no-calibrate");
   expect_found(r, "ground_compliance", "stiffness", 2000);
 }
 
@@ -102,10 +105,11 @@ TEST(ExplainHidden, PressureAsymmetry) {
 }
 
 TEST(ExplainHidden, LateralHipFlexure) {
-  const auto r = hide_and_explain("lateral",
-                                  "--set extensions.lateral_hip_flexure.enabled=true --set extensions.lateral_hip_flexure.stiffness=0.39 "
-                                  "--set extensions.lateral_hip_flexure.damping=1.794e-3",
-                                  "--no-calibrate");
+  const auto r = hide_and_explain(
+      "lateral",
+      "--set extensions.lateral_hip_flexure.enabled=true --set extensions.lateral_hip_flexure.stiffness=0.39 "
+      "--set extensions.lateral_hip_flexure.damping=1.794e-3",
+      "--no-calibrate");
   expect_found(r, "lateral_hip_flexure", "stiffness", 0.39);
 }
 
@@ -127,7 +131,8 @@ TEST(ExplainHidden, NuisancePressureErrorStillFindsTheEffect) {
   // calibration allows) while the COM is 3 mm too far back.
   const auto r = hide_and_explain(
       "nuisance",
-      "--set pneumatics.p_max=3.8e5 --set extensions.com_offset.enabled=true --set extensions.com_offset.dx=-0.003", "");
+      "--set pneumatics.p_max=3.8e5 --set extensions.com_offset.enabled=true --set extensions.com_offset.dx=-0.003",
+      "");
   expect_found(r, "com_offset", "dx", -0.003);
 }
 
@@ -144,7 +149,8 @@ TEST(ExplainCli, BadInputIsAClearError) {
   r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() + " --candidates warp_drive 2>&1");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("warp_drive"), std::string::npos) << r.out;
-  r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() + " --calibrate pneumatics.p_max=5:1 2>&1");
+  r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() +
+              " --calibrate pneumatics.p_max=5:1 2>&1");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("LO < HI"), std::string::npos) << r.out;
   r = run_cli("explain --help");

@@ -31,7 +31,9 @@ using ::testing::Not;
 // A results.json as doe/results.cpp writes it: columns (meta, factors, meta, responses) and rows.
 class Results {
  public:
-  explicit Results(const std::string& name) { study_ = {{"name", name}, {"factors", json::array()}, {"replicates", 1}}; }
+  explicit Results(const std::string& name) {
+    study_ = {{"name", name}, {"factors", json::array()}, {"replicates", 1}};
+  }
   Results& factor(const std::string& path, const std::string& unit) {
     factors_.push_back({path, unit});
     study_["factors"].push_back({{"path", path}, {"unit", unit}});
@@ -60,8 +62,10 @@ class Results {
     json cols = json::array({{{"name", "run_index"}, {"unit", "-"}, {"role", "meta"}},
                              {{"name", "replicate"}, {"unit", "-"}, {"role", "meta"}}});
     for (const auto& [p, u] : factors_) cols.push_back({{"name", p}, {"unit", u}, {"role", "factor"}});
-    for (const char* m : {"seed", "status", "failure_reason"}) cols.push_back({{"name", m}, {"unit", ""}, {"role", "meta"}});
-    for (const char* r : {"speed", "speed_min", "speed_max"}) cols.push_back({{"name", r}, {"unit", "m/s"}, {"role", "response"}});
+    for (const char* m : {"seed", "status", "failure_reason"})
+      cols.push_back({{"name", m}, {"unit", ""}, {"role", "meta"}});
+    for (const char* r : {"speed", "speed_min", "speed_max"})
+      cols.push_back({{"name", r}, {"unit", "m/s"}, {"role", "response"}});
     cols.push_back({{"name", "period1"}, {"unit", "-"}, {"role", "response"}});
     return {{"schema_version", 1}, {"study", study_}, {"columns", cols}, {"rows", rows_}};
   }
@@ -209,8 +213,8 @@ TEST(PlotLegAngles, TwoCirclesPerStablePointShadedUnstableCellsAndTheFastestPoin
 TEST(PlotLegAngles, ReplicatesPoolIntoOnePointUnstableIfAnyRunIs) {
   Results r("reps");
   r.factor("legs.intersection.x", "m").factor("legs.intersection.z", "m");
-  r.ok({0.0, 0.1}, 0.5, 0).ok({0.0, 0.1}, 0.7, 1);                                         // stable, min 0.5 max 0.7
-  r.ok({0.02, 0.1}, 0.9, 0).run({0.02, 0.1}, "unstable", kNaN, kNaN, kNaN, false, 1);    // unstable cell
+  r.ok({0.0, 0.1}, 0.5, 0).ok({0.0, 0.1}, 0.7, 1);                                     // stable, min 0.5 max 0.7
+  r.ok({0.02, 0.1}, 0.9, 0).run({0.02, 0.1}, "unstable", kNaN, kNaN, kNaN, false, 1);  // unstable cell
   const std::string s = sprawl::plot::figure_script(r.get(), "leg_angles", "x.svg");
   const auto circles = block(s, "circles");
   ASSERT_EQ(circles.size(), 2u);
@@ -315,9 +319,12 @@ json stiffness_grid(const std::vector<double>& ks) {
     for (double x : {0.0, 0.02})
       for (double z : {0.06, 0.1}) {
         // the stiffest level has x = 0 unstable; the level 0.1 is the fastest; (0.02, 0.1) is not period-1
-        if (k >= 0.25 && x == 0.0) r.run({k, x, z}, "unstable", kNaN, kNaN, kNaN, false);
-        else if (x == 0.02 && z == 0.1) r.run({k, x, z}, "ok", 0.3, 0.2, 0.4, false);
-        else r.ok({k, x, z}, 0.5 - std::abs(k - 0.1) + z);
+        if (k >= 0.25 && x == 0.0)
+          r.run({k, x, z}, "unstable", kNaN, kNaN, kNaN, false);
+        else if (x == 0.02 && z == 0.1)
+          r.run({k, x, z}, "ok", 0.3, 0.2, 0.4, false);
+        else
+          r.ok({k, x, z}, 0.5 - std::abs(k - 0.1) + z);
       }
   return r.get();
 }
@@ -335,7 +342,8 @@ TEST(PlotStiffnessXAngle, OnePanelPerLevelPeakSpeedAndStableFraction) {
   ASSERT_EQ(peak.size(), 3u);
   EXPECT_NEAR(numbers(peak[0])[1], 0.5 - 0.05 + 0.1, 1e-12);
   EXPECT_NEAR(numbers(peak[1])[1], 0.6, 1e-12);
-  EXPECT_NEAR(numbers(peak[2])[1], 0.5 - 0.15 + 0.06, 1e-12) << "only (0.02, 0.06) and the not-period-1 point are stable";
+  EXPECT_NEAR(numbers(peak[2])[1], 0.5 - 0.15 + 0.06, 1e-12)
+      << "only (0.02, 0.06) and the not-period-1 point are stable";
   EXPECT_EQ(numbers(block(s, "peak_maximum").at(0)), (std::vector<double>{0.1, 0.6}));
   const auto frac = block(s, "stable_fraction");
   ASSERT_EQ(frac.size(), 3u);
@@ -357,8 +365,8 @@ TEST(PlotStiffnessXAngle, OnePanelPerLevelPeakSpeedAndStableFraction) {
 }
 
 TEST(PlotStiffnessXAngle, AtMostSixPanelsKeepingSoftestFastestAndStiffest) {
-  const std::string s =
-      sprawl::plot::figure_script(stiffness_grid({0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.1, 0.15, 0.25}), "stiffness_x_angle", "f.png");
+  const std::string s = sprawl::plot::figure_script(
+      stiffness_grid({0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.1, 0.15, 0.25}), "stiffness_x_angle", "f.png");
   EXPECT_FALSE(block(s, "grid_5").empty());
   EXPECT_TRUE(block(s, "grid_6").empty());
   EXPECT_THAT(s, HasSubstr("hip.stiffness = 0.02 N*m/rad (softest)"));
@@ -379,7 +387,8 @@ TEST(PlotErrors, UnknownFigureListsTheValidNames) {
 TEST(PlotErrors, MissingFactorIsNamedWithTheFactorsTheResultsHave) {
   Results r("only_stride");
   r.factor("gait.stride_period", "s").ok({0.1}, 0.5);
-  const std::string m = message_of([&] { sprawl::plot::figure_script(r.get(), "leg_angles", "a.png", "runs/results.json"); });
+  const std::string m =
+      message_of([&] { sprawl::plot::figure_script(r.get(), "leg_angles", "a.png", "runs/results.json"); });
   EXPECT_THAT(m, HasSubstr("runs/results.json"));
   EXPECT_THAT(m, HasSubstr("'legs.intersection.x'"));
   EXPECT_THAT(m, HasSubstr("gait.stride_period"));
@@ -410,13 +419,16 @@ TEST(PlotErrors, UnsupportedOutputExtension) {
 }
 
 TEST(PlotErrors, GridWithAnotherVaryingFactorPointsToFigure8) {
-  const std::string m = message_of([] { sprawl::plot::figure_script(stiffness_grid({0.05, 0.1}), "leg_angles", "a.png"); });
+  const std::string m = message_of([] {
+    sprawl::plot::figure_script(stiffness_grid({0.05, 0.1}), "leg_angles", "a.png");
+  });
   EXPECT_THAT(m, HasSubstr("hip.stiffness"));
   EXPECT_THAT(m, HasSubstr("stiffness_x_angle"));
 }
 
 TEST(PlotErrors, MalformedResults) {
-  EXPECT_THAT(message_of([] { sprawl::plot::figure_script(json::array(), "leg_angles", "a.png"); }), HasSubstr("results table"));
+  EXPECT_THAT(message_of([] { sprawl::plot::figure_script(json::array(), "leg_angles", "a.png"); }),
+              HasSubstr("results table"));
   json j = leg_grid();
   j.erase("rows");
   EXPECT_THAT(message_of([&] { sprawl::plot::figure_script(j, "leg_angles", "a.png"); }), HasSubstr("key 'rows'"));
@@ -435,14 +447,15 @@ TEST(PlotRender, WritesANonEmptyPngWithItsScriptAndData) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not on PATH";
   TempDir dir;
   std::filesystem::create_directories(dir / "my figs");
-  for (const auto& [figure, results] :
-       std::vector<std::pair<std::string, json>>{{"leg_angles", leg_grid()}, {"stiffness_x_angle", stiffness_grid({0.05, 0.1, 0.25})}}) {
+  for (const auto& [figure, results] : std::vector<std::pair<std::string, json>>{
+           {"leg_angles", leg_grid()}, {"stiffness_x_angle", stiffness_grid({0.05, 0.1, 0.25})}}) {
     const auto out = dir / ("my figs/" + figure + ".png");
     sprawl::plot::render(results, figure, out.string());
     const std::string png = read(out);
     ASSERT_GT(png.size(), 1000u) << figure;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << figure;
-    EXPECT_THAT(read(out.string() + ".gp"), HasSubstr("set output \"" + figure + ".png\"")) << "rerunnable in its folder";
+    EXPECT_THAT(read(out.string() + ".gp"), HasSubstr("set output \"" + figure + ".png\""))
+        << "rerunnable in its folder";
     EXPECT_THAT(read(out.string() + ".dat"), HasSubstr("# index 0:"));
     EXPECT_FALSE(std::filesystem::exists(out.string() + ".gnuplot.log"));
   }
@@ -494,7 +507,8 @@ TEST(PlotRender, GnuplotFailureCarriesItsStderr) {
 
 TEST(PlotRender, BadInputIsAnInputErrorBeforeGnuplotRuns) {
   TempDir dir;
-  EXPECT_THAT(message_of([&] { sprawl::plot::render(leg_grid(), "nope", (dir / "x.png").string()); }), HasSubstr("stride_period"));
+  EXPECT_THAT(message_of([&] { sprawl::plot::render(leg_grid(), "nope", (dir / "x.png").string()); }),
+              HasSubstr("stride_period"));
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png.gp"));
 }
 

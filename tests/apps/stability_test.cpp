@@ -19,8 +19,8 @@ const char* kOutdoor =
 
 nlohmann::json stability_of(const std::string& sets) {
   return nlohmann::json::parse(sprawl::test::run_cli(std::string("simulate ") + SPRAWL_SOURCE_DIR +
-                                                     "/data/designs/outdoor_sprawl_first_estimate.json --stability " + kOutdoor +
-                                                     sets + " 2>/dev/null")
+                                                     "/data/designs/outdoor_sprawl_first_estimate.json --stability " +
+                                                     kOutdoor + sets + " 2>/dev/null")
                                    .out);
 }
 
@@ -35,8 +35,9 @@ TEST(Stability, StablePeriodOneGaitHasMultipliersInsideTheUnitCircle) {
 
 TEST(Stability, BoundaryGaitIsNearlyNeutralAndTrips) {
   // The fastest period-1 point of the optimizer without a margin: next to the nose-dive region.
-  const auto j = stability_of("--set hip.stiffness=0.0902 --set hip.damping=4.15e-4 "
-                              "--set legs.intersection.x=0.066 --set legs.intersection.z=0.2157");
+  const auto j = stability_of(
+      "--set hip.stiffness=0.0902 --set hip.damping=4.15e-4 "
+      "--set legs.intersection.x=0.066 --set legs.intersection.z=0.2157");
   ASSERT_TRUE(j["period1"].get<bool>());
   EXPECT_GT(j["floquet_max"].get<double>(), 0.8);
   EXPECT_LT(j["disturbance_survived"].get<double>(), 1.0);  // small knocks make it nose-dive

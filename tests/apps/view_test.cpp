@@ -75,7 +75,7 @@ using sprawl::test::read_file;
 TEST(View, PageInlinesThreeAndEmbedsEveryFrame) {
   const std::string page = view::build_run_page(page_of(walking(501), 0.5));
   EXPECT_THAT(page, HasSubstr(kFakeThree));
-  EXPECT_THAT(page, Not(HasSubstr("/*@SPRAWL")));  // every placeholder filled
+  EXPECT_THAT(page, Not(HasSubstr("/*@SPRAWL")));   // every placeholder filled
   EXPECT_THAT(page, Not(HasSubstr("src=\"http")));  // nothing from the network
   const nlohmann::json d = embedded(page);
   EXPECT_EQ(d["meta"]["frames"], 501);
@@ -163,9 +163,8 @@ TEST(View, ScriptEndingTextIsEscaped) {
 }
 
 TEST(View, StudyPageEmbedsRowsAndLinks) {
-  const nlohmann::json results = {
-      {"columns", {{{"name", "run_index"}, {"unit", "-"}, {"role", "meta"}}}},
-      {"rows", {{{"run_index", 0}}, {{"run_index", 1}}}}};
+  const nlohmann::json results = {{"columns", {{{"name", "run_index"}, {"unit", "-"}, {"role", "meta"}}}},
+                                  {"rows", {{{"run_index", 0}}, {{"run_index", 1}}}}};
   const std::string page = view::build_study_page(results, {"", "runs/1.html"}, "mystudy");
   const nlohmann::json d = embedded(page);
   EXPECT_EQ(d["rows"].size(), 2u);
@@ -199,7 +198,10 @@ TEST(ViewCli, Help) {
 
 TEST(ViewCli, RunPageFromASimulation) {
   const std::string csv = temp_path("run.csv"), json = temp_path("run.json"), html = temp_path("run.html");
-  ASSERT_EQ(cli("simulate --duration 0.3 --set simulation.transient=0 --set legs.length=0.07 --trajectory " + csv + " --out " + json).code, 0);
+  ASSERT_EQ(cli("simulate --duration 0.3 --set simulation.transient=0 --set legs.length=0.07 --trajectory " + csv +
+                " --out " + json)
+                .code,
+            0);
   const auto r = cli("view " + csv + " --summary " + json + " --out " + html);
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string page = read_file(html);

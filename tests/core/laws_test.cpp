@@ -127,9 +127,9 @@ TEST(LegGeometry, IntersectionPointGivesAngles) {
   Scenario s;
   s.legs.intersection = {0.04, 0.10};
   const auto th = leg_angles_from_intersection(s);
-  EXPECT_NEAR(th[0], std::atan2(0.04 - 0.055, 0.10), 1e-15);   // front: foot slightly ahead
+  EXPECT_NEAR(th[0], std::atan2(0.04 - 0.055, 0.10), 1e-15);  // front: foot slightly ahead
   EXPECT_NEAR(th[1], std::atan2(0.04, 0.10), 1e-15);
-  EXPECT_NEAR(th[2], std::atan2(0.04 + 0.055, 0.10), 1e-15);   // rear: most inclined
+  EXPECT_NEAR(th[2], std::atan2(0.04 + 0.055, 0.10), 1e-15);  // rear: most inclined
   const RobotModel m = compile_model(s);
   for (int i = 0; i < kLegs; ++i) {
     EXPECT_NEAR(m.legs[i].dir.norm(), 1.0, 1e-12);

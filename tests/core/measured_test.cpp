@@ -46,15 +46,23 @@ TEST(Measured, ShippedTable2LoadsAndScores) {
 }
 
 TEST(Measured, BadFilesNameTheKey) {
-  EXPECT_THAT(error_of(write("m1.json", R"({"experiments": [{"id": "a", "observations": {"speed": {"value": 1, "sigma": 0}}}]})")),
+  EXPECT_THAT(error_of(write("m1.json",
+                             R"({"experiments": [{"id": "a", "observations": {"speed": {"value": 1, "sigma": 0}}}]})")),
               HasSubstr("experiments[0].observations.speed.sigma"));
-  EXPECT_THAT(error_of(write("m2.json", R"({"experiments": [{"id": "a", "observations": {"sped": {"value": 1, "sigma": 1}}}]})")),
+  EXPECT_THAT(error_of(write("m2.json",
+                             R"({"experiments": [{"id": "a", "observations": {"sped": {"value": 1, "sigma": 1}}}]})")),
               HasSubstr("unknown metric"));
-  EXPECT_THAT(error_of(write("m3.json", R"({"experiments": [{"id": "a", "conditions": {"hip.stifness": 1}, "observations": {"speed": {"value": 1, "sigma": 1}}}]})")),
-              HasSubstr("hip.stiffness"));
+  EXPECT_THAT(
+      error_of(write(
+          "m3.json",
+          R"({"experiments": [{"id": "a", "conditions": {"hip.stifness": 1}, "observations": {"speed": {"value": 1, "sigma": 1}}}]})")),
+      HasSubstr("hip.stiffness"));
   EXPECT_THAT(error_of(write("m4.json", R"({"experimints": []})")), HasSubstr("unknown key"));
-  EXPECT_THAT(error_of(write("m5.json", R"({"experiments": [{"id": "a", "observations": {"speed": {"value": 1, "sigma": 1}}}, {"id": "a", "observations": {"speed": {"value": 1, "sigma": 1}}}]})")),
-              HasSubstr("duplicate"));
+  EXPECT_THAT(
+      error_of(write(
+          "m5.json",
+          R"({"experiments": [{"id": "a", "observations": {"speed": {"value": 1, "sigma": 1}}}, {"id": "a", "observations": {"speed": {"value": 1, "sigma": 1}}}]})")),
+      HasSubstr("duplicate"));
   EXPECT_THAT(error_of(write("m6.json", "{")), HasSubstr("malformed JSON"));
 }
 

@@ -17,26 +17,26 @@ constexpr double kDeg = 180.0 / kPi;
 // a field below breaks that. Stride k covers samples [k N, (k+1) N]; tripod A's valve is open in the
 // first half, tripod B's in the second. Each leg follows its own valve phase phi in [0, 1).
 struct Synth {
-  int per_stride = 130;                  // N, samples per stride
-  double dt = 1e-3;                      // sample interval [s] (1 kHz), so T = 0.13 s
-  double duration = 3.0;                 // [s]
-  double speed = 0.5;                    // mean path speed [m/s]
-  double speed_wobble = 0.05;            // in-stride speed oscillation [m/s] (straight runs)
-  double odd_speed_factor = 1;           // odd strides' speed factor (period-2)
-  double z0 = 0.03, z_amp = 0.001;       // [m]
-  double odd_z_factor = 1;               // odd strides' z amplitude factor (period-2)
-  double roll_amp = 0.005;               // [rad]
-  double pitch0 = 0.15, pitch_amp = 0.01;  // [rad]
-  std::array<double, 3> hip_amp{0.35, 0.27, 0.14};  // half the hip swing of each pair [rad]
-  double yaw0 = 0, yaw_rate = 0;         // [rad], [rad/s]; a yawing run is a circle at `speed`
+  int per_stride = 130;                                 // N, samples per stride
+  double dt = 1e-3;                                     // sample interval [s] (1 kHz), so T = 0.13 s
+  double duration = 3.0;                                // [s]
+  double speed = 0.5;                                   // mean path speed [m/s]
+  double speed_wobble = 0.05;                           // in-stride speed oscillation [m/s] (straight runs)
+  double odd_speed_factor = 1;                          // odd strides' speed factor (period-2)
+  double z0 = 0.03, z_amp = 0.001;                      // [m]
+  double odd_z_factor = 1;                              // odd strides' z amplitude factor (period-2)
+  double roll_amp = 0.005;                              // [rad]
+  double pitch0 = 0.15, pitch_amp = 0.01;               // [rad]
+  std::array<double, 3> hip_amp{0.35, 0.27, 0.14};      // half the hip swing of each pair [rad]
+  double yaw0 = 0, yaw_rate = 0;                        // [rad], [rad/s]; a yawing run is a circle at `speed`
   double drift_z = 0, drift_roll = 0, drift_pitch = 0;  // added per stride [m, rad, rad]
   // Fore-aft foot force per pair: c2 sin^2(2 pi phi) + c3 sin^3(2 pi phi) [N]; zero at valve switches.
   std::array<double, 3> c2{-0.8, 0.0, 1.2};
   std::array<double, 3> c3{0.4, 0.5, 0.6};
   std::array<double, 3> fz_peak{1.0, 1.5, 2.0};  // vertical foot force fz_peak sin^2(pi phi) [N]
-  double lateral_force = 0.3;            // on every foot, across the heading [N]
-  double nose_force = 0;                 // vertical force on each front body corner [N]
-  double body_weight = 3.0;              // [N]
+  double lateral_force = 0.3;                    // on every foot, across the heading [N]
+  double nose_force = 0;                         // vertical force on each front body corner [N]
+  double body_weight = 3.0;                      // [N]
   std::string status = "ok";
   double T() const { return per_stride * dt; }
 };
@@ -67,8 +67,7 @@ void set_body(const Synth& c, int i, Sample& s) {
                                Eigen::AngleAxisd(-s.pitch, Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(s.roll, Eigen::Vector3d::UnitX());
   s.quat = {q.w(), q.x(), q.y(), q.z()};
-  const Eigen::Vector3d w_body(c.roll_amp * w * std::cos(w * tau), -c.pitch_amp * w * std::cos(w * tau),
-                               c.yaw_rate);
+  const Eigen::Vector3d w_body(c.roll_amp * w * std::cos(w * tau), -c.pitch_amp * w * std::cos(w * tau), c.yaw_rate);
   const Eigen::Vector3d w_world = q * w_body;
   s.omega = {w_world[0], w_world[1], w_world[2]};
 }
@@ -358,15 +357,45 @@ TEST(Metrics, TooShort) {
 // ---- JSON -------------------------------------------------------------------------------------
 
 TEST(MetricsJson, KeysUnitsAndNulls) {
-  const std::vector<std::string> expected = {
-      "status", "failure_reason", "strides", "analysis_start", "analysis_end", "speed", "speed_min",
-      "speed_max", "speed_cv", "speed_forward", "yaw_rate", "period1", "period1_residual", "period1_worst", "delta_com_z",
-      "delta_theta_front", "delta_theta_middle", "delta_theta_rear", "delta_pitch", "mean_pitch",
-      "grf_front_impulse_x", "grf_front_propulsive_impulse", "grf_front_braking_impulse", "grf_front_peak_z",
-      "grf_front_swing_impulse_x", "grf_middle_impulse_x", "grf_middle_propulsive_impulse",
-      "grf_middle_braking_impulse", "grf_middle_peak_z", "grf_middle_swing_impulse_x", "grf_rear_impulse_x",
-      "grf_rear_propulsive_impulse", "grf_rear_braking_impulse", "grf_rear_peak_z", "grf_rear_swing_impulse_x",
-      "rear_body_contact_fraction", "front_body_contact_impulse", "mean_feet_in_contact", "units"};
+  const std::vector<std::string> expected = {"status",
+                                             "failure_reason",
+                                             "strides",
+                                             "analysis_start",
+                                             "analysis_end",
+                                             "speed",
+                                             "speed_min",
+                                             "speed_max",
+                                             "speed_cv",
+                                             "speed_forward",
+                                             "yaw_rate",
+                                             "period1",
+                                             "period1_residual",
+                                             "period1_worst",
+                                             "delta_com_z",
+                                             "delta_theta_front",
+                                             "delta_theta_middle",
+                                             "delta_theta_rear",
+                                             "delta_pitch",
+                                             "mean_pitch",
+                                             "grf_front_impulse_x",
+                                             "grf_front_propulsive_impulse",
+                                             "grf_front_braking_impulse",
+                                             "grf_front_peak_z",
+                                             "grf_front_swing_impulse_x",
+                                             "grf_middle_impulse_x",
+                                             "grf_middle_propulsive_impulse",
+                                             "grf_middle_braking_impulse",
+                                             "grf_middle_peak_z",
+                                             "grf_middle_swing_impulse_x",
+                                             "grf_rear_impulse_x",
+                                             "grf_rear_propulsive_impulse",
+                                             "grf_rear_braking_impulse",
+                                             "grf_rear_peak_z",
+                                             "grf_rear_swing_impulse_x",
+                                             "rear_body_contact_fraction",
+                                             "front_body_contact_impulse",
+                                             "mean_feet_in_contact",
+                                             "units"};
   const auto j = metrics_to_json(run(Synth{}));
   std::vector<std::string> keys;
   for (const auto& item : j.items()) keys.push_back(item.key());

@@ -23,14 +23,14 @@ std::string error_of(const std::function<void()>& f) {
 
 TEST(ScenarioIo, DefaultsAreThePapersValues) {
   const Scenario s;
-  EXPECT_EQ(s.hip.stiffness, 0.05);       // N*m/rad, paper
-  EXPECT_EQ(s.hip.damping, 2.3e-4);       // N*m*s/rad, paper
-  EXPECT_EQ(s.contact.k, 62600.0);        // eq. 3
+  EXPECT_EQ(s.hip.stiffness, 0.05);  // N*m/rad, paper
+  EXPECT_EQ(s.hip.damping, 2.3e-4);  // N*m*s/rad, paper
+  EXPECT_EQ(s.contact.k, 62600.0);   // eq. 3
   EXPECT_EQ(s.contact.n, 2.0);
   EXPECT_EQ(s.contact.b, 10.0);
   EXPECT_EQ(s.contact.friction.mu_s, 1.2);
   EXPECT_EQ(s.contact.friction.mu_d, 1.08);
-  EXPECT_EQ(s.piston.spring_k, 55.0);     // Table 1
+  EXPECT_EQ(s.piston.spring_k, 55.0);  // Table 1
   EXPECT_EQ(s.piston.preload, 1.5);
   EXPECT_EQ(s.piston.damping, 0.002);
   EXPECT_EQ(s.piston.bore, 0.004);
@@ -100,9 +100,7 @@ TEST(ScenarioIo, CrossFieldChecks) {
 
 TEST(ScenarioIo, MalformedAndMissingFiles) {
   const std::string path = ::testing::TempDir() + "/malformed.json";
-  {
-    std::ofstream(path) << "{\"hip\": {";
-  }
+  { std::ofstream(path) << "{\"hip\": {"; }
   EXPECT_THAT(error_of([&] { load_scenario(path); }), HasSubstr("malformed JSON"));
   EXPECT_THAT(error_of([] { load_scenario("/nonexistent/x.json"); }), HasSubstr("cannot open"));
 }
@@ -116,9 +114,9 @@ TEST(ScenarioIo, SaveThenLoad) {
 }
 
 TEST(ParameterPaths, SetOverridesByPath) {
-  const Scenario s = apply_overrides(Scenario{}, {parse_set_argument("hip.stiffness=0.094"),
-                                                  parse_set_argument("contact.friction.law=stick_slip"),
-                                                  parse_set_argument("tether.enabled=false")});
+  const Scenario s = apply_overrides(
+      Scenario{}, {parse_set_argument("hip.stiffness=0.094"), parse_set_argument("contact.friction.law=stick_slip"),
+                   parse_set_argument("tether.enabled=false")});
   EXPECT_EQ(s.hip.stiffness, 0.094);
   EXPECT_EQ(s.contact.friction.law, "stick_slip");
   EXPECT_FALSE(s.tether.enabled);

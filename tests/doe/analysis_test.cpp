@@ -17,10 +17,10 @@ namespace {
 using nlohmann::json;
 using nlohmann::ordered_json;
 using testing::analytic;
+using ::testing::HasSubstr;
 using testing::kPathX;
 using testing::kPathY;
 using testing::ScratchDir;
-using ::testing::HasSubstr;
 
 // A results table with factors "a", "b" and response "y".
 json table(const std::vector<std::tuple<double, double, json, std::string>>& runs) {
@@ -63,9 +63,18 @@ TEST(Anova, TwoByThreeFactorialWithReplicatesMatchesTheHandComputation) {
   // SS_a = 6 [(38/6-8)^2 + (58/6-8)^2] = 100/3; SS_b = 4 [3.5^2 + 1^2 + 2.5^2] = 78;
   // SS_cells = 2 [16+1+0+9+9+25] = 120, so SS_ab = 120 - 100/3 - 78 = 26/3;
   // SS_error = 6 cells x (1^2 + 1^2) = 12 on 6 df; SS_total = 132 on 11 df.
-  const json results = table({{1, 10, 3, "ok"},  {1, 10, 5, "ok"},  {1, 20, 6, "ok"},  {1, 20, 8, "ok"},
-                              {1, 30, 9, "ok"},  {1, 30, 7, "ok"},  {2, 10, 4, "ok"},  {2, 10, 6, "ok"},
-                              {2, 20, 10, "ok"}, {2, 20, 12, "ok"}, {2, 30, 14, "ok"}, {2, 30, 12, "ok"}});
+  const json results = table({{1, 10, 3, "ok"},
+                              {1, 10, 5, "ok"},
+                              {1, 20, 6, "ok"},
+                              {1, 20, 8, "ok"},
+                              {1, 30, 9, "ok"},
+                              {1, 30, 7, "ok"},
+                              {2, 10, 4, "ok"},
+                              {2, 10, 6, "ok"},
+                              {2, 20, 10, "ok"},
+                              {2, 20, 12, "ok"},
+                              {2, 30, 14, "ok"},
+                              {2, 30, 12, "ok"}});
   const ordered_json r = analyze(results, "y")["responses"][0];
   EXPECT_EQ(r["model"], "main effects + two-factor interactions");
   EXPECT_EQ(r["balanced"], true);
@@ -98,9 +107,17 @@ TEST(Anova, TwoByThreeFactorialWithReplicatesMatchesTheHandComputation) {
 }
 
 TEST(Anova, FailedRunsAreExcludedAndCounted) {
-  json results = table({{1, 10, 3, "ok"}, {1, 10, 5, "ok"}, {1, 20, 6, "ok"}, {1, 20, 8, "ok"},
-                        {2, 10, 4, "ok"}, {2, 10, 6, "ok"}, {2, 20, 10, "ok"}, {2, 20, 12, "ok"},
-                        {2, 20, nullptr, "failed"}, {1, 10, 99, "unstable"}, {1, 20, nullptr, "ok"}});
+  json results = table({{1, 10, 3, "ok"},
+                        {1, 10, 5, "ok"},
+                        {1, 20, 6, "ok"},
+                        {1, 20, 8, "ok"},
+                        {2, 10, 4, "ok"},
+                        {2, 10, 6, "ok"},
+                        {2, 20, 10, "ok"},
+                        {2, 20, 12, "ok"},
+                        {2, 20, nullptr, "failed"},
+                        {1, 10, 99, "unstable"},
+                        {1, 20, nullptr, "ok"}});
   const ordered_json r = analyze(results, "y")["responses"][0];
   EXPECT_EQ(r["n_used"], 8);
   EXPECT_EQ(r["excluded"], (ordered_json{{"failed", 1}, {"ok without a value", 1}, {"unstable", 1}}));
@@ -124,8 +141,8 @@ TEST(Anova, InertFactorShowsNoEffect) {
 }
 
 TEST(Anova, UnreplicatedFactorialPoolsTheInteraction) {
-  const json results = table({{1, 10, 3, "ok"}, {1, 20, 6, "ok"}, {1, 30, 9, "ok"},
-                              {2, 10, 4, "ok"}, {2, 20, 10, "ok"}, {2, 30, 14, "ok"}});
+  const json results = table(
+      {{1, 10, 3, "ok"}, {1, 20, 6, "ok"}, {1, 30, 9, "ok"}, {2, 10, 4, "ok"}, {2, 20, 10, "ok"}, {2, 30, 14, "ok"}});
   const ordered_json r = analyze(results, "y")["responses"][0];
   EXPECT_THAT(r["model"].get<std::string>(), HasSubstr("main effects only"));
   EXPECT_EQ(anova_row(r, "residual")["df"], 2);  // (2-1)(3-1): the interaction's
@@ -189,8 +206,14 @@ TEST(Stability, FractionAndFastestStableRun) {
 }
 
 TEST(AnalysisText, ShowsTheTablesAndTheBestRun) {
-  const json results = table({{1, 10, 3, "ok"}, {1, 10, 5, "ok"}, {2, 10, 4, "ok"}, {2, 10, 6, "failed"},
-                              {1, 20, 6, "ok"}, {1, 20, 8, "ok"}, {2, 20, 10, "ok"}, {2, 20, 12, "ok"}});
+  const json results = table({{1, 10, 3, "ok"},
+                              {1, 10, 5, "ok"},
+                              {2, 10, 4, "ok"},
+                              {2, 10, 6, "failed"},
+                              {1, 20, 6, "ok"},
+                              {1, 20, 8, "ok"},
+                              {2, 20, 10, "ok"},
+                              {2, 20, 12, "ok"}});
   const std::string text = analysis_text(analyze(results, "y"));
   EXPECT_THAT(text, HasSubstr("Response y [m/s]: 7 runs analysed; excluded: 1 failed"));
   EXPECT_THAT(text, HasSubstr("sequential (Type I)"));

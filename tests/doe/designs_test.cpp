@@ -46,8 +46,7 @@ TEST(SplitMix64, MatchesTheReferenceOutputForSeedZero) {
 }
 
 TEST(FullFactorial, MixedLevelsInStandardOrder) {
-  EXPECT_EQ(full_factorial({2, 3}),
-            (std::vector<std::vector<int>>{{0, 0}, {1, 0}, {0, 1}, {1, 1}, {0, 2}, {1, 2}}));
+  EXPECT_EQ(full_factorial({2, 3}), (std::vector<std::vector<int>>{{0, 0}, {1, 0}, {0, 1}, {1, 1}, {0, 2}, {1, 2}}));
 }
 
 TEST(FullFactorial, EveryCombinationOnce) {
@@ -152,20 +151,20 @@ TEST(FractionalFactorial, ResolutionBeyondEveryFractionGivesTheFullFactorial) {
 }
 
 TEST(FractionalFactorial, RefusesGeneratorsThatCannotBeBuilt) {
-  EXPECT_THROW(fractional_factorial(3, {"D=AB"}), std::invalid_argument);           // no factor D
-  EXPECT_THROW(fractional_factorial(4, {"D=A"}), std::invalid_argument);            // resolution II
-  EXPECT_THROW(fractional_factorial(4, {"D=AD"}), std::invalid_argument);           // D in its own word
-  EXPECT_THROW(fractional_factorial(4, {"D=AB", "D=BC"}), std::invalid_argument);   // D twice
-  EXPECT_THROW(fractional_factorial(5, {"D=AB", "E=AD"}), std::invalid_argument);   // word uses generated D
-  EXPECT_THROW(fractional_factorial(4, {"D=AAB"}), std::invalid_argument);          // repeated letter
-  EXPECT_THROW(fractional_factorial(4, {"DAB"}), std::invalid_argument);            // no '='
-  EXPECT_THROW(fractional_factorial(9, {"I=AB"}), std::invalid_argument);           // I is the identity
+  EXPECT_THROW(fractional_factorial(3, {"D=AB"}), std::invalid_argument);          // no factor D
+  EXPECT_THROW(fractional_factorial(4, {"D=A"}), std::invalid_argument);           // resolution II
+  EXPECT_THROW(fractional_factorial(4, {"D=AD"}), std::invalid_argument);          // D in its own word
+  EXPECT_THROW(fractional_factorial(4, {"D=AB", "D=BC"}), std::invalid_argument);  // D twice
+  EXPECT_THROW(fractional_factorial(5, {"D=AB", "E=AD"}), std::invalid_argument);  // word uses generated D
+  EXPECT_THROW(fractional_factorial(4, {"D=AAB"}), std::invalid_argument);         // repeated letter
+  EXPECT_THROW(fractional_factorial(4, {"DAB"}), std::invalid_argument);           // no '='
+  EXPECT_THROW(fractional_factorial(9, {"I=AB"}), std::invalid_argument);          // I is the identity
   EXPECT_THROW(fractional_factorial_with_resolution(5, 2), std::invalid_argument);
-  EXPECT_THROW(fractional_factorial(26, {}), std::invalid_argument);                // letters A..Z without I
-  EXPECT_THROW(fractional_factorial(20, {}), std::invalid_argument);                // 2^20 runs
-  const std::vector<std::string> thirteen = {"E=AB", "F=AC", "G=AD", "H=BC", "J=BD", "K=CD", "L=ABC",
+  EXPECT_THROW(fractional_factorial(26, {}), std::invalid_argument);  // letters A..Z without I
+  EXPECT_THROW(fractional_factorial(20, {}), std::invalid_argument);  // 2^20 runs
+  const std::vector<std::string> thirteen = {"E=AB",  "F=AC",  "G=AD",  "H=BC",   "J=BD",  "K=CD", "L=ABC",
                                              "M=ABD", "N=ACD", "O=BCD", "P=ABCD", "Q=-AB", "R=-AC"};
-  EXPECT_THROW(fractional_factorial(17, thirteen), std::invalid_argument);          // 4 base factors give 11 words
+  EXPECT_THROW(fractional_factorial(17, thirteen), std::invalid_argument);  // 4 base factors give 11 words
 }
 
 TEST(FactorLetters, SkipI) {
@@ -233,9 +232,9 @@ TEST(CentralComposite, RotatableAxialDistance) {
 TEST(BoxBehnken, ThreeFactorsAreTheTwelveEdgeMidpointsPlusCenters) {
   const auto x = box_behnken(3, 3);
   ASSERT_EQ(x.size(), 15u);
-  const CodedMatrix expected = {{-1, -1, 0}, {1, -1, 0}, {-1, 1, 0}, {1, 1, 0}, {-1, 0, -1}, {1, 0, -1},
-                                {-1, 0, 1},  {1, 0, 1},  {0, -1, -1}, {0, 1, -1}, {0, -1, 1}, {0, 1, 1},
-                                {0, 0, 0},   {0, 0, 0},  {0, 0, 0}};
+  const CodedMatrix expected = {{-1, -1, 0}, {1, -1, 0}, {-1, 1, 0}, {1, 1, 0},   {-1, 0, -1},
+                                {1, 0, -1},  {-1, 0, 1}, {1, 0, 1},  {0, -1, -1}, {0, 1, -1},
+                                {0, -1, 1},  {0, 1, 1},  {0, 0, 0},  {0, 0, 0},   {0, 0, 0}};
   EXPECT_EQ(x, expected);
   EXPECT_EQ(box_behnken(4, 1).size(), 25u);  // the published 4-factor design: 24 + center
   EXPECT_THROW(box_behnken(2, 1), std::invalid_argument);

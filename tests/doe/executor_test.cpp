@@ -59,7 +59,13 @@ TEST(ThreadExecutor, RunsEveryIndexOnceAndNeverOverlapsOnDone) {
 TEST(ThreadExecutor, NothingToRunCallsNothing) {
   ThreadExecutor ex(4);
   bool called = false;
-  ex.run({}, [&](std::size_t) { called = true; return std::string(); }, [&](std::size_t, const std::string&) { called = true; });
+  ex.run(
+      {},
+      [&](std::size_t) {
+        called = true;
+        return std::string();
+      },
+      [&](std::size_t, const std::string&) { called = true; });
   EXPECT_FALSE(called);
 }
 
@@ -139,7 +145,8 @@ TEST(Runner, RunRecordIsTheJournalLine) {
   EXPECT_EQ(r["run_index"], 5);
   EXPECT_EQ(r["status"], "ok");
   EXPECT_TRUE(r.contains("wall_time_s"));
-  const json failed = json::parse(run_record(s, [](const RunRequest&) -> RunRecord { throw std::runtime_error("boom"); }, 2));
+  const json failed = json::parse(run_record(
+      s, [](const RunRequest&) -> RunRecord { throw std::runtime_error("boom"); }, 2));
   EXPECT_EQ(failed["status"], "failed");
   EXPECT_EQ(failed["failure_reason"], "evaluator threw: boom");
 }

@@ -23,18 +23,20 @@ namespace {
 using nlohmann::json;
 using testing::analytic;
 using testing::analytic_study;
+using ::testing::HasSubstr;
 using testing::kPathX;
 using testing::kPathY;
 using testing::read_file;
 using testing::ScratchDir;
 using testing::write_file;
-using ::testing::HasSubstr;
 
 Study study_from(const json& spec, const ScratchDir& dir) { return parse_study(spec, dir / "study.json", nullptr); }
 
 RunOptions quiet(const std::string& out, int jobs = 2) { return {jobs, true, out}; }
 
-std::size_t line_count(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
+std::size_t line_count(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 TEST(Runner, TablesAreByteIdenticalForOneTwoAndFourJobs) {
   ScratchDir dir;
@@ -58,7 +60,7 @@ TEST(Runner, TablesAreByteIdenticalForOneTwoAndFourJobs) {
   EXPECT_EQ(results["study"]["hash"], s.hash);
   EXPECT_EQ(results["columns"][2], (json{{"name", kPathX}, {"unit", "m"}, {"role", "factor"}}));
   EXPECT_EQ(csv1.substr(0, csv1.find('\n')),
-              "run_index,replicate,legs.intersection.x,legs.intersection.z,seed,status,failure_reason,speed,period1");
+            "run_index,replicate,legs.intersection.x,legs.intersection.z,seed,status,failure_reason,speed,period1");
   const json timing = json::parse(read_file(dir / "j4/timing.json"));
   ASSERT_EQ(timing["runs"].size(), 40u);
   double total = 0;
@@ -94,7 +96,8 @@ TEST(Runner, FailuresAreRowsAndNeverStopTheStudy) {
   };
   EXPECT_EQ(row_at(-1, -0.2)["status"], "failed");
   EXPECT_EQ(row_at(-1, -0.2)["failure_reason"], "evaluator threw: solver diverged, \"dt\" too large");
-  EXPECT_THAT(read_file(dir / "results.csv"), HasSubstr(",failed,\"evaluator threw: solver diverged, \"\"dt\"\" too large\",,\n"));
+  EXPECT_THAT(read_file(dir / "results.csv"),
+              HasSubstr(",failed,\"evaluator threw: solver diverged, \"\"dt\"\" too large\",,\n"));
   EXPECT_TRUE(row_at(-1, -0.2)["speed"].is_null());
   EXPECT_EQ(row_at(-0.5, -0.2)["status"], "nonfinite");
   EXPECT_EQ(row_at(-0.5, -0.2)["failure_reason"], "non-finite value of: speed");
@@ -146,7 +149,13 @@ TEST(Runner, ResumesAfterKillNineWithNoRunLostOrRepeated) {
   ASSERT_LT(journaled, 40u);
 
   std::atomic<int> calls{0};
-  run_study(s, [&calls](const RunRequest& r) { ++calls; return analytic(r); }, quiet(dir / "killed"));
+  run_study(
+      s,
+      [&calls](const RunRequest& r) {
+        ++calls;
+        return analytic(r);
+      },
+      quiet(dir / "killed"));
   EXPECT_EQ(calls, static_cast<int>(40 - journaled));
   EXPECT_EQ(line_count(read_file(dir / "killed/runs.jsonl")), 41u);
   EXPECT_EQ(read_file(dir / "killed/results.json"), read_file(dir / "whole/results.json"));
@@ -159,7 +168,13 @@ TEST(Runner, AFinishedJournalRunsNothingAgain) {
   run_study(s, analytic, quiet(dir.str()));
   const std::string before = read_file(dir / "results.json");
   std::atomic<int> calls{0};
-  run_study(s, [&calls](const RunRequest& r) { ++calls; return analytic(r); }, quiet(dir.str()));
+  run_study(
+      s,
+      [&calls](const RunRequest& r) {
+        ++calls;
+        return analytic(r);
+      },
+      quiet(dir.str()));
   EXPECT_EQ(calls, 0);
   EXPECT_EQ(read_file(dir / "results.json"), before);
 }
@@ -178,7 +193,13 @@ TEST_P(TornJournal, LastLineIsDroppedAndItsRunRedone) {
   write_file(dir / "runs.jsonl", journal);
 
   std::atomic<int> calls{0};
-  run_study(s, [&calls](const RunRequest& r) { ++calls; return analytic(r); }, quiet(dir.str()));
+  run_study(
+      s,
+      [&calls](const RunRequest& r) {
+        ++calls;
+        return analytic(r);
+      },
+      quiet(dir.str()));
   EXPECT_EQ(calls, 1);
   const std::string repaired = read_file(dir / "runs.jsonl");
   EXPECT_EQ(line_count(repaired), 41u);
@@ -187,7 +208,9 @@ TEST_P(TornJournal, LastLineIsDroppedAndItsRunRedone) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cut, TornJournal, ::testing::Values("", "\n"),
-                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param.empty() ? "NoNewline" : "WithNewline"; });
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           return i.param.empty() ? "NoNewline" : "WithNewline";
+                         });
 
 TEST(Runner, ADamagedLineBeforeTheLastIsRefused) {
   ScratchDir dir;

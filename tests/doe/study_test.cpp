@@ -15,16 +15,16 @@ namespace sprawl::doe {
 namespace {
 
 using nlohmann::json;
+using ::testing::HasSubstr;
 using testing::ScratchDir;
 using testing::write_file;
-using ::testing::HasSubstr;
 
 // Accepts the paths of docs/architecture.md's examples; names the bad path like core's validator would.
 void validator(const std::string& path) {
-  static const std::set<std::string> known = {"battery.mass",        "battery.x",           "hip.stiffness",
-                                              "hip.damping",         "gait.stride_period",  "legs.intersection.x",
-                                              "legs.intersection.z", "contact.friction.law", "simulation.duration",
-                                              "simulation.dt",       "pneumatics.tau"};
+  static const std::set<std::string> known = {
+      "battery.mass",        "battery.x",           "hip.stiffness",       "hip.damping",
+      "gait.stride_period",  "legs.intersection.x", "legs.intersection.z", "contact.friction.law",
+      "simulation.duration", "simulation.dt",       "pneumatics.tau"};
   if (!known.count(path)) throw InputError("", "", "unknown parameter path '" + path + "'");
 }
 
@@ -105,8 +105,8 @@ TEST_F(StudyFile, RequestsCarryBaseSetSimulationFactorsAndCoupledPaths) {
 
 TEST_F(StudyFile, LogRangeIsGeometric) {
   json spec = battery_study();
-  spec["factors"][2] = {{"path", "hip.stiffness"}, {"unit", "N*m/rad"}, {"range", {0.01, 1.0}}, {"count", 3},
-                        {"scale", "log"}};
+  spec["factors"][2] = {
+      {"path", "hip.stiffness"}, {"unit", "N*m/rad"}, {"range", {0.01, 1.0}}, {"count", 3}, {"scale", "log"}};
   const Study s = load(spec);
   EXPECT_EQ(s.factors[2].levels[0], 0.01);
   EXPECT_EQ(s.factors[2].levels[1], 0.1);
@@ -159,7 +159,7 @@ TEST_F(StudyFile, CentralCompositeAndBoxBehnkenStayInRange) {
   EXPECT_EQ(ccd.points.size(), 15u);
   EXPECT_EQ(ccd.points[14][0], 0.06);  // center = midpoint of [0.02, 0.10]
   EXPECT_EQ(ccd.points[14][1], -0.035);
-  EXPECT_EQ(ccd.points[8][0], 0.02);                           // axial -alpha = -1: the low end
+  EXPECT_EQ(ccd.points[8][0], 0.02);  // axial -alpha = -1: the low end
   spec["design"] = {{"type", "box_behnken"}, {"center_points", 3}};
   EXPECT_EQ(load(spec).points.size(), 15u);
   spec["design"] = {{"type", "central_composite"}, {"alpha", "rotatable"}, {"allow_outside", true}};
@@ -224,54 +224,109 @@ const BadCase kBadCases[] = {
     {"unknown_top_key", [](json& s) { s["replicate"] = 2; }, "study.json: key 'replicate': unknown key"},
     {"unknown_factor_key", [](json& s) { s["factors"][0]["lvls"] = 1; }, "key 'factors[0].lvls': unknown key"},
     {"unknown_design_key", [](json& s) { s["design"]["samples"] = 3; }, "key 'design.samples': unknown key"},
-    {"empty_levels", [](json& s) { s["factors"][1] = {{"path", "battery.x"}, {"unit", "m"}, {"levels", json::array()}}; },
+    {"empty_levels",
+     [](json& s) {
+       s["factors"][1] = {{"path", "battery.x"}, {"unit", "m"}, {"levels", json::array()}};
+     },
      "key 'factors[1].levels': got [], expected at least 2 levels"},
-    {"repeated_level", [](json& s) { s["factors"][0]["levels"] = {0.1, 0.1}; }, "key 'factors[0].levels[1]'"},
-    {"count_below_two", [](json& s) { s["factors"][1]["count"] = 1; }, "key 'factors[1].count': got 1, expected an integer >= 2"},
-    {"log_nonpositive", [](json& s) { s["factors"][1]["scale"] = "log"; }, "key 'factors[1].range': got [-0.1,0.03], expected positive bounds"},
-    {"range_reversed", [](json& s) { s["factors"][1]["range"] = {0.03, -0.1}; }, "key 'factors[1].range'"},
-    {"levels_and_range", [](json& s) { s["factors"][0]["range"] = {0, 1}; }, "key 'factors[0]': give either"},
+    {"repeated_level",
+     [](json& s) {
+       s["factors"][0]["levels"] = {0.1, 0.1};
+     },
+     "key 'factors[0].levels[1]'"},
+    {"count_below_two", [](json& s) { s["factors"][1]["count"] = 1; },
+     "key 'factors[1].count': got 1, expected an integer >= 2"},
+    {"log_nonpositive", [](json& s) { s["factors"][1]["scale"] = "log"; },
+     "key 'factors[1].range': got [-0.1,0.03], expected positive bounds"},
+    {"range_reversed",
+     [](json& s) {
+       s["factors"][1]["range"] = {0.03, -0.1};
+     },
+     "key 'factors[1].range'"},
+    {"levels_and_range",
+     [](json& s) {
+       s["factors"][0]["range"] = {0, 1};
+     },
+     "key 'factors[0]': give either"},
     {"bad_design_type", [](json& s) { s["design"]["type"] = "taguchi"; }, "key 'design.type': got \"taguchi\""},
-    {"bad_path", [](json& s) { s["factors"][0]["path"] = "battery.mas"; }, "key 'factors[0].path': unknown parameter path 'battery.mas'"},
-    {"bad_couple_path", [](json& s) { s["factors"][2]["couple"] = {{"hip.dmping", {{"scale", 1}}}}; }, "key 'factors[2].couple.hip.dmping'"},
+    {"bad_path", [](json& s) { s["factors"][0]["path"] = "battery.mas"; },
+     "key 'factors[0].path': unknown parameter path 'battery.mas'"},
+    {"bad_couple_path",
+     [](json& s) {
+       s["factors"][2]["couple"] = {{"hip.dmping", {{"scale", 1}}}};
+     },
+     "key 'factors[2].couple.hip.dmping'"},
     {"bad_set_path", [](json& s) { s["base"]["set"]["gait.period"] = 0.1; }, "key 'base.set.gait.period'"},
     {"bad_simulation_key", [](json& s) { s["simulation"]["durations"] = 1; }, "key 'simulation.durations'"},
     {"negative_duration", [](json& s) { s["simulation"]["duration"] = -1; }, "key 'simulation.duration': got -1"},
-    {"fraction_letter_beyond", [](json& s) { s["design"] = {{"type", "fractional_factorial"}, {"generators", {"D=AB"}}}; },
+    {"fraction_letter_beyond",
+     [](json& s) {
+       s["design"] = {{"type", "fractional_factorial"}, {"generators", {"D=AB"}}};
+     },
      "key 'design.generators': generator 'D=AB': letter D is beyond the 3 factors"},
-    {"fraction_resolution_two", [](json& s) { s["design"] = {{"type", "fractional_factorial"}, {"generators", {"C=A"}}}; },
+    {"fraction_resolution_two",
+     [](json& s) {
+       s["design"] = {{"type", "fractional_factorial"}, {"generators", {"C=A"}}};
+     },
      "key 'design.generators': the generators give resolution 2"},
-    {"fraction_discrete_three_levels", [](json& s) {
+    {"fraction_discrete_three_levels",
+     [](json& s) {
        s["factors"][0]["type"] = "discrete";
        s["design"] = {{"type", "fractional_factorial"}, {"resolution", 3}};
-     }, "key 'factors[0].levels': got 3 levels"},
-    {"fraction_both_keys", [](json& s) { s["design"] = {{"type", "fractional_factorial"}, {"resolution", 3}, {"generators", {"C=AB"}}}; },
+     },
+     "key 'factors[0].levels': got 3 levels"},
+    {"fraction_both_keys",
+     [](json& s) {
+       s["design"] = {{"type", "fractional_factorial"}, {"resolution", 3}, {"generators", {"C=AB"}}};
+     },
      "key 'design': give either"},
-    {"ccd_outside", [](json& s) { s["design"] = {{"type", "central_composite"}, {"alpha", "rotatable"}}; },
+    {"ccd_outside",
+     [](json& s) {
+       s["design"] = {{"type", "central_composite"}, {"alpha", "rotatable"}};
+     },
      "key 'design.alpha': axial points at alpha = 1.68"},
-    {"lhs_discrete", [](json& s) {
+    {"lhs_discrete",
+     [](json& s) {
        s["factors"][2]["type"] = "discrete";
        s["design"] = {{"type", "latin_hypercube"}, {"samples", 5}};
-     }, "key 'factors[2].type': factor 'hip.stiffness' is discrete"},
-    {"lhs_no_samples", [](json& s) { s["design"] = {{"type", "latin_hypercube"}}; }, "key 'design.samples': missing"},
-    {"box_behnken_two_factors", [](json& s) {
+     },
+     "key 'factors[2].type': factor 'hip.stiffness' is discrete"},
+    {"lhs_no_samples",
+     [](json& s) {
+       s["design"] = {{"type", "latin_hypercube"}};
+     },
+     "key 'design.samples': missing"},
+    {"box_behnken_two_factors",
+     [](json& s) {
        s["factors"].erase(2);
        s["design"] = {{"type", "box_behnken"}};
-     }, "key 'factors': a Box-Behnken design needs at least 3 factors"},
-    {"path_twice", [](json& s) { s["base"]["set"]["battery.mass"] = 0.1; }, "key 'factors[0].path': path 'battery.mass' is already set by key 'base.set.battery.mass'"},
-    {"coupled_path_is_a_factor", [](json& s) { s["factors"][2]["couple"] = {{"battery.x", {{"scale", 1}}}}; }, "key 'factors[2].couple.battery.x'"},
-    {"couple_on_strings", [](json& s) {
-       s["factors"][0] = {{"path", "contact.friction.law"}, {"unit", ""}, {"levels", {"a", "b"}},
+     },
+     "key 'factors': a Box-Behnken design needs at least 3 factors"},
+    {"path_twice", [](json& s) { s["base"]["set"]["battery.mass"] = 0.1; },
+     "key 'factors[0].path': path 'battery.mass' is already set by key 'base.set.battery.mass'"},
+    {"coupled_path_is_a_factor",
+     [](json& s) {
+       s["factors"][2]["couple"] = {{"battery.x", {{"scale", 1}}}};
+     },
+     "key 'factors[2].couple.battery.x'"},
+    {"couple_on_strings",
+     [](json& s) {
+       s["factors"][0] = {{"path", "contact.friction.law"},
+                          {"unit", ""},
+                          {"levels", {"a", "b"}},
                           {"couple", {{"hip.damping", {{"scale", 1}}}}}};
-     }, "key 'factors[0].couple': factor 'contact.friction.law' has non-numeric levels"},
-    {"reserved_response", [](json& s) { s["responses"][0] = "status"; }, "key 'responses[0]': got \"status\", expected a name that is not already a column"},
+     },
+     "key 'factors[0].couple': factor 'contact.friction.law' has non-numeric levels"},
+    {"reserved_response", [](json& s) { s["responses"][0] = "status"; },
+     "key 'responses[0]': got \"status\", expected a name that is not already a column"},
     {"duplicate_response", [](json& s) { s["responses"][1] = "speed"; }, "key 'responses[1]'"},
     {"no_responses", [](json& s) { s["responses"] = json::array(); }, "key 'responses': got []"},
     {"no_factors", [](json& s) { s.erase("factors"); }, "key 'factors': missing"},
     {"zero_replicates", [](json& s) { s["replicates"] = 0; }, "key 'replicates': got 0"},
     {"negative_seed", [](json& s) { s["seed"] = -1; }, "key 'seed': got -1"},
     {"missing_unit", [](json& s) { s["factors"][0].erase("unit"); }, "key 'factors[0].unit': missing"},
-    {"missing_base_design", [](json& s) { s["base"]["design"] = "nowhere.json"; }, "key 'base.design': cannot read file"},
+    {"missing_base_design", [](json& s) { s["base"]["design"] = "nowhere.json"; },
+     "key 'base.design': cannot read file"},
     {"too_many_runs", [](json& s) { s["replicates"] = 100000; }, "key 'replicates': 30 points x 100000 replicates"},
 };
 

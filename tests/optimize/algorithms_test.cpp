@@ -20,7 +20,7 @@ using testing::ScratchDir;
 struct Case {
   std::string algorithm;
   int max_evaluations;
-  double tolerance;  // on each coordinate of the optimum
+  double tolerance;                // on each coordinate of the optimum
   double objective_tolerance = 0;  // on the objective; 0: 2 tolerance^2 (+1e-9)
 };
 

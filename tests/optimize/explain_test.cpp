@@ -23,12 +23,14 @@ namespace {
 // p is the uncertain design parameter (1 by default); each effect acts only when its
 // x.<id>.enabled is true.
 nlohmann::json analytic(const Sets& sets) {
-  std::map<std::string, double> v{{"p", 1.0}, {"c", 1.0}, {"x.drag.a", 0}, {"x.delay.b", 0},
-                                  {"x.offset.d", 0}, {"x.twin.e", 0}};
+  std::map<std::string, double> v{{"p", 1.0},       {"c", 1.0},        {"x.drag.a", 0},
+                                  {"x.delay.b", 0}, {"x.offset.d", 0}, {"x.twin.e", 0}};
   std::map<std::string, bool> on;
   for (const auto& [path, val] : sets) {
-    if (val.is_boolean()) on[path.substr(0, path.rfind('.'))] = val.get<bool>();
-    else v[path] = val.get<double>();
+    if (val.is_boolean())
+      on[path.substr(0, path.rfind('.'))] = val.get<bool>();
+    else
+      v[path] = val.get<double>();
   }
   const double c = v["c"], p = v["p"];
   const double a = on["x.drag"] ? v["x.drag.a"] : 0, b = on["x.delay"] ? v["x.delay.b"] : 0;

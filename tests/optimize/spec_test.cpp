@@ -18,8 +18,9 @@ using testing::write_file;
 
 // Accepts the paths a tiny scenario has; the message lists them, like the CLI's validator.
 void validator(const std::string& path) {
-  static const std::vector<std::string> known = {"hip.stiffness", "hip.damping", "battery.x", "battery.mass",
-                                                 "gait.stride_period", "simulation.duration", "simulation.dt"};
+  static const std::vector<std::string> known = {"hip.stiffness", "hip.damping",        "battery.x",
+                                                 "battery.mass",  "gait.stride_period", "simulation.duration",
+                                                 "simulation.dt"};
   for (const auto& k : known)
     if (k == path) return;
   throw InputError("", "", "unknown parameter path '" + path + "'");
@@ -157,7 +158,8 @@ TEST_F(SpecFile, UnknownKeysAreErrors) {
 }
 
 TEST_F(SpecFile, BadBoundsAreErrors) {
-  for (const json& bounds : {json{0.25, 0.05}, json{0.1, 0.1}, json{0.1}, json{0.1, "x"}, json("0.1"), json{0.1, 0.2, 0.3}}) {
+  for (const json& bounds :
+       {json{0.25, 0.05}, json{0.1, 0.1}, json{0.1}, json{0.1, "x"}, json("0.1"), json{0.1, 0.2, 0.3}}) {
     json spec = good_spec();
     spec["variables"][0]["bounds"] = bounds;
     const std::string key = error_of(spec).key();
@@ -260,12 +262,18 @@ TEST_F(SpecFile, OtherBadValuesAreErrors) {
   EXPECT_EQ(key_of([](json& s) { s["constraints"][0]["equals"] = "yes"; }), "constraints[0].equals");
   EXPECT_EQ(key_of([](json& s) { s["constraints"][2]["tolerance"] = -1; }), "constraints[2].tolerance");
   EXPECT_EQ(key_of([](json& s) { s["constraints"][1]["equals"] = false; }), "constraints[1]");  // status_ok
-  EXPECT_EQ(key_of([](json& s) { s["constraints"].push_back({{"response", "period1"}, {"equals", true}}); }),
+  EXPECT_EQ(key_of([](json& s) {
+              s["constraints"].push_back({{"response", "period1"}, {"equals", true}});
+            }),
             "constraints[3]");  // a repeat
   // The old top-level form is refused with a message that says where a coupling goes now.
-  EXPECT_EQ(key_of([](json& s) { s["couple"] = {{"hip.damping", {{"scale", 0.0046}, {"of", "hip.stiffness"}}}}; }),
+  EXPECT_EQ(key_of([](json& s) {
+              s["couple"] = {{"hip.damping", {{"scale", 0.0046}, {"of", "hip.stiffness"}}}};
+            }),
             "couple");
-  EXPECT_EQ(key_of([](json& s) { s["variables"][1]["couple"] = {{"hip.stiffness", {{"scale", 1}}}}; }),
+  EXPECT_EQ(key_of([](json& s) {
+              s["variables"][1]["couple"] = {{"hip.stiffness", {{"scale", 1}}}};
+            }),
             "variables[1].couple.hip.stiffness");  // already a variable
   EXPECT_EQ(key_of([](json& s) { s["variables"][0]["couple"]["hip.damping"]["scale"] = "big"; }),
             "variables[0].couple.hip.damping.scale");

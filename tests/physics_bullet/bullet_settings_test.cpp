@@ -63,10 +63,11 @@ SpinRun spin(double dt) {
 TEST(BulletSettings, LegSwingsPast100RadPerSecondWithoutHiddenDamping) {
   const double q0 = 0.5;
   const SpinRun coarse = spin(1e-5), fine = spin(5e-6);
-  std::printf("[ measured ] peak |hip_qd| %.2f rad/s vs q0 omega_n %.2f rad/s (%+.2f %%); max |E - E0| / E0: "
-              "dt 1e-5 %.2e, dt 5e-6 %.2e (ratio %.2f)\n",
-              coarse.qd_peak, q0 * coarse.wn, 100 * (coarse.qd_peak / (q0 * coarse.wn) - 1), coarse.max_dev / coarse.E0,
-              fine.max_dev / fine.E0, coarse.max_dev / fine.max_dev);
+  std::printf(
+      "[ measured ] peak |hip_qd| %.2f rad/s vs q0 omega_n %.2f rad/s (%+.2f %%); max |E - E0| / E0: "
+      "dt 1e-5 %.2e, dt 5e-6 %.2e (ratio %.2f)\n",
+      coarse.qd_peak, q0 * coarse.wn, 100 * (coarse.qd_peak / (q0 * coarse.wn) - 1), coarse.max_dev / coarse.E0,
+      fine.max_dev / fine.E0, coarse.max_dev / fine.max_dev);
   EXPECT_GT(coarse.qd_peak, 100.0);
   EXPECT_NEAR(coarse.qd_peak, q0 * coarse.wn, 0.02 * q0 * coarse.wn);
   EXPECT_LT(coarse.max_dev, 0.01 * coarse.E0);

@@ -21,9 +21,9 @@ using test::model_with;
 // stance keeps creeping at ~1e-5 m/s for seconds), 1.5 s of settling. Recorded with simulate(), whose
 // samples hold the forces of the state they record (RobotSim::sample() after step() pairs the new
 // state with the forces of the previous one).
-const std::initializer_list<std::string> kStance = {
-    "pneumatics.p_max=0", "hip.stiffness=5", "contact.friction.law=stick_slip", "simulation.duration=1.5",
-    "simulation.transient=0"};
+const std::initializer_list<std::string> kStance = {"pneumatics.p_max=0", "hip.stiffness=5",
+                                                    "contact.friction.law=stick_slip", "simulation.duration=1.5",
+                                                    "simulation.transient=0"};
 
 Sample settled(const RobotModel& model) {
   const Trajectory tr = simulate(model);
@@ -74,8 +74,8 @@ int check_static_contacts(const RobotModel& m, const Sample& s) {
       EXPECT_NEAR(x, depth, 1e-9) << "foot " << k;
     }
   }
-  std::printf("[ measured ] sum Fz / W = %.7f, sum k x^n / W = %.7f, W = %.5f N, %d feet\n", sum_fz / W, sum_law / W,
-              W, feet);
+  std::printf("[ measured ] sum Fz / W = %.7f, sum k x^n / W = %.7f, W = %.5f N, %d feet\n", sum_fz / W, sum_law / W, W,
+              feet);
   EXPECT_NEAR(sum_fz, W, 0.005 * W);
   EXPECT_NEAR(sum_law, W, 0.005 * W);
   return feet;
@@ -101,9 +101,9 @@ TEST(ContactAtRest, DefaultStanceCarriesWeightWithStaticLaw) {
 // The legs are not quite rigid: the rod sits on its retracted stop (2e4 N/m) under preload + axial foot
 // load, which changes x_i by ~1e-5 m of ~2.6e-3 m between front and rear (< 1 % on the forces).
 TEST(ContactAtRest, SixFootStanceWeightSplitMatchesRigidBodyOnPenaltySprings) {
-  const RobotModel m = model_with({"legs.geometry=angles", "legs.angles.front_deg=0", "legs.angles.middle_deg=0",
-                                   "legs.angles.rear_deg=0"},
-                                  test::scenario_with(kStance));
+  const RobotModel m = model_with(
+      {"legs.geometry=angles", "legs.angles.front_deg=0", "legs.angles.middle_deg=0", "legs.angles.rear_deg=0"},
+      test::scenario_with(kStance));
   const Sample s = settled(m);
   ASSERT_EQ(check_static_contacts(m, s), kLegs);
   const Contact& c = m.scenario.contact;

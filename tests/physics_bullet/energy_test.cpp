@@ -17,10 +17,16 @@ namespace {
 using test::model_with;
 
 const double kDrop = 0.01;  // [m]
-const std::initializer_list<std::string> kConservative = {
-    "pneumatics.p_max=0", "hip.damping=0", "piston.damping=0", "piston.stop_damping=0", "contact.b=0",
-    "contact.friction.law=regularized", "contact.friction.mu_s=0", "contact.friction.mu_d=0",
-    "tether.enabled=false", "simulation.drop_height=0.01"};
+const std::initializer_list<std::string> kConservative = {"pneumatics.p_max=0",
+                                                          "hip.damping=0",
+                                                          "piston.damping=0",
+                                                          "piston.stop_damping=0",
+                                                          "contact.b=0",
+                                                          "contact.friction.law=regularized",
+                                                          "contact.friction.mu_s=0",
+                                                          "contact.friction.mu_d=0",
+                                                          "tether.enabled=false",
+                                                          "simulation.drop_height=0.01"};
 
 struct EnergyRun {
   double max_dev = 0;    // max |E(t) - E(0)| [J]
@@ -53,10 +59,11 @@ EnergyRun energy_run(double dt, double duration) {
 // and first order: halving dt halves the deviation (ratio 2 +- 25 %).
 TEST(Energy, ConservedWithinFirstOrderShadowErrorWhenNothingDissipates) {
   const EnergyRun coarse = energy_run(1e-4, 0.5), fine = energy_run(5e-5, 0.5);
-  std::printf("[ measured ] m g h = %.5f J; max |E - E0|: dt 1e-4 %.4e J (%.3f %% of mgh), dt 5e-5 %.4e J "
-              "(%.3f %%); ratio %.3f; E(end) - E0: %.2e J, %.2e J\n",
-              coarse.mgh, coarse.max_dev, 100 * coarse.max_dev / coarse.mgh, fine.max_dev,
-              100 * fine.max_dev / fine.mgh, coarse.max_dev / fine.max_dev, coarse.final_dev, fine.final_dev);
+  std::printf(
+      "[ measured ] m g h = %.5f J; max |E - E0|: dt 1e-4 %.4e J (%.3f %% of mgh), dt 5e-5 %.4e J "
+      "(%.3f %%); ratio %.3f; E(end) - E0: %.2e J, %.2e J\n",
+      coarse.mgh, coarse.max_dev, 100 * coarse.max_dev / coarse.mgh, fine.max_dev, 100 * fine.max_dev / fine.mgh,
+      coarse.max_dev / fine.max_dev, coarse.final_dev, fine.final_dev);
   ASSERT_TRUE(coarse.touched);
   EXPECT_LT(coarse.max_dev, 0.02 * coarse.mgh);
   EXPECT_LT(fine.max_dev, 0.01 * fine.mgh);
@@ -92,8 +99,10 @@ TEST(Energy, FreeFallIsSemiImplicitEulerOfGravity) {
     ASSERT_NEAR(s.pos[0], start[0], 1e-12);
     ASSERT_NEAR(s.pos[1], start[1], 1e-12);
   }
-  std::printf("[ measured ] free fall (no preload) %ld steps: |z - discrete| <= %.2e m, |z - continuous| <= %.4f "
-              "x g t dt / 2\n", steps, worst_discrete, worst_ratio);
+  std::printf(
+      "[ measured ] free fall (no preload) %ld steps: |z - discrete| <= %.2e m, |z - continuous| <= %.4f "
+      "x g t dt / 2\n",
+      steps, worst_discrete, worst_ratio);
 }
 
 // The same fall with the Table 1 preload: the rods start at x = 0 and are pushed onto their

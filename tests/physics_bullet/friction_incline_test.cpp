@@ -25,8 +25,7 @@ using test::kDegToRad;
 RobotModel slope_model(double incline_deg, const std::string& law) {
   return test::model_with({"pneumatics.p_max=0", "hip.stiffness=5", "legs.splay_deg=70", "legs.geometry=angles",
                            "legs.angles.front_deg=0", "legs.angles.middle_deg=0", "legs.angles.rear_deg=0",
-                           "tether.enabled=false", "simulation.drop_height=0.0005",
-                           "contact.friction.law=" + law,
+                           "tether.enabled=false", "simulation.drop_height=0.0005", "contact.friction.law=" + law,
                            "environment.ground.incline_deg=" + std::to_string(incline_deg)});
 }
 
@@ -73,8 +72,10 @@ TEST(FrictionIncline, StickSlipHoldsOn40Degrees) {
   double vmax = 0;
   for (double v : tr.v) vmax = std::max(vmax, std::abs(v));
   const double moved = tr.s.back() - tr.s.front();
-  std::printf("[ measured ] stick-slip 40 deg, t in [0.5, 1] s: max |v| %.3e m/s, displacement %.3e m, "
-              "max |pitch - a| %.2f deg, >= %d feet\n", vmax, moved, tr.max_pitch_rel / kDegToRad, tr.min_contacts);
+  std::printf(
+      "[ measured ] stick-slip 40 deg, t in [0.5, 1] s: max |v| %.3e m/s, displacement %.3e m, "
+      "max |pitch - a| %.2f deg, >= %d feet\n",
+      vmax, moved, tr.max_pitch_rel / kDegToRad, tr.min_contacts);
   EXPECT_LT(vmax, 1e-3);
   EXPECT_LT(std::abs(moved), 1e-3);
   expect_upright(tr);
@@ -88,9 +89,10 @@ TEST(FrictionIncline, StickSlipSlidesOn56DegreesWithDynamicFriction) {
   const double a = 56 * kDegToRad, g = m.scenario.environment.gravity, mu_d = m.scenario.contact.friction.mu_d;
   const double expected = -g * (std::sin(a) - mu_d * std::cos(a));  // along +e (uphill): negative
   const double measured = test::fitted_slope(tr.t, tr.v);
-  std::printf("[ measured ] stick-slip 56 deg: acceleration along the slope %.4f m/s^2 vs %.4f (%+.2f %%), "
-              "v(0.5 s) = %.3f m/s, max |pitch - a| %.2f deg, >= %d feet\n", measured, expected,
-              100 * (measured / expected - 1), tr.v.back(), tr.max_pitch_rel / kDegToRad, tr.min_contacts);
+  std::printf(
+      "[ measured ] stick-slip 56 deg: acceleration along the slope %.4f m/s^2 vs %.4f (%+.2f %%), "
+      "v(0.5 s) = %.3f m/s, max |pitch - a| %.2f deg, >= %d feet\n",
+      measured, expected, 100 * (measured / expected - 1), tr.v.back(), tr.max_pitch_rel / kDegToRad, tr.min_contacts);
   EXPECT_NEAR(measured, expected, 0.05 * std::abs(expected));
   expect_upright(tr);
 }
@@ -125,8 +127,9 @@ TEST(FrictionIncline, RegularizedCreepsOn40DegreesBelowTransitionSpeed) {
 // horizontal. Here: 40 deg slope, robot held by stick-slip friction (pitch ~41.4 deg from the horizontal,
 // ~1.4 deg from the slope), flip_deg = 30.
 TEST(FrictionIncline, RestingOnASlopeSteeperThanFlipThresholdIsNotAFlip) {
-  const Scenario s = test::scenario_with({"simulation.flip_deg=30", "simulation.duration=0.5", "simulation.transient=0"},
-                                         slope_model(40, "stick_slip").scenario);
+  const Scenario s =
+      test::scenario_with({"simulation.flip_deg=30", "simulation.duration=0.5", "simulation.transient=0"},
+                          slope_model(40, "stick_slip").scenario);
   const Trajectory tr = simulate(compile_model(s));
   std::printf("[ measured ] 40 deg slope, flip_deg 30: status %s at t = %.4f s, pitch %.2f deg\n", tr.status.c_str(),
               tr.end_time, tr.samples.back().pitch / kDegToRad);

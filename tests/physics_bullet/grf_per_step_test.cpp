@@ -43,11 +43,10 @@ TEST(GrfPerStep, IndependentOfRecordRate) {
   ta.grf_per_step = tb.grf_per_step = false;
   const Metrics oa = compute_metrics(ta, metrics_options(shipped(1000.0)));
   const Metrics ob = compute_metrics(tb, metrics_options(shipped(250.0)));
-  std::printf("front peak_z: per step %.3f N, 1 kHz samples %.3f N, 250 Hz samples %.3f N\n",
-              a.metrics.grf[0].peak_z, oa.grf[0].peak_z, ob.grf[0].peak_z);
+  std::printf("front peak_z: per step %.3f N, 1 kHz samples %.3f N, 250 Hz samples %.3f N\n", a.metrics.grf[0].peak_z,
+              oa.grf[0].peak_z, ob.grf[0].peak_z);
   std::printf("front braking impulse: per step %.3f mN*s, 1 kHz samples %.3f, 250 Hz samples %.3f\n",
-              1e3 * a.metrics.grf[0].braking_impulse, 1e3 * oa.grf[0].braking_impulse,
-              1e3 * ob.grf[0].braking_impulse);
+              1e3 * a.metrics.grf[0].braking_impulse, 1e3 * oa.grf[0].braking_impulse, 1e3 * ob.grf[0].braking_impulse);
   EXPECT_GE(a.metrics.grf[0].peak_z, oa.grf[0].peak_z);
   EXPECT_NE(oa.grf[0].peak_z, ob.grf[0].peak_z);
 }

@@ -24,8 +24,8 @@ double mean_z(const Trajectory& tr, double t0, double t1) {
 TEST(GroundStep, BodyClimbsAndDescendsByTheStepHeight) {
   for (double h : {0.008, -0.008}) {
     const Trajectory flat = simulate(test::model_with({"simulation.duration=3"}));
-    const Trajectory step = simulate(test::model_with(
-        {"simulation.duration=3", "environment.ground.step_x=0.3", "environment.ground.step_height=" + std::to_string(h)}));
+    const Trajectory step = simulate(test::model_with({"simulation.duration=3", "environment.ground.step_x=0.3",
+                                                       "environment.ground.step_height=" + std::to_string(h)}));
     ASSERT_EQ(step.status, "ok");
     ASSERT_GT(step.samples.back().pos[0], 0.6) << "the robot did not get past the step";
     // Before the step both runs are the same run; after it, the step's height separates them.

@@ -53,11 +53,11 @@ void check_free_vibration(const Scenario& s, int leg, double tol) {
   EXPECT_NEAR(-run.q[i_min] / q0, o.ratio, tol * o.ratio) << "raw first minimum";
   // log_decrement is per full period = 2 ln(ratio^-1); successive half-period ratio = exp(-ld/2)
   const double ratio_sim = std::exp(-0.5 * r.log_decrement);
-  std::printf("[ measured ] K=%.4g leg %d: t_peak sim %.6f s vs %.6f s (%+.3f %%); first overshoot %.5f vs %.5f "
-              "(%+.3f %%); successive-peak ratio %.5f vs %.5f (%+.3f %%); %d peaks\n",
-              s.hip.stiffness, leg, r.t_max_overshoot, o.t_peak, 100 * (r.t_max_overshoot / o.t_peak - 1),
-              r.overshoot_ratio, o.ratio, 100 * (r.overshoot_ratio / o.ratio - 1), ratio_sim, o.ratio,
-              100 * (ratio_sim / o.ratio - 1), r.peaks);
+  std::printf(
+      "[ measured ] K=%.4g leg %d: t_peak sim %.6f s vs %.6f s (%+.3f %%); first overshoot %.5f vs %.5f "
+      "(%+.3f %%); successive-peak ratio %.5f vs %.5f (%+.3f %%); %d peaks\n",
+      s.hip.stiffness, leg, r.t_max_overshoot, o.t_peak, 100 * (r.t_max_overshoot / o.t_peak - 1), r.overshoot_ratio,
+      o.ratio, 100 * (r.overshoot_ratio / o.ratio - 1), ratio_sim, o.ratio, 100 * (ratio_sim / o.ratio - 1), r.peaks);
   EXPECT_NEAR(r.t_max_overshoot, o.t_peak, tol * o.t_peak);
   EXPECT_NEAR(r.overshoot_ratio, o.ratio, tol * o.ratio);
   EXPECT_NEAR(ratio_sim, o.ratio, tol * o.ratio);
@@ -66,8 +66,7 @@ void check_free_vibration(const Scenario& s, int leg, double tol) {
 // The Table 1 design as is (only gravity off): leg_step_response must shut the valves itself, or the
 // tripods' pistons extend under p_max and the leg's inertia grows by ~20 %.
 TEST(HipFreeVibration, DefaultScenarioK005) {
-  for (int leg = 0; leg < kLegs; ++leg)
-    check_free_vibration(scenario_with({"environment.gravity=0"}), leg, 0.01);
+  for (int leg = 0; leg < kLegs; ++leg) check_free_vibration(scenario_with({"environment.gravity=0"}), leg, 0.01);
 }
 
 TEST(HipFreeVibration, ValvesClosedK005) {

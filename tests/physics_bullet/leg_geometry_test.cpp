@@ -18,14 +18,14 @@ TEST(LegGeometry, IntersectionLinesOfActionMeetAtTheCommonPoint) {
     double x, z, splay, hips_z, front_dz = 0, rear_dz = 0;  // per-pair hip heights (hips.<pair>_z_offset)
   };
   double worst = 0;
-  for (const Case c : {Case{0.04, 0.10, 20, 0.0}, Case{-0.03, 0.05, 0, 0.0}, Case{0.12, 0.30, 45, 0.004},
-                       Case{0.0, 0.02, 70, -0.003},
-                       Case{0.088, 0.181, 14, 0.0, 0.006, 0.002}, Case{0.04, 0.10, 20, 0.01, -0.004, 0.0}}) {
-    const RobotModel m = test::model_with(
-        {"legs.geometry=intersection", "legs.intersection.x=" + std::to_string(c.x),
-         "legs.intersection.z=" + std::to_string(c.z), "legs.splay_deg=" + std::to_string(c.splay),
-         "hips.z=" + std::to_string(c.hips_z), "hips.front_z_offset=" + std::to_string(c.front_dz),
-         "hips.rear_z_offset=" + std::to_string(c.rear_dz)});
+  for (const Case c :
+       {Case{0.04, 0.10, 20, 0.0}, Case{-0.03, 0.05, 0, 0.0}, Case{0.12, 0.30, 45, 0.004}, Case{0.0, 0.02, 70, -0.003},
+        Case{0.088, 0.181, 14, 0.0, 0.006, 0.002}, Case{0.04, 0.10, 20, 0.01, -0.004, 0.0}}) {
+    const RobotModel m =
+        test::model_with({"legs.geometry=intersection", "legs.intersection.x=" + std::to_string(c.x),
+                          "legs.intersection.z=" + std::to_string(c.z), "legs.splay_deg=" + std::to_string(c.splay),
+                          "hips.z=" + std::to_string(c.hips_z), "hips.front_z_offset=" + std::to_string(c.front_dz),
+                          "hips.rear_z_offset=" + std::to_string(c.rear_dz)});
     const double Px = m.scenario.legs.intersection.x, Pz = m.scenario.legs.intersection.z;
     for (int i = 0; i < kLegs; ++i) {
       const LegModel& L = m.legs[i];

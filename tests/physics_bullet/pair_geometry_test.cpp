@@ -36,17 +36,17 @@ TEST(PairGeometry, ShippedDesignRunsAsBeforeTheOffsetsExisted) {
 TEST(PairGeometry, OffsetsOnEveryPairEqualTheCommonValueBitForBit) {
   const std::initializer_list<std::string> run = {"simulation.duration=0.5", "simulation.transient=0"};
   const RobotModel common = model_with({"legs.splay_deg=20", "hips.z=0.00390625"}, test::scenario_with(run));
-  const RobotModel pairs = model_with(
-      {"legs.splay_deg=16", "legs.front.splay_offset_deg=4", "legs.middle.splay_offset_deg=4",
-       "legs.rear.splay_offset_deg=4", "hips.front_z_offset=0.00390625", "hips.middle_z_offset=0.00390625",
-       "hips.rear_z_offset=0.00390625"},
-      test::scenario_with(run));
+  const RobotModel pairs =
+      model_with({"legs.splay_deg=16", "legs.front.splay_offset_deg=4", "legs.middle.splay_offset_deg=4",
+                  "legs.rear.splay_offset_deg=4", "hips.front_z_offset=0.00390625", "hips.middle_z_offset=0.00390625",
+                  "hips.rear_z_offset=0.00390625"},
+                 test::scenario_with(run));
   const Trajectory a = simulate(common), b = simulate(pairs);
   ASSERT_EQ(a.samples.size(), b.samples.size());
   EXPECT_TRUE(test::bit_identical(a.samples, b.samples));
   // The comparison can fail: one pair's offset alone changes the run.
-  const Trajectory c = simulate(
-      model_with({"legs.splay_deg=20", "hips.z=0.00390625", "legs.front.length_offset=0.001"}, test::scenario_with(run)));
+  const Trajectory c = simulate(model_with({"legs.splay_deg=20", "hips.z=0.00390625", "legs.front.length_offset=0.001"},
+                                           test::scenario_with(run)));
   EXPECT_FALSE(test::bit_identical(a.samples, c.samples));
 }
 
@@ -78,11 +78,11 @@ TEST(PairGeometry, OffsetsMoveTheirPairsFeetAndHips) {
 // contact's depth (Bullet's sphere/plane test) matches the foot centre computed from the model at
 // the pair's length (a sphere at the common length would be millimetres off).
 TEST(PairGeometry, BulletFeetSitAtThePairLength) {
-  const RobotModel m = model_with({"pneumatics.p_max=0", "hip.stiffness=5", "contact.friction.law=stick_slip",
-                                   "simulation.duration=1.0", "simulation.transient=0", "legs.geometry=angles",
-                                   "legs.angles.front_deg=0", "legs.angles.middle_deg=0", "legs.angles.rear_deg=0",
-                                   "legs.front.length_offset=0.004", "hips.rear_z_offset=0.003",
-                                   "legs.middle.splay_offset_deg=-8"});
+  const RobotModel m =
+      model_with({"pneumatics.p_max=0", "hip.stiffness=5", "contact.friction.law=stick_slip", "simulation.duration=1.0",
+                  "simulation.transient=0", "legs.geometry=angles", "legs.angles.front_deg=0",
+                  "legs.angles.middle_deg=0", "legs.angles.rear_deg=0", "legs.front.length_offset=0.004",
+                  "hips.rear_z_offset=0.003", "legs.middle.splay_offset_deg=-8"});
   const Trajectory tr = simulate(m);
   ASSERT_EQ(tr.status, "ok");
   const Sample& s = tr.samples.back();

@@ -86,9 +86,9 @@ double settled_extension(const RobotModel& model, int leg, double duration) {
 }
 
 TEST(PistonStatics, RestsWhereSpringPressureAndStopsBalance) {
-  const Scenario base = test::scenario_with({"environment.gravity=0", "gait.stride_period=10", "gait.duty=0.5",
-                                             "simulation.transient=0", "simulation.duration=20",
-                                             "piston.damping=0.3", "pneumatics.tau=0.01"});
+  const Scenario base =
+      test::scenario_with({"environment.gravity=0", "gait.stride_period=10", "gait.duty=0.5", "simulation.transient=0",
+                           "simulation.duration=20", "piston.damping=0.3", "pneumatics.tau=0.01"});
   const Piston& pp = base.piston;
   const double A = piston_area(pp), k = pp.spring_k, F0 = pp.preload, ks = pp.stop_stiffness;
   ASSERT_NEAR(A, 3.14159265358979 * 0.25 * pp.bore * pp.bore, 1e-18);
