@@ -64,7 +64,16 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
     std::cerr << "sprawl optimize: no feasible point, so no convergence figure (the points are in " << dat << ")\n";
     return;
   }
+  // SCREEN+<local>: a dashed line where the screen (rows of start -1) ends.
+  int screen_rows = 0;
+  for (const auto& row : result.history.value("rows", nlohmann::ordered_json::array()))
+    screen_rows += row.value("start", 0) == -1;
   std::ostringstream g;
+  if (screen_rows > 0)
+    g << "set arrow from " << screen_rows - 0.5 << ", graph 0 to " << screen_rows - 0.5
+      << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
+      << "set label " << plot::gnuplot_string("screen | local searches") << " at " << screen_rows - 0.5
+      << ", graph 0.97 center front\n";
   g << plot::gnuplot_terminal("convergence.png", 900, 560)
     << "set title " << plot::gnuplot_string(spec.name + ": " + spec.algorithm + ", " + (spec.maximize ? "maximize " : "minimize ") + spec.objective)
     << "\nset xlabel 'evaluation'\nset ylabel " << plot::gnuplot_string(spec.objective) << "\nset grid\n"

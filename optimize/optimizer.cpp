@@ -219,18 +219,56 @@ std::vector<std::vector<double>> latin_hypercube_starts(const Spec& spec) {
   return x;
 }
 
+// The screen of SCREEN+<local>: of kScreenDraws seeded Latin hypercubes of `screen` points, the
+// one whose closest pair (in coordinates normalized to [0, 1]) is farthest apart (maximin), so
+// that no region is sampled twice while another is left out. Mapped into the bounds like the
+// MULTISTART starts.
+constexpr int kScreenDraws = 20;
+
+std::vector<std::vector<double>> screen_points(const Spec& spec) {
+  const int k = static_cast<int>(spec.variables.size());
+  doe::SplitMix64 seeds(doe::splitmix64_mix(spec.seed ^ 0x73637265656E2B6CULL));  // "screen+l"
+  doe::CodedMatrix best;
+  double best_d = -1;
+  for (int draw = 0; draw < kScreenDraws; ++draw) {
+    doe::CodedMatrix x = doe::latin_hypercube(spec.screen, k, seeds.next(), /*centered=*/false);
+    double d = std::numeric_limits<double>::infinity();
+    for (std::size_t a = 0; a < x.size(); ++a)
+      for (std::size_t b = a + 1; b < x.size(); ++b) {
+        double d2 = 0;
+        for (int j = 0; j < k; ++j) d2 += (x[a][j] - x[b][j]) * (x[a][j] - x[b][j]);
+        d = std::min(d, d2);
+      }
+    if (d > best_d) {  // the first draw on ties
+      best_d = d;
+      best = std::move(x);
+    }
+  }
+  for (auto& row : best)
+    for (int j = 0; j < k; ++j) {
+      const Variable& v = spec.variables[j];
+      row[j] = std::min(v.hi, std::max(v.lo, v.lo + row[j] * (v.hi - v.lo)));
+    }
+  return best;
+}
+
 // ---- progress ----
 
 class Progress {
  public:
   Progress(const Spec& spec, bool enabled) : spec_(spec), enabled_(enabled) {}
 
-  void point(bool feasible, double objective) {
+  void point(bool feasible, double objective, const std::vector<double>& values) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++points_;
     if (feasible) {
       ++feasible_;
-      if (!found_ || (spec_.maximize ? objective > best_ : objective < best_)) best_ = objective;
+      if (!found_ || (spec_.maximize ? objective > best_ : objective < best_)) {
+        best_ = objective;
+        at_.clear();
+        for (std::size_t j = 0; j < values.size(); ++j) at_ += (j ? ", " : "") + number_text(values[j]);
+        at_ = "(" + at_ + ")";
+      }
       found_ = true;
     }
     const auto now = Clock::now();
@@ -248,7 +286,7 @@ class Progress {
  private:
   void print() {
     std::fprintf(stderr, "\r%s\033[K",
-                 progress_line(points_, spec_.max_evaluations, feasible_, spec_.objective, found_, best_).c_str());
+                 progress_line(points_, spec_.max_evaluations, feasible_, spec_.objective, found_, best_, at_).c_str());
     std::fflush(stderr);
   }
   const Spec& spec_;
@@ -257,6 +295,7 @@ class Progress {
   int points_ = 0, feasible_ = 0;
   bool found_ = false;
   double best_ = 0;
+  std::string at_;  // the best point, "(v1, v2, ...)" in variable order
   Clock::time_point last_{};
 };
 
@@ -274,6 +313,39 @@ struct Engine {
   Clock::time_point deadline;
   std::atomic<int> simulated{0}, replayed{0};
   std::atomic<bool> abort{false};  // an internal failure in one search stops them all
+
+  // The point run for NLopt's x: integer variables rounded, clamped to the bounds, -0 made +0.
+  std::vector<double> values_of(const double* x) const {
+    const std::size_t n = spec.variables.size();
+    std::vector<double> values(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const Variable& v = spec.variables[j];
+      double value = std::isfinite(x[j]) ? x[j] : 0.5 * (v.lo + v.hi);
+      double lo = v.lo, hi = v.hi;
+      if (v.integer) {
+        value = std::round(value);
+        lo = std::ceil(lo);
+        hi = std::floor(hi);
+      }
+      value = std::min(hi, std::max(lo, value));
+      values[j] = value == 0 ? 0.0 : value;  // -0 -> +0
+    }
+    return values;
+  }
+
+  // Simulates (or replays) the point of x into the cache without a history row, so that the
+  // screen's points can run in parallel; the screen's own requests then find them there. Skips
+  // the point after the deadline or an internal failure (the request that follows stops).
+  void prefetch(const std::vector<double>& x) {
+    if (abort || (has_deadline && Clock::now() >= deadline)) return;
+    const std::vector<double> values = values_of(x.data());
+    const std::string key = point_key(values);
+    const std::uint64_t seed = doe::run_seed(spec.seed, doe::fnv1a64(key));
+    Cache::Source source = Cache::Source::memory;
+    const EntryPtr e = cache.get(key, [&] { return simulate(values, key, seed); }, source);
+    if (source == Cache::Source::replayed) ++replayed;
+    if (source != Cache::Source::memory) progress.point(e->outcome.feasible, e->outcome.objective, values);
+  }
 
   doe::RunRequest request(const std::vector<double>& values, std::uint64_t seed) const {
     doe::RunRequest r;
@@ -355,6 +427,7 @@ struct Search {
   int index;
   std::vector<double> x0;
   int budget;
+  std::vector<double> initial_step;  // empty: NLopt's default
   nlopt_opt opt = nullptr;
   std::vector<Row> rows;
   std::set<std::string> seen;
@@ -393,7 +466,7 @@ struct Search {
 
   void halt(Stop why) {
     if (stop == Stop::none) stop = why;
-    nlopt_force_stop(opt);
+    if (opt) nlopt_force_stop(opt);  // the screen has no NLopt object
   }
 
   // The row of the evaluation at x, or nullptr when the search must stop.
@@ -402,20 +475,7 @@ struct Search {
       halt(Stop::error);
       return nullptr;
     }
-    const std::size_t n = spec().variables.size();
-    std::vector<double> values(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      const Variable& v = spec().variables[j];
-      double value = std::isfinite(x[j]) ? x[j] : 0.5 * (v.lo + v.hi);
-      double lo = v.lo, hi = v.hi;
-      if (v.integer) {
-        value = std::round(value);
-        lo = std::ceil(lo);
-        hi = std::floor(hi);
-      }
-      value = std::min(hi, std::max(lo, value));
-      values[j] = value == 0 ? 0.0 : value;  // -0 -> +0
-    }
+    const std::vector<double> values = engine.values_of(x);
     const std::string key = point_key(values);
     // The other half of the same evaluation: objective and constraints share one row.
     if (!rows.empty() && rows.back().key == key &&
@@ -446,7 +506,7 @@ struct Search {
     row.entry = engine.cache.get(key, [&] { return engine.simulate(values, key, row.seed); }, source);
     if (source == Cache::Source::replayed) ++engine.replayed;
     const Outcome& o = row.entry->outcome;
-    if (source != Cache::Source::memory) engine.progress.point(o.feasible, o.objective);
+    if (source != Cache::Source::memory) engine.progress.point(o.feasible, o.objective, values);
     row.value = value_of(o);
     (call == Call::objective ? row.objective_call : row.constraint_call) = true;
     rows.push_back(std::move(row));
@@ -515,7 +575,7 @@ struct OptDeleter {
 
 nlopt_algorithm algorithm_enum(const std::string& name) {
   static const std::map<std::string, nlopt_algorithm> table = {
-      {"GN_DIRECT_L", NLOPT_GN_DIRECT_L},     {"GN_CRS2_LM", NLOPT_GN_CRS2_LM}, {"GN_ISRES", NLOPT_GN_ISRES},
+      {"GN_DIRECT_L", NLOPT_GN_DIRECT_L},     {"GN_CRS2_LM", NLOPT_GN_CRS2_LM}, {"GN_ISRES", NLOPT_GN_ISRES}, {"GN_AGS", NLOPT_GN_AGS},
       {"LN_BOBYQA", NLOPT_LN_BOBYQA},         {"LN_COBYLA", NLOPT_LN_COBYLA},   {"LN_NELDERMEAD", NLOPT_LN_NELDERMEAD},
       {"LN_SBPLX", NLOPT_LN_SBPLX}};
   return table.at(name);
@@ -546,6 +606,7 @@ void run_search(Search& s) {
     nlopt_set_xtol_rel(s.opt, spec.xtol_rel);
     nlopt_set_maxeval(s.opt, s.nlopt_calls_cap);
     nlopt_set_min_objective(s.opt, objective_callback, &s);
+    if (!s.initial_step.empty()) nlopt_set_initial_step(s.opt, s.initial_step.data());
     if (s.engine.has_deadline) {
       // NLopt's own clock too, checked inside the algorithm between evaluations (the deadline
       // check in request() only runs when NLopt calls back).
@@ -660,6 +721,16 @@ std::string summarize_reasons(const std::vector<std::unique_ptr<Search>>& search
 
 }  // namespace
 
+double normalized_distance(const Spec& spec, const std::vector<double>& a, const std::vector<double>& b) {
+  double d2 = 0;
+  for (std::size_t j = 0; j < spec.variables.size(); ++j) {
+    const Variable& v = spec.variables[j];
+    const double u = (a[j] - b[j]) / (v.hi - v.lo);
+    d2 += u * u;
+  }
+  return std::sqrt(d2);
+}
+
 std::string point_key(const std::vector<double>& values) {
   std::string key;
   char text[40];
@@ -671,13 +742,15 @@ std::string point_key(const std::vector<double>& values) {
   return key;
 }
 
-std::string progress_line(int points, int budget, int feasible, const std::string& objective, bool found, double best) {
+std::string progress_line(int points, int budget, int feasible, const std::string& objective, bool found, double best,
+                          const std::string& at) {
   std::string s = "optimize: " + std::to_string(points) + "/" + std::to_string(budget) + " points, " +
                   std::to_string(feasible) + " feasible";
   if (found) {
     char text[40];
     std::snprintf(text, sizeof text, "%.6g", best);
     s += ", best " + objective + " = " + text;
+    if (!at.empty()) s += " at " + at;
   }
   return s;
 }
@@ -704,7 +777,91 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
 
   // The searches and their budgets.
   std::vector<std::unique_ptr<Search>> searches;
-  if (spec.multistart) {
+  std::unique_ptr<Search> screen;  // SCREEN+<local>: its rows come first (start -1)
+  std::vector<int> refined_rows;   // the screen rows the local searches start from
+  if (spec.screened) {
+    const auto points = screen_points(spec);
+    screen = std::make_unique<Search>(engine, -1, std::vector<double>(), spec.screen);
+    std::vector<std::exception_ptr> errors(points.size());
+    doe::parallel_for(points.size(), options.jobs, [&](std::size_t k) {
+      try {
+        engine.prefetch(points[k]);
+      } catch (...) {
+        errors[k] = std::current_exception();
+        engine.abort = true;
+      }
+    });
+    for (const auto& e : errors)
+      if (e) {
+        progress.finish();
+        std::rethrow_exception(e);
+      }
+    for (const auto& x : points) {
+      const Row* r = nullptr;
+      try {
+        r = screen->request(x.data(), Call::objective);
+      } catch (...) {
+        screen->fail(std::current_exception());
+      }
+      if (!r) break;
+    }
+    if (screen->error) {
+      progress.finish();
+      std::rethrow_exception(screen->error);
+    }
+    if (screen->stop == Stop::time) {
+      screen->code = "NLOPT_MAXTIME_REACHED";
+      screen->reason = "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached in the screen";
+    }
+    // The points that ran (with an objective), in two rankings (the earlier row on ties):
+    // by_feasible: feasible points by score, then the others by total violation (least first);
+    // by_objective: all by score, feasible or not.
+    std::vector<int> ran;
+    for (std::size_t i = 0; i < screen->rows.size(); ++i)
+      if (!screen->rows[i].cached && screen->rows[i].entry->outcome.has_objective) ran.push_back(static_cast<int>(i));
+    const auto outcome = [&](int i) -> const Outcome& { return screen->rows[static_cast<std::size_t>(i)].entry->outcome; };
+    std::vector<int> by_feasible = ran, by_objective = ran;
+    std::stable_sort(by_feasible.begin(), by_feasible.end(), [&](int a, int b) {
+      const Outcome &oa = outcome(a), &ob = outcome(b);
+      if (oa.feasible != ob.feasible) return oa.feasible;
+      if (oa.feasible) return screen->score(oa) > screen->score(ob);
+      return oa.total_violation < ob.total_violation;
+    });
+    std::stable_sort(by_objective.begin(), by_objective.end(),
+                     [&](int a, int b) { return screen->score(outcome(a)) > screen->score(outcome(b)); });
+    // refine_from: "feasible" takes by_feasible's first, "objective" by_objective's, "mixed"
+    // alternates (by_feasible first), skipping points already taken.
+    std::vector<int> order;
+    std::size_t fi = 0, oi = 0;
+    const std::size_t want = screen->stop == Stop::time ? 0 : std::min(ran.size(), static_cast<std::size_t>(spec.refine));
+    while (order.size() < want) {
+      const bool from_objective =
+          spec.refine_from == "objective" || (spec.refine_from == "mixed" && order.size() % 2 == 1);
+      std::vector<int>& list = from_objective ? by_objective : by_feasible;
+      std::size_t& next = from_objective ? oi : fi;
+      while (next < list.size() && std::find(order.begin(), order.end(), list[next]) != order.end()) ++next;
+      if (next < list.size()) order.push_back(list[next++]);
+      else if (spec.refine_from != "mixed") break;
+    }
+    if (order.empty() && screen->code.empty()) {
+      screen->code = "NLOPT_FAILURE";
+      screen->reason = "failure: no screen point ran (every one failed), so there is nothing to refine";
+    }
+    // Each local search's budget counts its start, a screen point already simulated: one more
+    // than its share of what the screen left, so the total stays within max_evaluations.
+    const int left = spec.max_evaluations - static_cast<int>(screen->seen.size());
+    const int n = static_cast<int>(order.size());
+    std::vector<double> step;
+    if (spec.refine_step > 0)
+      for (const auto& v : spec.variables) step.push_back(spec.refine_step * (v.hi - v.lo));
+    for (int k = 0; k < n; ++k) {
+      const int budget = 1 + left / n + (k < left % n ? 1 : 0);
+      const Row& from = screen->rows[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+      searches.push_back(std::make_unique<Search>(engine, k, from.values, budget));
+      searches.back()->initial_step = step;
+      refined_rows.push_back(order[static_cast<std::size_t>(k)]);
+    }
+  } else if (spec.multistart) {
     const auto starts = latin_hypercube_starts(spec);
     for (int k = 0; k < spec.starts; ++k) {
       const int budget = spec.max_evaluations / spec.starts + (k < spec.max_evaluations % spec.starts ? 1 : 0);
@@ -724,6 +881,8 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   // The result.
   Result result;
   std::vector<const Row*> rows;
+  if (screen)
+    for (const auto& r : screen->rows) rows.push_back(&r);
   for (const auto& s : searches)
     for (const auto& r : s->rows) rows.push_back(&r);
   const Row* best = nullptr;
@@ -755,8 +914,39 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     for (const auto& c : spec.couple) result.best_set[c.path] = c.scale * best->values[static_cast<std::size_t>(c.variable)];
     result.best_responses = best->entry->record.at("responses");
   }
-  result.nlopt_code = searches[static_cast<std::size_t>(best_start)]->code;
-  result.stop_reason = summarize_reasons(searches);
+  if (searches.empty()) {  // a screen that refined nothing
+    result.nlopt_code = screen->code;
+    result.stop_reason = screen->reason;
+  } else {
+    // A best point of the screen itself: the local search from it (the first) found nothing
+    // better, so it is that search's optimum.
+    result.nlopt_code = searches[static_cast<std::size_t>(std::max(0, best_start))]->code;
+    result.stop_reason = summarize_reasons(searches);
+  }
+  if (screen) {
+    result.screen_points = static_cast<int>(screen->seen.size());
+    for (const auto& r : screen->rows) result.screen_feasible += !r.cached && r.entry->outcome.feasible;
+    result.refined_rows = refined_rows;
+  }
+  // The nearest infeasible row to the best, in coordinates normalized by each variable's range.
+  if (best) {
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = *rows[i];
+      if (r.entry->outcome.feasible) continue;
+      const double d = normalized_distance(spec, r.values, best->values);
+      if (result.nearest_infeasible_index < 0 || d < result.nearest_infeasible_distance) {
+        result.nearest_infeasible_index = static_cast<int>(i);
+        result.nearest_infeasible_distance = d;
+      }
+    }
+    if (result.nearest_infeasible_index >= 0) {
+      const Row& r = *rows[static_cast<std::size_t>(result.nearest_infeasible_index)];
+      result.nearest_infeasible_point = ordered_json::object();
+      for (std::size_t j = 0; j < spec.variables.size(); ++j)
+        result.nearest_infeasible_point[spec.variables[j].path] = variable_value(spec.variables[j], r.values[j]);
+      result.nearest_infeasible_status = r.entry->outcome.status;
+    }
+  }
   result.evaluations = static_cast<int>(rows.size());
   result.simulated = engine.simulated;
   result.replayed = engine.replayed;
@@ -798,7 +988,13 @@ ordered_json to_json(const Result& r) {
                       {"evaluations", s.evaluations},
                       {"points", s.points},
                       {"budget", s.budget}});
-  return {{"found", r.found},
+  ordered_json nearest;  // null without a best point or an infeasible one
+  if (r.found && r.nearest_infeasible_index >= 0)
+    nearest = {{"distance", r.nearest_infeasible_distance},
+               {"point", r.nearest_infeasible_point},
+               {"index", r.nearest_infeasible_index},
+               {"status", r.nearest_infeasible_status}};
+  ordered_json out = {{"found", r.found},
           {"best_point", r.best_point},
           {"best_set", r.best_set},
           {"best_responses", r.best_responses},
@@ -810,7 +1006,11 @@ ordered_json to_json(const Result& r) {
           {"points", r.points},
           {"simulated", r.simulated},
           {"replayed", r.replayed},
+          {"nearest_infeasible", nearest},
           {"starts", starts}};
+  if (r.screen_points > 0)
+    out["screen"] = {{"points", r.screen_points}, {"feasible", r.screen_feasible}, {"refined_rows", r.refined_rows}};
+  return out;
 }
 
 }  // namespace sprawl::opt

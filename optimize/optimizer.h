@@ -3,7 +3,8 @@
 // optimize(spec, evaluate, options):
 //   1. opens DIR/evaluations.jsonl (optimize/journal.h): refuses another spec's journal, drops a
 //      torn last line, and loads the points already simulated into the cache;
-//   2. runs one NLopt search (or, for MULTISTART, `starts` searches on `jobs` threads);
+//   2. runs one NLopt search (or, for MULTISTART, `starts` searches on `jobs` threads; for
+//      SCREEN+<local>, the screen's points on `jobs` threads, then `refine` searches on them);
 //   3. writes DIR/history.json, DIR/history.csv and, when a feasible point was found,
 //      DIR/best.json (a stale best.json of an earlier run is removed when none was found).
 //
@@ -80,17 +81,48 @@
 // Start points: a Latin hypercube of `starts` points in the bounds (one per stratum of each
 // variable, strata permuted and positions drawn by doe::SplitMix64 from the spec seed).
 //
+// ---- SCREEN+<local> ----
+// 1. The screen: `screen` points, the maximin one of 20 Latin hypercubes drawn from the spec seed
+//    (doe::latin_hypercube; the largest smallest distance between two points, in coordinates
+//    normalized by the ranges; the first draw on ties). They are simulated on `jobs` threads
+//    (each point's value depends only on the point, as above), then entered in the history in
+//    design order as rows of start -1, step = position in the screen, by one pseudo-search whose
+//    budget is `screen`. With max_time_s, points not begun by the deadline are not run and the
+//    optimization ends after the screen (NLOPT_MAXTIME_REACHED).
+// 2. The starts: the screen rows that ran (status ok, so with an objective), ranked two ways
+//    (the earlier row on ties): by_feasible = feasible rows by score, then the others by total
+//    violation; by_objective = all by score. refine_from "feasible" takes the first `refine` of
+//    by_feasible, "objective" of by_objective, "mixed" alternates (by_feasible first, skipping a
+//    row already taken). No row ran: no local search, NLOPT_FAILURE.
+// 3. `refine` local searches (fewer if fewer rows ran), start k from the k-th chosen row, run
+//    exactly like MULTISTART's starts (index k, nlopt_srand(run_seed(seed, k)), `jobs` threads),
+//    with initial step refine_step x (hi - lo) per variable (nlopt_set_initial_step; 0: NLopt's).
+//    Budget: the screen's distinct points S are spent; L = max_evaluations - S are split like
+//    MULTISTART's (floor(L / n), the first L % n one more), and each search gets one more than
+//    its share, for its start point (a screen point: served from the cache, counted in its own
+//    sequence). So the points simulated are at most max_evaluations.
+// Everything the local searches see is fixed by the screen's values, which are fixed by the
+// points, so the result is independent of jobs and a killed run resumes to the same history
+// (the screen replays from the journal first). Raising max_evaluations keeps the screen and the
+// starts and lets each search go on (the hash leaves max_evaluations out). result.json's
+// "screen": {"points", "feasible", "refined_rows"} says what the screen found and which rows the
+// searches started from.
+//
 // ---- Result ----
 // stop_reason starts with a keyword, then ": " and an explanation: max_evaluations, max_time_s,
 // ftol_rel, xtol_rel, success (the algorithm's own test, e.g. BOBYQA's trust region), stopval,
 // roundoff_limited, nlopt_call_limit, forced_stop, failure.
 // The best row is the feasible row of highest score, the first one on ties; rows are in the
-// order (start, step within the start). `cached` in a row means the point was already asked for
+// order (start, step within the start), the screen's (start -1) first.
+// nearest_infeasible: the infeasible row (failed, or ran but broke a constraint) closest to the
+// best point, by normalized_distance (each coordinate divided by its variable's range), the
+// first on ties: how far the optimum is from the nearest unstable point seen. Small (say < 0.02)
+// means the optimum sits on the boundary of the feasible set, at the resolution of the search. `cached` in a row means the point was already asked for
 // earlier in the same search (a repeat that cost nothing); whether another start or an earlier
 // process simulated it is not part of the history, so the history is the same for every jobs
 // and for a resumed run.
 //
-// Progress (points simulated, best so far) goes to stderr when it is a terminal and `quiet` is
+// Progress (points simulated, best objective so far and its point) goes to stderr when it is a terminal and `quiet` is
 // false; notes (resuming, a dropped torn line) go to stderr unless `quiet`.
 #pragma once
 
@@ -136,6 +168,17 @@ struct Result {
   int simulated = 0;        // evaluator calls made by this process
   int replayed = 0;         // points served from the journal of an earlier process
   std::vector<StartSummary> starts;  // one per search (one for a non-MULTISTART algorithm)
+  // SCREEN+<local>: points of the screen (rows with start -1), how many feasible, and the rows
+  // each local search started from (in start order).
+  int screen_points = 0, screen_feasible = 0;
+  std::vector<int> refined_rows;
+  // The infeasible row nearest to the best point (-1: none, or no best point): the Euclidean
+  // distance in coordinates scaled by each variable's range ((x - lo) / (hi - lo)), its point
+  // and status ("ok" when it ran but broke a constraint).
+  int nearest_infeasible_index = -1;
+  double nearest_infeasible_distance = 0;
+  nlohmann::ordered_json nearest_infeasible_point;
+  std::string nearest_infeasible_status;
   nlohmann::ordered_json history;    // DIR/history.json's content
 };
 
@@ -147,10 +190,16 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
 // The result as JSON (for `sprawl optimize --out`): every field but `history`.
 nlohmann::ordered_json to_json(const Result& result);
 
+// Euclidean distance between two points of the spec's variables, each coordinate scaled by its
+// range: sqrt(sum_j ((a_j - b_j) / (hi_j - lo_j))^2); 0 to sqrt(number of variables).
+double normalized_distance(const Spec& spec, const std::vector<double>& a, const std::vector<double>& b);
+
 // The canonical key of a point of values as run ("%a" of each, joined by ",").
 std::string point_key(const std::vector<double>& values);
 
-// "optimize: 37/150 points, 30 feasible, best speed = 0.4123"
-std::string progress_line(int points, int budget, int feasible, const std::string& objective, bool found, double best);
+// "optimize: 37/150 points, 30 feasible, best speed = 0.4123 at (0.09, 0.06, 0.24)" (`at`: the best
+// point in variable order, "" leaves it out)
+std::string progress_line(int points, int budget, int feasible, const std::string& objective, bool found, double best,
+                          const std::string& at = "");
 
 }  // namespace sprawl::opt

@@ -208,8 +208,27 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
   std::string all;
   for (const auto& a : kAlgorithms) all += (all.empty() ? "" : ", ") + a;
   if (spec.contains("algorithm")) s.algorithm = in.string(spec["algorithm"], "algorithm");
-  const std::string prefix = "MULTISTART:";
-  if (s.algorithm.compare(0, prefix.size(), prefix) == 0) {
+  const std::string prefix = "MULTISTART:", screen_prefix = "SCREEN+";
+  if (s.algorithm.compare(0, screen_prefix.size(), screen_prefix) == 0) {
+    s.screened = true;
+    s.nlopt_algorithm = s.algorithm.substr(screen_prefix.size());
+    if (s.nlopt_algorithm.compare(0, 3, "LN_") != 0 || !listed(kAlgorithms, s.nlopt_algorithm))
+      in.expected("algorithm", spec["algorithm"],
+                  "SCREEN+<local algorithm>, one of LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, LN_SBPLX");
+    if (spec.contains("starts")) in.fail("starts", "applies only to a \"MULTISTART:<local algorithm>\" algorithm");
+    if (spec.contains("screen")) s.screen = static_cast<int>(in.integer(spec["screen"], "screen", 1, 100'000'000));
+    if (spec.contains("refine")) s.refine = static_cast<int>(in.integer(spec["refine"], "refine", 1, 10000));
+    if (spec.contains("refine_from")) {
+      s.refine_from = in.string(spec["refine_from"], "refine_from");
+      if (s.refine_from != "feasible" && s.refine_from != "objective" && s.refine_from != "mixed")
+        in.expected("refine_from", spec["refine_from"], "\"feasible\", \"objective\" or \"mixed\"");
+    }
+    if (spec.contains("refine_step")) {
+      s.refine_step = in.number(spec["refine_step"], "refine_step");
+      if (!(s.refine_step >= 0 && s.refine_step <= 1))
+        in.expected("refine_step", spec["refine_step"], "a fraction of each variable's range in [0, 1] (0 = NLopt's own)");
+    }
+  } else if (s.algorithm.compare(0, prefix.size(), prefix) == 0) {
     s.multistart = true;
     s.nlopt_algorithm = s.algorithm.substr(prefix.size());
     if (s.nlopt_algorithm.compare(0, 3, "LN_") != 0 || !listed(kAlgorithms, s.nlopt_algorithm))
@@ -224,12 +243,16 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
     s.nlopt_algorithm = s.algorithm;
     if (spec.contains("starts")) in.fail("starts", "applies only to a \"MULTISTART:<local algorithm>\" algorithm");
   }
+  if (!s.screened)
+    for (const char* k : {"screen", "refine", "refine_step", "refine_from"})
+      if (spec.contains(k)) in.fail(k, "applies only to a \"SCREEN+<local algorithm>\" algorithm");
   if (s.nlopt_algorithm == "LN_BOBYQA" && s.variables.size() < 2)
     in.fail("algorithm", "LN_BOBYQA needs at least 2 variables (NLopt refuses 1); use LN_SBPLX or LN_COBYLA");
-  if (s.multistart)
+  if (s.multistart || s.screened)
     for (std::size_t j = 0; j < s.variables.size(); ++j)
       if (s.variables[j].has_start)
-        in.fail(child(item("variables", j), "start"), "MULTISTART draws its own start points (Latin hypercube)");
+        in.fail(child(item("variables", j), "start"), std::string(s.multistart ? "MULTISTART" : "SCREEN") +
+                                                          " draws its own start points (Latin hypercube)");
 }
 
 void read_budget(const Reader& in, const json& spec, Spec& s) {
@@ -238,6 +261,9 @@ void read_budget(const Reader& in, const json& spec, Spec& s) {
   if (s.multistart && s.max_evaluations < s.starts)
     in.fail("max_evaluations", "got " + std::to_string(s.max_evaluations) + ", expected at least one per start (" +
                                    std::to_string(s.starts) + ")");
+  if (s.screened && s.max_evaluations < s.screen)
+    in.fail("max_evaluations", "got " + std::to_string(s.max_evaluations) + ", expected at least the screen's " +
+                                   std::to_string(s.screen) + " points (the budget includes the screen)");
   const auto non_negative = [&](const char* k, double& out) {
     if (!spec.contains(k)) return;
     out = in.number(spec[k], k);
@@ -264,7 +290,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
                       "\"variables\": [{\"path\": OF, ..., \"couple\": {PATH: {\"scale\": S}}}] "
                       "(the top-level \"couple\" with \"of\" was removed; journals of such specs still resume)");
   in.only_keys(spec, "", {"name", "description", "base", "variables", "objective", "constraints", "algorithm",
-                          "starts", "max_evaluations", "max_time_s", "ftol_rel", "xtol_rel", "seed", "simulation"});
+                          "starts", "screen", "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s", "ftol_rel", "xtol_rel", "seed", "simulation"});
   in.require(spec, "", "variables");
   Spec s;
   s.file = file;
@@ -286,6 +312,12 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
   read_budget(in, spec, s);
   canonical["algorithm"] = s.algorithm;
   if (s.multistart) canonical["starts"] = s.starts;
+  if (s.screened) {
+    canonical["screen"] = s.screen;
+    canonical["refine"] = s.refine;
+    canonical["refine_step"] = s.refine_step;
+    canonical["refine_from"] = s.refine_from;
+  }
   canonical["max_evaluations"] = s.max_evaluations;
   canonical["max_time_s"] = s.max_time_s;
   canonical["ftol_rel"] = s.ftol_rel;

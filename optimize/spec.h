@@ -19,6 +19,7 @@
 //                    {"response": "delta_pitch", "max": 5.0, "tolerance": 0.0}],
 //    "algorithm": "LN_SBPLX",                           see kAlgorithms; or "MULTISTART:<LN_...>"
 //    "starts": 4,                                       MULTISTART only, required there, >= 1
+//    "screen": 60, "refine": 3, "refine_step": 0.1,     SCREEN+<LN_...> only, see "SCREEN" [60, 3, 0.1]
 //    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
 //    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
 //    "ftol_rel": 0, "xtol_rel": 1e-4,                   NLopt stopping tolerances, 0 = off [0, 1e-4]
@@ -36,6 +37,17 @@
 // the implied constraint, anything else about status_ok is an error. A response the run does not
 // return, or of the wrong type (a bool where a number is needed, or the reverse), makes the run
 // failed, hence infeasible (optimize/optimizer.h).
+//
+// SCREEN. "SCREEN+<local>" (local: LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, LN_SBPLX) first simulates
+// a seeded space-filling screen of `screen` points (a maximin Latin hypercube, optimize/optimizer.h),
+// then runs `refine` local searches, started from the best screen points (feasible ones by score,
+// then, if fewer are feasible, those that ran by their total constraint violation), with an initial
+// step of refine_step x each variable's range (0: NLopt's default, a quarter of the range or less).
+// The screen is part of max_evaluations (at least `screen`); the local searches share what it leaves.
+// Why: the stable period-1 region of the outdoor robot is patchy, and a local method started in
+// one pocket stays there; the screen looks everywhere first. The defaults (screen, refine,
+// refine_step) are those measured best on the outdoor designs for seeds 1..5 (docs/optimize.md,
+// bench/optimize_seeds.py).
 //
 // Integer variables. NLopt searches a continuous interval [lo, hi]; the evaluation rounds the
 // coordinate to the nearest integer (halves away from zero) and clamps it to
@@ -72,10 +84,16 @@
 namespace sprawl::opt {
 
 // The algorithms a spec may name (NLopt names without the NLOPT_ prefix).
-inline const std::vector<std::string> kAlgorithms = {"GN_DIRECT_L", "GN_CRS2_LM",  "GN_ISRES",   "LN_BOBYQA",
+inline const std::vector<std::string> kAlgorithms = {"GN_DIRECT_L", "GN_CRS2_LM",    "GN_ISRES", "GN_AGS",   "LN_BOBYQA",
                                                      "LN_COBYLA",   "LN_NELDERMEAD", "LN_SBPLX"};
 // Those that take constraints natively (the others get the barrier of optimize/optimizer.h).
-inline const std::vector<std::string> kConstrainedAlgorithms = {"GN_ISRES", "LN_COBYLA"};
+inline const std::vector<std::string> kConstrainedAlgorithms = {"GN_ISRES", "GN_AGS", "LN_COBYLA"};
+
+// SCREEN+<local> defaults (see "SCREEN" above; chosen by measurement, docs/optimize.md).
+inline constexpr int kDefaultScreen = 60;
+inline constexpr int kDefaultRefine = 3;
+inline constexpr double kDefaultRefineStep = 0.1;
+inline constexpr const char* kDefaultRefineFrom = "feasible";
 
 struct Variable {
   std::string path;
@@ -118,6 +136,11 @@ struct Spec {
   std::string nlopt_algorithm;            // the NLopt algorithm of each search: "LN_SBPLX"
   bool multistart = false;
   int starts = 1;
+  bool screened = false;    // "SCREEN+<local>": a space-filling screen, then local searches from its best
+  int screen = kDefaultScreen;            // screen points (part of max_evaluations)
+  int refine = kDefaultRefine;            // local searches, from the best screen points
+  double refine_step = kDefaultRefineStep;  // their initial step, fraction of each range (0: NLopt's)
+  std::string refine_from = kDefaultRefineFrom;  // which screen points: "feasible", "objective", "mixed"
   int max_evaluations = 100;
   double max_time_s = 0;
   double ftol_rel = 0, xtol_rel = 1e-4;

@@ -311,6 +311,8 @@ TEST(Output, HistoryCsvAndResultJson) {
 TEST(Output, ProgressLine) {
   EXPECT_EQ(progress_line(37, 150, 30, "speed", true, 0.41234567), "optimize: 37/150 points, 30 feasible, best speed = 0.412346");
   EXPECT_EQ(progress_line(3, 150, 0, "speed", false, 0), "optimize: 3/150 points, 0 feasible");
+  EXPECT_EQ(progress_line(9, 150, 2, "speed", true, 0.25, "(0.075, 0.04, 0.12)"),
+            "optimize: 9/150 points, 2 feasible, best speed = 0.25 at (0.075, 0.04, 0.12)");
 }
 
 }  // namespace

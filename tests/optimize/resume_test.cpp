@@ -70,6 +70,10 @@ json resume_spec(const ResumeCase& c) {
   spec["constraints"] = {{{"response", "g"}, {"max", 0.5}}, {{"response", "stable"}, {"equals", true}}};
   spec["variables"][0]["couple"] = {{"hip.damping", {{"scale", 0.0046}}}};
   if (c.algorithm.rfind("MULTISTART", 0) == 0) spec["starts"] = 4;
+  if (c.algorithm.rfind("SCREEN", 0) == 0) {
+    spec["screen"] = 30;
+    spec["refine"] = 3;
+  }
   return spec;
 }
 
@@ -119,12 +123,15 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
                                            ResumeCase{"LN_COBYLA", 100, 12, 1},
                                            ResumeCase{"LN_SBPLX", 100, 25, 1},
                                            ResumeCase{"MULTISTART:LN_SBPLX", 120, 33, 1},
-                                           ResumeCase{"MULTISTART:LN_BOBYQA", 120, 33, 2}),
+                                           ResumeCase{"MULTISTART:LN_BOBYQA", 120, 33, 2},
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 12, 1},   // killed in the screen
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 50, 1},   // in the refinement
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 45, 2}),
                          [](const ::testing::TestParamInfo<ResumeCase>& p) {
                            std::string s = p.param.algorithm + "_jobs" + std::to_string(p.param.jobs);
                            for (char& ch : s)
-                             if (ch == ':') ch = '_';
-                           return s;
+                             if (ch == ':' || ch == '+') ch = '_';
+                           return s + "_kill" + std::to_string(p.param.kill_after);
                          });
 
 TEST(Resume, TornLastLineIsDroppedAndTwoKillsStillGiveTheSameRun) {

@@ -1,0 +1,152 @@
+#!/usr/bin/env python3
+"""Reruns docs/optimize.md's seed table: each search strategy on the outdoor designs, seeds 1..5.
+
+For every (design, strategy, seed) it writes a spec derived from
+data/optimize/outdoor_fastest_stable.json (same variables, objective, constraint and simulation
+settings; base.design, seed and the strategy's keys replaced), runs `sprawl optimize` on it and
+reads back the best period-1 speed and after how many distinct simulated points (in history order,
+which is the same for every --jobs) a point beat the grid's best period-1 speed.
+
+The grid reference is the 605-run Fig. 8 grid (data/studies/stiffness_x_angle.json) on the same
+design and simulation settings. With --grid the grids are run here (about 605 x 0.17 s per
+design); without it the numbers measured that way and recorded in docs/optimize.md are used.
+
+    python3 bench/optimize_seeds.py --sprawl build/apps/sprawl --out /tmp/opt_seeds --jobs 2
+    python3 bench/optimize_seeds.py --strategy screen60_r3 --seeds 1 2 --designs outdoor_sprawl
+
+Each run's directory holds its history, result.json and convergence.png (the CLI's figure, with
+the end of the screen marked). The table goes to stdout and to OUT/table.md, the numbers to
+OUT/table.json. A directory that already holds a run resumes it (nothing is simulated twice).
+"""
+import argparse
+import copy
+import csv
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DESIGNS = ["outdoor_sprawl", "outdoor_sprawl_first_estimate"]
+# Fastest period-1 (status ok) point of the 605-run grid at duration 3 s (docs/optimize.md).
+GRID_BEST = {"outdoor_sprawl": 0.24337555972320543, "outdoor_sprawl_first_estimate": 0.44190415574067254}
+
+RESIDUAL = [{"response": "period1_residual", "max": 0.05}]  # core/metrics.h: period1_tol, not looser
+STRATEGIES = {
+    "multistart6": {"algorithm": "MULTISTART:LN_COBYLA", "starts": 6},
+    "multistart6_residual": {"algorithm": "MULTISTART:LN_COBYLA", "starts": 6, "constraints": RESIDUAL},
+    "screen60_r3": {"algorithm": "SCREEN+LN_COBYLA", "screen": 60, "refine": 3, "refine_step": 0.1},
+    "screen60_r3_residual": {"algorithm": "SCREEN+LN_COBYLA", "screen": 60, "refine": 3, "refine_step": 0.1,
+                             "constraints": RESIDUAL},
+    "screen90_r3": {"algorithm": "SCREEN+LN_COBYLA", "screen": 90, "refine": 3, "refine_step": 0.05},
+    "screen40_r4": {"algorithm": "SCREEN+LN_COBYLA", "screen": 40, "refine": 4, "refine_step": 0.1},
+    "screen60_r3_step05": {"algorithm": "SCREEN+LN_COBYLA", "screen": 60, "refine": 3, "refine_step": 0.05},
+    "screen100_r2": {"algorithm": "SCREEN+LN_COBYLA", "screen": 100, "refine": 2, "refine_step": 0.05},
+    "screen150": {"algorithm": "SCREEN+LN_COBYLA", "screen": 150, "refine": 1, "refine_step": 0.05},
+    "ags": {"algorithm": "GN_AGS"},
+}
+# screen<N>_r<R>[_s<step in %>][_residual]: SCREEN+LN_COBYLA with those keys (refine_step 0.1 unless _s).
+for n in (30, 40, 50, 60, 80):
+    for r in (1, 2, 3):
+        for step in (5, 10, 20):
+            for resid in (False, True):
+                name = "screen%d_r%d" % (n, r) + ("" if step == 10 else "_s%d" % step) + ("_residual" if resid else "")
+                STRATEGIES.setdefault(name, {"algorithm": "SCREEN+LN_COBYLA", "screen": n, "refine": r,
+                                             "refine_step": step / 100.0})
+                if resid:
+                    STRATEGIES[name]["constraints"] = RESIDUAL
+                for frm in ("objective", "mixed"):
+                    STRATEGIES[name + "_" + frm] = dict(STRATEGIES[name], refine_from=frm)
+STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refine_from", "constraints"]
+
+
+def grid_best(sprawl, design, out, jobs):
+    study = json.load(open(os.path.join(ROOT, "data/studies/stiffness_x_angle.json")))
+    study["name"] = "grid_" + design
+    study["base"]["design"] = os.path.join(ROOT, "data/designs", design + ".json")
+    path = os.path.join(out, "grid_%s.json" % design)
+    json.dump(study, open(path, "w"), indent=1)
+    run_dir = os.path.join(out, "grid_" + design)
+    subprocess.run([sprawl, "doe", path, "--out", run_dir, "--jobs", str(jobs), "--quiet"], check=True,
+                   stdout=subprocess.DEVNULL)
+    best = None
+    for r in csv.DictReader(open(os.path.join(run_dir, "results.csv"))):
+        if r["status"] == "ok" and r["period1"] == "true" and (best is None or float(r["speed"]) > best):
+            best = float(r["speed"])
+    return best
+
+
+def run(sprawl, design, name, seed, out, jobs):
+    spec = json.load(open(os.path.join(ROOT, "data/optimize/outdoor_fastest_stable.json")))
+    for k in STRATEGY_KEYS:
+        spec.pop(k, None)
+    spec["constraints"] = [{"response": "period1", "equals": True}]
+    spec.update(copy.deepcopy(STRATEGIES[name]))
+    spec["name"] = "%s_%s_seed%d" % (design, name, seed)
+    spec["base"]["design"] = os.path.join(ROOT, "data/designs", design + ".json")
+    spec["seed"] = seed
+    spec["max_evaluations"] = 150
+    run_dir = os.path.join(out, design, name, "seed%d" % seed)
+    os.makedirs(run_dir, exist_ok=True)
+    spec_file = os.path.join(run_dir, "spec.json")
+    json.dump(spec, open(spec_file, "w"), indent=1)
+    subprocess.run([sprawl, "optimize", spec_file, "--out", run_dir, "--jobs", str(jobs), "--quiet"], check=True,
+                   stdout=subprocess.DEVNULL)
+    result = json.load(open(os.path.join(run_dir, "result.json")))
+    history = json.load(open(os.path.join(run_dir, "history.json")))
+    return result, history
+
+
+def summarize(result, history, reference):
+    seen, beat, best = set(), None, None
+    for row in history["rows"]:
+        key = tuple(row[v["path"]] for v in history["spec"]["variables"])
+        seen.add(key)
+        if row["feasible"] and (best is None or row["objective"] > best):
+            best = row["objective"]
+        if beat is None and row["feasible"] and row["objective"] > reference:
+            beat = len(seen)
+    near = result.get("nearest_infeasible")
+    return {"best": best, "beat_at": beat, "points": result["points"], "best_point": result["best_point"],
+            "nearest_infeasible": near["distance"] if near else None}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--sprawl", default=os.path.join(ROOT, "build/apps/sprawl"))
+    p.add_argument("--out", default="opt_seeds")
+    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
+    p.add_argument("--designs", nargs="+", default=DESIGNS, choices=DESIGNS)
+    p.add_argument("--strategy", nargs="+", default=["screen60_r3_residual"], choices=sorted(STRATEGIES))
+    p.add_argument("--grid", action="store_true", help="run the grid studies for the reference speeds")
+    a = p.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    reference = dict(GRID_BEST)
+    if a.grid:
+        for d in a.designs:
+            reference[d] = grid_best(a.sprawl, d, a.out, a.jobs)
+    table, lines = [], ["| design | strategy | seed | best speed (m/s) | grid best | simulations to beat the grid | "
+                        "points | nearest infeasible (normalized) |", "|---|---|---|---|---|---|---|---|"]
+    for d in a.designs:
+        for name in a.strategy:
+            for seed in a.seeds:
+                result, history = run(a.sprawl, d, name, seed, a.out, a.jobs)
+                s = summarize(result, history, reference[d])
+                s.update({"design": d, "strategy": name, "seed": seed, "grid_best": reference[d]})
+                table.append(s)
+                line = "| %s | %s | %d | %s | %.4f | %s | %d | %s |" % (
+                    d, name, seed, "%.4f" % s["best"] if s["best"] is not None else "none", reference[d],
+                    s["beat_at"] if s["beat_at"] is not None else "**not beaten**", s["points"],
+                    "%.3f" % s["nearest_infeasible"] if s["nearest_infeasible"] is not None else "-")
+                lines.append(line)
+                print(line, flush=True)
+    open(os.path.join(a.out, "table.md"), "w").write("\n".join(lines) + "\n")
+    json.dump(table, open(os.path.join(a.out, "table.json"), "w"), indent=1)
+    beaten = sum(1 for s in table if s["beat_at"] is not None)
+    print("%d of %d runs beat the grid" % (beaten, len(table)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
