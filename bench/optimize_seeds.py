@@ -11,8 +11,8 @@ The grid reference is the 605-run Fig. 8 grid (data/studies/stiffness_x_angle.js
 design and simulation settings. With --grid the grids are run here (about 605 x 0.17 s per
 design); without it the numbers measured that way and recorded in docs/optimize.md are used.
 
-    python3 bench/optimize_seeds.py --sprawl build/apps/sprawl --out /tmp/opt_seeds --jobs 2
-    python3 bench/optimize_seeds.py --strategy screen60_r3 --seeds 1 2 --designs outdoor_sprawl
+    python3 bench/optimize_seeds.py --sprawl build/apps/sprawl --out opt_seeds --jobs 2
+    python3 bench/optimize_seeds.py --strategy multistart6 screen60_r3 --seeds 1 2 --designs outdoor_sprawl
 
 Each run's directory holds its history, result.json and convergence.png (the CLI's figure, with
 the end of the screen marked). The table goes to stdout and to OUT/table.md, the numbers to
@@ -33,26 +33,18 @@ GRID_BEST = {"outdoor_sprawl": 0.24337555972320543, "outdoor_sprawl_first_estima
 
 RESIDUAL = [{"response": "period1_residual", "max": 0.05}]  # core/metrics.h: period1_tol, not looser
 STRATEGIES = {
-    "multistart6": {"algorithm": "MULTISTART:LN_COBYLA", "starts": 6},
+    "multistart6": {"algorithm": "MULTISTART:LN_COBYLA", "starts": 6},  # the former shipped spec
     "multistart6_residual": {"algorithm": "MULTISTART:LN_COBYLA", "starts": 6, "constraints": RESIDUAL},
-    "screen60_r3": {"algorithm": "SCREEN+LN_COBYLA", "screen": 60, "refine": 3, "refine_step": 0.1},
-    "screen60_r3_residual": {"algorithm": "SCREEN+LN_COBYLA", "screen": 60, "refine": 3, "refine_step": 0.1,
-                             "constraints": RESIDUAL},
-    "screen90_r3": {"algorithm": "SCREEN+LN_COBYLA", "screen": 90, "refine": 3, "refine_step": 0.05},
-    "screen40_r4": {"algorithm": "SCREEN+LN_COBYLA", "screen": 40, "refine": 4, "refine_step": 0.1},
-    "screen60_r3_step05": {"algorithm": "SCREEN+LN_COBYLA", "screen": 60, "refine": 3, "refine_step": 0.05},
-    "screen100_r2": {"algorithm": "SCREEN+LN_COBYLA", "screen": 100, "refine": 2, "refine_step": 0.05},
-    "screen150": {"algorithm": "SCREEN+LN_COBYLA", "screen": 150, "refine": 1, "refine_step": 0.05},
-    "ags": {"algorithm": "GN_AGS"},
 }
-# screen<N>_r<R>[_s<step in %>][_residual]: SCREEN+LN_COBYLA with those keys (refine_step 0.1 unless _s).
-for n in (30, 40, 50, 60, 80):
-    for r in (1, 2, 3):
+# screen<N>_r<R>[_s<step in %>][_residual][_objective|_mixed]: SCREEN+LN_COBYLA, screen N, refine R,
+# refine_step S/100 (0.1 unless _s), the residual constraint (else period1 == true), refine_from
+# (else "feasible").
+for n in (30, 40, 50, 60, 80, 100):
+    for r in (1, 2, 3, 4):
         for step in (5, 10, 20):
             for resid in (False, True):
                 name = "screen%d_r%d" % (n, r) + ("" if step == 10 else "_s%d" % step) + ("_residual" if resid else "")
-                STRATEGIES.setdefault(name, {"algorithm": "SCREEN+LN_COBYLA", "screen": n, "refine": r,
-                                             "refine_step": step / 100.0})
+                STRATEGIES[name] = {"algorithm": "SCREEN+LN_COBYLA", "screen": n, "refine": r, "refine_step": step / 100.0}
                 if resid:
                     STRATEGIES[name]["constraints"] = RESIDUAL
                 for frm in ("objective", "mixed"):
@@ -118,9 +110,14 @@ def main():
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     p.add_argument("--designs", nargs="+", default=DESIGNS, choices=DESIGNS)
-    p.add_argument("--strategy", nargs="+", default=["screen60_r3_residual"], choices=sorted(STRATEGIES))
+    p.add_argument("--strategy", nargs="+", default=["screen60_r3_s5_residual_mixed"], metavar="NAME",
+                   help="the shipped spec's strategy unless given: multistart6, multistart6_residual or "
+                        "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] (docs/optimize.md)")
     p.add_argument("--grid", action="store_true", help="run the grid studies for the reference speeds")
     a = p.parse_args()
+    for name in a.strategy:
+        if name not in STRATEGIES:
+            p.error("unknown strategy '%s'" % name)
     os.makedirs(a.out, exist_ok=True)
     reference = dict(GRID_BEST)
     if a.grid:

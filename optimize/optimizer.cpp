@@ -575,7 +575,7 @@ struct OptDeleter {
 
 nlopt_algorithm algorithm_enum(const std::string& name) {
   static const std::map<std::string, nlopt_algorithm> table = {
-      {"GN_DIRECT_L", NLOPT_GN_DIRECT_L},     {"GN_CRS2_LM", NLOPT_GN_CRS2_LM}, {"GN_ISRES", NLOPT_GN_ISRES}, {"GN_AGS", NLOPT_GN_AGS},
+      {"GN_DIRECT_L", NLOPT_GN_DIRECT_L},     {"GN_CRS2_LM", NLOPT_GN_CRS2_LM}, {"GN_ISRES", NLOPT_GN_ISRES},
       {"LN_BOBYQA", NLOPT_LN_BOBYQA},         {"LN_COBYLA", NLOPT_LN_COBYLA},   {"LN_NELDERMEAD", NLOPT_LN_NELDERMEAD},
       {"LN_SBPLX", NLOPT_LN_SBPLX}};
   return table.at(name);

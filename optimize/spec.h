@@ -19,7 +19,8 @@
 //                    {"response": "delta_pitch", "max": 5.0, "tolerance": 0.0}],
 //    "algorithm": "LN_SBPLX",                           see kAlgorithms; or "MULTISTART:<LN_...>"
 //    "starts": 4,                                       MULTISTART only, required there, >= 1
-//    "screen": 60, "refine": 3, "refine_step": 0.1,     SCREEN+<LN_...> only, see "SCREEN" [60, 3, 0.1]
+//    "screen": 60, "refine": 3, "refine_step": 0.05,    SCREEN+<LN_...> only, see "SCREEN"
+//    "refine_from": "mixed",                            [60, 3, 0.05, "mixed"]
 //    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
 //    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
 //    "ftol_rel": 0, "xtol_rel": 1e-4,                   NLopt stopping tolerances, 0 = off [0, 1e-4]
@@ -41,13 +42,20 @@
 // SCREEN. "SCREEN+<local>" (local: LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, LN_SBPLX) first simulates
 // a seeded space-filling screen of `screen` points (a maximin Latin hypercube, optimize/optimizer.h),
 // then runs `refine` local searches, started from the best screen points (feasible ones by score,
-// then, if fewer are feasible, those that ran by their total constraint violation), with an initial
-// step of refine_step x each variable's range (0: NLopt's default, a quarter of the range or less).
+// then, if fewer are feasible, those that ran by their total constraint violation: refine_from
+// "feasible"; the fastest that ran, feasible or not: "objective"; the two alternately, the best
+// feasible first: "mixed"), with an initial step of refine_step x each variable's range (0:
+// NLopt's default, a quarter of the range or less). Pair it with a constraint on a continuous
+// response (period1_residual <= 0.05, core/metrics.h's period1_tol, exactly the period1 verdict)
+// rather than the boolean, so that a search started from an infeasible point sees a slope.
 // The screen is part of max_evaluations (at least `screen`); the local searches share what it leaves.
 // Why: the stable period-1 region of the outdoor robot is patchy, and a local method started in
 // one pocket stays there; the screen looks everywhere first. The defaults (screen, refine,
-// refine_step) are those measured best on the outdoor designs for seeds 1..5 (docs/optimize.md,
-// bench/optimize_seeds.py).
+// refine_step, refine_from) are those measured best on the two outdoor designs over seeds 1..5
+// (docs/optimize.md, bench/optimize_seeds.py): 60 / 3 / 0.05 / mixed beat the grid's best period-1
+// speed in 4 of 5 seeds on the first-estimate design and 1 of 5 on the calibrated one, where
+// every candidate measured fell short (the grid's best there is an isolated point at a
+// nose-dive edge).
 //
 // Integer variables. NLopt searches a continuous interval [lo, hi]; the evaluation rounds the
 // coordinate to the nearest integer (halves away from zero) and clamps it to
@@ -84,16 +92,18 @@
 namespace sprawl::opt {
 
 // The algorithms a spec may name (NLopt names without the NLOPT_ prefix).
-inline const std::vector<std::string> kAlgorithms = {"GN_DIRECT_L", "GN_CRS2_LM",    "GN_ISRES", "GN_AGS",   "LN_BOBYQA",
+// (GN_AGS is not offered: NLopt 2.7.1's AGS refuses the vector constraint used here with
+// NLOPT_INVALID_ARGS, measured on the outdoor spec; docs/optimize.md.)
+inline const std::vector<std::string> kAlgorithms = {"GN_DIRECT_L", "GN_CRS2_LM",  "GN_ISRES",   "LN_BOBYQA",
                                                      "LN_COBYLA",   "LN_NELDERMEAD", "LN_SBPLX"};
 // Those that take constraints natively (the others get the barrier of optimize/optimizer.h).
-inline const std::vector<std::string> kConstrainedAlgorithms = {"GN_ISRES", "GN_AGS", "LN_COBYLA"};
+inline const std::vector<std::string> kConstrainedAlgorithms = {"GN_ISRES", "LN_COBYLA"};
 
 // SCREEN+<local> defaults (see "SCREEN" above; chosen by measurement, docs/optimize.md).
 inline constexpr int kDefaultScreen = 60;
 inline constexpr int kDefaultRefine = 3;
-inline constexpr double kDefaultRefineStep = 0.1;
-inline constexpr const char* kDefaultRefineFrom = "feasible";
+inline constexpr double kDefaultRefineStep = 0.05;
+inline constexpr const char* kDefaultRefineFrom = "mixed";
 
 struct Variable {
   std::string path;

@@ -3,6 +3,8 @@
 // infeasible one (Result::nearest_infeasible_*).
 #include <cmath>
 #include <set>
+#include <tuple>
+#include <vector>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -37,7 +39,9 @@ json screen_spec(int max_evaluations, int screen, int refine) {
 
 TEST(Screen, RunsTheScreenThenRefinesTheBestFeasiblePointsWithinTheBudget) {
   ScratchDir dir;
-  const Spec spec = parse_spec(screen_spec(50, 20, 3), dir / "opt.json", nullptr);
+  json j = screen_spec(50, 20, 3);
+  j["refine_from"] = "feasible";
+  const Spec spec = parse_spec(j, dir / "opt.json", nullptr);
   EXPECT_TRUE(spec.screened);
   EXPECT_EQ(spec.nlopt_algorithm, "LN_COBYLA");
   CountingEvaluator count(failing);
@@ -51,7 +55,8 @@ TEST(Screen, RunsTheScreenThenRefinesTheBestFeasiblePointsWithinTheBudget) {
   ASSERT_EQ(r.refined_rows.size(), 3u);
   const auto& rows = r.history["rows"];
   for (int i = 0; i < 20; ++i) EXPECT_EQ(rows[static_cast<std::size_t>(i)]["start"], -1) << i;
-  // The local searches start from the three best feasible screen points, best first, and each
+  // The local searches start from the three best feasible screen points (refine_from "feasible"),
+  // best first, and each
   // budget counts its start (already simulated): 30 points left, 10 more each.
   double previous = 1e300;
   for (std::size_t k = 0; k < 3; ++k) {
@@ -103,6 +108,34 @@ TEST(Screen, ScreenIsALatinHypercubeInTheBounds) {
   EXPECT_LE(r.points, 10);  // the budget is the screen: each local search has only its start
 }
 
+TEST(Screen, RefineFromPicksByFeasibilityByObjectiveOrAlternately) {
+  // s = x + y is largest at infeasible points (stable is x <= 0.1), so the rankings differ.
+  const auto first_rows = [](const std::string& from) {
+    ScratchDir dir;
+    json j = screen_spec(30, 20, 2);
+    j["refine_from"] = from;
+    const Result r = optimize(parse_spec(j, dir / "opt.json", nullptr), analytic, quiet_in(dir.str()));
+    int best_feasible = -1, best_any = -1;
+    const auto& rows = r.history["rows"];
+    for (int i = 0; i < 20; ++i) {
+      const auto& row = rows[static_cast<std::size_t>(i)];
+      const double v = row["objective"].get<double>();
+      if (best_any < 0 || v > rows[static_cast<std::size_t>(best_any)]["objective"].get<double>()) best_any = i;
+      if (row["feasible"].get<bool>() &&
+          (best_feasible < 0 || v > rows[static_cast<std::size_t>(best_feasible)]["objective"].get<double>()))
+        best_feasible = i;
+    }
+    EXPECT_FALSE(rows[static_cast<std::size_t>(best_any)]["feasible"].get<bool>());
+    return std::make_tuple(r.refined_rows, best_feasible, best_any);
+  };
+  const auto [feasible, f1, a1] = first_rows("feasible");
+  EXPECT_EQ(feasible.at(0), f1);
+  const auto [objective, f2, a2] = first_rows("objective");
+  EXPECT_EQ(objective.at(0), a2);
+  const auto [mixed, f3, a3] = first_rows("mixed");
+  EXPECT_EQ(mixed, (std::vector<int>{f3, a3}));
+}
+
 TEST(Screen, SpecKeysAreCheckedAndGoIntoTheHash) {
   const json j = screen_spec(50, 20, 3);
   const Spec s = parse_spec(j, "opt.json", nullptr);
@@ -120,6 +153,9 @@ TEST(Screen, SpecKeysAreCheckedAndGoIntoTheHash) {
   EXPECT_THROW(parse_spec(k, "opt.json", nullptr), InputError);
   k = j;
   k["starts"] = 3;
+  EXPECT_THROW(parse_spec(k, "opt.json", nullptr), InputError);
+  k = j;
+  k["refine_from"] = "best";
   EXPECT_THROW(parse_spec(k, "opt.json", nullptr), InputError);
   k = j;
   k["refine_step"] = 1.5;
