@@ -74,8 +74,9 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
       << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
       << "set label " << plot::gnuplot_string("screen | local searches") << " at " << screen_rows - 0.5
       << ", graph 0.97 center front\n";
-  g << plot::gnuplot_terminal("convergence.png", 900, 560)
-    << "set title " << plot::gnuplot_string(spec.name + ": " + spec.algorithm + ", " + (spec.maximize ? "maximize " : "minimize ") + spec.objective)
+  g << plot::gnuplot_terminal("convergence.png", 900, 560) << "set title "
+    << plot::gnuplot_string(spec.name + ": " + spec.algorithm + ", " + (spec.maximize ? "maximize " : "minimize ") +
+                            spec.objective)
     << "\nset xlabel 'evaluation'\nset ylabel " << plot::gnuplot_string(spec.objective) << "\nset grid\n"
     << "set key bottom right\n"
     << "plot 'convergence.dat' using 1:($3==1?$2:1/0) with points pt 7 ps 0.6 lc rgb '#1f77b4' title 'feasible', \\\n"
@@ -118,7 +119,8 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
   options.out_dir = o.out_dir;
 #ifdef SPRAWL_WITH_MPI
   // Rank 0 searches and writes; the other ranks only evaluate the points it sends them.
-  const std::optional<opt::Result> distributed = mpi::size() > 1 ? mpi::optimize(spec, evaluate, options) : std::nullopt;
+  const std::optional<opt::Result> distributed =
+      mpi::size() > 1 ? mpi::optimize(spec, evaluate, options) : std::nullopt;
   if (mpi::is_worker()) return nlohmann::ordered_json();  // null: a worker rank reports nothing
   const opt::Result result = distributed ? *distributed : opt::optimize(spec, evaluate, options);
 #else
@@ -130,7 +132,8 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
     std::vector<std::string> sets;
     // The design as the best point was run: its overrides, the spec's simulation settings and
     // the run's seed (which matters when simulation.perturbation > 0), so simulate reproduces it.
-    for (auto it = result.best_set.begin(); it != result.best_set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());
+    for (auto it = result.best_set.begin(); it != result.best_set.end(); ++it)
+      sets.push_back(it.key() + "=" + it->dump());
     for (auto it = spec.simulation.begin(); it != spec.simulation.end(); ++it)
       sets.push_back("simulation." + it.key() + "=" + it->dump());
     const auto& rows = result.history["rows"];
@@ -173,8 +176,9 @@ int run_optimize() {
 }  // namespace
 
 void register_optimize_commands(CLI::App& app) {
-  g_opt_cmd = app.add_subcommand("optimize", "NLopt search of a design space over the simulator: history, best "
-                                             "design file, convergence figure; resumes from DIR/evaluations.jsonl");
+  g_opt_cmd = app.add_subcommand("optimize",
+                                 "NLopt search of a design space over the simulator: history, best "
+                                 "design file, convergence figure; resumes from DIR/evaluations.jsonl");
   g_opt_cmd->add_option("SPEC", g_opt.spec, "optimize spec (JSON, docs/optimize.md)")->required();
   g_opt_cmd->add_option("--out", g_opt.out, "output directory")->capture_default_str();
   g_opt_cmd->add_option("--jobs", g_opt.jobs, "parallel searches for MULTISTART (0: one per hardware thread)")

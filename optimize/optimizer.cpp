@@ -40,7 +40,6 @@ using Clock = std::chrono::steady_clock;
 
 // ---- evaluation outcomes ----
 
-
 // The final status of a run from what the evaluator said: an ok run must give the objective as
 // a finite number and every constrained response with its type (doe/runner.h's rules, applied
 // to the responses this spec needs). Idempotent, so it also re-checks a journal record.
@@ -73,16 +72,18 @@ void classify(const Spec& spec, std::string& status, std::string& reason, const 
       reason = "non-finite value of: " + doe::joined(nonfinite);
     }
   }
-  if (status == "ok") reason.clear();
-  else if (reason.empty()) reason = "evaluator gave no reason";
+  if (status == "ok")
+    reason.clear();
+  else if (reason.empty())
+    reason = "evaluator gave no reason";
 }
 
 // What a journal record means for this spec.
 struct Outcome {
   std::string status, reason;
-  bool has_objective = false;   // status ok: objective and constraint values are known
-  double objective = 0;         // the response, not negated
-  std::vector<double> c;        // NLopt constraint values (<= 0 holds), one per constraint
+  bool has_objective = false;     // status ok: objective and constraint values are known
+  double objective = 0;           // the response, not negated
+  std::vector<double> c;          // NLopt constraint values (<= 0 holds), one per constraint
   std::vector<double> violation;  // >= 0, one per constraint
   double total_violation = 0;
   bool feasible = false;
@@ -105,10 +106,17 @@ Outcome derive(const Spec& spec, const ordered_json& record) {
     } else {
       const double v = r[c.response].get<double>();
       switch (c.kind) {
-        case Constraint::Kind::equals_number: ci = vi = std::fabs(v - c.bound); break;
-        case Constraint::Kind::min: ci = c.bound - v; break;
-        case Constraint::Kind::max: ci = v - c.bound; break;
-        default: break;
+        case Constraint::Kind::equals_number:
+          ci = vi = std::fabs(v - c.bound);
+          break;
+        case Constraint::Kind::min:
+          ci = c.bound - v;
+          break;
+        case Constraint::Kind::max:
+          ci = v - c.bound;
+          break;
+        default:
+          break;
       }
       vi = std::max(0.0, ci);
     }
@@ -188,21 +196,32 @@ std::string number_text(double v) {
 
 const char* result_name(nlopt_result r) {
   switch (r) {
-    case NLOPT_FAILURE: return "NLOPT_FAILURE";
-    case NLOPT_INVALID_ARGS: return "NLOPT_INVALID_ARGS";
-    case NLOPT_OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
-    case NLOPT_ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED";
-    case NLOPT_FORCED_STOP: return "NLOPT_FORCED_STOP";
-    case NLOPT_SUCCESS: return "NLOPT_SUCCESS";
-    case NLOPT_STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
-    case NLOPT_FTOL_REACHED: return "NLOPT_FTOL_REACHED";
-    case NLOPT_XTOL_REACHED: return "NLOPT_XTOL_REACHED";
-    case NLOPT_MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
-    case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
-    default: return "NLOPT_UNKNOWN_RESULT";
+    case NLOPT_FAILURE:
+      return "NLOPT_FAILURE";
+    case NLOPT_INVALID_ARGS:
+      return "NLOPT_INVALID_ARGS";
+    case NLOPT_OUT_OF_MEMORY:
+      return "NLOPT_OUT_OF_MEMORY";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "NLOPT_ROUNDOFF_LIMITED";
+    case NLOPT_FORCED_STOP:
+      return "NLOPT_FORCED_STOP";
+    case NLOPT_SUCCESS:
+      return "NLOPT_SUCCESS";
+    case NLOPT_STOPVAL_REACHED:
+      return "NLOPT_STOPVAL_REACHED";
+    case NLOPT_FTOL_REACHED:
+      return "NLOPT_FTOL_REACHED";
+    case NLOPT_XTOL_REACHED:
+      return "NLOPT_XTOL_REACHED";
+    case NLOPT_MAXEVAL_REACHED:
+      return "NLOPT_MAXEVAL_REACHED";
+    case NLOPT_MAXTIME_REACHED:
+      return "NLOPT_MAXTIME_REACHED";
+    default:
+      return "NLOPT_UNKNOWN_RESULT";
   }
 }
-
 
 // Latin hypercube of n points in the bounds (doe's, seeded from the spec's seed): per variable, a
 // random permutation of the n strata and a uniform position inside each.
@@ -342,7 +361,8 @@ struct Engine {
     const std::string key = point_key(values);
     const std::uint64_t seed = doe::run_seed(spec.seed, doe::fnv1a64(key));
     Cache::Source source = Cache::Source::memory;
-    const EntryPtr e = cache.get(key, [&] { return simulate(values, key, seed); }, source);
+    const EntryPtr e = cache.get(
+        key, [&] { return simulate(values, key, seed); }, source);
     if (source == Cache::Source::replayed) ++replayed;
     if (source != Cache::Source::memory) progress.point(e->outcome.feasible, e->outcome.objective, values);
   }
@@ -452,8 +472,10 @@ struct Search {
   // The value handed to NLopt for this outcome; then the outcome joins the search's state.
   double value_of(const Outcome& o) {
     double score_value;
-    if (o.feasible || (o.has_objective && spec().native_constraints())) score_value = score(o);
-    else score_value = barrier(o.has_objective ? o.total_violation : 1 + max_violation);
+    if (o.feasible || (o.has_objective && spec().native_constraints()))
+      score_value = score(o);
+    else
+      score_value = barrier(o.has_objective ? o.total_violation : 1 + max_violation);
     if (o.has_objective) {
       with_objective.add(score(o));
       max_violation = std::max(max_violation, o.total_violation);
@@ -503,7 +525,8 @@ struct Search {
       seen.insert(key);
     }
     Cache::Source source = Cache::Source::memory;
-    row.entry = engine.cache.get(key, [&] { return engine.simulate(values, key, row.seed); }, source);
+    row.entry = engine.cache.get(
+        key, [&] { return engine.simulate(values, key, row.seed); }, source);
     if (source == Cache::Source::replayed) ++engine.replayed;
     const Outcome& o = row.entry->outcome;
     if (source != Cache::Source::memory) engine.progress.point(o.feasible, o.objective, values);
@@ -551,8 +574,10 @@ void constraint_callback(unsigned m, double* result, unsigned n, const double* x
 std::string reason_for(const Search& s, nlopt_result r) {
   const Spec& spec = s.spec();
   switch (r) {
-    case NLOPT_SUCCESS: return "success: the algorithm's own convergence test was met";
-    case NLOPT_STOPVAL_REACHED: return "stopval: the objective reached the stop value";
+    case NLOPT_SUCCESS:
+      return "success: the algorithm's own convergence test was met";
+    case NLOPT_STOPVAL_REACHED:
+      return "stopval: the objective reached the stop value";
     case NLOPT_FTOL_REACHED:
       return "ftol_rel: the objective changed by less than " + number_text(spec.ftol_rel) + " (relative)";
     case NLOPT_XTOL_REACHED:
@@ -560,12 +585,18 @@ std::string reason_for(const Search& s, nlopt_result r) {
     case NLOPT_MAXEVAL_REACHED:
       return "nlopt_call_limit: NLopt's limit of " + std::to_string(s.nlopt_calls_cap) +
              " calls (cached repeats included) was reached after " + std::to_string(s.seen.size()) + " distinct points";
-    case NLOPT_MAXTIME_REACHED: return "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached";
-    case NLOPT_ROUNDOFF_LIMITED: return "roundoff_limited: NLopt could make no further progress (roundoff)";
-    case NLOPT_FORCED_STOP: return "forced_stop: the search was stopped";
-    case NLOPT_INVALID_ARGS: return "failure: NLopt refused the arguments (invalid args)";
-    case NLOPT_OUT_OF_MEMORY: return "failure: NLopt ran out of memory";
-    default: return "failure: NLopt reported a generic failure";
+    case NLOPT_MAXTIME_REACHED:
+      return "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "roundoff_limited: NLopt could make no further progress (roundoff)";
+    case NLOPT_FORCED_STOP:
+      return "forced_stop: the search was stopped";
+    case NLOPT_INVALID_ARGS:
+      return "failure: NLopt refused the arguments (invalid args)";
+    case NLOPT_OUT_OF_MEMORY:
+      return "failure: NLopt ran out of memory";
+    default:
+      return "failure: NLopt reported a generic failure";
   }
 }
 
@@ -575,8 +606,8 @@ struct OptDeleter {
 
 nlopt_algorithm algorithm_enum(const std::string& name) {
   static const std::map<std::string, nlopt_algorithm> table = {
-      {"GN_DIRECT_L", NLOPT_GN_DIRECT_L},     {"GN_CRS2_LM", NLOPT_GN_CRS2_LM}, {"GN_ISRES", NLOPT_GN_ISRES},
-      {"LN_BOBYQA", NLOPT_LN_BOBYQA},         {"LN_COBYLA", NLOPT_LN_COBYLA},   {"LN_NELDERMEAD", NLOPT_LN_NELDERMEAD},
+      {"GN_DIRECT_L", NLOPT_GN_DIRECT_L}, {"GN_CRS2_LM", NLOPT_GN_CRS2_LM}, {"GN_ISRES", NLOPT_GN_ISRES},
+      {"LN_BOBYQA", NLOPT_LN_BOBYQA},     {"LN_COBYLA", NLOPT_LN_COBYLA},   {"LN_NELDERMEAD", NLOPT_LN_NELDERMEAD},
       {"LN_SBPLX", NLOPT_LN_SBPLX}};
   return table.at(name);
 }
@@ -657,8 +688,8 @@ ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows)
   column("seed", "-", "meta");
   column("status", "-", "meta");
   column("failure_reason", "-", "meta");
-  column("objective", "", spec.maximize ? "objective (maximize " + spec.objective + ")"
-                                        : "objective (minimize " + spec.objective + ")");
+  column("objective", "",
+         spec.maximize ? "objective (maximize " + spec.objective + ")" : "objective (minimize " + spec.objective + ")");
   for (const auto& c : spec.constraints) column("violation:" + c.label, "", "violation");
   column("feasible", "-", "meta");
   column("cached", "-", "meta");
@@ -688,7 +719,8 @@ ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows)
 std::string history_csv(const ordered_json& history) {
   std::string out;
   std::string line;
-  for (const auto& c : history["columns"]) line += (line.empty() ? "" : ",") + doe::csv_field(c["name"].get<std::string>());
+  for (const auto& c : history["columns"])
+    line += (line.empty() ? "" : ",") + doe::csv_field(c["name"].get<std::string>());
   out += line + "\n";
   for (const auto& row : history["rows"]) {
     line.clear();
@@ -697,8 +729,10 @@ std::string history_csv(const ordered_json& history) {
       const ordered_json& v = row[c["name"].get<std::string>()];
       if (!first) line += ",";
       first = false;
-      if (v.is_string()) line += doe::csv_field(v.get<std::string>());
-      else if (!v.is_null()) line += v.dump();
+      if (v.is_string())
+        line += doe::csv_field(v.get<std::string>());
+      else if (!v.is_null())
+        line += v.dump();
     }
     out += line + "\n";
   }
@@ -772,7 +806,8 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
                  journal.records().size());
   if (spec.max_time_s > 0) {
     engine.has_deadline = true;
-    engine.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(spec.max_time_s));
+    engine.deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(spec.max_time_s));
   }
 
   // The searches and their budgets.
@@ -819,7 +854,9 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     std::vector<int> ran;
     for (std::size_t i = 0; i < screen->rows.size(); ++i)
       if (!screen->rows[i].cached && screen->rows[i].entry->outcome.has_objective) ran.push_back(static_cast<int>(i));
-    const auto outcome = [&](int i) -> const Outcome& { return screen->rows[static_cast<std::size_t>(i)].entry->outcome; };
+    const auto outcome = [&](int i) -> const Outcome& {
+      return screen->rows[static_cast<std::size_t>(i)].entry->outcome;
+    };
     std::vector<int> by_feasible = ran, by_objective = ran;
     std::stable_sort(by_feasible.begin(), by_feasible.end(), [&](int a, int b) {
       const Outcome &oa = outcome(a), &ob = outcome(b);
@@ -833,15 +870,18 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     // alternates (by_feasible first), skipping points already taken.
     std::vector<int> order;
     std::size_t fi = 0, oi = 0;
-    const std::size_t want = screen->stop == Stop::time ? 0 : std::min(ran.size(), static_cast<std::size_t>(spec.refine));
+    const std::size_t want =
+        screen->stop == Stop::time ? 0 : std::min(ran.size(), static_cast<std::size_t>(spec.refine));
     while (order.size() < want) {
       const bool from_objective =
           spec.refine_from == "objective" || (spec.refine_from == "mixed" && order.size() % 2 == 1);
       std::vector<int>& list = from_objective ? by_objective : by_feasible;
       std::size_t& next = from_objective ? oi : fi;
       while (next < list.size() && std::find(order.begin(), order.end(), list[next]) != order.end()) ++next;
-      if (next < list.size()) order.push_back(list[next++]);
-      else if (spec.refine_from != "mixed") break;
+      if (next < list.size())
+        order.push_back(list[next++]);
+      else if (spec.refine_from != "mixed")
+        break;
     }
     if (order.empty() && screen->code.empty()) {
       screen->code = "NLOPT_FAILURE";
@@ -890,7 +930,8 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     const Outcome& o = rows[i]->entry->outcome;
     if (!o.feasible) continue;
     const double score = spec.maximize ? o.objective : -o.objective;
-    const double best_score = best ? (spec.maximize ? best->entry->outcome.objective : -best->entry->outcome.objective) : 0;
+    const double best_score =
+        best ? (spec.maximize ? best->entry->outcome.objective : -best->entry->outcome.objective) : 0;
     if (!best || score > best_score) {
       best = rows[i];
       result.best_index = static_cast<int>(i);
@@ -911,7 +952,8 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
       result.best_point[spec.variables[j].path] = v;
       result.best_set[spec.variables[j].path] = v;
     }
-    for (const auto& c : spec.couple) result.best_set[c.path] = c.scale * best->values[static_cast<std::size_t>(c.variable)];
+    for (const auto& c : spec.couple)
+      result.best_set[c.path] = c.scale * best->values[static_cast<std::size_t>(c.variable)];
     result.best_responses = best->entry->record.at("responses");
   }
   if (searches.empty()) {  // a screen that refined nothing
@@ -995,19 +1037,19 @@ ordered_json to_json(const Result& r) {
                {"index", r.nearest_infeasible_index},
                {"status", r.nearest_infeasible_status}};
   ordered_json out = {{"found", r.found},
-          {"best_point", r.best_point},
-          {"best_set", r.best_set},
-          {"best_responses", r.best_responses},
-          {"best_objective", r.found ? ordered_json(r.best_objective) : ordered_json()},
-          {"best_index", r.best_index},
-          {"nlopt_code", r.nlopt_code},
-          {"stop_reason", r.stop_reason},
-          {"evaluations", r.evaluations},
-          {"points", r.points},
-          {"simulated", r.simulated},
-          {"replayed", r.replayed},
-          {"nearest_infeasible", nearest},
-          {"starts", starts}};
+                      {"best_point", r.best_point},
+                      {"best_set", r.best_set},
+                      {"best_responses", r.best_responses},
+                      {"best_objective", r.found ? ordered_json(r.best_objective) : ordered_json()},
+                      {"best_index", r.best_index},
+                      {"nlopt_code", r.nlopt_code},
+                      {"stop_reason", r.stop_reason},
+                      {"evaluations", r.evaluations},
+                      {"points", r.points},
+                      {"simulated", r.simulated},
+                      {"replayed", r.replayed},
+                      {"nearest_infeasible", nearest},
+                      {"starts", starts}};
   if (r.screen_points > 0)
     out["screen"] = {{"points", r.screen_points}, {"feasible", r.screen_feasible}, {"refined_rows", r.refined_rows}};
   return out;

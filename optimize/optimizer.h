@@ -117,10 +117,10 @@
 // nearest_infeasible: the infeasible row (failed, or ran but broke a constraint) closest to the
 // best point, by normalized_distance (each coordinate divided by its variable's range), the
 // first on ties: how far the optimum is from the nearest unstable point seen. Small (say < 0.02)
-// means the optimum sits on the boundary of the feasible set, at the resolution of the search. `cached` in a row means the point was already asked for
-// earlier in the same search (a repeat that cost nothing); whether another start or an earlier
-// process simulated it is not part of the history, so the history is the same for every jobs
-// and for a resumed run.
+// means the optimum sits on the boundary of the feasible set, at the resolution of the search. `cached` in a row means
+// the point was already asked for earlier in the same search (a repeat that cost nothing); whether another start or an
+// earlier process simulated it is not part of the history, so the history is the same for every jobs and for a resumed
+// run.
 //
 // Progress (points simulated, best objective so far and its point) goes to stderr when it is a terminal and `quiet` is
 // false; notes (resuming, a dropped torn line) go to stderr unless `quiet`.
@@ -149,8 +149,8 @@ struct StartSummary {
   nlohmann::ordered_json x0;  // variable path -> start value
   std::string nlopt_code;     // "NLOPT_XTOL_REACHED", ...
   std::string stop_reason;
-  int evaluations = 0;        // requests (history rows)
-  int points = 0;             // distinct points (what its budget counts)
+  int evaluations = 0;  // requests (history rows)
+  int points = 0;       // distinct points (what its budget counts)
   int budget = 0;
 };
 
@@ -161,13 +161,13 @@ struct Result {
   nlohmann::ordered_json best_responses;  // every response the evaluator returned for it
   double best_objective = 0;              // the objective response (not negated), when found
   int best_index = -1;                    // its row in the history
-  std::string nlopt_code;   // of the search that found the best point (start 0 if none): "NLOPT_..."
-  std::string stop_reason;  // why it stopped; for MULTISTART, a count per reason over the starts
-  int evaluations = 0;      // history rows (requests, repeats included)
-  int points = 0;           // distinct points asked for
-  int simulated = 0;        // evaluator calls made by this process
-  int replayed = 0;         // points served from the journal of an earlier process
-  std::vector<StartSummary> starts;  // one per search (one for a non-MULTISTART algorithm)
+  std::string nlopt_code;                 // of the search that found the best point (start 0 if none): "NLOPT_..."
+  std::string stop_reason;                // why it stopped; for MULTISTART, a count per reason over the starts
+  int evaluations = 0;                    // history rows (requests, repeats included)
+  int points = 0;                         // distinct points asked for
+  int simulated = 0;                      // evaluator calls made by this process
+  int replayed = 0;                       // points served from the journal of an earlier process
+  std::vector<StartSummary> starts;       // one per search (one for a non-MULTISTART algorithm)
   // SCREEN+<local>: points of the screen (rows with start -1), how many feasible, and the rows
   // each local search started from (in start order).
   int screen_points = 0, screen_feasible = 0;
@@ -179,7 +179,7 @@ struct Result {
   double nearest_infeasible_distance = 0;
   nlohmann::ordered_json nearest_infeasible_point;
   std::string nearest_infeasible_status;
-  nlohmann::ordered_json history;    // DIR/history.json's content
+  nlohmann::ordered_json history;  // DIR/history.json's content
 };
 
 // Throws InputError for bad options (jobs < 0, an output directory that cannot be made) or a

@@ -32,7 +32,6 @@ using doe::spec::Reader;
 // and overflow on spans near the double range (docs/input_limits.md).
 constexpr double kMaxBound = 1e12;
 
-
 Variable read_variable(const Reader& in, const json& v, const std::string& key, const doe::PathValidator& validate) {
   in.object(v, key);
   in.only_keys(v, key, {"path", "bounds", "integer", "unit", "start", "couple"});
@@ -56,25 +55,26 @@ Variable read_variable(const Reader& in, const json& v, const std::string& key, 
       return std::isfinite(x) && (r.lo_open ? x > r.lo : x >= r.lo) && (r.hi_open ? x < r.hi : x <= r.hi);
     };
     if (!inside(var.lo) || !inside(var.hi))
-      in.expected(bkey, b, "bounds inside the range of " + var.path + ": " + (r.lo_open ? "(" : "[") +
-                               number_text(r.lo) + ", " + number_text(r.hi) + (r.hi_open ? ")" : "]") +
-                               (p->unit.empty() || p->unit == "-" ? "" : " " + p->unit));
+      in.expected(bkey, b,
+                  "bounds inside the range of " + var.path + ": " + (r.lo_open ? "(" : "[") + number_text(r.lo) + ", " +
+                      number_text(r.hi) + (r.hi_open ? ")" : "]") +
+                      (p->unit.empty() || p->unit == "-" ? "" : " " + p->unit));
   }
   if (!std::isfinite(var.hi - var.lo) || std::max(std::fabs(var.lo), std::fabs(var.hi)) > kMaxBound)
     in.expected(bkey, b, "bounds within +-" + number_text(kMaxBound) + " (docs/input_limits.md)");
   if (v.contains("integer")) var.integer = in.boolean(v["integer"], child(key, "integer"));
   if (var.integer) {
-    if (std::ceil(var.lo) > std::floor(var.hi)) in.expected(bkey, b, "bounds that hold at least one integer (integer: true)");
-    if (std::max(std::fabs(var.lo), std::fabs(var.hi)) > 0x1p52)
-      in.expected(bkey, b, "integer bounds within +-2^52");
+    if (std::ceil(var.lo) > std::floor(var.hi))
+      in.expected(bkey, b, "bounds that hold at least one integer (integer: true)");
+    if (std::max(std::fabs(var.lo), std::fabs(var.hi)) > 0x1p52) in.expected(bkey, b, "integer bounds within +-2^52");
   }
   if (v.contains("unit")) var.unit = in.string(v["unit"], child(key, "unit"));
   if (v.contains("start")) {
     var.has_start = true;
     var.start = in.number(v["start"], child(key, "start"));
     if (!(var.start >= var.lo && var.start <= var.hi))
-      in.expected(child(key, "start"), v["start"], "a value inside bounds [" + number_text(var.lo) + ", " +
-                                                       number_text(var.hi) + "]");
+      in.expected(child(key, "start"), v["start"],
+                  "a value inside bounds [" + number_text(var.lo) + ", " + number_text(var.hi) + "]");
   } else {
     var.start = 0.5 * (var.lo + var.hi);
   }
@@ -160,8 +160,9 @@ Constraint read_constraint(const Reader& in, const json& c, const std::string& k
   implied = false;
   if (r.response == "status_ok") {
     if (r.kind != Constraint::Kind::equals_bool || !r.target_bool || r.tolerance != 0)
-      in.fail(key, "status_ok can only be required true (and that is implied: a run whose status is not ok is "
-                   "infeasible)");
+      in.fail(key,
+              "status_ok can only be required true (and that is implied: a run whose status is not ok is "
+              "infeasible)");
     implied = true;
   }
   return r;
@@ -181,10 +182,18 @@ void read_constraints(const Reader& in, const json& spec, Spec& s, ordered_json&
     if (!fresh) in.fail(key, "repeats constraints[" + std::to_string(it->second) + "] (" + c.label + ")");
     ordered_json cj = {{"response", c.response}};
     switch (c.kind) {
-      case Constraint::Kind::equals_bool: cj["equals"] = c.target_bool; break;
-      case Constraint::Kind::equals_number: cj["equals"] = c.bound; break;
-      case Constraint::Kind::min: cj["min"] = c.bound; break;
-      case Constraint::Kind::max: cj["max"] = c.bound; break;
+      case Constraint::Kind::equals_bool:
+        cj["equals"] = c.target_bool;
+        break;
+      case Constraint::Kind::equals_number:
+        cj["equals"] = c.bound;
+        break;
+      case Constraint::Kind::min:
+        cj["min"] = c.bound;
+        break;
+      case Constraint::Kind::max:
+        cj["max"] = c.bound;
+        break;
     }
     cj["tolerance"] = c.tolerance;
     canonical.push_back(cj);
@@ -226,7 +235,8 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
     if (spec.contains("refine_step")) {
       s.refine_step = in.number(spec["refine_step"], "refine_step");
       if (!(s.refine_step >= 0 && s.refine_step <= 1))
-        in.expected("refine_step", spec["refine_step"], "a fraction of each variable's range in [0, 1] (0 = NLopt's own)");
+        in.expected("refine_step", spec["refine_step"],
+                    "a fraction of each variable's range in [0, 1] (0 = NLopt's own)");
     }
   } else if (s.algorithm.compare(0, prefix.size(), prefix) == 0) {
     s.multistart = true;
@@ -251,8 +261,8 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
   if (s.multistart || s.screened)
     for (std::size_t j = 0; j < s.variables.size(); ++j)
       if (s.variables[j].has_start)
-        in.fail(child(item("variables", j), "start"), std::string(s.multistart ? "MULTISTART" : "SCREEN") +
-                                                          " draws its own start points (Latin hypercube)");
+        in.fail(child(item("variables", j), "start"),
+                std::string(s.multistart ? "MULTISTART" : "SCREEN") + " draws its own start points (Latin hypercube)");
 }
 
 void read_budget(const Reader& in, const json& spec, Spec& s) {
@@ -286,11 +296,14 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
   const Reader in(file);
   in.object(spec, "");
   if (spec.is_object() && spec.contains("couple"))
-    in.fail("couple", "a coupled path is now written in its variable, as in a study's factors: "
-                      "\"variables\": [{\"path\": OF, ..., \"couple\": {PATH: {\"scale\": S}}}] "
-                      "(the top-level \"couple\" with \"of\" was removed; journals of such specs still resume)");
-  in.only_keys(spec, "", {"name", "description", "base", "variables", "objective", "constraints", "algorithm",
-                          "starts", "screen", "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s", "ftol_rel", "xtol_rel", "seed", "simulation"});
+    in.fail("couple",
+            "a coupled path is now written in its variable, as in a study's factors: "
+            "\"variables\": [{\"path\": OF, ..., \"couple\": {PATH: {\"scale\": S}}}] "
+            "(the top-level \"couple\" with \"of\" was removed; journals of such specs still resume)");
+  in.only_keys(spec, "",
+               {"name", "description", "base", "variables", "objective", "constraints", "algorithm", "starts", "screen",
+                "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s", "ftol_rel", "xtol_rel", "seed",
+                "simulation"});
   in.require(spec, "", "variables");
   Spec s;
   s.file = file;

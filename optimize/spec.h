@@ -94,7 +94,7 @@ namespace sprawl::opt {
 // The algorithms a spec may name (NLopt names without the NLOPT_ prefix).
 // (GN_AGS is not offered: NLopt 2.7.1's AGS refuses the vector constraint used here with
 // NLOPT_INVALID_ARGS, measured on the outdoor spec; docs/optimize.md.)
-inline const std::vector<std::string> kAlgorithms = {"GN_DIRECT_L", "GN_CRS2_LM",  "GN_ISRES",   "LN_BOBYQA",
+inline const std::vector<std::string> kAlgorithms = {"GN_DIRECT_L", "GN_CRS2_LM",    "GN_ISRES", "LN_BOBYQA",
                                                      "LN_COBYLA",   "LN_NELDERMEAD", "LN_SBPLX"};
 // Those that take constraints natively (the others get the barrier of optimize/optimizer.h).
 inline const std::vector<std::string> kConstrainedAlgorithms = {"GN_ISRES", "LN_COBYLA"};
@@ -111,7 +111,7 @@ struct Variable {
   bool integer = false;
   std::string unit;
   bool has_start = false;
-  double start = 0;       // x0 of a single (non-MULTISTART) search; the midpoint unless given
+  double start = 0;                   // x0 of a single (non-MULTISTART) search; the midpoint unless given
   std::vector<doe::Coupling> couple;  // paths set to scale * this variable, sorted by path
 };
 
@@ -127,29 +127,29 @@ struct Constraint {
 
 // Every variable's couplings in one list, with the variable each follows.
 struct Coupling : doe::Coupling {
-  std::string of;   // the variable's path
-  int variable = 0; // index of `of` in Spec::variables
+  std::string of;    // the variable's path
+  int variable = 0;  // index of `of` in Spec::variables
 };
 
 struct Spec {
-  std::string file;         // the spec file, for messages
+  std::string file;  // the spec file, for messages
   std::string name;
-  std::string base_design;  // resolved path ("" = none: the CLI's defaults)
-  nlohmann::ordered_json base_set = nlohmann::ordered_json::object();    // path -> value, sorted
+  std::string base_design;                                             // resolved path ("" = none: the CLI's defaults)
+  nlohmann::ordered_json base_set = nlohmann::ordered_json::object();  // path -> value, sorted
   nlohmann::ordered_json simulation = nlohmann::ordered_json::object();  // key -> value, sorted
   std::vector<Variable> variables;
   std::string objective = "speed";
   bool maximize = true;
-  std::vector<Constraint> constraints;  // without the implied status_ok
-  std::vector<Coupling> couple;         // sorted by path
+  std::vector<Constraint> constraints;    // without the implied status_ok
+  std::vector<Coupling> couple;           // sorted by path
   std::string algorithm = "GN_DIRECT_L";  // as written: "LN_SBPLX" or "MULTISTART:LN_SBPLX"
   std::string nlopt_algorithm;            // the NLopt algorithm of each search: "LN_SBPLX"
   bool multistart = false;
   int starts = 1;
-  bool screened = false;    // "SCREEN+<local>": a space-filling screen, then local searches from its best
-  int screen = kDefaultScreen;            // screen points (part of max_evaluations)
-  int refine = kDefaultRefine;            // local searches, from the best screen points
-  double refine_step = kDefaultRefineStep;  // their initial step, fraction of each range (0: NLopt's)
+  bool screened = false;        // "SCREEN+<local>": a space-filling screen, then local searches from its best
+  int screen = kDefaultScreen;  // screen points (part of max_evaluations)
+  int refine = kDefaultRefine;  // local searches, from the best screen points
+  double refine_step = kDefaultRefineStep;       // their initial step, fraction of each range (0: NLopt's)
   std::string refine_from = kDefaultRefineFrom;  // which screen points: "feasible", "objective", "mixed"
   int max_evaluations = 100;
   double max_time_s = 0;

@@ -20,6 +20,7 @@ packages=(
   fonts-liberation         # a font for the page's text in those screenshots (not pulled in without recommends)
   libopenmpi-dev openmpi-bin  # the optional MPI build (-DSPRAWL_WITH_MPI=ON, scripts/build_mpi.sh)
   clang libclang-rt-14-dev    # libFuzzer, AddressSanitizer, UBSan for the fuzz targets (-DSPRAWL_FUZZ=ON, scripts/fuzz.sh)
+  clang-format clang-tidy     # scripts/lint.sh: .clang-format and .clang-tidy, run by .ci/run
 )
 
 missing=()

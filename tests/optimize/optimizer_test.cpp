@@ -171,10 +171,14 @@ TEST(FailingEvaluator, BadRecordsBecomeFailedOrNonfiniteRows) {
   const auto bad = [](const doe::RunRequest& q) {
     doe::RunRecord rec = analytic(q);
     const double x = testing::x_of(q), y = testing::y_of(q);
-    if (x < -0.3 && y < -0.3) rec.responses.erase("f");
-    else if (x < -0.3 && y > 0.3) rec.responses["f"] = std::nan("");
-    else if (x > 0.3 && y > 0.3) rec.responses["stable"] = 1;
-    else if (x > 0.3 && y < -0.3) rec.status = "exploded";
+    if (x < -0.3 && y < -0.3)
+      rec.responses.erase("f");
+    else if (x < -0.3 && y > 0.3)
+      rec.responses["f"] = std::nan("");
+    else if (x > 0.3 && y > 0.3)
+      rec.responses["stable"] = 1;
+    else if (x > 0.3 && y < -0.3)
+      rec.status = "exploded";
     return rec;
   };
   const Result r = optimize(parse_spec(spec, dir / "opt.json", nullptr), bad, quiet_in(dir.str()));
@@ -287,8 +291,9 @@ TEST(Output, HistoryCsvAndResultJson) {
   std::istringstream lines(csv);
   std::string line;
   std::getline(lines, line);
-  EXPECT_EQ(line, "index,start,step,x,y,seed,status,failure_reason,objective,violation:stable==true,"
-                  "violation:g<=0.5,feasible,cached,value");
+  EXPECT_EQ(line,
+            "index,start,step,x,y,seed,status,failure_reason,objective,violation:stable==true,"
+            "violation:g<=0.5,feasible,cached,value");
   int n = 0;
   while (std::getline(lines, line)) {
     const ordered_json& row = history["rows"][static_cast<std::size_t>(n)];
@@ -309,7 +314,8 @@ TEST(Output, HistoryCsvAndResultJson) {
 }
 
 TEST(Output, ProgressLine) {
-  EXPECT_EQ(progress_line(37, 150, 30, "speed", true, 0.41234567), "optimize: 37/150 points, 30 feasible, best speed = 0.412346");
+  EXPECT_EQ(progress_line(37, 150, 30, "speed", true, 0.41234567),
+            "optimize: 37/150 points, 30 feasible, best speed = 0.412346");
   EXPECT_EQ(progress_line(3, 150, 0, "speed", false, 0), "optimize: 3/150 points, 0 feasible");
   EXPECT_EQ(progress_line(9, 150, 2, "speed", true, 0.25, "(0.075, 0.04, 0.12)"),
             "optimize: 9/150 points, 2 feasible, best speed = 0.25 at (0.075, 0.04, 0.12)");

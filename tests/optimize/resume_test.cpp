@@ -119,13 +119,12 @@ TEST_P(Resume, ResumedRunEqualsUninterruptedRun) {
 INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
                          ::testing::Values(ResumeCase{"GN_CRS2_LM", 120, 40, 1},  // random: nlopt_srand
                                            ResumeCase{"GN_ISRES", 150, 70, 1},    // random, native constraints
-                                           ResumeCase{"GN_DIRECT_L", 100, 30, 1},
-                                           ResumeCase{"LN_COBYLA", 100, 12, 1},
+                                           ResumeCase{"GN_DIRECT_L", 100, 30, 1}, ResumeCase{"LN_COBYLA", 100, 12, 1},
                                            ResumeCase{"LN_SBPLX", 100, 25, 1},
                                            ResumeCase{"MULTISTART:LN_SBPLX", 120, 33, 1},
                                            ResumeCase{"MULTISTART:LN_BOBYQA", 120, 33, 2},
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 12, 1},   // killed in the screen
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 50, 1},   // in the refinement
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 12, 1},  // killed in the screen
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 50, 1},  // in the refinement
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 45, 2}),
                          [](const ::testing::TestParamInfo<ResumeCase>& p) {
                            std::string s = p.param.algorithm + "_jobs" + std::to_string(p.param.jobs);

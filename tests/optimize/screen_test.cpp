@@ -70,7 +70,8 @@ TEST(Screen, RunsTheScreenThenRefinesTheBestFeasiblePointsWithinTheBudget) {
   }
   int better_than_screen = 0;
   for (const auto& row : rows)
-    if (row["start"] != -1 && row["feasible"].get<bool>() && row["objective"].get<double>() > rows[r.refined_rows[0]]["objective"].get<double>())
+    if (row["start"] != -1 && row["feasible"].get<bool>() &&
+        row["objective"].get<double>() > rows[r.refined_rows[0]]["objective"].get<double>())
       ++better_than_screen;
   EXPECT_GT(better_than_screen, 0) << "the refinement improved nothing";
   EXPECT_LE(r.best_point["x"].get<double>(), 0.1);
@@ -215,9 +216,9 @@ TEST(NearestInfeasible, IsTheDistanceInRangeNormalizedCoordinates) {
 
 TEST(NearestInfeasible, HandComputedDistance) {
   // Bounds [0, 4] x [0, 1]: (1, 0.5) to (3, 0.5) is half the x range; to (1, 0.2) is 0.3.
-  Spec s = parse_spec(
-      {{"variables", {{{"path", "x"}, {"bounds", {0.0, 4.0}}}, {{"path", "y"}, {"bounds", {0.0, 1.0}}}}}},
-      "opt.json", nullptr);
+  Spec s =
+      parse_spec({{"variables", {{{"path", "x"}, {"bounds", {0.0, 4.0}}}, {{"path", "y"}, {"bounds", {0.0, 1.0}}}}}},
+                 "opt.json", nullptr);
   EXPECT_DOUBLE_EQ(normalized_distance(s, {1.0, 0.5}, {3.0, 0.5}), 0.5);
   EXPECT_DOUBLE_EQ(normalized_distance(s, {1.0, 0.5}, {1.0, 0.2}), 0.3);
   EXPECT_DOUBLE_EQ(normalized_distance(s, {0.0, 0.0}, {4.0, 1.0}), std::sqrt(2.0));
