@@ -31,7 +31,7 @@ target_compile_definitions(sprawl_view PRIVATE SPRAWL_THREE_JS_DEFAULT="${_three
 target_link_libraries(sprawl_view PUBLIC sprawl_core PRIVATE sprawl_warnings)
 
 add_library(sprawl_app STATIC ${SPRAWL_APP_SOURCES})
-target_link_libraries(sprawl_app PUBLIC sprawl_physics sprawl_core sprawl_doe sprawl_optimize sprawl_view sprawl_plot CLI11::CLI11
+target_link_libraries(sprawl_app PUBLIC sprawl_physics sprawl_core sprawl_doe sprawl_optimize sprawl_identify sprawl_view sprawl_plot CLI11::CLI11
                       Threads::Threads PRIVATE sprawl_warnings)
 target_compile_definitions(sprawl_app PRIVATE SPRAWL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 

@@ -173,6 +173,7 @@ void register_commands(CLI::App& app) {
   register_optimize_commands(app);
   register_synth_commands(app);
   register_explain_commands(app);
+  register_calibrate_commands(app);
   register_view_commands(app);
 }
 
@@ -199,6 +200,7 @@ int run_selected(CLI::App& app) {
   if (const int rc = run_optimize_commands(); rc >= 0) return rc;
   if (const int rc = run_synth_commands(); rc >= 0) return rc;
   if (const int rc = run_explain_commands(); rc >= 0) return rc;
+  if (const int rc = run_calibrate_commands(); rc >= 0) return rc;
   if (const int rc = run_view_commands(); rc >= 0) return rc;
   if (g_design_cmd->parsed()) return run_design();
   if (g_params_cmd->parsed()) return run_params();

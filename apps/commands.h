@@ -26,6 +26,8 @@ void register_synth_commands(CLI::App& app);
 int run_synth_commands();
 void register_explain_commands(CLI::App& app);
 int run_explain_commands();
+void register_calibrate_commands(CLI::App& app);
+int run_calibrate_commands();
 void register_view_commands(CLI::App& app);
 int run_view_commands();
 

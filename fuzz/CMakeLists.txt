@@ -2,7 +2,7 @@
 # (scripts/fuzz.sh configures build-fuzz/ and runs them). The whole build then carries
 # -fsanitize=fuzzer-no-link,address,undefined (the top-level CMakeLists.txt); each target links
 # libFuzzer's main.
-set(SPRAWL_FUZZ_TARGETS design set_value measured experiments trajectory_csv study optimizer_spec results)
+set(SPRAWL_FUZZ_TARGETS design set_value measured experiments trajectory_csv study optimizer_spec calibration_spec results)
 set(_libs_design sprawl_core)
 set(_libs_set_value sprawl_core)
 set(_libs_measured sprawl_core)
@@ -11,6 +11,7 @@ set(_libs_trajectory_csv sprawl_core)
 set(_libs_study sprawl_doe sprawl_core)
 set(_libs_results sprawl_doe sprawl_core)
 set(_libs_optimizer_spec sprawl_optimize sprawl_doe sprawl_core)
+set(_libs_calibration_spec sprawl_identify sprawl_doe sprawl_core)
 foreach(t IN LISTS SPRAWL_FUZZ_TARGETS)
   add_executable(fuzz_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${t}.cpp)
   target_link_libraries(fuzz_${t} PRIVATE ${_libs_${t}})

@@ -10,7 +10,7 @@ set -euo pipefail
 total="${1:?usage: scripts/fuzz.sh SECONDS}"
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="$here/build-fuzz"
-targets=(design set_value measured experiments trajectory_csv study optimizer_spec results)
+targets=(design set_value measured experiments trajectory_csv study optimizer_spec calibration_spec results)
 
 CC=clang CXX=clang++ cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPRAWL_FUZZ=ON \
   -DSPRAWL_BUILD_TESTS=OFF -DSPRAWL_BUILD_BENCH=OFF -DSPRAWL_BUILD_PYTHON=OFF \
@@ -23,6 +23,7 @@ seeds_of() {
     measured) echo "$here/data/measured" ;;
     study) echo "$here/data/studies $here/data/calibration" ;;
     optimizer_spec) echo "$here/data/optimize" ;;
+    calibration_spec) echo "$here/data/calibration" ;;
     *) echo "" ;;
   esac
 }

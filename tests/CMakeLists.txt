@@ -23,6 +23,9 @@ endif()
 if(TARGET sprawl_optimize)
   sprawl_test_folder(sprawl_optimize_tests optimize sprawl_optimize)
 endif()
+if(TARGET sprawl_identify)
+  sprawl_test_folder(sprawl_identify_tests identify sprawl_identify sprawl_core)
+endif()
 sprawl_test_folder(sprawl_cli_tests apps sprawl_core sprawl_view sprawl_plot)
 
 # The Python module's pytest suite (tests/python/), only when the module is built. pytest's exit

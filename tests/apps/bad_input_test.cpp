@@ -91,6 +91,21 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("opt_1e300.json", spec("[0.05, 1e300]", "speed", ""));
     write("opt_speeed.json", spec("[0.05, 0.25]", "speeed", ""));
     write("opt_infeasible.json", spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
+    // calibrate (identify/calibrate.h): a valid spec, and the same with one fault each
+    const auto cal = [&](const std::string& params, const std::string& extra) {
+      return R"({"name": "c", )" + extra + R"("base": {"design": ")" + design + R"(", "duration": 0.5},
+        "variants": [{"name": "v"}], "parameters": )" + params + R"(,
+        "table2": {"measured": ")" + std::string(SPRAWL_SOURCE_DIR) + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
+        "shape_periods": {"in_band": [0.1], "out_of_band": [0.09]},
+        "weights": {"speed_scale": 0.01, "speed_min": 0.42, "period1": 3, "period1_margin": 0.025, "band_drop": 0.05},
+        "lhs": {"samples": 2, "seed": 1}, "refine": {"starts": 1, "max_evaluations": 1, "initial_step": 0.1}})";
+    };
+    const std::string tether = R"([{"path": "tether.c", "bounds": [0.1, 0.5]}])";
+    write("cal_ok.json", cal(tether, ""));
+    write("cal_key.json", cal(tether, R"("lhs_samples": 3, )"));
+    write("cal_bounds.json", cal(R"([{"path": "tether.c", "bounds": [0.5, 0.1]}])", ""));
+    write("cal_path.json", cal(R"([{"path": "tether.cc", "bounds": [0.1, 0.5]}])", ""));
+    write("cal_period.json", cal(R"([{"path": "gait.stride_period", "bounds": [0.1, 0.2]}])", ""));
     // 12. a 1 MB unknown key
     write("bigkey.json", "{\"" + std::string(1 << 20, 'a') + "\": 1}");
     // 13. view: a trajectory with a bad cell and one with an extra cell
@@ -197,6 +212,16 @@ INSTANTIATE_TEST_SUITE_P(
         // 10. output folders
         Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"10 plot folder", "plot $T/results_rows.json --figure stride_period --out $T/nowhere/x.png", 2, "nowhere"},
+        // calibrate: every fault named before the first run
+        Row{"1 calibration spec", "calibrate $T/deep.json --out $T/deep_cal", 2, "nested deeper than 64"},
+        Row{"5 calibrate", "calibrate $T --out $T/cal5", 2, "directory"},
+        Row{"5 calibrate --score", "calibrate $T/cal_ok.json --score $T --out $T/cal5s", 2, "directory"},
+        Row{"9 calibrate unknown key", "calibrate $T/cal_key.json --out $T/calk", 2, "lhs_samples"},
+        Row{"9 calibrate path", "calibrate $T/cal_path.json --out $T/calp", 2, "parameters[0].path"},
+        Row{"6 calibrate bounds", "calibrate $T/cal_bounds.json --out $T/calb", 2, "parameters[0].bounds"},
+        Row{"6 calibrate stride period", "calibrate $T/cal_period.json --out $T/calt", 2, "set by the calibration"},
+        Row{"10 calibrate journal", "calibrate $T/cal_ok.json --out $T/jd --quiet", 2, "journal"},
+        Row{"13 calibrate --jobs 0", "calibrate $T/cal_ok.json --jobs 0 --out $T/calj", 2, "--jobs"},
         // 12. a 1 MB unknown key: capped in time and echo (the size check above)
         Row{"12 1 MB key", "design $T/bigkey.json", 2, "unknown key"},
         // 13. minor

@@ -1,0 +1,118 @@
+// sprawl calibrate SPEC --out DIR [--jobs N] [--quiet] [--score DESIGN]: the joint calibration of
+// docs/calibration.md (stage 4). The search and the cost J are identify/calibrate.h; this file
+// wires the simulator in and writes DIR/result.json and DIR/best_design.json (or, with --score,
+// DIR/score.json: J of one design, no search).
+#include <chrono>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "apps/commands.h"
+#include "apps/evaluator.h"
+#include "core/error.h"
+#include "doe/runner.h"
+#include "identify/calibrate.h"
+
+namespace sprawl::cli {
+namespace {
+
+struct CalibrateArgs {
+  std::string spec, out = "calibrate_out", score;
+  int jobs = 2;
+  bool quiet = false;
+} g_cal;
+CLI::App* g_cal_cmd = nullptr;
+
+// The simulator; a point where simulation.dt is beyond the explicit stability limit of the
+// regularized friction (too small a contact.friction.v_s) is not simulable at that step, so it
+// is a failed run ("invalid_dt"), not bad input. Any other InputError stops the calibration.
+doe::Evaluator calibration_evaluator(const std::string& design) {
+  const doe::Evaluator inner = make_simulation_evaluator(design);
+  return [inner](const doe::RunRequest& r) {
+    try {
+      return inner(r);
+    } catch (const InputError& e) {
+      if (e.key() != "simulation.dt" || std::string(e.what()).find("stability limit") == std::string::npos) throw;
+      doe::RunRecord rec;
+      rec.status = "failed";
+      rec.failure_reason = std::string("invalid_dt: ") + e.what();
+      rec.responses = nlohmann::ordered_json::object();
+      return rec;
+    }
+  };
+}
+
+int run_calibrate() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const identify::CalibrationSpec spec = identify::load_calibration_spec(g_cal.spec, scenario_path_validator());
+  if (g_cal.jobs < 1) throw InputError("--jobs", std::to_string(g_cal.jobs), "expected at least 1");
+  const std::string dir = doe::prepare_out_dir(g_cal.out, g_cal.jobs).string();
+  identify::Options o;
+  o.jobs = g_cal.jobs;
+  o.quiet = g_cal.quiet;
+  o.out_dir = dir;
+  o.progress = [](const std::string& line) { std::cerr << "sprawl calibrate: " << line << "\n"; };
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+
+  if (!g_cal.score.empty()) {
+    // J of one design: resolve it first (bad input is exit 2 before any run).
+    std::string source;
+    (void)resolve_design(g_cal.score, {}, &source);
+    nlohmann::ordered_json rec = identify::score(spec, calibration_evaluator(g_cal.score), o);
+    nlohmann::ordered_json out;
+    out["design"] = g_cal.score;
+    out["spec"] = spec.name;
+    out["hash"] = spec.hash;
+    for (auto it = rec.begin(); it != rec.end(); ++it) out[it.key()] = *it;
+    write_output(dir + "/score.json", out.dump(2) + "\n");
+    std::cout << out.dump(2) << "\n";
+    if (!o.quiet)
+      std::cerr << "sprawl calibrate: J of " << g_cal.score << " = " << rec["J"].dump() << " (" << elapsed() << " s)\n";
+    return 0;
+  }
+
+  const identify::Outcome r = identify::calibrate(spec, calibration_evaluator(spec.base.design), o);
+  std::vector<std::string> sets;
+  for (auto it = r.best_set.begin(); it != r.best_set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());
+  // The reference run's seed (it matters only when simulation.perturbation > 0), as the evaluator reduces it.
+  sets.push_back("simulation.seed=" + std::to_string(r.best_seed % 2147483647ULL));
+  std::string source;
+  const Scenario best = resolve_design(spec.base.design, sets, &source);
+  write_output(dir + "/best_design.json", scenario_to_json(best).dump(2) + "\n");
+  write_output(dir + "/result.json", r.result.dump(1) + "\n");
+  nlohmann::ordered_json summary = {{"J", r.result["best"]["J"]},
+                                    {"variant", r.result["best"]["variant"]},
+                                    {"terms", r.result["best"]["terms"]},
+                                    {"x", r.result["best"]["x"]},
+                                    {"evaluations", r.result["evaluations"].size()},
+                                    {"best_design", dir + "/best_design.json"},
+                                    {"result", dir + "/result.json"}};
+  std::cout << summary.dump(2) << "\n";
+  if (!o.quiet)
+    std::cerr << "sprawl calibrate: best J " << r.best_J << " (" << r.result["best"]["variant"].get<std::string>()
+              << "), " << r.result["evaluations"].size() << " evaluations, " << r.simulated << " runs simulated, "
+              << r.journaled << " read from the journal, " << elapsed() << " s\n";
+  return 0;
+}
+
+}  // namespace
+
+void register_calibrate_commands(CLI::App& app) {
+  g_cal_cmd = app.add_subcommand(
+      "calibrate",
+      "joint calibration (docs/calibration.md, stage 4): cost J = Table 2 misfit + Fig. 4 shape + speed level + "
+      "period-1 margin + failures; Latin hypercube per variant, then bounded Nelder-Mead; resumes from DIR/runs.jsonl");
+  g_cal_cmd->add_option("SPEC", g_cal.spec, "calibration spec (JSON, e.g. data/calibration/joint.json)")->required();
+  g_cal_cmd->add_option("--out", g_cal.out, "output directory")->capture_default_str();
+  g_cal_cmd->add_option("--jobs", g_cal.jobs, "simulations at a time (>= 1)")->capture_default_str();
+  g_cal_cmd->add_flag("--quiet", g_cal.quiet, "no progress on stderr");
+  g_cal_cmd->add_option("--score", g_cal.score,
+                        "no search: J of this design file (with the spec's base.set, simulation and duration), "
+                        "written to DIR/score.json");
+}
+
+int run_calibrate_commands() { return g_cal_cmd && g_cal_cmd->parsed() ? run_calibrate() : -1; }
+
+}  // namespace sprawl::cli

@@ -1,0 +1,226 @@
+// identify/calibrate.h: J's terms on hand-checkable records, and the search on an analytic
+// evaluator (no physics): the same result for --jobs 1 and 2, the same result after a resume from
+// a truncated journal, another spec's journal refused, bad spec input an InputError naming the key.
+#include "identify/calibrate.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/scenario_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using nlohmann::ordered_json;
+using sprawl::identify::CalibrationSpec;
+using sprawl::identify::joint_cost;
+using sprawl::identify::Terms;
+
+sprawl::doe::RunRecord ok_run(double speed, double residual = 0.01, ordered_json extra = ordered_json::object()) {
+  sprawl::doe::RunRecord r;
+  r.responses = extra;
+  r.responses["speed"] = speed;
+  r.responses["period1_residual"] = residual;
+  return r;
+}
+
+sprawl::doe::RunRecord failed_run() {
+  sprawl::doe::RunRecord r;
+  r.status = "unstable";
+  r.failure_reason = "nose_dive: test";
+  r.responses = ordered_json::object();
+  return r;
+}
+
+sprawl::Experiment two_observations() {
+  sprawl::Experiment e;
+  e.id = "t";
+  e.observations = {{"delta_pitch", 1.0, 0.5}, {"mean_pitch", 9.0, 3.0}};
+  return e;
+}
+
+// Every term by hand: misfit z = (2 - 1)/0.5 = 2 and (6 - 9)/3 = -1 -> 5; band drop: 0.39 m/s at
+// an in-band period against 0.95 x 0.40 = 0.38 -> ((0.39 - 0.38)/0.01)^2 = 1; out of band: 0.42
+// against v_band = max(0.40, 0.39) -> (0.02/0.01)^2 = 4; level: ((0.42 - 0.40)/0.01)^2 = 4;
+// period-1: 3 ln(0.05/0.025) = 3 ln 2; failed: the one failed in-band run, 1000 (the failed
+// out-of-band run adds nothing).
+TEST(JointCost, EachTermByHand) {
+  const sprawl::identify::Weights w;  // 0.01 m/s, 0.42 m/s, 3, 0.025, 5 %
+  const ordered_json t2 = {{"delta_pitch", 2.0}, {"mean_pitch", 6.0}};
+  const Terms t = joint_cost(two_observations(), w, ok_run(0.40, 0.05, t2), {ok_run(0.39), failed_run()},
+                             {ok_run(0.42), failed_run()});
+  EXPECT_NEAR(t.misfit_t3, 5.0, 1e-12);
+  EXPECT_NEAR(t.shape, 1.0 + 4.0, 1e-9);
+  EXPECT_NEAR(t.level, 4.0, 1e-9);
+  EXPECT_NEAR(t.period1, 3.0 * std::log(2.0), 1e-12);
+  EXPECT_EQ(t.failed, 1000.0);
+  EXPECT_NEAR(t.J(), 5.0 + 5.0 + 4.0 + 3.0 * std::log(2.0) + 1000.0, 1e-9);
+}
+
+// Slower band edges, a slower outside, a fast reference and a residual inside the margin cost 0.
+TEST(JointCost, ZeroWhenEveryTargetHolds) {
+  const sprawl::identify::Weights w;
+  const ordered_json t2 = {{"delta_pitch", 1.0}, {"mean_pitch", 9.0}};
+  const Terms t = joint_cost(two_observations(), w, ok_run(0.50, 0.02, t2), {ok_run(0.47), ok_run(0.40)},
+                             {ok_run(0.45)});
+  EXPECT_EQ(t.J(), 0.0);
+  // The fastest band run sets the out-of-band bar: 0.48 outside against 0.49 inside adds nothing to
+  // the band-drop term of 0.49 against 0.95 x 0.50, ((0.49 - 0.475)/0.01)^2 = 1.5^2 ...
+  EXPECT_NEAR(joint_cost(two_observations(), w, ok_run(0.50, 0.02, t2), {ok_run(0.49)}, {ok_run(0.48)}).shape,
+              1.5 * 1.5, 1e-9);
+  // ... and 0.51 outside costs ((0.51 - 0.50)/0.01)^2 = 1.
+  EXPECT_NEAR(joint_cost(two_observations(), w, ok_run(0.50, 0.02, t2), {}, {ok_run(0.51)}).shape, 1.0, 1e-9);
+}
+
+// A failed reference run: misfit 100, the failures counted, no shape, level or period-1 terms.
+TEST(JointCost, FailedReference) {
+  const sprawl::identify::Weights w;
+  const Terms t = joint_cost(two_observations(), w, failed_run(), {failed_run(), ok_run(0.9)}, {ok_run(2.0)});
+  EXPECT_EQ(t.misfit_t3, 100.0);
+  EXPECT_EQ(t.failed, 2000.0);
+  EXPECT_EQ(t.shape + t.level + t.period1, 0.0);
+}
+
+// The analytic "robot": one parameter x = tether.c in [0, 1], speed peaking at 130 ms and rising
+// with x, Table 2 metrics off the paper's by amounts that shrink toward x = 0.6, period-1 residual
+// smallest there; x > 0.9 nose-dives at 160 ms (a failure penalty inside the bounds).
+std::atomic<int> g_calls{0};
+sprawl::doe::RunRecord analytic(const sprawl::doe::RunRequest& r) {
+  ++g_calls;
+  const double x = r.set.at("tether.c").get<double>();
+  const double T = r.set.at("gait.stride_period").get<double>();
+  sprawl::doe::RunRecord rec;
+  if (x > 0.9 && T > 0.15) {
+    rec.status = "unstable";
+    rec.failure_reason = "nose_dive: analytic";
+    rec.responses = ordered_json::object();
+    return rec;
+  }
+  const double d = x - 0.6;
+  rec.responses["speed"] = 0.45 + 0.05 * x - 8.0 * (T - 0.13) * (T - 0.13);
+  rec.responses["period1_residual"] = 0.01 + 0.2 * d * d;
+  rec.responses["delta_com_z"] = 0.0019 * (1 + d);
+  rec.responses["delta_theta_front"] = 40.4 * (1 - d);
+  rec.responses["delta_theta_middle"] = 30.6;
+  rec.responses["delta_theta_rear"] = 15.5 + 10 * d * d;
+  rec.responses["delta_pitch"] = 1.3;
+  rec.responses["mean_pitch"] = 9.6 * (1 + 0.5 * d);
+  rec.responses["wall_time_s"] = 1e-6 * g_calls;  // not deterministic: must not reach the result
+  return rec;
+}
+
+class CalibrateSearch : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = ::testing::TempDir() + "sprawl_calibrate_XXXXXX";
+    dir_ = mkdtemp(tmpl.data());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write_spec(const std::string& name, int seed, const std::string& extra = "") {
+    const std::string src = SPRAWL_SOURCE_DIR;
+    const std::string text = R"({"name": "tiny", )" + extra + R"("base": {"design": ")" + src +
+                             R"(/data/designs/sprawlita.json", "set": {"simulation.transient": 0.1}, "duration": 0.5},
+      "variants": [{"name": "a"}, {"name": "b", "set": {"hip.damping": 1e-4}}],
+      "parameters": [{"path": "tether.c", "unit": "N*s/m", "bounds": [0.0, 1.0]}],
+      "table2": {"measured": ")" + src + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
+      "shape_periods": {"in_band": [0.1, 0.16], "out_of_band": [0.09]},
+      "weights": {"speed_scale": 0.01, "speed_min": 0.42, "period1": 3.0, "period1_margin": 0.025, "band_drop": 0.05},
+      "lhs": {"samples": 4, "seed": )" + std::to_string(seed) + R"(},
+      "refine": {"starts": 1, "max_evaluations": 6, "initial_step": 0.1}})";
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  CalibrationSpec load(const std::string& path) {
+    return sprawl::identify::load_calibration_spec(path, [](const std::string& p) { sprawl::check_parameter_path(p, "t"); });
+  }
+  sprawl::identify::Outcome run(const CalibrationSpec& s, const std::string& out, int jobs) {
+    fs::create_directories(out);
+    sprawl::identify::Options o;
+    o.jobs = jobs;
+    o.quiet = true;
+    o.out_dir = out;
+    return sprawl::identify::calibrate(s, analytic, o);
+  }
+  std::string dir_;
+};
+
+TEST_F(CalibrateSearch, SameResultForAnyJobsAndAfterResume) {
+  const CalibrationSpec s = load(write_spec("s.json", 7));
+  const auto a = run(s, dir_ + "/a", 1);
+  const auto b = run(s, dir_ + "/b", 2);
+  EXPECT_EQ(a.result.dump(), b.result.dump());
+  // 2 variants x 4 LHS points, then 2 refinements of at most 6 evaluations, then the best again.
+  const auto& evals = a.result["evaluations"];
+  EXPECT_GE(evals.size(), 8u + 2u + 1u);
+  EXPECT_LE(evals.size(), 8u + 12u + 1u);
+  EXPECT_EQ(a.result["best"]["J"], a.result["refined"][0]["J"]);
+  for (const auto& e : evals) EXPECT_GE(e["J"].get<double>(), a.best_J);
+  EXPECT_TRUE(a.best_set.contains("tether.c"));
+  EXPECT_EQ(a.best_set["gait.stride_period"], 0.13);
+  EXPECT_EQ(a.journaled, 0u);
+
+  // A kill mid-run: half of the journal, then a torn line. The restart runs the rest only.
+  std::ifstream in(dir_ + "/a/runs.jsonl");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_GT(lines.size(), 4u);
+  fs::create_directories(dir_ + "/c");
+  {
+    std::ofstream out(dir_ + "/c/runs.jsonl");
+    for (std::size_t i = 0; i < lines.size() / 2; ++i) out << lines[i] << "\n";
+    out << lines[lines.size() / 2].substr(0, lines[lines.size() / 2].size() / 2);  // torn, no newline
+  }
+  const int before = g_calls;
+  const auto c = run(s, dir_ + "/c", 2);
+  EXPECT_EQ(c.result.dump(), a.result.dump());
+  EXPECT_EQ(c.journaled, lines.size() / 2 - 1);  // the header is not a run
+  EXPECT_EQ(static_cast<std::size_t>(g_calls - before), a.simulated - c.journaled);
+  // Run again on a complete journal: nothing is simulated.
+  const auto d = run(s, dir_ + "/a", 1);
+  EXPECT_EQ(d.simulated, 0u);
+  EXPECT_EQ(d.result.dump(), a.result.dump());
+}
+
+TEST_F(CalibrateSearch, RefusesTheJournalOfAnotherSpec) {
+  run(load(write_spec("s.json", 7)), dir_ + "/a", 2);
+  const CalibrationSpec other = load(write_spec("t.json", 8));  // another LHS seed
+  try {
+    run(other, dir_ + "/a", 2);
+    FAIL() << "another spec's journal was accepted";
+  } catch (const sprawl::InputError& e) {
+    EXPECT_EQ(e.key(), "hash");
+    EXPECT_NE(std::string(e.what()).find("different calibration spec"), std::string::npos) << e.what();
+  }
+  // The description does not change the hash: the same journal resumes.
+  const CalibrationSpec described = load(write_spec("u.json", 7, R"("description": "same search", )"));
+  EXPECT_EQ(run(described, dir_ + "/a", 1).simulated, 0u);
+}
+
+TEST_F(CalibrateSearch, BadSpecNamesTheKey) {
+  const auto key_of = [&](const std::string& extra) {
+    try {
+      load(write_spec("bad.json", 7, extra));
+    } catch (const sprawl::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+      return e.key();
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(key_of(R"("lhs_samples": 3, )"), "lhs_samples");
+  EXPECT_EQ(key_of(R"("simulation": {"dt": -1}, )"), "simulation.dt");
+  EXPECT_EQ(key_of(R"("simulation": {"dtt": 1e-4}, )"), "simulation.dtt");
+}
+
+}  // namespace
