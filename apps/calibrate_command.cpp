@@ -2,6 +2,7 @@
 // docs/calibration.md (stage 4). The search and the cost J are identify/calibrate.h; this file
 // wires the simulator in and writes DIR/result.json and DIR/best_design.json (or, with --score,
 // DIR/score.json: J of one design, no search).
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <string>
@@ -52,9 +53,7 @@ int run_calibrate() {
   o.quiet = g_cal.quiet;
   o.out_dir = dir;
   o.progress = [](const std::string& line) { std::cerr << "sprawl calibrate: " << line << "\n"; };
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
   if (!g_cal.score.empty()) {
     // J of one design: resolve it first (bad input is exit 2 before any run).
@@ -73,6 +72,31 @@ int run_calibrate() {
     return 0;
   }
 
+  // Every variant at the longest stride period, before the first run: a duration too short for
+  // the transient and two strides, or a variant set the design refuses, is bad input now, not
+  // after an hour of runs.
+  double longest = spec.t_ref;
+  for (double t : spec.in_band) longest = std::max(longest, t);
+  for (double t : spec.out_of_band) longest = std::max(longest, t);
+  for (const identify::Variant& v : spec.variants) {
+    std::vector<std::string> sets;
+    for (auto it = spec.base.set.begin(); it != spec.base.set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());
+    for (auto it = spec.base.simulation.begin(); it != spec.base.simulation.end(); ++it)
+      sets.push_back("simulation." + it.key() + "=" + it->dump());
+    sets.push_back("simulation.duration=" + nlohmann::json(spec.duration).dump());
+    for (auto it = v.set.begin(); it != v.set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());
+    sets.push_back("gait.stride_period=" + nlohmann::json(longest).dump());
+    std::string source;
+    try {
+      (void)resolve_design(spec.base.design, sets, &source);
+    } catch (const InputError& e) {
+      // dt beyond the friction's stability limit depends on the point (contact.friction.v_s):
+      // a failed run of the search (calibration_evaluator), not bad input.
+      if (e.key() != "simulation.dt" || std::string(e.what()).find("stability limit") == std::string::npos)
+        throw InputError(g_cal.spec, "variants[" + std::to_string(&v - spec.variants.data()) + "]",
+                         std::string("the base design with this variant's set does not run: ") + e.what());
+    }
+  }
   const identify::Outcome r = identify::calibrate(spec, calibration_evaluator(spec.base.design), o);
   std::vector<std::string> sets;
   for (auto it = r.best_set.begin(); it != r.best_set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());

@@ -25,14 +25,14 @@ namespace sprawl::identify {
 
 namespace {
 
-using nlohmann::json;
-using nlohmann::ordered_json;
 using doe::spec::child;
 using doe::spec::item;
 using doe::spec::Reader;
+using nlohmann::json;
+using nlohmann::ordered_json;
 
 constexpr int kJournalVersion = 1;
-constexpr double kFailedRun = 1000.0;      // per failed run in the band (header comment)
+constexpr double kFailedRun = 1000.0;       // per failed run in the band (header comment)
 constexpr double kFailedReference = 100.0;  // misfit_t3 when the reference run fails
 
 std::vector<CalParam> read_params(const Reader& in, const json& list, const std::string& key,
@@ -54,6 +54,8 @@ std::vector<CalParam> read_params(const Reader& in, const json& list, const std:
     c.lo = in.number(b[0], child(k, "bounds") + "[0]");
     c.hi = in.number(b[1], child(k, "bounds") + "[1]");
     if (!(c.lo < c.hi) || !std::isfinite(c.hi - c.lo)) in.expected(child(k, "bounds"), b, "[LO, HI] with LO < HI");
+    if (std::max(std::fabs(c.lo), std::fabs(c.hi)) > 1e12)  // as optimizer bounds (docs/input_limits.md)
+      in.expected(child(k, "bounds"), b, "bounds within +-1e12 (docs/input_limits.md)");
     // Inside the parameter's documented range (core/scenario.h), as optimizer bounds: a point
     // outside it could only be refused by the simulator, after the work had started.
     if (const ParamInfo* info = find_parameter(c.path); info && (info->kind == "number" || info->kind == "integer")) {
@@ -121,18 +123,21 @@ class RunStore {
   RunStore(const CalibrationSpec& spec, const Options& o) : quiet_(o.quiet) {
     if (o.out_dir.empty()) return;
     path_ = (std::filesystem::path(o.out_dir) / "runs.jsonl").string();
-    const std::string header =
-        ordered_json{{"journal", "sprawl-calibrate"}, {"version", kJournalVersion}, {"spec", spec.name}, {"hash", spec.hash}}
-            .dump();
+    const std::string header = ordered_json{
+        {"journal", "sprawl-calibrate"},
+        {"version", kJournalVersion},
+        {"spec", spec.name},
+        {"hash", spec.hash}}.dump();
     journal_ = std::make_unique<doe::JsonlJournal>(
         path_,
-        doe::JsonlJournalMessages{"calibrate", "another process is calibrating into the same directory (the journal is locked)",
+        doe::JsonlJournalMessages{"calibrate",
+                                  "another process is calibrating into the same directory (the journal is locked)",
                                   "its run will be simulated again"},
         doe::JsonlJournalHooks{
             [&](const std::string& line) {
               const json h = json::parse(line, nullptr, false);
-              if (!h.is_object() || h.value("journal", "") != "sprawl-calibrate" || h.value("version", 0) != kJournalVersion ||
-                  !h.contains("hash") || !h["hash"].is_string())
+              if (!h.is_object() || h.value("journal", "") != "sprawl-calibrate" ||
+                  h.value("version", 0) != kJournalVersion || !h.contains("hash") || !h["hash"].is_string())
                 throw InputError(path_, "line 1",
                                  "not a sprawl calibrate journal (version " + std::to_string(kJournalVersion) + ")");
               if (h["hash"] != spec.hash)
@@ -153,7 +158,8 @@ class RunStore {
 
   // Stores a freshly computed run (thread-safe).
   void put(const RunJob& job, const doe::RunRecord& r) {
-    ordered_json line = {{"key", job.key}, {"seed", job.seed}, {"status", r.status}, {"failure_reason", r.failure_reason}};
+    ordered_json line = {
+        {"key", job.key}, {"seed", job.seed}, {"status", r.status}, {"failure_reason", r.failure_reason}};
     ordered_json resp = ordered_json::object();
     for (auto it = r.responses.begin(); it != r.responses.end(); ++it)
       if (it.key() != "wall_time_s") resp[it.key()] = *it;  // the only response that is not deterministic
@@ -182,7 +188,8 @@ class RunStore {
                         r.contains("responses") && r["responses"].is_object() && r.contains("seed");
     if (!shaped) {
       if (last) return false;
-      throw InputError(path_, "line " + std::to_string(line_no), "not a run record, and not the last line: the journal is damaged");
+      throw InputError(path_, "line " + std::to_string(line_no),
+                       "not a run record, and not the last line: the journal is damaged");
     }
     if (records_.count(r["key"].get<std::string>()))
       throw InputError(path_, "line " + std::to_string(line_no), "a run appears twice: the journal is damaged");
@@ -233,15 +240,18 @@ void run_all(const std::vector<RunJob>& jobs, const doe::Evaluator& evaluate, Ru
     if (e) std::rethrow_exception(e);
 }
 
-const char* const kAtRef[] = {"speed",         "period1",           "period1_residual",   "speed_cv",
-                              "delta_com_z",   "delta_theta_front", "delta_theta_middle", "delta_theta_rear",
-                              "delta_pitch",   "mean_pitch",        "rear_body_contact_fraction"};
+const char* const kAtRef[] = {"speed",       "period1",           "period1_residual",          "speed_cv",
+                              "delta_com_z", "delta_theta_front", "delta_theta_middle",        "delta_theta_rear",
+                              "delta_pitch", "mean_pitch",        "rear_body_contact_fraction"};
 
 ordered_json num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
 
 ordered_json terms_json(const Terms& t) {
-  return {{"misfit_t3", num(t.misfit_t3)}, {"shape", num(t.shape)},   {"level", num(t.level)},
-          {"period1", num(t.period1)},     {"failed", num(t.failed)}};
+  return {{"misfit_t3", num(t.misfit_t3)},
+          {"shape", num(t.shape)},
+          {"level", num(t.level)},
+          {"period1", num(t.period1)},
+          {"failed", num(t.failed)}};
 }
 
 struct Evaluation {
@@ -256,7 +266,8 @@ class Scorer {
       : spec_(spec), evaluate_(evaluate), options_(o), store_(spec, o) {}
 
   // Evaluates points of one variant (nullptr: the design as it is) and records each.
-  std::vector<Evaluation> evaluate(const Variant* v, const std::vector<std::vector<double>>& xs, const std::string& phase) {
+  std::vector<Evaluation> evaluate(const Variant* v, const std::vector<std::vector<double>>& xs,
+                                   const std::string& phase) {
     const std::vector<CalParam> params = v ? spec_.variant_params(*v) : std::vector<CalParam>{};
     std::vector<double> ts = {spec_.t_ref};
     ts.insert(ts.end(), spec_.in_band.begin(), spec_.in_band.end());
@@ -292,7 +303,8 @@ class Scorer {
       for (std::size_t i = 0; i < ts.size(); ++i) {
         const doe::RunRecord& r = store_.get(j[i].key);
         if (i > 0)
-          speeds[period_key(ts[i])] = r.status == "ok" && r.responses.contains("speed") ? r.responses["speed"] : ordered_json(nullptr);
+          speeds[period_key(ts[i])] =
+              r.status == "ok" && r.responses.contains("speed") ? r.responses["speed"] : ordered_json(nullptr);
         seeds[period_key(ts[i])] = j[i].seed;
       }
       rec["shape_speeds"] = speeds;
@@ -371,8 +383,9 @@ CalibrationSpec load_calibration_spec(const std::string& file, const doe::PathVa
 CalibrationSpec parse_calibration_spec(const json& j, const std::string& file, const doe::PathValidator& validate) {
   const Reader in(file);
   in.object(j, "");
-  in.only_keys(j, "", {"name", "description", "base", "simulation", "variants", "parameters", "table2", "shape_periods",
-                       "weights", "lhs", "refine"});
+  in.only_keys(j, "",
+               {"name", "description", "base", "simulation", "variants", "parameters", "table2", "shape_periods",
+                "weights", "lhs", "refine"});
   for (const char* k : {"base", "variants", "parameters", "table2", "shape_periods", "weights", "lhs", "refine"})
     in.require(j, "", k);
   CalibrationSpec s;
@@ -463,7 +476,8 @@ CalibrationSpec parse_calibration_spec(const json& j, const std::string& file, c
 
   const json& w = in.object(j["weights"], "weights");
   in.only_keys(w, "weights", {"speed_scale", "speed_min", "period1", "period1_margin", "band_drop"});
-  for (const char* k : {"speed_scale", "speed_min", "period1", "period1_margin", "band_drop"}) in.require(w, "weights", k);
+  for (const char* k : {"speed_scale", "speed_min", "period1", "period1_margin", "band_drop"})
+    in.require(w, "weights", k);
   s.weights.speed_scale = positive(in, w["speed_scale"], "weights.speed_scale");
   s.weights.speed_min = in.number(w["speed_min"], "weights.speed_min");
   s.weights.period1 = in.number(w["period1"], "weights.period1");
@@ -501,7 +515,8 @@ Terms joint_cost(const Experiment& table2, const Weights& w, const doe::RunRecor
     const auto it = r.responses.find("speed");
     return it != r.responses.end() && it->is_number() ? it->get<double>() : NAN;
   };
-  t.failed = kFailedRun * ((ok(ref) ? 0 : 1) + std::count_if(band.begin(), band.end(), [&](const auto& r) { return !ok(r); }));
+  t.failed =
+      kFailedRun * ((ok(ref) ? 0 : 1) + std::count_if(band.begin(), band.end(), [&](const auto& r) { return !ok(r); }));
   if (!ok(ref)) {
     t.misfit_t3 = kFailedReference;
     return t;
@@ -561,7 +576,8 @@ Outcome calibrate(const CalibrationSpec& spec, const doe::Evaluator& evaluate, c
     std::vector<std::size_t> order(evs.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      const double ja = std::isfinite(evs[a].J) ? evs[a].J : HUGE_VAL, jb = std::isfinite(evs[b].J) ? evs[b].J : HUGE_VAL;
+      const double ja = std::isfinite(evs[a].J) ? evs[a].J : HUGE_VAL,
+                   jb = std::isfinite(evs[b].J) ? evs[b].J : HUGE_VAL;
       return ja < jb;
     });
     for (std::size_t k = 0; k < std::min<std::size_t>(order.size(), spec.refine_starts); ++k)

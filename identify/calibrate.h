@@ -66,10 +66,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/measured.h"
 #include "doe/runner.h"
@@ -85,7 +84,7 @@ struct CalParam {
 struct Variant {
   std::string name;
   nlohmann::ordered_json set = nlohmann::ordered_json::object();  // path -> value, sorted
-  std::vector<CalParam> params;                                    // the variant's own
+  std::vector<CalParam> params;                                   // the variant's own
 };
 
 struct Weights {
@@ -131,14 +130,14 @@ Terms joint_cost(const Experiment& table2, const Weights& w, const doe::RunRecor
 struct Options {
   int jobs = 1;
   bool quiet = false;
-  std::string out_dir;  // the journal DIR/runs.jsonl; "" = no journal (score)
+  std::string out_dir;                               // the journal DIR/runs.jsonl; "" = no journal (score)
   std::function<void(const std::string&)> progress;  // lines for stderr (nullptr: none)
 };
 
 struct Outcome {
-  nlohmann::ordered_json result;     // what DIR/result.json holds
-  nlohmann::ordered_json best_set;   // path -> value of the best design (at t_ref)
-  std::uint64_t best_seed = 0;       // the seed of the best point's reference run
+  nlohmann::ordered_json result;    // what DIR/result.json holds
+  nlohmann::ordered_json best_set;  // path -> value of the best design (at t_ref)
+  std::uint64_t best_seed = 0;      // the seed of the best point's reference run
   double best_J = 0;
   std::size_t simulated = 0, journaled = 0;  // runs computed now / read back (not in result)
 };

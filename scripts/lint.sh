@@ -22,7 +22,7 @@ fi
 echo "lint: clang-format clean (${#files[@]} files)"
 [ $format_only -eq 1 ] && exit 0
 [ -f "$build/compile_commands.json" ] || { echo "lint: $build/compile_commands.json missing (configure first)" >&2; exit 2; }
-mapfile -t sources < <(git ls-files 'core/*.cpp' 'physics_bullet/*.cpp' 'doe/*.cpp' 'optimize/*.cpp' 'apps/*.cpp')
+mapfile -t sources < <(git ls-files 'core/*.cpp' 'physics_bullet/*.cpp' 'doe/*.cpp' 'optimize/*.cpp' 'identify/*.cpp' 'apps/*.cpp')
 run-clang-tidy -quiet -p "$build" -j "$(nproc)" "${sources[@]}" > "$build/clang-tidy.log" 2>&1 || {
   grep -E "(warning|error):" "$build/clang-tidy.log" | sort -u | head -50 >&2
   echo "lint: clang-tidy found problems (full log: $build/clang-tidy.log)" >&2

@@ -93,7 +93,7 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("opt_infeasible.json", spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
     // calibrate (identify/calibrate.h): a valid spec, and the same with one fault each
     const auto cal = [&](const std::string& params, const std::string& extra) {
-      return R"({"name": "c", )" + extra + R"("base": {"design": ")" + design + R"(", "duration": 0.5},
+      return R"({"name": "c", )" + extra + R"("base": {"design": ")" + design + R"(", "set": {"simulation.transient": 0.1}, "duration": 0.5},
         "variants": [{"name": "v"}], "parameters": )" + params + R"(,
         "table2": {"measured": ")" + std::string(SPRAWL_SOURCE_DIR) + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
         "shape_periods": {"in_band": [0.1], "out_of_band": [0.09]},
@@ -106,6 +106,9 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("cal_bounds.json", cal(R"([{"path": "tether.c", "bounds": [0.5, 0.1]}])", ""));
     write("cal_path.json", cal(R"([{"path": "tether.cc", "bounds": [0.1, 0.5]}])", ""));
     write("cal_period.json", cal(R"([{"path": "gait.stride_period", "bounds": [0.1, 0.2]}])", ""));
+    std::string short_run = cal(tether, "");
+    short_run.replace(short_run.find("\"duration\": 0.5"), 15, "\"duration\": 0.2");
+    write("cal_short.json", short_run);
     // 12. a 1 MB unknown key
     write("bigkey.json", "{\"" + std::string(1 << 20, 'a') + "\": 1}");
     // 13. view: a trajectory with a bad cell and one with an extra cell
@@ -220,6 +223,7 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"9 calibrate path", "calibrate $T/cal_path.json --out $T/calp", 2, "parameters[0].path"},
         Row{"6 calibrate bounds", "calibrate $T/cal_bounds.json --out $T/calb", 2, "parameters[0].bounds"},
         Row{"6 calibrate stride period", "calibrate $T/cal_period.json --out $T/calt", 2, "set by the calibration"},
+        Row{"8 calibrate duration", "calibrate $T/cal_short.json --out $T/cals", 2, "simulation.duration"},
         Row{"10 calibrate journal", "calibrate $T/cal_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"13 calibrate --jobs 0", "calibrate $T/cal_ok.json --jobs 0 --out $T/calj", 2, "--jobs"},
         // 12. a 1 MB unknown key: capped in time and echo (the size check above)

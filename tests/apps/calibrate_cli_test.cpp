@@ -1,16 +1,15 @@
 // sprawl calibrate end to end on a tiny spec (2 LHS points, 1 refinement step, 0.5 s runs): the
 // result names the best point and its terms, best_design.json is a design `sprawl simulate` runs,
 // and --score gives J of one design without a search.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "tests/apps/cli_util.h"
 
@@ -34,7 +33,8 @@ TEST(CalibrateCli, TinySpecWritesARunnableBestDesignAndScores) {
                       << R"(/data/designs/sprawlita.json", "set": {"simulation.transient": 0.1}, "duration": 0.5},
     "variants": [{"name": "tubing_drag", "set": {"extensions.hip_tubing_drag.enabled": true}}],
     "parameters": [{"path": "tether.c", "unit": "N*s/m", "bounds": [0.1, 0.5]}],
-    "table2": {"measured": ")" << src << R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
+    "table2": {"measured": ")"
+                      << src << R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
     "shape_periods": {"in_band": [0.1, 0.16], "out_of_band": [0.09]},
     "weights": {"speed_scale": 0.01, "speed_min": 0.42, "period1": 3.0, "period1_margin": 0.025, "band_drop": 0.05},
     "lhs": {"samples": 2, "seed": 3}, "refine": {"starts": 1, "max_evaluations": 1, "initial_step": 0.1}})";

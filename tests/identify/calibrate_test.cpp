@@ -3,6 +3,7 @@
 // a truncated journal, another spec's journal refused, bad spec input an InputError naming the key.
 #include "identify/calibrate.h"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -11,8 +12,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "core/scenario_io.h"
@@ -71,8 +70,8 @@ TEST(JointCost, EachTermByHand) {
 TEST(JointCost, ZeroWhenEveryTargetHolds) {
   const sprawl::identify::Weights w;
   const ordered_json t2 = {{"delta_pitch", 1.0}, {"mean_pitch", 9.0}};
-  const Terms t = joint_cost(two_observations(), w, ok_run(0.50, 0.02, t2), {ok_run(0.47), ok_run(0.40)},
-                             {ok_run(0.45)});
+  const Terms t =
+      joint_cost(two_observations(), w, ok_run(0.50, 0.02, t2), {ok_run(0.47), ok_run(0.40)}, {ok_run(0.45)});
   EXPECT_EQ(t.J(), 0.0);
   // The fastest band run sets the out-of-band bar: 0.48 outside against 0.49 inside adds nothing to
   // the band-drop term of 0.49 against 0.95 x 0.50, ((0.49 - 0.475)/0.01)^2 = 1.5^2 ...
@@ -133,17 +132,20 @@ class CalibrateSearch : public ::testing::Test {
                              R"(/data/designs/sprawlita.json", "set": {"simulation.transient": 0.1}, "duration": 0.5},
       "variants": [{"name": "a"}, {"name": "b", "set": {"hip.damping": 1e-4}}],
       "parameters": [{"path": "tether.c", "unit": "N*s/m", "bounds": [0.0, 1.0]}],
-      "table2": {"measured": ")" + src + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
+      "table2": {"measured": ")" +
+                             src + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
       "shape_periods": {"in_band": [0.1, 0.16], "out_of_band": [0.09]},
       "weights": {"speed_scale": 0.01, "speed_min": 0.42, "period1": 3.0, "period1_margin": 0.025, "band_drop": 0.05},
-      "lhs": {"samples": 4, "seed": )" + std::to_string(seed) + R"(},
+      "lhs": {"samples": 4, "seed": )" +
+                             std::to_string(seed) + R"(},
       "refine": {"starts": 1, "max_evaluations": 6, "initial_step": 0.1}})";
     const std::string path = dir_ + "/" + name;
     std::ofstream(path) << text;
     return path;
   }
   CalibrationSpec load(const std::string& path) {
-    return sprawl::identify::load_calibration_spec(path, [](const std::string& p) { sprawl::check_parameter_path(p, "t"); });
+    return sprawl::identify::load_calibration_spec(path,
+                                                   [](const std::string& p) { sprawl::check_parameter_path(p, "t"); });
   }
   sprawl::identify::Outcome run(const CalibrationSpec& s, const std::string& out, int jobs) {
     fs::create_directories(out);
