@@ -4,6 +4,7 @@
 // DIR/score.json: J of one design, no search).
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -36,7 +37,10 @@ doe::Evaluator calibration_evaluator(const std::string& design) {
       if (e.key() != "simulation.dt" || std::string(e.what()).find("stability limit") == std::string::npos) throw;
       doe::RunRecord rec;
       rec.status = "failed";
-      rec.failure_reason = std::string("invalid_dt: ") + e.what();
+      // Without the file prefix, which names the design and the request: the record depends on the run alone.
+      std::string why = e.what();
+      if (why.rfind(e.file() + ": ", 0) == 0) why = why.substr(e.file().size() + 2);
+      rec.failure_reason = "invalid_dt: " + why;
       rec.responses = nlohmann::ordered_json::object();
       return rec;
     }
@@ -102,16 +106,27 @@ int run_calibrate() {
   for (auto it = r.best_set.begin(); it != r.best_set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());
   // The reference run's seed (it matters only when simulation.perturbation > 0), as the evaluator reduces it.
   sets.push_back("simulation.seed=" + std::to_string(r.best_seed % 2147483647ULL));
-  std::string source;
-  const Scenario best = resolve_design(spec.base.design, sets, &source);
-  write_output(dir + "/best_design.json", scenario_to_json(best).dump(2) + "\n");
   write_output(dir + "/result.json", r.result.dump(1) + "\n");
+  // The best point is a design unless every point failed the way a design is refused (e.g. every
+  // point's simulation.dt beyond the friction's stability limit): then there is no design to write.
+  nlohmann::ordered_json best_path = dir + "/best_design.json";
+  try {
+    std::string source;
+    const Scenario best = resolve_design(spec.base.design, sets, &source);
+    write_output(dir + "/best_design.json", scenario_to_json(best).dump(2) + "\n");
+  } catch (const InputError& e) {
+    std::error_code ec;
+    std::filesystem::remove(dir + "/best_design.json", ec);  // not a stale one from an earlier spec
+    best_path = nullptr;
+    std::cerr << "sprawl calibrate: no best_design.json: the best point (J " << r.best_J
+              << ") is not a design that runs: " << e.what() << "\n";
+  }
   nlohmann::ordered_json summary = {{"J", r.result["best"]["J"]},
                                     {"variant", r.result["best"]["variant"]},
                                     {"terms", r.result["best"]["terms"]},
                                     {"x", r.result["best"]["x"]},
                                     {"evaluations", r.result["evaluations"].size()},
-                                    {"best_design", dir + "/best_design.json"},
+                                    {"best_design", best_path},
                                     {"result", dir + "/result.json"}};
   std::cout << summary.dump(2) << "\n";
   if (!o.quiet)

@@ -218,7 +218,7 @@ void run_all(const std::vector<RunJob>& jobs, const doe::Evaluator& evaluate, Ru
   doe::parallel_for(todo.size(), n_jobs, [&](std::size_t i) {
     try {
       doe::RunRequest req;
-      req.run_index = static_cast<int>(i);
+      req.run_index = 0;  // a run is known by its key: no index that depends on what is already journaled
       req.seed = todo[i]->seed;
       req.set = todo[i]->set;
       doe::RunRecord r;

@@ -92,16 +92,19 @@ TEST(JointCost, FailedReference) {
 
 // The analytic "robot": one parameter x = tether.c in [0, 1], speed peaking at 130 ms and rising
 // with x, Table 2 metrics off the paper's by amounts that shrink toward x = 0.6, period-1 residual
-// smallest there; x > 0.9 nose-dives at 160 ms (a failure penalty inside the bounds).
+// smallest there; x > 0.7 nose-dives at 130 and 160 ms (one LHS point of four always does) (a failure penalty inside
+// the bounds).
 std::atomic<int> g_calls{0};
 sprawl::doe::RunRecord analytic(const sprawl::doe::RunRequest& r) {
   ++g_calls;
   const double x = r.set.at("tether.c").get<double>();
   const double T = r.set.at("gait.stride_period").get<double>();
   sprawl::doe::RunRecord rec;
-  if (x > 0.9 && T > 0.15) {
+  if (x > 0.7 && T > 0.125) {
     rec.status = "unstable";
-    rec.failure_reason = "nose_dive: analytic";
+    // The request's index in the text: a record that depended on the order of the runs or on
+    // what was already journaled would break the --jobs and resume checks below.
+    rec.failure_reason = "nose_dive: analytic, request " + std::to_string(r.run_index);
     rec.responses = ordered_json::object();
     return rec;
   }
@@ -189,6 +192,10 @@ TEST_F(CalibrateSearch, SameResultForAnyJobsAndAfterResume) {
   EXPECT_EQ(c.result.dump(), a.result.dump());
   EXPECT_EQ(c.journaled, lines.size() / 2 - 1);  // the header is not a run
   EXPECT_EQ(static_cast<std::size_t>(g_calls - before), a.simulated - c.journaled);
+  // A kill after the first run: every later run of that LHS chunk is requested at another place.
+  fs::create_directories(dir_ + "/e");
+  std::ofstream(dir_ + "/e/runs.jsonl") << lines[0] << "\n" << lines[1] << "\n";
+  EXPECT_EQ(run(s, dir_ + "/e", 2).result.dump(), a.result.dump());
   // Run again on a complete journal: nothing is simulated.
   const auto d = run(s, dir_ + "/a", 1);
   EXPECT_EQ(d.simulated, 0u);
