@@ -48,7 +48,8 @@
 //
 // Runs: a run is the base design with base.set, simulation.*, simulation.duration = duration,
 // the variant's set, the point's values and gait.stride_period = T, in that order. Its key is
-// that whole set (canonical JSON) and its seed is FNV-1a 64 of the key (doe/seed.h): a run's
+// that whole set (canonical JSON) and its seed is FNV-1a 64 of the key (doe/seed.h; the request's
+// run_index is always 0): a run's
 // result depends only on its key, never on --jobs or the order the runs finish. Runs go through
 // doe::parallel_for and are journaled to DIR/runs.jsonl (doe/jsonl_journal.h: fsync per line,
 // flock, a torn last line dropped); the header carries the spec hash (doe::study_hash over the
