@@ -161,10 +161,12 @@ void register_commands(CLI::App& app) {
                                   "from a hip deflection; time of maximum overshoot and decay as JSON");
   add_design_options(g_step_cmd, g_step.design, g_step.sets);
   g_step_cmd->add_option("--leg", g_step.leg, "leg index 0..5 (L1 R1 L2 R2 L3 R3)")->capture_default_str();
-  g_step_cmd->add_option("--deflection-deg", g_step.deflection_deg, "initial hip deflection [deg]")->capture_default_str();
+  g_step_cmd->add_option("--deflection-deg", g_step.deflection_deg, "initial hip deflection [deg]")
+      ->capture_default_str();
   g_step_cmd->add_option("--duration", g_step.duration, "simulated time [s]")->capture_default_str();
-  g_step_cmd->add_flag("--gravity", g_step.gravity, "keep gravity on (default off: the pure spring-damper-inertia "
-                                                    "leg the paper modelled)");
+  g_step_cmd->add_flag("--gravity", g_step.gravity,
+                       "keep gravity on (default off: the pure spring-damper-inertia "
+                       "leg the paper modelled)");
   g_step_cmd->add_option("--out", g_step.out, "write the JSON here (default: stdout)");
   g_step_cmd->add_option("--series", g_step.series, "write the hip angle time series as CSV (t [s], q [rad])");
   register_design_commands(app);

@@ -30,10 +30,10 @@ void write(const std::string& name, const std::string& text) {
 std::string nested(int depth) { return std::string(depth, '[') + std::string(depth, ']'); }
 
 struct Row {
-  const char* name;     // the issue's case
-  std::string args;     // after `sprawl`; $T is the fixtures' folder, $D the source tree
-  int code;             // expected exit code
-  const char* word;     // the message must contain this
+  const char* name;  // the issue's case
+  std::string args;  // after `sprawl`; $T is the fixtures' folder, $D the source tree
+  int code;          // expected exit code
+  const char* word;  // the message must contain this
 };
 
 void PrintTo(const Row& r, std::ostream* os) { *os << r.name; }  // readable test logs
@@ -62,8 +62,10 @@ class BadInput : public ::testing::TestWithParam<Row> {
     // an unknown condition path in the last experiment: refused before the first simulation
     write("E_path.json", R"({"experiments": [{"id": "a"}, {"id": "b", "conditions": {"gait.strid_period": 0.1}}],
       "observables": ["speed"], "simulation": {"duration": 100}})");
-    write("M_name.json", R"({"name": 5, "experiments": [{"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
-    write("M_val.json", R"({"experiments": [{"id": "a", "observations": {"speed": {"value": "fast", "sigma": 0.05}}}]})");
+    write("M_name.json",
+          R"({"name": 5, "experiments": [{"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
+    write("M_val.json",
+          R"({"experiments": [{"id": "a", "observations": {"speed": {"value": "fast", "sigma": 0.05}}}]})");
     // explain's data: two experiments
     write("M.json", R"({"experiments": [
       {"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}},
@@ -71,31 +73,39 @@ class BadInput : public ::testing::TestWithParam<Row> {
     // 9. unknown names
     write("M_speeed.json", R"({"experiments": [{"id": "a", "observations": {"speeed": {"value": 0.3, "sigma": 0.05}}},
       {"id": "b", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
-    const std::string study_head = R"({"name": "s", "base": {"design": ")" + design +
-                                   R"("}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
-      "design": {"type": "full_factorial"}, )" + fast + ", ";
+    const std::string study_head =
+        R"({"name": "s", "base": {"design": ")" + design +
+        R"("}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
+      "design": {"type": "full_factorial"}, )" +
+        fast + ", ";
     write("study_metric.json", study_head + R"("responses": ["nonexistent_metric"]})");
     write("study_ok.json", study_head + R"("responses": ["speed"]})");
-    write("study_dir.json", R"({"name": "s", "base": {"design": ")" + g_dir + R"("}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
+    write("study_dir.json", R"({"name": "s", "base": {"design": ")" + g_dir +
+                                R"("}, "factors": [{"path": "hip.stiffness", "unit": "N*m/rad", "levels": [0.1, 0.2]}],
       "design": {"type": "full_factorial"}, "responses": ["speed"]})");
     write("results_rows.json", R"({"columns": [], "rows": 5})");
     write("results_ok.json", R"({"columns": [{"name": "speed", "unit": "m/s", "role": "response"}], "rows": []})");
     // 3. extreme bounds; 13. no feasible point
     const auto spec = [&](const std::string& bounds, const std::string& objective, const std::string& extra) {
-      return R"({"name": "t", "base": {"design": ")" + design + R"("}, "variables": [{"path": "hip.stiffness", "bounds": )" +
-             bounds + R"(}], "objective": {"maximize": ")" + objective +
+      return R"({"name": "t", "base": {"design": ")" + design +
+             R"("}, "variables": [{"path": "hip.stiffness", "bounds": )" + bounds +
+             R"(}], "objective": {"maximize": ")" + objective +
              R"("}, "algorithm": "LN_COBYLA", "max_evaluations": 3, "seed": 1, )" + extra + fast + "}";
     };
     write("opt_huge.json", spec("[-1e308, 1e308]", "speed", ""));
     write("opt_half.json", spec("[0.05, 1e308]", "speed", ""));
     write("opt_1e300.json", spec("[0.05, 1e300]", "speed", ""));
     write("opt_speeed.json", spec("[0.05, 0.25]", "speeed", ""));
-    write("opt_infeasible.json", spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
+    write("opt_infeasible.json",
+          spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
     // calibrate (identify/calibrate.h): a valid spec, and the same with one fault each
     const auto cal = [&](const std::string& params, const std::string& extra) {
-      return R"({"name": "c", )" + extra + R"("base": {"design": ")" + design + R"(", "set": {"simulation.transient": 0.1}, "duration": 0.5},
-        "variants": [{"name": "v"}], "parameters": )" + params + R"(,
-        "table2": {"measured": ")" + std::string(SPRAWL_SOURCE_DIR) + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
+      return R"({"name": "c", )" + extra + R"("base": {"design": ")" + design +
+             R"(", "set": {"simulation.transient": 0.1}, "duration": 0.5},
+        "variants": [{"name": "v"}], "parameters": )" +
+             params + R"(,
+        "table2": {"measured": ")" +
+             std::string(SPRAWL_SOURCE_DIR) + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
         "shape_periods": {"in_band": [0.1], "out_of_band": [0.09]},
         "weights": {"speed_scale": 0.01, "speed_min": 0.42, "period1": 3, "period1_margin": 0.025, "band_drop": 0.05},
         "lhs": {"samples": 2, "seed": 1}, "refine": {"starts": 1, "max_evaluations": 1, "initial_step": 0.1}})";
@@ -139,8 +149,8 @@ TEST_P(BadInput, ExitCodeAndMessage) {
   const Row& r = GetParam();
   const auto res = sprawl::test::run_cli_timed(expand(r.args) + " 2>&1", 60);
   EXPECT_EQ(res.code, r.code) << r.name << ": sprawl " << expand(r.args) << "\n" << res.out.substr(0, 2000);
-  EXPECT_NE(res.out.find(r.word), std::string::npos)
-      << r.name << ": the message lacks '" << r.word << "':\n" << res.out.substr(0, 2000);
+  EXPECT_NE(res.out.find(r.word), std::string::npos) << r.name << ": the message lacks '" << r.word << "':\n"
+                                                     << res.out.substr(0, 2000);
   EXPECT_EQ(res.out.find("internal error"), std::string::npos) << res.out.substr(0, 2000);
   EXPECT_LT(res.out.size(), 20000u) << r.name << ": the message echoes too much";
 }
@@ -165,8 +175,10 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"1 results (score)", "score $T/deep.json --measured $T/M.json", 2, "nested deeper than 64"},
         Row{"1 run summary (view)", "view $T/t.csv --summary $T/deep.json --out $T/v.html", 2, "nested deeper than 64"},
         // 2. a refused point inside explain's worker threads and NLopt: a failed evaluation
-        Row{"2 explain --jobs 2", kExplain + " --calibrate piston.stop_stiffness=1e4:1e9 --jobs 2 --out $T/B2.json", 0, "cause:"},
-        Row{"2 explain --jobs 1", kExplain + " --calibrate piston.stop_stiffness=1e4:1e9 --jobs 1 --out $T/B1.json", 0, "cause:"},
+        Row{"2 explain --jobs 2", kExplain + " --calibrate piston.stop_stiffness=1e4:1e9 --jobs 2 --out $T/B2.json", 0,
+            "cause:"},
+        Row{"2 explain --jobs 1", kExplain + " --calibrate piston.stop_stiffness=1e4:1e9 --jobs 1 --out $T/B1.json", 0,
+            "cause:"},
         // 3. every search has a wall-clock limit it honours: explain's --max-time
         Row{"3 explain --max-time", kExplain + " --max-time 0.2 --out $T/B3.json", 0, "cause: incomplete"},
         Row{"3 explain --max-time -1", kExplain + " --max-time -1", 2, "--max-time"},
@@ -180,8 +192,7 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"4 --set 1e309", "design --set hip.stiffness=1e309", 2, "beyond the range of a double"},
         Row{"4 file 1e309", "design $T/overflow.json", 2, "beyond the range of a double"},
         // 5. a directory as a file
-        Row{"5 design", "design $T", 2, "directory"},
-        Row{"5 simulate", "simulate $T", 2, "directory"},
+        Row{"5 design", "design $T", 2, "directory"}, Row{"5 simulate", "simulate $T", 2, "directory"},
         Row{"5 step-response", "step-response $T", 2, "directory"},
         Row{"5 score", "score $T --measured $T/M.json", 2, "directory"},
         Row{"5 synth", "synth --experiments $T", 2, "directory"},
@@ -210,7 +221,8 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"9 study response", "doe $T/study_metric.json --out $T/sm --quiet", 2, "run-summary metric"},
         Row{"9 explain observable", "explain --measured $T/M_speeed.json", 2, "speeed"},
         Row{"9 score observable", "score $T/results_ok.json --measured $T/M_speeed.json", 2, "speeed"},
-        Row{"9 optimize --measured", "optimize $T/opt_infeasible.json --measured $T/M_speeed.json --out $T/om", 2, "speeed"},
+        Row{"9 optimize --measured", "optimize $T/opt_infeasible.json --measured $T/M_speeed.json --out $T/om", 2,
+            "speeed"},
         Row{"9 optimize objective", "optimize $T/opt_speeed.json --out $T/os", 2, "speeed"},
         // 10. output folders
         Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
@@ -230,7 +242,8 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"12 1 MB key", "design $T/bigkey.json", 2, "unknown key"},
         // 13. minor
         Row{"13 view 0.12abc", "view $T/t_abc.csv --out $T/v1.html", 2, "expected a number"},
-        Row{"13 calibrate 0.1abc", "explain --measured $T/M.json --calibrate pneumatics.p_max=2e5abc:3e5 --out $T/c.json", 2,
+        Row{"13 calibrate 0.1abc",
+            "explain --measured $T/M.json --calibrate pneumatics.p_max=2e5abc:3e5 --out $T/c.json", 2,
             "must be numbers"},
         Row{"13 view extra cell", "view $T/t_extra.csv --out $T/v2.html", 2, "columns of the header"},
         Row{"13 --out \"\"", "design --out ''", 2, "empty path"},
