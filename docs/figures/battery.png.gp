@@ -1,4 +1,4 @@
-# sprawl-sim figure 'battery' of study 'battery' (results: /tmp/post4/battery/results.json)
+# sprawl-sim figure 'battery' of study 'battery' (results: out/battery/results.json)
 # Written by `sprawl plot`; restyle by editing this file and running `gnuplot <this file>` in its folder.
 # The data below is also in battery.png.dat (plain tables, one gnuplot index per block).
 set encoding utf8

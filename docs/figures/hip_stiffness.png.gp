@@ -1,4 +1,4 @@
-# sprawl-sim figure 'hip_stiffness' of study 'hip_stiffness' (results: /tmp/post4/hip_stiffness/results.json)
+# sprawl-sim figure 'hip_stiffness' of study 'hip_stiffness' (results: out/hip_stiffness/results.json)
 # Written by `sprawl plot`; restyle by editing this file and running `gnuplot <this file>` in its folder.
 # The data below is also in hip_stiffness.png.dat (plain tables, one gnuplot index per block).
 set encoding utf8

@@ -1,4 +1,4 @@
-# sprawl-sim figure 'leg_angles' of study 'leg_angles' (results: /tmp/post4/leg_angles/results.json)
+# sprawl-sim figure 'leg_angles' of study 'leg_angles' (results: out/leg_angles/results.json)
 # Written by `sprawl plot`; restyle by editing this file and running `gnuplot <this file>` in its folder.
 # The data below is also in leg_angles.png.dat (plain tables, one gnuplot index per block).
 set encoding utf8

@@ -1,4 +1,4 @@
-# sprawl-sim figure 'stiffness_x_angle' of study 'stiffness_x_angle' (results: /tmp/post4/stiffness_x_angle/results.json)
+# sprawl-sim figure 'stiffness_x_angle' of study 'stiffness_x_angle' (results: out/stiffness_x_angle/results.json)
 # Written by `sprawl plot`; restyle by editing this file and running `gnuplot <this file>` in its folder.
 # The data below is also in stiffness_x_angle.png.dat (plain tables, one gnuplot index per block).
 set encoding utf8

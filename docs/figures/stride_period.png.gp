@@ -1,4 +1,4 @@
-# sprawl-sim figure 'stride_period' of study 'stride_period' (results: /tmp/post4/stride_period/results.json)
+# sprawl-sim figure 'stride_period' of study 'stride_period' (results: out/stride_period/results.json)
 # Written by `sprawl plot`; restyle by editing this file and running `gnuplot <this file>` in its folder.
 # The data below is also in stride_period.png.dat (plain tables, one gnuplot index per block).
 set encoding utf8

@@ -1,4 +1,4 @@
-# sprawl-sim figure 'stride_period' of study 'stride_period_table2_fit' (results: /tmp/sp_fit/results.json)
+# sprawl-sim figure 'stride_period' of study 'stride_period_table2_fit' (results: out/results.json)
 # Written by `sprawl plot`; restyle by editing this file and running `gnuplot <this file>` in its folder.
 # The data below is also in stride_period_table2_fit.png.dat (plain tables, one gnuplot index per block).
 set encoding utf8
