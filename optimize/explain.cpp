@@ -97,10 +97,7 @@ class Evaluator {
       auto it = cache_.find(k);
       if (it != cache_.end()) return it->second;
     }
-    if (limited_ && (time_up_.load() || Clock::now() >= deadline_)) {
-      time_up_ = true;
-      throw TimeUp{};
-    }
+    if (limited_ && past_time_limit()) throw TimeUp{};
     // A point the model refuses (the dt stability check, a run-size limit: an InputError) is a
     // failed evaluation with its reason, as in `sprawl optimize`: its metrics are missing, so it
     // costs kMissingZ per observation. Nothing is thrown out of here into NLopt's C frames or
