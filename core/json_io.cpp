@@ -1,5 +1,6 @@
 #include "core/json_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,31 @@ std::string position(const std::string& text, std::size_t offset) {
     }
   }
   return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// The one scanner of JSON text outside its string literals (escapes honoured): calls
+// on_bracket(offset, +1) at every '[' or '{' and (offset, -1) at every ']' or '}', and stops when
+// it returns false. Used for the nesting-depth limit and for an excerpt's unclosed brackets.
+template <class F>
+void scan_brackets(const std::string& text, F on_bracket) {
+  bool in_string = false, escaped = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (!on_bracket(i, +1)) return;
+    } else if (c == ']' || c == '}') {
+      if (!on_bracket(i, -1)) return;
+    }
+  }
 }
 
 // nlohmann's message, bounded (its "last read: '...'" can echo a whole long token) and made
@@ -95,23 +121,10 @@ std::string excerpt_of(const J& j, std::size_t max_chars) {
   } else {
     // A cut inside excerpt_into leaves brackets open: say so.
     int open = 0;
-    bool in_string = false, escaped = false;
-    for (char c : out) {
-      if (in_string) {
-        if (escaped)
-          escaped = false;
-        else if (c == '\\')
-          escaped = true;
-        else if (c == '"')
-          in_string = false;
-      } else if (c == '"') {
-        in_string = true;
-      } else if (c == '[' || c == '{') {
-        ++open;
-      } else if (c == ']' || c == '}') {
-        --open;
-      }
-    }
+    scan_brackets(out, [&](std::size_t, int step) {
+      open += step;
+      return true;
+    });
     if (open > 0 && (out.size() < 3 || out.compare(out.size() - 3, 3, "...") != 0)) out += "...";
   }
   return out;
@@ -173,30 +186,13 @@ nlohmann::ordered_json load_ordered_json_file(const std::string& path, const std
 
 int json_text_depth(const std::string& text, int limit, std::size_t* where) {
   int depth = 0, deepest = 0;
-  bool in_string = false, escaped = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (escaped)
-        escaped = false;
-      else if (c == '\\')
-        escaped = true;
-      else if (c == '"')
-        in_string = false;
-      continue;
-    }
-    if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > deepest) deepest = depth;
-      if (depth > limit) {
-        if (where) *where = i;
-        return depth;
-      }
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
+  scan_brackets(text, [&](std::size_t i, int step) {
+    depth += step;
+    deepest = std::max(deepest, depth);
+    if (depth <= limit) return true;
+    if (where) *where = i;
+    return false;
+  });
   return deepest;
 }
 

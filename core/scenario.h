@@ -176,6 +176,8 @@ struct Simulation {
   // the stiff force elements (piston hard stops, spring and damping along the prismatic joint;
   // foot contact normal; regularized friction's viscous branch) linearized in the velocities they
   // act on and integrated implicitly inside the step (docs/timestep.md, "Integrators").
+  // "linearly_implicit_pistons": the same for the six piston rows only (spring, damping, hard
+  // stops); the foot contact's normal and friction stay explicit.
   std::string integrator = "explicit";
 };
 
@@ -350,7 +352,7 @@ void visit(V& v, Simulation& s) {
   v.num("max_wall_s", s.max_wall_s, "s", Range::non_negative());
   v.flag("stability", s.stability);
   v.integer("disturbance_trials", s.disturbance_trials, "-", {0, 1000, false, false});
-  v.choice("integrator", s.integrator, {"explicit", "linearly_implicit"});
+  v.choice("integrator", s.integrator, {"explicit", "linearly_implicit", "linearly_implicit_pistons"});
 }
 template <class V>
 void visit(V& v, Scenario& s) {

@@ -25,8 +25,10 @@ std::vector<StepLimit> step_limits(const Scenario& s) {
   std::vector<StepLimit> out;
   // The linearly implicit integrator (simulation.integrator, docs/timestep.md) treats the stop,
   // the foot normal and the regularized friction implicitly: none of the three limits it.
+  // "linearly_implicit_pistons" only the stop.
   const bool implicit = s.simulation.integrator == "linearly_implicit";
-  if (!implicit)
+  const bool implicit_stop = implicit || s.simulation.integrator == "linearly_implicit_pistons";
+  if (!implicit_stop)
     out.push_back({"piston hard stop on the moving rod", "piston.stop_stiffness",
                    explicit_step_limit(rod, s.piston.stop_stiffness, s.piston.stop_damping)});
   // Foot normal: damping-dominated (eq. 3's b on the rod), the spring linearised at the whole

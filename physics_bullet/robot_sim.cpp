@@ -391,7 +391,9 @@ struct RobotSim::Impl {
   //   (I + dt A W) dl = -A J (v_e - v_0) + dt K r_0.
   // The explicit part and the correction together are the force that acts over the step; it is
   // what contact_force reports.
-  void implicit_correction(double dt, const std::array<double, kMaxDofs>& v0) {
+  // `contact_rows` false: only the six piston rows (simulation.integrator =
+  // "linearly_implicit_pistons"); the foot normal and friction stay explicit.
+  void implicit_correction(double dt, const std::array<double, kMaxDofs>& v0, bool contact_rows) {
     const int nv = 6 + mb->getNumDofs();
     const btScalar* v = mb->getVelocityVector();
     int m = 0;
@@ -417,7 +419,7 @@ struct RobotSim::Impl {
     }
     const Friction& fr = s().contact.friction;
     const bool regularized = fr.law == "regularized";
-    for (int k = 0; k < kLegs; ++k) {
+    for (int k = 0; k < kLegs && contact_rows; ++k) {
       const FootContact& f = foot[k];
       if (!f.active) continue;
       // Normal row along the ground normal: r = v.n = -depth rate, y = -depth, so
@@ -514,11 +516,12 @@ struct RobotSim::Impl {
 
   void integrate() {
     const double dt = s().simulation.dt;
-    const bool implicit = s().simulation.integrator == "linearly_implicit";
+    const std::string& integrator = s().simulation.integrator;
+    const bool implicit = integrator != "explicit";
     std::array<double, kMaxDofs> v0{};
     if (implicit) std::copy(mb->getVelocityVector(), mb->getVelocityVector() + 6 + mb->getNumDofs(), v0.begin());
     mb->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, scratch_r, scratch_v, scratch_m, false, false, false);
-    if (implicit) implicit_correction(dt, v0);
+    if (implicit) implicit_correction(dt, v0, integrator == "linearly_implicit");
     mb->stepPositionsMultiDof(dt);
     mb->clearForcesAndTorques();
     const Extensions& x = s().extensions;

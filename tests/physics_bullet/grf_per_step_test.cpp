@@ -82,6 +82,21 @@ TEST(GrfPerStep, NoseDiveImpulseIndependentOfRecordRate) {
   EXPECT_NEAR(a.metrics.front_body_contact_impulse, hand, 1e-9 * hand + 1e-12);
 }
 
+// The period-1 residual (core/metrics.h "Period-1") scales each state's stride-to-stride change by
+// its range over the stride, taken from the recorded samples, not from every step. Measured
+// (2026-12-18, 4 s runs, dt 2e-4): shipped Sprawlita 0.013606 / 0.013552 / 0.013544 at 250 / 1000 /
+// 5000 Hz, the outdoor Fig. 8 optimum 0.016177 / 0.016083 / 0.016082: below 0.7 % of the value.
+// Pinned here: 1 kHz and 4 kHz give the same verdict and residuals within 1 %.
+TEST(GrfPerStep, Period1ResidualNearlyIndependentOfRecordRate) {
+  const RunResult a = run_scenario(shipped(1000.0));
+  const RunResult b = run_scenario(shipped(4000.0));
+  ASSERT_EQ(a.metrics.status, "ok");
+  ASSERT_TRUE(std::isfinite(a.metrics.period1_residual));
+  EXPECT_EQ(a.metrics.period1, b.metrics.period1);
+  EXPECT_NEAR(a.metrics.period1_residual, b.metrics.period1_residual, 0.01 * a.metrics.period1_residual);
+  EXPECT_DOUBLE_EQ(a.metrics.speed, b.metrics.speed);
+}
+
 // Recomputes the front-left foot's impulses over the analysed strides by stepping a RobotSim by
 // hand and summing F_n * dt, n over the steps with t_start <= t_n < t_end.
 TEST(GrfPerStep, ImpulseIsSumOfStepForces) {

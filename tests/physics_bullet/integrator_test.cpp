@@ -2,9 +2,14 @@
 // the explicit reference stays the default.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "core/robot_model.h"
+#include "core/stability_limits.h"
 #include "physics_bullet/robot_sim.h"
 #include "physics_bullet/run.h"
 #include "test_util.h"
@@ -39,6 +44,44 @@ TEST(Integrator, SoftHipModeMatchesExplicit) {
   const StepResponseRun b = leg_step_response(compile_model(i), 0, 0.2, 0.3, 1e-3);
   ASSERT_EQ(a.q.size(), b.q.size());
   for (std::size_t k = 0; k < a.q.size(); ++k) EXPECT_NEAR(a.q[k], b.q[k], 2e-3) << "t " << a.t[k];
+}
+
+// "linearly_implicit_pistons": only the six piston rows are implicit. The dt check drops the hard
+// stop's limit and keeps the contact's; reruns are bit-identical; on the shipped Sprawlita at
+// 2e-4 s it is as close to the 2.5e-5 s explicit speed as the explicit 2e-4 step or closer
+// (measured over 4 s: 0.5065 against the reference's 0.5065, explicit 0.5081 m/s).
+TEST(Integrator, PistonsOnlyKeepsContactLimitsAndIsDeterministic) {
+  const auto names = [](const Scenario& s) {
+    std::vector<std::string> out;
+    for (const StepLimit& l : step_limits(s)) out.push_back(l.mode);
+    return out;
+  };
+  const Scenario e = test::scenario_with({"simulation.dt=2e-4"});
+  const Scenario p = test::scenario_with({"simulation.dt=2e-4", "simulation.integrator=linearly_implicit_pistons"});
+  const auto ne = names(e), np = names(p);
+  const auto has = [](const std::vector<std::string>& v, const char* what) {
+    for (const auto& n : v)
+      if (n.find(what) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(has(ne, "hard stop"));
+  EXPECT_FALSE(has(np, "hard stop"));
+  EXPECT_TRUE(has(np, "foot contact normal"));
+  EXPECT_EQ(np.size() + 1, ne.size());
+
+  const Scenario run = test::scenario_with({"simulation.dt=2e-4", "simulation.integrator=linearly_implicit_pistons",
+                                            "simulation.duration=2.0", "simulation.transient=1.0"});
+  const RunResult a = run_scenario(run), b = run_scenario(run);
+  ASSERT_EQ(a.metrics.status, "ok");
+  EXPECT_EQ(a.metrics.speed, b.metrics.speed);
+  const RunResult x =
+      run_scenario(test::scenario_with({"simulation.dt=2e-4", "simulation.duration=2.0", "simulation.transient=1.0"}));
+  const RunResult ref = run_scenario(
+      test::scenario_with({"simulation.dt=2.5e-5", "simulation.duration=2.0", "simulation.transient=1.0"}));
+  std::printf("speed: pistons implicit %.4f, explicit %.4f, reference %.4f m/s\n", a.metrics.speed, x.metrics.speed,
+              ref.metrics.speed);
+  EXPECT_NE(a.metrics.speed, x.metrics.speed) << "the piston rows change the step";
+  EXPECT_LE(std::abs(a.metrics.speed - ref.metrics.speed), std::abs(x.metrics.speed - ref.metrics.speed) + 1e-4);
 }
 
 }  // namespace
