@@ -1,5 +1,6 @@
 // sprawl view FILE.csv [--summary RUN.json] [--design DESIGN.json] --out run.html
 // sprawl view STUDY_DIR --out study.html
+// sprawl view OPTIMIZE_DIR --out optimize.html
 // One self-contained HTML page (docs/viewer.md): a run played in 3-D with its plots and metrics,
 // or a study's result table whose rows link to the runs' pages (runs/<run_index>.html).
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/view.h"
 #include "core/trajectory_io.h"
@@ -114,11 +116,75 @@ int run_study_view(const std::string& dir, const std::string& three_js) {
   return 0;
 }
 
+// An optimizer's folder (sprawl optimize --out DIR: history.json, result.json, best_design.json):
+// the table of every simulated point, and the best point's row linked to its run page
+// DIR/best_run.html, which is built the first time by simulating best_design.json
+// (DIR/best_run.csv and DIR/best_run.json keep that run).
+int run_optimize_view(const std::string& dir, const std::string& three_js) {
+  const fs::path history_path = fs::path(dir) / "history.json", result_path = fs::path(dir) / "result.json";
+  if (!fs::exists(result_path))
+    throw InputError(dir, "",
+                     "an optimizer folder without result.json (the search did not finish; rerun sprawl "
+                     "optimize with the same --out to resume it)");
+  const nlohmann::json history = read_json_file(history_path.string(), "optimization history");
+  const nlohmann::json result = read_json_file(result_path.string(), "optimization result");
+  const std::string hp = history_path.string(), rp = result_path.string();
+  if (!history.is_object() || !history.contains("rows") || !history["rows"].is_array())
+    throw InputError(hp, "rows", "expected the history table of sprawl optimize");
+  if (!history.contains("columns") || !history["columns"].is_array())
+    throw InputError(hp, "columns", "expected a list of {name, unit, role}");
+  if (!result.is_object() || !result.contains("found") || !result["found"].is_boolean())
+    throw InputError(rp, "found", "expected the result of sprawl optimize (true or false)");
+  std::vector<std::string> links(history["rows"].size());
+  const fs::path best_design = fs::path(dir) / "best_design.json";
+  bool built = false;
+  if (result["found"].get<bool>() && fs::exists(best_design)) {
+    if (!result.contains("best_index") || !result["best_index"].is_number_integer())
+      throw InputError(rp, "best_index", "expected an integer");
+    const long best = result["best_index"].get<long>();
+    const fs::path html = fs::path(dir) / "best_run.html";
+    if (!fs::exists(html)) {
+      const fs::path csv = fs::path(dir) / "best_run.csv", summary = fs::path(dir) / "best_run.json";
+      std::string source;
+      const Scenario s = api::resolve_design(best_design.string(), {}, &source);
+      RunResult r;
+      const nlohmann::ordered_json sum = api::simulate_summary(s, source, &r);
+      {
+        std::ofstream out(csv);
+        if (!out) throw InputError(csv.string(), "", "cannot write the best run's trajectory");
+        write_trajectory_csv(r.trajectory, out);
+      }
+      write_output(summary.string(), sum.dump(2) + "\n");
+      write_output(html.string(), run_page(csv.string(), summary.string(), "", {}, three_js));
+      built = true;
+    }
+    for (std::size_t i = 0; i < history["rows"].size(); ++i) {
+      const nlohmann::json& row = history["rows"][i];
+      if (row.is_object() && row.contains("index") && row["index"].is_number_integer() &&
+          row["index"].get<long>() == best)
+        links[i] = link_from(g_view.out, html);
+    }
+  }
+  std::string title = fs::path(dir).filename().string();
+  if (title.empty()) title = fs::absolute(dir).parent_path().filename().string();
+  write_output(g_view.out, view::build_study_page(history, links, title + " (optimizer)"));
+  std::cerr << "sprawl view: " << history["rows"].size() << " simulated points; "
+            << (result["found"].get<bool>() ? std::string("the best point's row links to best_run.html") +
+                                                  (built ? " (simulated now from best_design.json)" : "")
+                                            : std::string("no feasible point, so no best run"))
+            << "\n";
+  return 0;
+}
+
 int run_view() {
   const std::string& in = g_view.input;
   if (!fs::exists(in)) throw InputError(in, "", "no such file or directory");
   const std::string three_js = view::load_three_js();
-  if (fs::is_directory(in)) return run_study_view(in, three_js);
+  if (fs::is_directory(in)) {
+    if (!fs::exists(fs::path(in) / "results.json") && fs::exists(fs::path(in) / "history.json"))
+      return run_optimize_view(in, three_js);
+    return run_study_view(in, three_js);
+  }
   const std::string page = run_page(in, g_view.summary, g_view.design, {}, three_js);
   write_output(g_view.out, page);
   std::cerr << "sprawl view: wrote " << (g_view.out.empty() ? "stdout" : g_view.out) << " (" << page.size() / 1024
@@ -132,7 +198,10 @@ void register_view_commands(CLI::App& app) {
   g_view_cmd = app.add_subcommand("view",
                                   "one self-contained HTML page that plays a run (FILE.csv from simulate "
                                   "--trajectory) or tables a study (a folder with results.json)");
-  g_view_cmd->add_option("INPUT", g_view.input, "trajectory CSV, or a study folder holding results.json")->required();
+  g_view_cmd
+      ->add_option("INPUT", g_view.input,
+                   "trajectory CSV, a study folder holding results.json, or a sprawl optimize --out folder")
+      ->required();
   g_view_cmd->add_option("--summary", g_view.summary,
                          "the run's summary JSON (simulate --out): status, metrics and the design as run");
   g_view_cmd->add_option("--design", g_view.design,

@@ -244,6 +244,37 @@ TEST(ViewCli, BadInputIsExitTwoNamingTheFile) {
   EXPECT_THAT(r.out, HasSubstr("results.json"));
 }
 
+// An optimizer's folder: the history table, and the best point's row linked to a run page that is
+// the best design simulated again, bit for bit the optimizer's evaluation.
+TEST(ViewCli, OptimizerFolderLinksTheBestRun) {
+  const std::string dir = temp_path("opt");
+  std::remove((dir + "/best_run.html").c_str());
+  const std::string spec =
+      write_file("opt_spec.json", R"({"name": "view_test", "base": {"design": ")" + std::string(SPRAWL_SOURCE_DIR) +
+                                      R"(/data/designs/sprawlita.json"},
+    "variables": [{"path": "hip.stiffness", "bounds": [0.05, 0.12]}],
+    "objective": {"maximize": "speed"}, "algorithm": "LN_COBYLA", "max_evaluations": 3, "seed": 1,
+    "simulation": {"duration": 0.4, "transient": 0.1}})");
+  auto r = sprawl::test::run_cli("optimize " + spec + " --out " + dir + " --jobs 1 2>&1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string html = temp_path("opt.html");
+  r = cli_env("SPRAWL_THREE_JS=" + fake_three(), "view " + dir + " --out " + html);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string page = read_file(html);
+  EXPECT_THAT(page, HasSubstr("best_run.html"));
+  EXPECT_THAT(page, HasSubstr("hip.stiffness"));
+  const nlohmann::json result = nlohmann::json::parse(read_file(dir + "/result.json"));
+  const nlohmann::json best = nlohmann::json::parse(read_file(dir + "/best_run.json"));
+  ASSERT_TRUE(result["found"].get<bool>());
+  EXPECT_EQ(best["speed"].get<double>(), result["best_objective"].get<double>());
+  EXPECT_THAT(read_file(dir + "/best_run.html"), HasSubstr("sprawl-data"));
+
+  std::remove((dir + "/result.json").c_str());  // a search that did not finish
+  r = cli_env("SPRAWL_THREE_JS=" + fake_three(), "view " + dir + " --out " + html);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("result.json"));
+}
+
 TEST(ViewCli, MissingThreeJsIsExitTwoNamingThePath) {
   std::ostringstream good;
   write_trajectory_csv(walking(5), good);
