@@ -5,8 +5,15 @@ the best point of `sprawl calibrate` with each parameter moved by -10 % and +10 
 
     build/apps/sprawl calibrate data/calibration/joint.json --out out/cal4 --jobs 2
     python3 examples/calibration_sensitivity.py data/calibration/joint.json out/cal4 [--sprawl build/apps/sprawl]
+        [--relative 0.05]
 
-Writes DIR/sensitivity.json (J, its terms and the 130 ms metrics of every moved point) and prints
+--relative F moves each parameter by -F and +F of its own value instead (of its range where the
+value is 0; not clamped to the search bounds, which are the calibration's, not the robot's): the
+robustness target of the fidelity issue (item 3: at least 80 % of the +-5 % one-at-a-time
+neighbours keep period-1 at the reference period and no failed run at the in-band periods);
+the last line counts them.
+
+Writes DIR/sensitivity.json (DIR/robustness.json with --relative) (J, its terms and the 130 ms metrics of every moved point) and prints
 one line per parameter. A thin example over the verb: the cost, the runs and the design files are
 all `sprawl`'s (this replaces the --sensitivity option of the former scripts/calibrate.py).
 Standard library only.
@@ -24,6 +31,8 @@ def main():
     ap.add_argument("dir", help="the --out folder of sprawl calibrate (result.json, best_design.json)")
     ap.add_argument("--sprawl", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build",
                                                      "apps", "sprawl"))
+    ap.add_argument("--relative", type=float, default=0.0,
+                    help="move by +-F of each value (robustness), not by +-10 %% of the range")
     a = ap.parse_args()
     result = json.load(open(os.path.join(a.dir, "result.json")))
     best = result["best"]
@@ -46,16 +55,23 @@ def main():
         lo, hi = p["bounds"]
         x = best["x"][p["path"]]
         moved = {}
+        step = (a.relative * abs(x) if x != 0 else a.relative * (hi - lo)) if a.relative > 0 else 0.1 * (hi - lo)
         for sign, name in ((-1, "minus"), (1, "plus")):
-            v = min(hi, max(lo, x + sign * 0.1 * (hi - lo)))
+            v = x + sign * step if a.relative > 0 else min(hi, max(lo, x + sign * step))
             s = score(p["path"], v, "%02d_%s" % (i, name))
-            moved[name] = {"value": v, "J": s["J"], "terms": s["terms"], "at_ref": s["at_ref"]}
-        rows.append({"path": p["path"], "value": x, "step": 0.1 * (hi - lo), **moved})
+            moved[name] = {"value": v, "J": s["J"], "terms": s["terms"], "at_ref": s["at_ref"],
+                           "robust": bool(s["at_ref"].get("period1")) and s["terms"]["failed"] == 0}
+        rows.append({"path": p["path"], "value": x, "step": step, **moved})
         print("%-36s %.4g: J %s / %s (best %s); period-1 %s / %s" % (
             p["path"], x, moved["minus"]["J"], moved["plus"]["J"], best["J"], moved["minus"]["at_ref"]["period1"],
             moved["plus"]["at_ref"]["period1"]), flush=True)
-    with open(os.path.join(a.dir, "sensitivity.json"), "w") as f:
-        json.dump({"best_J": best["J"], "parameters": rows}, f, indent=1)
+    kept = sum(r[n]["robust"] for r in rows for n in ("minus", "plus"))
+    print("neighbours that keep period-1 at the reference and no failed in-band run: %d of %d (%.0f %%)" % (
+        kept, 2 * len(rows), 100.0 * kept / max(1, 2 * len(rows))))
+    name = "robustness.json" if a.relative > 0 else "sensitivity.json"
+    with open(os.path.join(a.dir, name), "w") as f:
+        json.dump({"best_J": best["J"], "relative": a.relative, "kept": kept, "neighbours": 2 * len(rows),
+                   "parameters": rows}, f, indent=1)
         f.write("\n")
 
 
