@@ -60,6 +60,20 @@ void run_study(const std::string& study_file, const nlohmann::json* study, const
 // `sprawl analyze RESULTS --speed R --out F`: the analysis JSON of a results.json.
 nlohmann::ordered_json analyze(const std::string& results_file, const std::string& speed = "speed");
 
+struct CalibrateOptions {
+  std::string out_dir = "calibrate_out";
+  int jobs = 2;        // simulations at a time (>= 1)
+  bool quiet = false;  // no progress on stderr
+};
+// `sprawl calibrate SPEC --out DIR`: runs (or resumes from DIR/runs.jsonl) the joint calibration
+// (identify/calibrate.h), writes DIR/result.json and DIR/best_design.json, and returns the
+// summary the CLI prints {J, variant, terms, x, evaluations, best_design, result}.
+nlohmann::ordered_json calibrate(const std::string& spec_file, const CalibrateOptions& options);
+// `sprawl calibrate SPEC --score DESIGN --out DIR`: J of one design (no search), also written to
+// DIR/score.json.
+nlohmann::ordered_json calibration_score(const std::string& spec_file, const std::string& design,
+                                         const CalibrateOptions& options);
+
 struct OptimizeOptions {
   std::string out_dir = "optimize_out";
   int jobs = 0;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "core/error.h"
@@ -47,34 +48,62 @@ doe::Evaluator calibration_evaluator(const std::string& design) {
   };
 }
 
-int run_calibrate() {
-  const auto t0 = std::chrono::steady_clock::now();
-  const identify::CalibrationSpec spec = identify::load_calibration_spec(g_cal.spec, scenario_path_validator());
-  if (g_cal.jobs < 1) throw InputError("--jobs", std::to_string(g_cal.jobs), "expected at least 1");
-  const std::string dir = doe::prepare_out_dir(g_cal.out, g_cal.jobs).string();
-  identify::Options o;
-  o.jobs = g_cal.jobs;
-  o.quiet = g_cal.quiet;
-  o.out_dir = dir;
-  o.progress = [](const std::string& line) { std::cerr << "sprawl calibrate: " << line << "\n"; };
-  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+struct Prepared {
+  identify::CalibrationSpec spec;
+  identify::Options options;
+  std::string dir;
+};
 
-  if (!g_cal.score.empty()) {
-    // J of one design: resolve it first (bad input is exit 2 before any run).
-    std::string source;
-    (void)resolve_design(g_cal.score, {}, &source);
-    nlohmann::ordered_json rec = identify::score(spec, calibration_evaluator(g_cal.score), o);
-    nlohmann::ordered_json out;
-    out["design"] = g_cal.score;
-    out["spec"] = spec.name;
-    out["hash"] = spec.hash;
-    for (auto it = rec.begin(); it != rec.end(); ++it) out[it.key()] = *it;
-    write_output(dir + "/score.json", out.dump(2) + "\n");
-    std::cout << out.dump(2) << "\n";
-    if (!o.quiet)
-      std::cerr << "sprawl calibrate: J of " << g_cal.score << " = " << rec["J"].dump() << " (" << elapsed() << " s)\n";
-    return 0;
-  }
+// The spec read and checked, the options checked, the output folder made: all before any run.
+Prepared prepare(const std::string& spec_file, const api::CalibrateOptions& options) {
+  Prepared p{identify::load_calibration_spec(spec_file, scenario_path_validator()), {}, {}};
+  if (options.jobs < 1) throw InputError("--jobs", std::to_string(options.jobs), "expected at least 1");
+  p.dir = doe::prepare_out_dir(options.out_dir, options.jobs).string();
+  p.options.jobs = options.jobs;
+  p.options.quiet = options.quiet;
+  p.options.out_dir = p.dir;
+  if (!options.quiet)
+    p.options.progress = [](const std::string& line) { std::cerr << "sprawl calibrate: " << line << "\n"; };
+  return p;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+}  // namespace sprawl::cli
+
+namespace sprawl::api {
+
+nlohmann::ordered_json calibration_score(const std::string& spec_file, const std::string& design,
+                                         const CalibrateOptions& options) {
+  using namespace cli;
+  const auto t0 = std::chrono::steady_clock::now();
+  Prepared p = prepare(spec_file, options);
+  // J of one design: resolve it first (bad input is exit 2 before any run).
+  std::string source;
+  (void)cli::resolve_design(design, {}, &source);
+  nlohmann::ordered_json rec = identify::score(p.spec, calibration_evaluator(design), p.options);
+  nlohmann::ordered_json out;
+  out["design"] = design;
+  out["spec"] = p.spec.name;
+  out["hash"] = p.spec.hash;
+  for (auto it = rec.begin(); it != rec.end(); ++it) out[it.key()] = *it;
+  write_output(p.dir + "/score.json", out.dump(2) + "\n");
+  if (!options.quiet)
+    std::cerr << "sprawl calibrate: J of " << design << " = " << rec["J"].dump() << " (" << seconds_since(t0)
+              << " s)\n";
+  return out;
+}
+
+nlohmann::ordered_json calibrate(const std::string& spec_file, const CalibrateOptions& options) {
+  using namespace cli;
+  const auto t0 = std::chrono::steady_clock::now();
+  Prepared p = prepare(spec_file, options);
+  const identify::CalibrationSpec& spec = p.spec;
+  const identify::Options& o = p.options;
+  const std::string& dir = p.dir;
 
   // Every variant at the longest stride period, before the first run: a duration too short for
   // the transient and two strides, or a variant set the design refuses, is bad input now, not
@@ -92,12 +121,12 @@ int run_calibrate() {
     sets.push_back("gait.stride_period=" + nlohmann::json(longest).dump());
     std::string source;
     try {
-      (void)resolve_design(spec.base.design, sets, &source);
+      (void)cli::resolve_design(spec.base.design, sets, &source);
     } catch (const InputError& e) {
       // dt beyond the friction's stability limit depends on the point (contact.friction.v_s):
       // a failed run of the search (calibration_evaluator), not bad input.
       if (e.key() != "simulation.dt" || std::string(e.what()).find("stability limit") == std::string::npos)
-        throw InputError(g_cal.spec, "variants[" + std::to_string(&v - spec.variants.data()) + "]",
+        throw InputError(spec_file, "variants[" + std::to_string(&v - spec.variants.data()) + "]",
                          std::string("the base design with this variant's set does not run: ") + e.what());
     }
   }
@@ -112,7 +141,7 @@ int run_calibrate() {
   nlohmann::ordered_json best_path = dir + "/best_design.json";
   try {
     std::string source;
-    const Scenario best = resolve_design(spec.base.design, sets, &source);
+    const Scenario best = cli::resolve_design(spec.base.design, sets, &source);
     write_output(dir + "/best_design.json", scenario_to_json(best).dump(2) + "\n");
   } catch (const InputError& e) {
     std::error_code ec;
@@ -128,11 +157,26 @@ int run_calibrate() {
                                     {"evaluations", r.result["evaluations"].size()},
                                     {"best_design", best_path},
                                     {"result", dir + "/result.json"}};
-  std::cout << summary.dump(2) << "\n";
   if (!o.quiet)
     std::cerr << "sprawl calibrate: best J " << r.best_J << " (" << r.result["best"]["variant"].get<std::string>()
               << "), " << r.result["evaluations"].size() << " evaluations, " << r.simulated << " runs simulated, "
-              << r.journaled << " read from the journal, " << elapsed() << " s\n";
+              << r.journaled << " read from the journal, " << seconds_since(t0) << " s\n";
+  return summary;
+}
+
+}  // namespace sprawl::api
+
+namespace sprawl::cli {
+namespace {
+
+int run_calibrate() {
+  api::CalibrateOptions o;
+  o.out_dir = g_cal.out;
+  o.jobs = g_cal.jobs;
+  o.quiet = g_cal.quiet;
+  const nlohmann::ordered_json out =
+      g_cal.score.empty() ? api::calibrate(g_cal.spec, o) : api::calibration_score(g_cal.spec, g_cal.score, o);
+  std::cout << out.dump(2) << "\n";
   return 0;
 }
 

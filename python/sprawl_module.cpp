@@ -321,6 +321,33 @@ py::object optimize(const std::string& spec, const std::string& out_dir, int job
   return to_python(r);
 }
 
+py::object calibrate(const std::string& spec, const std::string& out_dir, int jobs, bool quiet) {
+  sprawl::api::CalibrateOptions o;
+  o.out_dir = out_dir;
+  o.jobs = jobs;
+  o.quiet = quiet;
+  nlohmann::ordered_json r;
+  {
+    py::gil_scoped_release release;
+    r = sprawl::api::calibrate(spec, o);
+  }
+  return to_python(r);
+}
+
+py::object calibration_score(const std::string& spec, const std::string& design, const std::string& out_dir,
+                             bool quiet) {
+  sprawl::api::CalibrateOptions o;
+  o.out_dir = out_dir;
+  o.jobs = 1;
+  o.quiet = quiet;
+  nlohmann::ordered_json r;
+  {
+    py::gil_scoped_release release;
+    r = sprawl::api::calibration_score(spec, design, o);
+  }
+  return to_python(r);
+}
+
 py::list params() {
   py::list out;
   for (const sprawl::ParamInfo& p : sprawl::parameter_list()) {
@@ -369,6 +396,9 @@ PYBIND11_MODULE(_sprawl, m) {
   m.def("analysis_text", &analysis_text, py::arg("analysis"));
   m.def("optimize", &optimize, py::arg("spec"), py::arg("out_dir"), py::arg("jobs"), py::arg("quiet"),
         py::arg("measured"), py::arg("experiment"));
+  m.def("calibrate", &calibrate, py::arg("spec"), py::arg("out_dir"), py::arg("jobs"), py::arg("quiet"));
+  m.def("calibration_score", &calibration_score, py::arg("spec"), py::arg("design"), py::arg("out_dir"),
+        py::arg("quiet"));
   m.def("params", &params);
   m.def("trajectory_columns", &trajectory_columns);
   m.def("data_dir", &sprawl::cli::data_dir);

@@ -17,7 +17,8 @@ from ._sprawl import InputError
 
 __all__ = [
     "InputError", "Trajectory", "simulate", "step_response", "design", "params", "trajectory_columns",
-    "run_study", "study_results", "study_table", "analyze", "analysis_text", "optimize", "data_dir",
+    "run_study", "study_results", "study_table", "analyze", "analysis_text", "optimize", "calibrate",
+    "calibration_score", "data_dir",
 ]
 
 
@@ -201,3 +202,22 @@ def optimize(spec, out_dir="optimize_out", jobs=0, quiet=True, measured=None, ex
     _os.makedirs(out_dir, exist_ok=True)
     return _sprawl.optimize(_os.fspath(spec), out_dir, int(jobs), bool(quiet),
                             "" if measured is None else _os.fspath(measured), experiment or "")
+
+
+def calibrate(spec, out_dir="calibrate_out", jobs=2, quiet=True):
+    """`sprawl calibrate SPEC --out DIR`: the joint calibration (docs/calibration.md, stage 4).
+
+    Runs (or resumes from out_dir/runs.jsonl) the search, writes out_dir/result.json and
+    best_design.json, and returns the summary the CLI prints: J, variant, terms, x (the best
+    point), evaluations, best_design, result.
+    """
+    return _sprawl.calibrate(_os.fspath(spec), _os.fspath(out_dir), int(jobs), bool(quiet))
+
+
+def calibration_score(spec, design, out_dir="calibrate_out", quiet=True):
+    """`sprawl calibrate SPEC --score DESIGN`: the cost J of one design file, no search.
+
+    Returns (and writes to out_dir/score.json) J, its terms and the reference run's metrics.
+    """
+    return _sprawl.calibration_score(_os.fspath(spec), _os.fspath(design), _os.fspath(out_dir), bool(quiet))
+
