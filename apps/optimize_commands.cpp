@@ -100,9 +100,11 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
   // Every response name checked before the first run ("misfit" is added with --measured).
   const auto check_name = [&](const std::string& name, const std::string& key) {
     if (name == "misfit" && !o.measured.empty()) return;
+    if (name == opt::kStableFraction && spec.uncertainty.enabled)
+      return;  // the robust record's (optimize/uncertainty.h)
     check_metric_name(name, spec_file, key);
   };
-  check_name(spec.objective, "objective");
+  check_name(spec.response, "objective");  // a statistic's response (speed of speed_mean) is the run's
   for (std::size_t i = 0; i < spec.constraints.size(); ++i)
     check_name(spec.constraints[i].response, "constraints[" + std::to_string(i) + "].response");
   doe::Evaluator evaluate = make_simulation_evaluator(spec.base_design);
@@ -127,6 +129,13 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
   const opt::Result result = opt::optimize(spec, evaluate, options);
 #endif
   nlohmann::ordered_json summary = opt::to_json(result);
+  if (spec.uncertainty.enabled) {
+    // Robust design: the optimum and the nominal optimum on fresh samples, not used in the search.
+    if (!o.quiet)
+      std::cerr << "sprawl optimize: re-evaluating on " << spec.uncertainty.fresh_samples << " fresh samples\n";
+    const nlohmann::ordered_json report = opt::robust_report(spec, result, evaluate, o.jobs);
+    for (auto it = report.begin(); it != report.end(); ++it) summary["robust"][it.key()] = *it;
+  }
   if (result.found) {
     std::string source;
     std::vector<std::string> sets;

@@ -29,6 +29,7 @@
 #include "doe/runner.h"
 #include "doe/seed.h"
 #include "optimize/journal.h"
+#include "optimize/uncertainty.h"
 
 namespace sprawl::opt {
 
@@ -331,7 +332,9 @@ struct Engine {
   bool has_deadline = false;
   Clock::time_point deadline;
   std::atomic<int> simulated{0}, replayed{0};
-  std::atomic<bool> abort{false};  // an internal failure in one search stops them all
+  std::atomic<bool> abort{false};            // an internal failure in one search stops them all
+  std::vector<std::vector<double>> samples;  // robust design: the search's samples, drawn once
+  int jobs = 0;                              // robust design: threads of one candidate's runs
 
   // The point run for NLopt's x: integer variables rounded, clamped to the bounds, -0 made +0.
   std::vector<double> values_of(const double* x) const {
@@ -368,17 +371,8 @@ struct Engine {
   }
 
   doe::RunRequest request(const std::vector<double>& values, std::uint64_t seed) const {
-    doe::RunRequest r;
+    doe::RunRequest r = point_request(spec, values);
     r.seed = seed;
-    r.set = spec.base_set;
-    for (const auto& [key, value] : spec.simulation.items()) r.set["simulation." + key] = value;
-    r.factors = ordered_json::object();
-    for (std::size_t j = 0; j < spec.variables.size(); ++j) {
-      const ordered_json v = variable_value(spec.variables[j], values[j]);
-      r.factors[spec.variables[j].path] = v;
-      r.set[spec.variables[j].path] = v;
-    }
-    for (const auto& c : spec.couple) r.set[c.path] = c.scale * values[static_cast<std::size_t>(c.variable)];
     return r;
   }
 
@@ -387,7 +381,9 @@ struct Engine {
     doe::RunRecord rec;
     const auto start = Clock::now();
     try {
-      rec = evaluate(req);
+      rec = spec.uncertainty.enabled
+                ? robust_record(spec.uncertainty, samples, spec.response, spec.statistic, spec.q, evaluate, req, jobs)
+                : evaluate(req);
     } catch (const std::exception& e) {
       rec = doe::RunRecord{"failed", std::string("evaluator threw: ") + e.what(), ordered_json::object()};
     } catch (...) {
@@ -755,6 +751,21 @@ std::string summarize_reasons(const std::vector<std::unique_ptr<Search>>& search
 
 }  // namespace
 
+doe::RunRequest point_request(const Spec& spec, const std::vector<double>& values) {
+  doe::RunRequest r;
+  r.seed = doe::run_seed(spec.seed, doe::fnv1a64(point_key(values)));
+  r.set = spec.base_set;
+  for (const auto& [key, value] : spec.simulation.items()) r.set["simulation." + key] = value;
+  r.factors = ordered_json::object();
+  for (std::size_t j = 0; j < spec.variables.size(); ++j) {
+    const ordered_json v = variable_value(spec.variables[j], values[j]);
+    r.factors[spec.variables[j].path] = v;
+    r.set[spec.variables[j].path] = v;
+  }
+  for (const auto& c : spec.couple) r.set[c.path] = c.scale * values[static_cast<std::size_t>(c.variable)];
+  return r;
+}
+
 double normalized_distance(const Spec& spec, const std::vector<double>& a, const std::vector<double>& b) {
   double d2 = 0;
   for (std::size_t j = 0; j < spec.variables.size(); ++j) {
@@ -795,6 +806,10 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   EvaluationJournal journal((dir / "evaluations.jsonl").string(), spec, options.quiet);
   Progress progress(spec, !options.quiet && ::isatty(STDERR_FILENO));
   Engine engine(spec, evaluate, journal, progress);
+  if (spec.uncertainty.enabled) {
+    engine.samples = draw_samples(spec.uncertainty, spec.uncertainty.samples, spec.uncertainty.seed);
+    engine.jobs = options.jobs;
+  }
   for (const auto& [key, record] : journal.records()) {
     auto entry = std::make_shared<Entry>();
     entry->record = record;
@@ -955,6 +970,43 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     for (const auto& c : spec.couple)
       result.best_set[c.path] = c.scale * best->values[static_cast<std::size_t>(c.variable)];
     result.best_responses = best->entry->record.at("responses");
+    result.best_values = best->values;
+  }
+  if (spec.uncertainty.enabled) {
+    // The nominal optimum of the same search: the best row for the nominal run's objective under
+    // the constraints on the nominal run (stable_fraction left out).
+    Spec nominal = spec;
+    nominal.objective = spec.response;
+    nominal.statistic.clear();
+    nominal.constraints.clear();
+    for (const auto& c : spec.constraints)
+      if (c.response != kStableFraction) nominal.constraints.push_back(c);
+    double best_score = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const Outcome o = derive(nominal, rows[i]->entry->record);
+      if (!o.feasible) continue;
+      const double score = spec.maximize ? o.objective : -o.objective;
+      if (!result.nominal_found || score > best_score) {
+        result.nominal_found = true;
+        result.nominal_index = static_cast<int>(i);
+        result.nominal_objective = o.objective;
+        result.nominal_values = rows[i]->values;
+        best_score = score;
+      }
+    }
+    result.nominal_point = ordered_json();
+    if (result.nominal_found) {
+      result.nominal_point = ordered_json::object();
+      for (std::size_t j = 0; j < spec.variables.size(); ++j)
+        result.nominal_point[spec.variables[j].path] = variable_value(spec.variables[j], result.nominal_values[j]);
+    }
+    result.samples = ordered_json::array();
+    for (const auto& row : engine.samples) {
+      ordered_json at = ordered_json::object();
+      for (std::size_t k = 0; k < spec.uncertainty.parameters.size(); ++k)
+        at[spec.uncertainty.parameters[k].path] = row[k];
+      result.samples.push_back(at);
+    }
   }
   if (searches.empty()) {  // a screen that refined nothing
     result.nlopt_code = screen->code;
@@ -1052,6 +1104,73 @@ ordered_json to_json(const Result& r) {
                       {"starts", starts}};
   if (r.screen_points > 0)
     out["screen"] = {{"points", r.screen_points}, {"feasible", r.screen_feasible}, {"refined_rows", r.refined_rows}};
+  if (!r.samples.is_null())
+    out["robust"] = {{"samples", r.samples},
+                     {"nominal_optimum",
+                      {{"found", r.nominal_found},
+                       {"point", r.nominal_point},
+                       {"objective", r.nominal_found ? ordered_json(r.nominal_objective) : ordered_json()},
+                       {"index", r.nominal_index}}}};
+  return out;
+}
+
+}  // namespace sprawl::opt
+
+namespace sprawl::opt {
+
+nlohmann::ordered_json reevaluate(const Spec& spec, const doe::Evaluator& evaluate, const std::vector<double>& values,
+                                  const std::vector<std::vector<double>>& samples, int jobs) {
+  const doe::RunRecord rec =
+      robust_record(spec.uncertainty, samples, spec.response, "", 0, evaluate, point_request(spec, values), jobs);
+  ordered_json point = ordered_json::object();
+  for (std::size_t j = 0; j < spec.variables.size(); ++j)
+    point[spec.variables[j].path] = variable_value(spec.variables[j], values[j]);
+  ordered_json out = {{"point", point}, {"nominal_status", rec.status}};
+  out["nominal_" + spec.response] =
+      rec.responses.contains(spec.response) ? rec.responses[spec.response] : ordered_json();
+  out["nominal_period1"] = rec.responses.contains("period1") ? rec.responses["period1"] : ordered_json();
+  out["fresh"] = sample_summary(rec.responses, spec.response);
+  out["fresh_runs"] = rec.responses["samples"];
+  return out;
+}
+
+nlohmann::ordered_json robust_report(const Spec& spec, const Result& result, const doe::Evaluator& evaluate, int jobs) {
+  if (!spec.uncertainty.enabled) return ordered_json();
+  const std::uint64_t stream = fresh_stream(spec.uncertainty.seed);
+  const auto fresh = draw_samples(spec.uncertainty, spec.uncertainty.fresh_samples, stream);
+  double bound = -1;  // the stable_fraction bound, if any
+  for (const auto& c : spec.constraints)
+    if (c.response == kStableFraction && c.kind == Constraint::Kind::min)
+      bound = std::max(bound, c.bound - c.tolerance);
+  const std::string stat = mean_name(spec.response);
+  const auto add = [&](ordered_json& out, const char* name, const std::vector<double>& values) {
+    ordered_json e = reevaluate(spec, evaluate, values, fresh, jobs);
+    if (bound >= 0) e["holds_stable_fraction_bound"] = e["fresh"][kStableFraction].get<double>() >= bound;
+    out[name] = std::move(e);
+  };
+  ordered_json out = {{"fresh_samples", spec.uncertainty.fresh_samples},
+                      {"fresh_seed_stream", "fresh_stream(uncertainty.seed)"},
+                      {"stable_fraction_bound", bound >= 0 ? ordered_json(bound) : ordered_json()}};
+  if (result.found) add(out, "robust_optimum", result.best_values);
+  if (result.nominal_found) add(out, "nominal_optimum", result.nominal_values);
+  if (!spec.compare.empty()) add(out, "compare", spec.compare);
+  if (out.contains("robust_optimum") && out.contains("nominal_optimum")) {
+    const double r = out["robust_optimum"]["fresh"][stat].get<double>();
+    const double n = out["nominal_optimum"]["fresh"][stat].get<double>();
+    out["price_of_robustness"] = {{stat, n - r}};
+    const auto& rn = out["robust_optimum"]["nominal_" + spec.response];
+    const auto& nn = out["nominal_optimum"]["nominal_" + spec.response];
+    if (rn.is_number() && nn.is_number())
+      out["price_of_robustness"]["nominal_" + spec.response] = nn.get<double>() - rn.get<double>();
+  }
+  ordered_json draws = ordered_json::array();
+  for (const auto& row : fresh) {
+    ordered_json at = ordered_json::object();
+    for (std::size_t k = 0; k < spec.uncertainty.parameters.size(); ++k)
+      at[spec.uncertainty.parameters[k].path] = row[k];
+    draws.push_back(at);
+  }
+  out["fresh_draws"] = draws;
   return out;
 }
 

@@ -180,6 +180,17 @@ struct Result {
   nlohmann::ordered_json nearest_infeasible_point;
   std::string nearest_infeasible_status;
   nlohmann::ordered_json history;  // DIR/history.json's content
+  // Robust design (Spec::uncertainty enabled; otherwise samples is null and the rest unset):
+  // the search's samples ([{path: value}], every candidate ran on them), the best point's values,
+  // and the nominal optimum of the same search: the best row for the nominal run's objective
+  // (Spec::response) under the constraints other than stable_fraction.
+  std::vector<double> best_values;
+  nlohmann::ordered_json samples;
+  bool nominal_found = false;
+  int nominal_index = -1;
+  double nominal_objective = 0;
+  std::vector<double> nominal_values;
+  nlohmann::ordered_json nominal_point;
 };
 
 // Throws InputError for bad options (jobs < 0, an output directory that cannot be made) or a
@@ -187,8 +198,24 @@ struct Result {
 // file cannot be written. Never throws for a failing evaluation.
 Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options& options);
 
-// The result as JSON (for `sprawl optimize --out`): every field but `history`.
+// The result as JSON (for `sprawl optimize --out`): every field but `history`; a robust spec's
+// adds "robust": {"samples", "nominal_optimum"}.
 nlohmann::ordered_json to_json(const Result& result);
+
+// The request of a point of values as run (see "Points, seeds, requests"), with its seed.
+doe::RunRequest point_request(const Spec& spec, const std::vector<double>& values);
+
+// Robust design, after the search: the point re-evaluated (nominal run + one per sample) on
+// `samples`: {"point", "nominal_status", "nominal_<R>", "nominal_period1", "fresh": stable
+// fraction and the 10/50/90 % quantiles and mean of R, "fresh_runs": every sample's run}.
+nlohmann::ordered_json reevaluate(const Spec& spec, const doe::Evaluator& evaluate, const std::vector<double>& values,
+                                  const std::vector<std::vector<double>>& samples, int jobs);
+// The "robust" section of the command's result: uncertainty.fresh_samples new samples (the stream
+// fresh_stream(uncertainty.seed), never the search's), on which the robust optimum, the nominal
+// optimum and the spec's "compare" point are re-evaluated, whether each holds the stable_fraction
+// bound, and the price of robustness (nominal minus robust, in the fresh mean and the nominal
+// run). Null for a spec without uncertainty.
+nlohmann::ordered_json robust_report(const Spec& spec, const Result& result, const doe::Evaluator& evaluate, int jobs);
 
 // Euclidean distance between two points of the spec's variables, each coordinate scaled by its
 // range: sqrt(sum_j ((a_j - b_j) / (hi_j - lo_j))^2); 0 to sqrt(number of variables).

@@ -110,15 +110,169 @@ void read_variables(const Reader& in, const json& spec, const doe::PathValidator
 void read_objective(const Reader& in, const json& spec, Spec& s, ordered_json& canonical) {
   if (spec.contains("objective")) {
     const json& o = in.object(spec["objective"], "objective");
-    in.only_keys(o, "objective", {"maximize", "minimize"});
-    if (o.size() != 1) in.expected("objective", o, "{\"maximize\": RESPONSE} or {\"minimize\": RESPONSE}");
+    in.only_keys(o, "objective", {"maximize", "minimize", "statistic", "q"});
+    if (static_cast<int>(o.contains("maximize")) + static_cast<int>(o.contains("minimize")) != 1)
+      in.expected("objective", o, "{\"maximize\": RESPONSE} or {\"minimize\": RESPONSE}");
     s.maximize = o.contains("maximize");
     const char* k = s.maximize ? "maximize" : "minimize";
     s.objective = in.string(o[k], child("objective", k));
     if (s.objective.empty()) in.expected(child("objective", k), o[k], "a response name");
     if (s.objective == "status_ok") in.fail(child("objective", k), "status_ok is not a number to optimize");
+    if (s.objective == kStableFraction || s.objective == "samples")
+      in.fail(child("objective", k), s.objective + " is a constraint of robust design, not an objective");
+    s.response = s.objective;
+    if (o.contains("statistic")) {
+      if (!spec.contains("uncertainty"))
+        in.fail("objective.statistic", "a statistic over samples needs an \"uncertainty\" section");
+      if (!s.maximize)
+        in.fail("objective.statistic",
+                "robust statistics are defined for \"maximize\" (a sample that did not run ok counts 0)");
+      s.statistic = in.string(o["statistic"], "objective.statistic");
+      if (s.statistic != "mean" && s.statistic != "quantile")
+        in.expected("objective.statistic", o["statistic"], "\"mean\" or \"quantile\"");
+      if (s.statistic == "quantile") {
+        in.require(o, "objective", "q");
+        s.q = in.number(o["q"], "objective.q");
+        if (!(s.q > 0 && s.q < 1)) in.expected("objective.q", o["q"], "a number in (0, 1)");
+      }
+    }
+    if (o.contains("q") && s.statistic != "quantile")
+      in.fail("objective.q", "applies only to \"statistic\": \"quantile\"");
   }
   canonical = {{s.maximize ? "maximize" : "minimize", s.objective}};
+  if (!s.statistic.empty()) {
+    canonical["statistic"] = s.statistic;
+    if (s.statistic == "quantile") canonical["q"] = s.q;
+    s.objective = s.statistic == "mean" ? mean_name(s.response) : quantile_name(s.response, s.q);
+  }
+}
+
+// The "uncertainty" section (optimize/uncertainty.h); after the variables and base, whose paths
+// it may not set again.
+UncertainParameter read_uncertain(const Reader& in, const json& p, const std::string& key,
+                                  const doe::PathValidator& validate) {
+  in.object(p, key);
+  in.only_keys(p, key, {"path", "distribution", "mean", "sd", "bounds", "unit"});
+  in.require(p, key, "path");
+  in.require(p, key, "distribution");
+  UncertainParameter u;
+  u.path = in.string(p["path"], child(key, "path"));
+  check_path(in, child(key, "path"), u.path, validate);
+  u.distribution = in.string(p["distribution"], child(key, "distribution"));
+  if (p.contains("unit")) u.unit = in.string(p["unit"], child(key, "unit"));
+  const ParamInfo* info = find_parameter(u.path);
+  if (info && info->kind != "number")
+    in.fail(child(key, "path"), u.path + " is a" + (info->kind == "integer" ? "n " : " ") + info->kind +
+                                    " parameter: a continuous distribution would give it invalid values");
+  Range r = info ? info->range : Range::any();
+  const std::string range_text = std::string(r.lo_open ? "(" : "[") + number_text(r.lo) + ", " + number_text(r.hi) +
+                                 (r.hi_open ? ")" : "]") + (info && info->unit != "-" ? " " + info->unit : "");
+  const auto in_range = [&](double x) {
+    return (r.lo_open ? x > r.lo : x >= r.lo) && (r.hi_open ? x < r.hi : x <= r.hi);
+  };
+  if (u.distribution == "uniform") {
+    if (p.contains("mean") || p.contains("sd")) in.fail(key, "a uniform takes \"bounds\", not \"mean\"/\"sd\"");
+    in.require(p, key, "bounds");
+    const std::string bkey = child(key, "bounds");
+    const json& b = in.array(p["bounds"], bkey);
+    if (b.size() != 2) in.expected(bkey, b, "[lo, hi]");
+    u.lo = in.number(b[0], item(bkey, 0));
+    u.hi = in.number(b[1], item(bkey, 1));
+    if (!(u.lo < u.hi)) in.expected(bkey, b, "[lo, hi] with lo < hi");
+    if (!in_range(u.lo) || !in_range(u.hi))
+      in.expected(bkey, b, "bounds inside the range of " + u.path + ": " + range_text);
+  } else if (u.distribution == "normal") {
+    if (p.contains("bounds")) in.fail(key, "a normal takes \"mean\" and \"sd\" (it is truncated to the valid range)");
+    in.require(p, key, "mean");
+    in.require(p, key, "sd");
+    u.mean = in.number(p["mean"], child(key, "mean"));
+    u.sd = in.number(p["sd"], child(key, "sd"));
+    if (!(u.sd > 0)) in.expected(child(key, "sd"), p["sd"], "a number > 0");
+    if (!in_range(u.mean))
+      in.expected(child(key, "mean"), p["mean"], "a mean inside the range of " + u.path + ": " + range_text);
+    u.lo = r.lo;
+    u.hi = r.hi;
+    u.lo_open = r.lo_open;
+    u.hi_open = r.hi_open;
+    // The mass outside the range, Phi((lo - m) / sd) + 1 - Phi((hi - m) / sd).
+    const auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+    const double outside = phi((u.lo - u.mean) / u.sd) + (1 - phi((u.hi - u.mean) / u.sd));
+    if (outside > 0.5)
+      in.fail(key, "a normal of mean " + number_text(u.mean) + " and sd " + number_text(u.sd) + " puts " +
+                       number_text(std::round(outside * 1000) / 10) + " % of its values outside the range of " +
+                       u.path + ", " + range_text +
+                       " (invalid values); truncating more than half would change the distribution: give a smaller "
+                       "sd or a uniform");
+    u.truncated = outside > 1e-9;
+  } else {
+    in.expected(child(key, "distribution"), p["distribution"], "\"normal\" or \"uniform\"");
+  }
+  return u;
+}
+
+void read_uncertainty(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s,
+                      PathOwners& owners, ordered_json& canonical) {
+  Uncertainty& u = s.uncertainty;
+  const json& sec = in.object(spec["uncertainty"], "uncertainty");
+  in.only_keys(sec, "uncertainty", {"parameters", "samples", "seed", "fresh_samples"});
+  in.require(sec, "uncertainty", "samples");
+  u.enabled = true;
+  u.samples = static_cast<int>(in.integer(sec["samples"], "uncertainty.samples", 1, 100000));
+  u.seed = sec.contains("seed") ? in.unsigned_integer(sec["seed"], "uncertainty.seed") : s.seed;
+  if (sec.contains("fresh_samples"))
+    u.fresh_samples = static_cast<int>(in.integer(sec["fresh_samples"], "uncertainty.fresh_samples", 1, 100000));
+  if (sec.contains("parameters")) {
+    const json& list = in.array(sec["parameters"], "uncertainty.parameters");
+    if (list.empty())
+      in.expected("uncertainty.parameters", list, "at least one parameter (leave it out for the default list)");
+    for (std::size_t k = 0; k < list.size(); ++k)
+      u.parameters.push_back(read_uncertain(in, list[k], item("uncertainty.parameters", k), validate));
+  } else {
+    u.defaulted = true;
+    u.parameters = default_uncertainty();
+    for (const auto& p : u.parameters) check_path(in, "uncertainty.parameters", p.path, validate);
+  }
+  ordered_json params = ordered_json::array();
+  for (std::size_t k = 0; k < u.parameters.size(); ++k) {
+    const UncertainParameter& p = u.parameters[k];
+    owners.claim(p.path, u.defaulted ? "uncertainty.parameters (default: " + p.path + ")"
+                                     : child(item("uncertainty.parameters", k), "path"));
+    ordered_json c = {{"path", p.path}, {"distribution", p.distribution}};
+    if (p.distribution == "normal") {
+      c["mean"] = p.mean;
+      c["sd"] = p.sd;
+      c["truncated_to"] = {p.lo, p.hi};
+    } else {
+      c["bounds"] = {p.lo, p.hi};
+    }
+    c["unit"] = p.unit;
+    params.push_back(c);
+  }
+  canonical = {{"parameters", params},
+               {"default", u.defaulted},
+               {"samples", u.samples},
+               {"seed", u.seed},
+               {"fresh_samples", u.fresh_samples}};
+}
+
+void read_compare(const Reader& in, const json& spec, Spec& s, ordered_json& canonical) {
+  const json& c = in.object(spec["compare"], "compare");
+  if (!s.uncertainty.enabled) in.fail("compare", "applies only with an \"uncertainty\" section");
+  for (const auto& [path, value] : c.items()) {
+    const auto it =
+        std::find_if(s.variables.begin(), s.variables.end(), [&](const Variable& v) { return v.path == path; });
+    if (it == s.variables.end()) in.fail(child("compare", path), "not a variable of this spec");
+  }
+  canonical = ordered_json::object();
+  for (const auto& v : s.variables) {
+    const std::string key = child("compare", v.path);
+    if (!c.contains(v.path)) in.fail(key, "missing (compare gives every variable)");
+    const double x = in.number(c[v.path], key);
+    if (!(x >= v.lo && x <= v.hi))
+      in.expected(key, c[v.path], "a value inside bounds [" + number_text(v.lo) + ", " + number_text(v.hi) + "]");
+    s.compare.push_back(x);
+    canonical[v.path] = x;
+  }
 }
 
 Constraint read_constraint(const Reader& in, const json& c, const std::string& key, bool& implied) {
@@ -178,6 +332,8 @@ void read_constraints(const Reader& in, const json& spec, Spec& s, ordered_json&
     bool implied = false;
     Constraint c = read_constraint(in, list[i], key, implied);
     if (implied) continue;
+    if ((c.response == kStableFraction || c.response == "samples") && !spec.contains("uncertainty"))
+      in.fail(child(key, "response"), c.response + " is a robust-design response: it needs an \"uncertainty\" section");
     const auto [it, fresh] = seen.emplace(c.label, i);
     if (!fresh) in.fail(key, "repeats constraints[" + std::to_string(it->second) + "] (" + c.label + ")");
     ordered_json cj = {{"response", c.response}};
@@ -301,9 +457,9 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
             "\"variables\": [{\"path\": OF, ..., \"couple\": {PATH: {\"scale\": S}}}] "
             "(the top-level \"couple\" with \"of\" was removed; journals of such specs still resume)");
   in.only_keys(spec, "",
-               {"name", "description", "base", "variables", "objective", "constraints", "algorithm", "starts", "screen",
-                "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s", "ftol_rel", "xtol_rel", "seed",
-                "simulation"});
+               {"name",     "description", "base",   "variables",   "objective",   "constraints",     "algorithm",
+                "starts",   "screen",      "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s",
+                "ftol_rel", "xtol_rel",    "seed",   "simulation",  "uncertainty", "compare"});
   in.require(spec, "", "variables");
   Spec s;
   s.file = file;
@@ -337,6 +493,9 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
   canonical["xtol_rel"] = s.xtol_rel;
   canonical["seed"] = s.seed;
   canonical["simulation"] = s.simulation;
+  // Only a robust spec has these keys: every other spec's canonical form and hash are unchanged.
+  if (spec.contains("uncertainty")) read_uncertainty(in, spec, validate, s, owners, canonical["uncertainty"]);
+  if (spec.contains("compare")) read_compare(in, spec, s, canonical["compare"]);
   s.canonical = canonical;
   s.hash = spec_hash(canonical, base.design_bytes);
   return s;
@@ -350,6 +509,9 @@ std::string spec_hash(const ordered_json& canonical, const std::string& base_des
   json hashed = canonical;  // doe::study_hash drops "name" and "description"
   hashed.erase("max_evaluations");
   hashed.erase("max_time_s");
+  // The re-evaluation after the search changes no candidate's value.
+  hashed.erase("compare");
+  if (hashed.contains("uncertainty")) hashed["uncertainty"].erase("fresh_samples");
   return doe::study_hash(hashed, base_design_bytes, "");
 }
 

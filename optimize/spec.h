@@ -25,7 +25,22 @@
 //    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
 //    "ftol_rel": 0, "xtol_rel": 1e-4,                   NLopt stopping tolerances, 0 = off [0, 1e-4]
 //    "seed": 1,                                         integer >= 0 [1]
-//    "simulation": {"duration": 3.0}}                   key k becomes path simulation.k
+//    "simulation": {"duration": 3.0},                   key k becomes path simulation.k
+//    "uncertainty": {...},                              optional: robust design (optimize/uncertainty.h)
+//    "compare": {"hip.stiffness": 0.09, ...}}           optional, with uncertainty: a point (every
+//                                                       variable, inside its bounds) re-evaluated
+//                                                       on the fresh samples beside the optimum
+//
+// Robust design. With an "uncertainty" section every candidate is its nominal run plus one run
+// per sample (optimize/uncertainty.h), and the objective may name a statistic over the samples:
+//   "objective": {"maximize": "speed", "statistic": "mean"}            the mean over the samples
+//   "objective": {"maximize": "speed", "statistic": "quantile", "q": 0.1}   the 10 % quantile
+// (maximize only: a sample that did not run ok counts 0); without "statistic" the objective is the
+// nominal run's. The response "stable_fraction" (in [0, 1]) may be constrained, e.g.
+// {"response": "stable_fraction", "min": 0.9}; other constraints apply to the nominal run.
+// Spec::objective is then the statistic's response name ("speed_mean", "speed_q0.1") and
+// Spec::response the response it is taken of ("speed"). A spec without the section reads, runs
+// and hashes exactly as before.
 //
 // Constraints. Each names one response of the run summary and exactly one of
 //   "equals": true/false   the response must be that bool;   violation 0 or 1
@@ -88,6 +103,7 @@
 #include <nlohmann/json.hpp>
 
 #include "doe/study.h"
+#include "optimize/uncertainty.h"
 
 namespace sprawl::opt {
 
@@ -138,8 +154,13 @@ struct Spec {
   nlohmann::ordered_json base_set = nlohmann::ordered_json::object();  // path -> value, sorted
   nlohmann::ordered_json simulation = nlohmann::ordered_json::object();  // key -> value, sorted
   std::vector<Variable> variables;
-  std::string objective = "speed";
+  std::string objective = "speed";  // the response NLopt optimizes (a statistic's name, see "Robust design")
   bool maximize = true;
+  std::string response = "speed";         // the run's response it is computed from (= objective without a statistic)
+  std::string statistic;                  // "" (the nominal run's value), "mean" or "quantile"
+  double q = 0;                           // the quantile's level, in (0, 1)
+  Uncertainty uncertainty;                // enabled: robust design
+  std::vector<double> compare;            // a point to re-evaluate beside the optimum (empty: none)
   std::vector<Constraint> constraints;    // without the implied status_ok
   std::vector<Coupling> couple;           // sorted by path
   std::string algorithm = "GN_DIRECT_L";  // as written: "LN_SBPLX" or "MULTISTART:LN_SBPLX"
