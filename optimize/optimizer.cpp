@@ -1143,26 +1143,28 @@ nlohmann::ordered_json robust_report(const Spec& spec, const Result& result, con
     if (c.response == kStableFraction && c.kind == Constraint::Kind::min)
       bound = std::max(bound, c.bound - c.tolerance);
   const std::string stat = mean_name(spec.response);
-  const auto add = [&](ordered_json& out, const char* name, const std::vector<double>& values) {
-    ordered_json e = reevaluate(spec, evaluate, values, fresh, jobs);
-    if (bound >= 0) e["holds_stable_fraction_bound"] = e["fresh"][kStableFraction].get<double>() >= bound;
-    out[name] = std::move(e);
-  };
   ordered_json out = {{"fresh_samples", spec.uncertainty.fresh_samples},
                       {"fresh_seed_stream", "fresh_stream(uncertainty.seed)"},
                       {"stable_fraction_bound", bound >= 0 ? ordered_json(bound) : ordered_json()}};
-  if (result.found) add(out, "robust_optimum", result.best_values);
-  if (result.nominal_found) add(out, "nominal_optimum", result.nominal_values);
-  if (!spec.compare.empty()) add(out, "compare", spec.compare);
-  if (out.contains("robust_optimum") && out.contains("nominal_optimum")) {
-    const double r = out["robust_optimum"]["fresh"][stat].get<double>();
-    const double n = out["nominal_optimum"]["fresh"][stat].get<double>();
+  ordered_json re = ordered_json::object();  // out["reevaluated"]; a local: a reference into out would dangle
+  const auto add = [&](const char* name, const std::vector<double>& values) {
+    ordered_json e = reevaluate(spec, evaluate, values, fresh, jobs);
+    if (bound >= 0) e["holds_stable_fraction_bound"] = e["fresh"][kStableFraction].get<double>() >= bound;
+    re[name] = std::move(e);
+  };
+  if (result.found) add("robust_optimum", result.best_values);
+  if (result.nominal_found) add("nominal_optimum", result.nominal_values);
+  if (!spec.compare.empty()) add("compare", spec.compare);
+  if (re.contains("robust_optimum") && re.contains("nominal_optimum")) {
+    const double r = re["robust_optimum"]["fresh"][stat].get<double>();
+    const double n = re["nominal_optimum"]["fresh"][stat].get<double>();
     out["price_of_robustness"] = {{stat, n - r}};
-    const auto& rn = out["robust_optimum"]["nominal_" + spec.response];
-    const auto& nn = out["nominal_optimum"]["nominal_" + spec.response];
+    const auto& rn = re["robust_optimum"]["nominal_" + spec.response];
+    const auto& nn = re["nominal_optimum"]["nominal_" + spec.response];
     if (rn.is_number() && nn.is_number())
       out["price_of_robustness"]["nominal_" + spec.response] = nn.get<double>() - rn.get<double>();
   }
+  out["reevaluated"] = re;
   ordered_json draws = ordered_json::array();
   for (const auto& row : fresh) {
     ordered_json at = ordered_json::object();

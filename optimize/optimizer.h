@@ -212,9 +212,9 @@ nlohmann::ordered_json reevaluate(const Spec& spec, const doe::Evaluator& evalua
                                   const std::vector<std::vector<double>>& samples, int jobs);
 // The "robust" section of the command's result: uncertainty.fresh_samples new samples (the stream
 // fresh_stream(uncertainty.seed), never the search's), on which the robust optimum, the nominal
-// optimum and the spec's "compare" point are re-evaluated, whether each holds the stable_fraction
-// bound, and the price of robustness (nominal minus robust, in the fresh mean and the nominal
-// run). Null for a spec without uncertainty.
+// optimum and the spec's "compare" point are re-evaluated ("reevaluated": {"robust_optimum",
+// "nominal_optimum", "compare"}, each with whether it holds the stable_fraction bound), the price of robustness
+// (nominal minus robust, in the fresh mean and the nominal run). Null for a spec without uncertainty.
 nlohmann::ordered_json robust_report(const Spec& spec, const Result& result, const doe::Evaluator& evaluate, int jobs);
 
 // Euclidean distance between two points of the spec's variables, each coordinate scaled by its

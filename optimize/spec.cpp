@@ -147,6 +147,10 @@ void read_objective(const Reader& in, const json& spec, Spec& s, ordered_json& c
   }
 }
 
+// A normal loses at most this much of its mass to the truncation: beyond, its mean and spread are no
+// longer those written (10 % outside on one side moves the mean by 0.2 sd).
+constexpr double kMaxTruncated = 0.1;
+
 // The "uncertainty" section (optimize/uncertainty.h); after the variables and base, whose paths
 // it may not set again.
 UncertainParameter read_uncertain(const Reader& in, const json& p, const std::string& key,
@@ -197,11 +201,11 @@ UncertainParameter read_uncertain(const Reader& in, const json& p, const std::st
     // The mass outside the range, Phi((lo - m) / sd) + 1 - Phi((hi - m) / sd).
     const auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
     const double outside = phi((u.lo - u.mean) / u.sd) + (1 - phi((u.hi - u.mean) / u.sd));
-    if (outside > 0.5)
+    if (outside > kMaxTruncated)
       in.fail(key, "a normal of mean " + number_text(u.mean) + " and sd " + number_text(u.sd) + " puts " +
                        number_text(std::round(outside * 1000) / 10) + " % of its values outside the range of " +
                        u.path + ", " + range_text +
-                       " (invalid values); truncating more than half would change the distribution: give a smaller "
+                       " (invalid values); truncating more than 10 % would change the distribution: give a smaller "
                        "sd or a uniform");
     u.truncated = outside > 1e-9;
   } else {

@@ -36,7 +36,7 @@ bool inside(const UncertainParameter& p, double x) {
   return (p.lo_open ? x > p.lo : x >= p.lo) && (p.hi_open ? x < p.hi : x <= p.hi);
 }
 
-// A parse-time check keeps the rejection rate below one half; this bound only stops a loop that
+// A parse-time check keeps the rejection rate below 10 %; this bound only stops a loop that
 // cannot end (it is never reached for an accepted spec: the chance is below 2^-1000).
 constexpr int kMaxRejections = 1000;
 

@@ -13,10 +13,10 @@
 // not pin down (docs/calibration.md, data/calibration/joint_sensitivity.json; the reasons are in
 // docs/optimize.md). A normal is truncated to the parameter's valid range (core/scenario_io.h's
 // ParamInfo::range) when it has one: values are drawn again until one falls inside. It is refused
-// when its mean is outside that range, or when more than half of its mass is (the truncated
-// distribution would no longer be the one written), and on an integer, bool or choice parameter.
-// A uniform's bounds must lie inside the range. A path may not also be a variable, a coupled path
-// or a base.set path (one value per run).
+// when its mean is outside that range, or when more than 10 % of its mass is (the truncated
+// distribution would no longer be the one written: its mean moves by 0.2 sd or more), and on an integer, bool or choice
+// parameter. A uniform's bounds must lie inside the range. A path may not also be a variable, a coupled path or a
+// base.set path (one value per run).
 //
 // Samples (common random numbers): sample i draws its values, parameter by parameter in list order,
 // from doe::SplitMix64(doe::run_seed(stream, i)); the search's stream is the section's seed, the
