@@ -96,6 +96,20 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("opt_half.json", spec("[0.05, 1e308]", "speed", ""));
     write("opt_1e300.json", spec("[0.05, 1e300]", "speed", ""));
     write("opt_speeed.json", spec("[0.05, 0.25]", "speeed", ""));
+    // robust design (optimize/uncertainty.h): bad distributions and sample counts
+    const auto unc = [&](const std::string& body) {
+      return spec("[0.05, 0.25]", "speed", R"("uncertainty": )" + body + ", ");
+    };
+    write(
+        "opt_unc_sd.json",
+        unc(R"({"parameters": [{"path": "tether.c", "distribution": "normal", "mean": 0.2, "sd": -0.1}], "samples": 2})"));
+    write(
+        "opt_unc_bounds.json",
+        unc(R"({"parameters": [{"path": "tether.c", "distribution": "uniform", "bounds": [0.3, 0.1]}], "samples": 2})"));
+    write(
+        "opt_unc_path.json",
+        unc(R"({"parameters": [{"path": "tether.cc", "distribution": "uniform", "bounds": [0.1, 0.3]}], "samples": 2})"));
+    write("opt_unc_samples.json", unc(R"({"samples": 0})"));
     write("opt_infeasible.json",
           spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
     // calibrate (identify/calibrate.h): a valid spec, and the same with one fault each
@@ -224,6 +238,12 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"9 optimize --measured", "optimize $T/opt_infeasible.json --measured $T/M_speeed.json --out $T/om", 2,
             "speeed"},
         Row{"9 optimize objective", "optimize $T/opt_speeed.json --out $T/os", 2, "speeed"},
+        Row{"9 optimize uncertainty sd < 0", "optimize $T/opt_unc_sd.json --out $T/ou1", 2, "parameters[0].sd"},
+        Row{"9 optimize uncertainty bounds reversed", "optimize $T/opt_unc_bounds.json --out $T/ou2", 2,
+            "parameters[0].bounds"},
+        Row{"9 optimize uncertainty unknown path", "optimize $T/opt_unc_path.json --out $T/ou3", 2, "tether.cc"},
+        Row{"9 optimize uncertainty samples 0", "optimize $T/opt_unc_samples.json --out $T/ou4", 2,
+            "uncertainty.samples"},
         // 10. output folders
         Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"10 plot folder", "plot $T/results_rows.json --figure stride_period --out $T/nowhere/x.png", 2, "nowhere"},
