@@ -262,10 +262,11 @@ void read_uncertainty(const Reader& in, const json& spec, const doe::PathValidat
 void read_compare(const Reader& in, const json& spec, Spec& s, ordered_json& canonical) {
   const json& c = in.object(spec["compare"], "compare");
   if (!s.uncertainty.enabled) in.fail("compare", "applies only with an \"uncertainty\" section");
-  for (const auto& [path, value] : c.items()) {
-    const auto it =
-        std::find_if(s.variables.begin(), s.variables.end(), [&](const Variable& v) { return v.path == path; });
-    if (it == s.variables.end()) in.fail(child("compare", path), "not a variable of this spec");
+  for (const auto& entry : c.items()) {
+    const std::string& path = entry.key();
+    const auto named = [&](const Variable& v) { return v.path == path; };
+    if (std::none_of(s.variables.begin(), s.variables.end(), named))
+      in.fail(child("compare", path), "not a variable of this spec");
   }
   canonical = ordered_json::object();
   for (const auto& v : s.variables) {
