@@ -96,7 +96,23 @@ std::vector<opt::FitParam> uncertain_params(const Scenario& s) {
   return out;
 }
 
-std::vector<opt::Candidate> candidate_list() {
+// The value of a candidate's magnitude at which it changes nothing (docs/explain.md "Detection
+// limits"): the design's own value when the design enables it, else 1 for the vent ratio (eq. 2's
+// single time constant), infinity for a stiffness (a rigid belt or flexure), 0 for the others (a
+// drag, a delay, an offset).
+double baseline_value(const Scenario& design, const CandidateInfo& info) {
+  if (info.fitted.empty()) return NAN;
+  const std::string pre = "extensions." + info.id + ".";
+  std::string enabled = pre + "enabled";
+  std::replace(enabled.begin(), enabled.end(), '.', '/');
+  const Json on = scenario_to_json(design).value(Json::json_pointer("/" + enabled), Json());
+  if (on.is_boolean() && on.get<bool>()) return number_at(design, pre + info.fitted[0].name);
+  if (info.id == "pressure_asymmetry") return 1.0;
+  if (info.id == "ground_compliance" || info.id == "lateral_hip_flexure") return INFINITY;
+  return 0.0;
+}
+
+std::vector<opt::Candidate> candidate_list(const Scenario& design) {
   const std::vector<std::string>& ids = g_ex.candidates;  // CLI11 splits "a,b" (delimiter ',')
   std::vector<opt::Candidate> out;
   for (const CandidateInfo& info : candidate_registry()) {
@@ -108,6 +124,7 @@ std::vector<opt::Candidate> candidate_list() {
     c.fixed.emplace_back(pre + "enabled", true);
     for (const CandidateParam& p : info.fitted) c.params.push_back({pre + p.name, p.unit, p.lo, p.hi, p.log_scale});
     for (const auto& k : info.coupled) c.coupled.push_back({pre + k.param, pre + k.of, k.factor});
+    c.baseline_value = baseline_value(design, info);
     out.push_back(c);
   }
   for (const std::string& id : ids)
@@ -185,7 +202,7 @@ int run_explain() {
         st.proposals.push_back(s);
       }
   }
-  const std::vector<opt::Candidate> cands = candidate_list();
+  const std::vector<opt::Candidate> cands = candidate_list(design);
   // Every condition path must be a parameter path (load_measured checks them too).
   const opt::SummaryFn run = [&design, &source](const opt::Sets& sets) -> nlohmann::json {
     std::vector<std::pair<std::string, Json>> s;
@@ -275,6 +292,38 @@ int run_explain() {
                   report["separating_experiment"]["observable"].get<std::string>().c_str(),
                   report["separating_experiment"]["conditions"].dump().c_str(),
                   report["separating_experiment"]["separation_sigmas"].get<double>());
+  }
+  if (report["cause"] == "none") {
+    // What none means: no candidate above its detection limit (docs/explain.md).
+    std::string sep = ":";
+    for (const auto& c : report["candidates"]) {
+      const std::string id = c["id"].get<std::string>();
+      const auto& L = c["detection_limit"];
+      if (L.is_null()) {
+        std::printf("%s %s: no limit (%s)", sep.c_str(), id.c_str(),
+                    c.value("detection_limit_reason", std::string("not computed")).c_str());
+      } else if (L["baseline_value"].is_string()) {  // a stiffness: the effect grows as it falls
+        std::printf("%s no %s below %.4g %s", sep.c_str(), id.c_str(), L["value"].get<double>(),
+                    L["unit"].get<std::string>().c_str());
+      } else if (L["baseline_value"].get<double>() == 0.0) {
+        std::printf("%s no %s above %.4g %s", sep.c_str(), id.c_str(), std::abs(L["value"].get<double>()),
+                    L["unit"].get<std::string>().c_str());
+      } else {
+        std::printf("%s no %s off %.4g by more than %.3g %s", sep.c_str(), id.c_str(),
+                    L["baseline_value"].get<double>(), std::abs(L["delta"].get<double>()),
+                    L["unit"].get<std::string>().c_str());
+      }
+      if (L.is_object() && L["within_bounds"] == false) std::printf(" (beyond its bounds)");
+      sep = ",";
+    }
+  }
+  // The next experiment for each candidate not detected: the proposal that lowers its limit most.
+  for (const auto& c : report["candidates"]) {
+    if (!c.contains("next_experiment") || !c["next_experiment"].is_object()) continue;
+    const auto& ne = c["next_experiment"];
+    std::printf("\n  next experiment for %s: %s (limit %.4g -> %.4g %s)", c["id"].get<std::string>().c_str(),
+                ne["conditions"].dump().c_str(), c["detection_limit"]["value"].get<double>(),
+                ne["detection_limit"].get<double>(), ne["unit"].get<std::string>().c_str());
   }
   const auto& g = report["gain"];
   std::printf("\ngain: held-out cost %.2f -> %.2f (reduction %.1f %%)\n", g["holdout_cost_before"].get<double>(),

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include <Eigen/Dense>
 #include <nlopt.h>
 
 #include "core/error.h"
@@ -86,9 +87,12 @@ class Evaluator {
   void lift_time_limit() { limited_ = false; }
 
   // The summary of experiment e under `sets` (memoized: fits revisit points).
-  nlohmann::json summary(const Sets& sets, std::size_t e) {
+  nlohmann::json summary(const Sets& sets, std::size_t e) { return summary_at(sets, data_.experiments[e].conditions); }
+
+  // The summary under `sets` then `conditions` (a measured experiment's or a proposed one's).
+  nlohmann::json summary_at(const Sets& sets, const Sets& conditions) {
     Sets all = sets;
-    for (const auto& c : data_.experiments[e].conditions) all.push_back(c);
+    for (const auto& c : conditions) all.push_back(c);
     nlohmann::json key = nlohmann::json::array();
     for (const auto& [p, v] : all) key.push_back({p, v});
     const std::string k = key.dump();
@@ -404,6 +408,212 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// ---- Detection limits (docs/explain.md "Detection limits") ----
+//
+// Around the calibrated baseline, the observations are linearized in a candidate's magnitude x
+// (its first parameter's departure from baseline_value; for a baseline at infinity, x = 1/value):
+// y_i(x) ~ y_i(0) + J_i x. Data made of the baseline plus the effect at x plus noise would lower
+// the chi-square by x^2 S, S = J'J - J'U (U'U)^-1 U'J in units of sigma: the Fisher information of
+// x once the uncertain parameters (columns U, refitted with every candidate) have absorbed what
+// they can. The limit is the x where that drop reaches what the selection rule asks for.
+
+// The observations of one experiment (measured, or proposed with the data's typical sigmas).
+struct Block {
+  Sets conditions;
+  std::vector<std::pair<std::string, double>> rows;  // observable, sigma
+};
+
+// The scaled differences (y_probe - y_base) / (sigma h) over the blocks, appended to *out; false
+// when a run lacks a metric (a failed run has no derivative).
+bool scaled_diffs(Evaluator& ev, const Sets& probe, const Sets& base, double h, const std::vector<Block>& blocks,
+                  std::vector<double>* out) {
+  for (const Block& b : blocks) {
+    const nlohmann::json yp = ev.summary_at(probe, b.conditions), yb = ev.summary_at(base, b.conditions);
+    for (const auto& [name, sigma] : b.rows) {
+      const auto ip = yp.find(name), ib = yb.find(name);
+      if (ip == yp.end() || ib == yb.end() || !ip->is_number() || !ib->is_number()) return false;
+      out->push_back((ip->get<double>() - ib->get<double>()) / (sigma * h));
+    }
+  }
+  return true;
+}
+
+// S = J'J - J'U (U'U)^+ U'J (>= 0).
+double information(const std::vector<double>& j, const std::vector<std::vector<double>>& u) {
+  const Eigen::Map<const Eigen::VectorXd> jv(j.data(), static_cast<Eigen::Index>(j.size()));
+  double s = jv.squaredNorm();
+  if (!u.empty()) {
+    Eigen::MatrixXd um(static_cast<Eigen::Index>(j.size()), static_cast<Eigen::Index>(u.size()));
+    for (std::size_t k = 0; k < u.size(); ++k)
+      um.col(static_cast<Eigen::Index>(k)) =
+          Eigen::Map<const Eigen::VectorXd>(u[k].data(), static_cast<Eigen::Index>(u[k].size()));
+    const Eigen::VectorXd b = um.transpose() * jv;
+    const Eigen::MatrixXd g = um.transpose() * um;
+    s -= b.dot(g.completeOrthogonalDecomposition().solve(b));
+  }
+  return std::max(0.0, s);
+}
+
+// The uncertain parameters' columns over `blocks` (probe: half the candidates' fraction of the
+// range, into the box); a column whose probe run failed is left out.
+std::vector<std::vector<double>> uncertain_columns(Evaluator& ev, const ExplainSettings& st, const Sets& base_sets,
+                                                   const std::vector<Block>& blocks) {
+  std::vector<std::vector<double>> cols;
+  for (const FitParam& p : st.uncertain) {
+    Sets probe = base_sets;
+    double h = 0.5 * st.probe_fraction * (p.hi - p.lo);
+    for (auto& [path, v] : probe)
+      if (path == p.path) {
+        const double x = v.get<double>();
+        if (x + h > p.hi && x - h >= p.lo) h = -h;
+        v = x + h;
+      }
+    std::vector<double> col;
+    if (scaled_diffs(ev, probe, base_sets, h, blocks, &col)) cols.push_back(col);
+  }
+  return cols;
+}
+
+// Concatenated columns of two row sets (data rows, then a proposal's).
+std::vector<std::vector<double>> stack(const std::vector<std::vector<double>>& a,
+                                       const std::vector<std::vector<double>>& b) {
+  std::vector<std::vector<double>> out = a;
+  for (std::size_t k = 0; k < out.size() && k < b.size(); ++k) out[k].insert(out[k].end(), b[k].begin(), b[k].end());
+  return out;
+}
+
+struct Limit {
+  bool computed = false;  // a value (false: null, with reason)
+  bool time_up = false;   // not computed: the wall-clock limit
+  std::string reason;
+  bool inverse = false;  // baseline at infinity: x = 1 / value
+  double m0 = 0;         // baseline_value
+  double sign = 1;       // direction of the probes
+  double x = 0;          // |x| at the limit
+  double probe_x = 0;    // x of the probe the derivative was taken at (signed)
+  int probes = 0;
+  std::vector<double> j;  // scaled derivative over the data rows at probe_x
+  double information = 0;
+  double value() const { return inverse ? 1.0 / x : m0 + sign * x; }
+  double probe_value() const { return inverse ? 1.0 / probe_x : m0 + probe_x; }
+};
+
+// The design under fit with the candidate at magnitude m (its other parameters at their start).
+Sets candidate_sets(const Sets& base_sets, const Candidate& c, double m) {
+  Sets s = base_sets;
+  s.insert(s.end(), c.fixed.begin(), c.fixed.end());
+  std::vector<double> vals;
+  for (std::size_t k = 0; k < c.params.size(); ++k) {
+    const FitParam& p = c.params[k];
+    vals.push_back(k == 0 ? m : to_value(to_unit(std::isfinite(p.start) ? p.start : NAN, p), p));
+    s.emplace_back(p.path, vals.back());
+  }
+  for (const Coupled& cp : c.coupled)
+    for (std::size_t k = 0; k < c.params.size(); ++k)
+      if (c.params[k].path == cp.of) s.emplace_back(cp.path, cp.factor * vals[k]);
+  return s;
+}
+
+// The limit of one candidate: a first probe, then (when the prediction is more than 1.5x away from
+// it and inside the bounds) a second probe at the predicted limit, whose secant is the one kept.
+Limit detection_limit(Evaluator& ev, const Candidate& c, const ExplainSettings& st, const Sets& base_sets,
+                      const std::vector<Block>& blocks, const std::vector<std::vector<double>>& u, double need) {
+  Limit L;
+  try {
+    if (c.params.empty()) {
+      L.reason = "the candidate has no fitted parameter";
+      return L;
+    }
+    const FitParam& p = c.params[0];
+    L.m0 = c.baseline_value;
+    L.inverse = std::isinf(L.m0) && L.m0 > 0;
+    if (std::isnan(L.m0) || (std::isinf(L.m0) && !L.inverse)) {
+      L.reason = "the baseline's value of " + p.path + " is unknown (no magnitude to measure the effect from)";
+      return L;
+    }
+    if (L.inverse && !(p.hi > 0 && std::isfinite(p.hi))) {
+      L.reason = "a baseline at infinity needs a finite positive upper bound of " + p.path;
+      return L;
+    }
+    double x1 = 0;
+    if (L.inverse) {
+      x1 = 1.0 / p.hi;  // the stiffest bound: the smallest effect within the bounds
+    } else if (p.log_scale && L.m0 > 0) {
+      const double up = L.m0 * std::pow(p.hi / p.lo, st.probe_fraction);
+      x1 = (up <= p.hi ? up : L.m0 * std::pow(p.hi / p.lo, -st.probe_fraction)) - L.m0;
+    } else {
+      const double h = st.probe_fraction * (p.hi - p.lo);
+      x1 = (L.m0 + h <= p.hi || L.m0 - h < p.lo) ? h : -h;
+    }
+    const auto to_m = [&](double x) { return L.inverse ? 1.0 / x : L.m0 + x; };
+    const auto derivative = [&](double x, std::vector<double>* j) {
+      j->clear();
+      ++L.probes;
+      return scaled_diffs(ev, candidate_sets(base_sets, c, to_m(x)), base_sets, x, blocks, j);
+    };
+    std::vector<double> j;
+    if (!derivative(x1, &j)) {
+      x1 *= 0.25;  // a failed run (a nose dive) at the probe: once more, closer to the baseline
+      if (!derivative(x1, &j)) {
+        L.reason = "the runs at the probe " + std::to_string(to_m(x1)) + " " + p.unit + " failed (a metric missing)";
+        return L;
+      }
+    }
+    L.sign = x1 > 0 ? 1.0 : -1.0;
+    double s = information(j, u);
+    double jj = 0;
+    for (double v : j) jj += v * v;
+    if (jj * x1 * x1 < 1e-12) {
+      L.reason = "no sensitivity: no observation changes at the probe " + std::to_string(to_m(x1)) + " " + p.unit;
+      return L;
+    }
+    if (s <= 1e-9 * jj) {
+      L.reason = "no sensitivity left once the uncertain parameters are refitted (they absorb its effect)";
+      return L;
+    }
+    L.probe_x = x1;
+    L.j = j;
+    L.information = s;
+    L.x = std::sqrt(need / s);
+    const double m_pred = to_m(L.sign * L.x);
+    const bool inside = m_pred >= p.lo && m_pred <= p.hi;
+    if (inside && (L.x > 1.5 * std::abs(x1) || L.x < std::abs(x1) / 1.5)) {
+      std::vector<double> j2;
+      if (derivative(L.sign * L.x, &j2)) {
+        const double s2 = information(j2, u);
+        if (s2 > 1e-9 * jj) {
+          L.probe_x = L.sign * L.x;
+          L.j = j2;
+          L.information = s2;
+          L.x = std::sqrt(need / s2);
+        }
+      }
+    }
+    L.computed = true;
+  } catch (const TimeUp&) {
+    L = Limit{};
+    L.time_up = true;
+    L.reason = "not computed: the time limit was reached";
+  }
+  return L;
+}
+
+nlohmann::ordered_json limit_json(const Limit& L, const Candidate& c) {
+  if (!L.computed) return nullptr;
+  const FitParam& p = c.params[0];
+  nlohmann::ordered_json j;
+  j["param"] = p.path;
+  j["value"] = L.value();
+  j["unit"] = p.unit;
+  j["method"] = "linearized";
+  j["probe"] = L.probe_value();
+  j["baseline_value"] = L.inverse ? nlohmann::ordered_json("infinity") : nlohmann::ordered_json(L.m0);
+  j["delta"] = L.inverse ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(L.sign * L.x);
+  j["within_bounds"] = L.value() >= p.lo && L.value() <= p.hi;
+  j["probes"] = L.probes;
+  return j;
+}
+
 }  // namespace
 
 nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candidate>& candidates,
@@ -472,6 +682,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     report["ambiguous"] = nlohmann::ordered_json::array();
     report["extended_sets"] = nlohmann::ordered_json::object();
     report["gain"] = nullptr;
+    report["detection_limits"] = {{"complete", false}, {"reason", "not computed: the time limit was reached"}};
     std::vector<std::string> unfinished;
     for (const Candidate& c : candidates) unfinished.push_back(c.id);
     finish(unfinished);
@@ -556,6 +767,96 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     rivals.clear();
   }
 
+  // Detection limits of every candidate, by the rule of `beats` (docs/explain.md "Detection
+  // limits"); then, for each candidate neither named nor ambiguous, the proposal that would lower
+  // its limit most. Under the wall-clock limit like the fits: a limit not computed says so.
+  std::vector<Sets> proposals = st.proposals;
+  if (proposals.empty())
+    for (const Experiment& e : data.experiments) proposals.push_back(e.conditions);
+  std::map<std::string, std::vector<double>> sigmas;  // observable -> the data's sigmas of it
+  for (const Experiment& e : data.experiments)
+    for (const Observation& o : e.observations) sigmas[o.name].push_back(o.sigma);
+  std::vector<Block> blocks;
+  for (const Experiment& e : data.experiments) {
+    Block blk;
+    blk.conditions = e.conditions;
+    for (const Observation& o : e.observations) blk.rows.emplace_back(o.name, o.sigma);
+    blocks.push_back(blk);
+  }
+  Block proposal_rows;  // a proposed experiment observes everything the data does, at its typical sigma
+  for (const auto& [name, sg] : sigmas) proposal_rows.rows.emplace_back(name, median(sg));
+  // The chi-square drop a candidate with k parameters needs over n observations: the BIC margin
+  // with its penalty, and the held-out rule's noise.
+  const auto required = [&](std::size_t n, std::size_t k) {
+    const double dn = static_cast<double>(n);
+    return std::max(st.bic_min + static_cast<double>(k) * std::log(dn), st.holdout_sd * std::sqrt(2.0 * dn));
+  };
+  const long runs_before_limits = ev.runs();
+  const double t_limits = ev.elapsed_s();
+  std::vector<Limit> limits(candidates.size());
+  std::vector<std::vector<double>> u_data;
+  bool columns_done = false;
+  try {
+    u_data = uncertain_columns(ev, st, base_sets, blocks);
+    columns_done = true;
+  } catch (const TimeUp&) {
+  }
+  if (columns_done) {
+    doe::parallel_for(candidates.size(), std::max(1, st.jobs), [&](std::size_t i) {
+      limits[i] = detection_limit(ev, candidates[i], st, base_sets, blocks, u_data,
+                                  required(n_obs, candidates[i].params.size()));
+    });
+  } else {
+    for (Limit& L : limits) {
+      L.time_up = true;
+      L.reason = "not computed: the time limit was reached";
+    }
+  }
+  const long limit_runs = ev.runs() - runs_before_limits;
+  std::vector<char> detected(candidates.size(), 0);
+  for (std::size_t i : rivals) detected[i] = 1;
+  struct Next {
+    bool ranked = false, cut = false;
+    std::size_t best = 0, count = 0;
+    double x = 0;
+  };
+  std::vector<Next> next(candidates.size());
+  doe::parallel_for(candidates.size(), std::max(1, st.jobs), [&](std::size_t i) {
+    const Limit& L = limits[i];
+    if (!L.computed || detected[i]) return;
+    Next& nx = next[i];
+    const Sets probe = candidate_sets(base_sets, candidates[i], L.probe_value());
+    for (std::size_t q = 0; q < proposals.size(); ++q) {
+      try {
+        Block pb = proposal_rows;
+        pb.conditions = proposals[q];
+        std::vector<double> j = L.j;
+        if (!scaled_diffs(ev, probe, base_sets, L.probe_x, {pb}, &j)) continue;
+        const auto up = uncertain_columns(ev, st, base_sets, {pb});
+        if (up.size() != u_data.size()) continue;  // an uncertain parameter's run failed there
+        const double s_new = information(j, stack(u_data, up));
+        if (!(s_new > 0)) continue;
+        const double x = std::sqrt(required(n_obs + pb.rows.size(), candidates[i].params.size()) / s_new);
+        ++nx.count;
+        if (!nx.ranked || x < nx.x) {
+          nx.ranked = true;
+          nx.best = q;
+          nx.x = x;
+        }
+      } catch (const TimeUp&) {
+        nx.cut = true;  // the proposals ranked so far stand; the rest are not run
+        break;
+      }
+    }
+  });
+  const long proposal_runs = ev.runs() - runs_before_limits - limit_runs;
+  bool limits_complete = true;
+  for (const Limit& L : limits) limits_complete = limits_complete && !L.time_up;
+  for (const Next& nx : next) limits_complete = limits_complete && !nx.cut;
+  say("detection limits: " + std::to_string(limit_runs) + " runs, next experiments: " +
+      std::to_string(proposal_runs) + " runs, " + std::to_string(ev.elapsed_s() - t_limits) + " s" +
+      (limits_complete ? "" : " (time limit reached: not all computed)"));
+
   // Report. Its residual tables are of points the fits simulated (memoized): lift the limit so
   // that a table is never cut short.
   ev.lift_time_limit();
@@ -578,6 +879,30 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     c["id"] = a.id;
     c["description"] = a.description;
     c["complete"] = !unfinished[i];
+    c["detection_limit"] = limit_json(limits[i], candidates[i]);
+    if (!limits[i].computed) c["detection_limit_reason"] = limits[i].reason;
+    if (std::find(rivals.begin(), rivals.end(), i) != rivals.end()) {
+      if (cause == "ambiguous") c["next_experiment"] = "separating_experiment";  // one ranking, below
+    } else if (limits[i].computed) {
+      const Next& nx = next[i];
+      if (nx.ranked) {
+        nlohmann::ordered_json ne, cond = nlohmann::ordered_json::object();
+        for (const auto& [path, v] : proposals[nx.best]) cond[path] = v;
+        Limit after = limits[i];
+        after.x = nx.x;
+        ne["conditions"] = cond;
+        ne["detection_limit"] = after.value();
+        ne["unit"] = candidates[i].params[0].unit;
+        ne["limit_ratio"] = nx.x / limits[i].x;  // new limit / current one (< 1: the experiment helps)
+        ne["proposals_ranked"] = nx.count;
+        if (nx.cut) ne["proposals_ranked_before_time_limit"] = true;
+        c["next_experiment"] = ne;
+      } else {
+        c["next_experiment"] = nullptr;
+        c["next_experiment_reason"] = nx.cut ? "not computed: the time limit was reached"
+                                             : "no proposal could be run (failed runs at every proposal)";
+      }
+    }
     if (unfinished[i]) {
       report["candidates"].push_back(c);
       continue;
@@ -602,18 +927,18 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                         {"holdout_sd", st.holdout_sd},
                         {"ambiguity_bic", st.ambiguity_bic},
                         {"folds", folds.train.size()}};
+  report["detection_limits"] = {{"method", "linearized"},
+                                {"required_delta_chi2", "max(bic_min + k ln n, holdout_sd sqrt(2 n))"},
+                                {"uncertain_columns", u_data.size()},
+                                {"runs", limit_runs},
+                                {"next_experiment_runs", proposal_runs},
+                                {"complete", limits_complete}};
   nlohmann::ordered_json ambiguous = nlohmann::ordered_json::array();
   if (cause == "ambiguous") {
     for (std::size_t i : rivals) ambiguous.push_back(results[i].id);
     // Which experiment would separate them: each proposal run on each rival's fitted model; the
     // observable whose predictions differ most (in the data's typical sigma of that observable)
     // for the closest pair.
-    std::vector<Sets> proposals = st.proposals;
-    if (proposals.empty())
-      for (const Experiment& e : data.experiments) proposals.push_back(e.conditions);
-    std::map<std::string, std::vector<double>> sigmas;
-    for (const Experiment& e : data.experiments)
-      for (const Observation& o : e.observations) sigmas[o.name].push_back(o.sigma);
     double best_sep = -1;
     nlohmann::ordered_json best_prop;
     bool proposals_cut = false;
@@ -624,11 +949,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
         break;
       }
       std::vector<nlohmann::json> preds;
-      for (std::size_t i : rivals) {
-        Sets s = results[i].model.sets(results[i].full.u);
-        s.insert(s.end(), prop.begin(), prop.end());
-        preds.push_back(run(s));
-      }
+      for (std::size_t i : rivals) preds.push_back(ev.summary_at(results[i].model.sets(results[i].full.u), prop));
       for (const auto& [name, sg] : sigmas) {
         const double sigma = median(sg);
         double sep = std::numeric_limits<double>::infinity();

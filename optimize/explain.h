@@ -51,6 +51,12 @@ struct Candidate {
   std::vector<FitParam> params;
   Sets fixed;  // set with every evaluation, e.g. extensions.<id>.enabled = true
   std::vector<Coupled> coupled;
+  // The value of the first parameter (the effect's magnitude) at which the candidate changes
+  // nothing against the baseline: 0 for a drag or a delay, 1 for a ratio, +infinity for a
+  // stiffness (a rigid part), or the design's own value when the design already enables the
+  // candidate. The detection limit is the smallest departure from it the data could detect
+  // (docs/explain.md "Detection limits"); NaN = unknown (no limit is computed).
+  double baseline_value = 0;
 };
 
 struct ExplainSettings {
@@ -77,7 +83,13 @@ struct ExplainSettings {
   double ambiguity_bic = 6.0;
   // Experiments proposed to separate ambiguous candidates: condition sets tried on each rival's
   // fitted model (empty = the measured experiments' conditions).
+  // The same proposals are ranked, for each candidate not detected, by the detection limit they
+  // would give (docs/explain.md "The next experiment").
   std::vector<Sets> proposals;
+  // Detection limits: the first probe of a candidate's magnitude is this fraction of its bounds'
+  // range away from its baseline_value (of the decades for a log-scale parameter; the stiffest
+  // bound for a baseline at infinity); an uncertain parameter's probe is half of it.
+  double probe_fraction = 0.1;
 };
 
 using ExplainProgress = std::function<void(const std::string& line)>;
@@ -86,6 +98,10 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
 // separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction},
 // runs, refused_runs, first_refusal, complete, time_limit_s, time_limit_reached, incomplete_candidates, elapsed_s.
+// Every candidate also has `detection_limit` (the smallest magnitude the experiments and sigmas
+// would detect by the rules above, linearized; or null with `detection_limit_reason`) and, when it
+// is neither the cause nor ambiguous, `next_experiment` (the proposal that lowers that limit most);
+// `detection_limits` sums up their rule and runs.
 // When the time limit stops the baseline's own calibration, the report has only the baseline's
 // counts, `cause: "incomplete"`, every candidate in `incomplete_candidates`, empty `extended_sets`
 // and a null `gain`.

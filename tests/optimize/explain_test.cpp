@@ -4,6 +4,7 @@
 // experiment) when two candidates predict the same data.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -141,7 +142,9 @@ TEST(Explain, AmbiguousTwinsAreListedWithTheExperimentThatSeparatesThem) {
 
 TEST(Explain, IsDeterministicWhateverTheNumberOfJobs) {
   const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}});
-  ExplainSettings one = settings(), two = settings();
+  ExplainSettings one = settings();
+  for (double c : {1.0, 4.0}) one.proposals.push_back({{"c", c}});
+  ExplainSettings two = one;
   two.jobs = 2;
   auto a = explain(data, library(), one, analytic), b = explain(data, library(), two, analytic);
   for (const char* k : {"runs", "elapsed_s"}) {
@@ -213,6 +216,100 @@ TEST(Explain, AGenerousWallClockLimitChangesNothing) {
     b.erase(k);
   }
   EXPECT_EQ(a.dump(), b.dump());
+}
+
+// The limit of drag a and delay b on data with nothing hidden, no uncertain parameter: speed and
+// bounce are linear in a and b (d speed / da = -0.2 c, d bounce / db = 0.1 c^2), so the
+// linearization is exact and the limit is sqrt(need / S), S = sum (J_i / sigma_i)^2, need =
+// max(bic_min + 1 ln n, holdout_sd sqrt(2 n)) with n = 9.
+TEST(ExplainDetection, TheLinearizedLimitIsTheClosedFormOnALinearModel) {
+  const MeasuredData data = measure({});
+  const auto r = explain(data, library(), settings(), analytic);
+  ASSERT_EQ(r["cause"], "none") << r.dump(1);
+  double s_drag = 0, s_delay = 0;
+  for (const Experiment& e : data.experiments) {
+    const double c = e.conditions[0].second.get<double>();
+    s_drag += std::pow(0.2 * c / e.observations[0].sigma, 2);
+    s_delay += std::pow(0.1 * c * c / e.observations[1].sigma, 2);
+  }
+  const double need = std::max(10.0 + std::log(9.0), 2.0 * std::sqrt(18.0));
+  const auto& drag = r["candidates"][0]["detection_limit"];
+  const auto& delay = r["candidates"][1]["detection_limit"];
+  ASSERT_TRUE(drag.is_object()) << r["candidates"][0].dump(1);
+  EXPECT_EQ(drag["param"], "x.drag.a");
+  EXPECT_EQ(drag["method"], "linearized");
+  EXPECT_NEAR(drag["value"].get<double>(), std::sqrt(need / s_drag), 1e-9);
+  EXPECT_NEAR(delay["value"].get<double>(), std::sqrt(need / s_delay), 1e-9);
+  EXPECT_TRUE(drag["within_bounds"].get<bool>());
+  EXPECT_EQ(r["detection_limits"]["complete"], true);
+  // The limit costs at most 2 runs per experiment per candidate.
+  EXPECT_LE(r["detection_limits"]["runs"].get<long>(), 2 * 3 * 3);
+  // An uncertain p that moves speed too absorbs part of the drag: its limit rises.
+  ExplainSettings st = settings();
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  const auto ru = explain(data, library(), st, analytic);
+  EXPECT_GT(ru["candidates"][0]["detection_limit"]["value"].get<double>(), 1.05 * drag["value"].get<double>());
+}
+
+TEST(ExplainDetection, ACandidateNoObservationSeesHasNoLimitAndSaysWhy) {
+  std::vector<Candidate> lib = library();
+  lib.push_back(cand("ghost", "z", 0, 1));  // the analytic model ignores x.ghost.*
+  const auto r = explain(measure({}), lib, settings(), analytic);
+  const auto& ghost = r["candidates"][3];
+  ASSERT_EQ(ghost["id"], "ghost");
+  EXPECT_TRUE(ghost["detection_limit"].is_null()) << ghost.dump(1);
+  EXPECT_NE(ghost["detection_limit_reason"].get<std::string>().find("no sensitivity"), std::string::npos);
+  EXPECT_TRUE(r["candidates"][0]["detection_limit"].is_object());
+}
+
+// Bounce grows as c^2 with the delay: of the proposals c = 3, 5, 1, the next experiment for the
+// delay is c = 5, and its predicted limit adds that experiment's rows (the data's median sigmas)
+// to the information.
+TEST(ExplainDetection, TheNextExperimentIsTheProposalThatRaisesTheSensitivity) {
+  const MeasuredData data = measure({});
+  ExplainSettings st = settings();
+  for (double c : {3.0, 5.0, 1.0}) st.proposals.push_back({{"c", c}});
+  const auto r = explain(data, library(), st, analytic);
+  ASSERT_EQ(r["cause"], "none") << r.dump(1);
+  const auto& delay = r["candidates"][1];
+  ASSERT_TRUE(delay["next_experiment"].is_object()) << delay.dump(1);
+  EXPECT_EQ(delay["next_experiment"]["conditions"]["c"], 5.0);
+  std::vector<double> sb;
+  double s = 0;
+  for (const Experiment& e : data.experiments) {
+    const double c = e.conditions[0].second.get<double>();
+    s += std::pow(0.1 * c * c / e.observations[1].sigma, 2);
+    sb.push_back(e.observations[1].sigma);
+  }
+  std::sort(sb.begin(), sb.end());
+  s += std::pow(0.1 * 25 / sb[1], 2);
+  const double need = std::max(10.0 + std::log(12.0), 2.0 * std::sqrt(24.0));
+  EXPECT_NEAR(delay["next_experiment"]["detection_limit"].get<double>(), std::sqrt(need / s), 1e-9);
+  EXPECT_LT(delay["next_experiment"]["limit_ratio"].get<double>(), 0.5);
+  EXPECT_EQ(r["candidates"][0]["next_experiment"]["conditions"]["c"], 5.0);  // the drag's -0.2 a c too
+}
+
+// The probe of the drag (0.1, a tenth of its range) takes 0.3 s: the limit of 0.25 s passes during
+// it, and no limit after it is made up.
+nlohmann::json slow_probe(const Sets& sets) {
+  for (const auto& [path, v] : sets)
+    if (path == "x.drag.a" && v.get<double>() == 0.1) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  return analytic(sets);
+}
+
+TEST(ExplainDetection, TheTimeLimitStopsTheLimitsHonestly) {
+  const MeasuredData data = measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}});
+  ExplainSettings st = settings();
+  st.max_time_s = 0.25;
+  const auto r = explain(data, library(), st, slow_probe);
+  EXPECT_EQ(r["cause"], "drag") << "the fits finished before the limit: " << r.dump(1);
+  EXPECT_TRUE(r["time_limit_reached"].get<bool>());
+  EXPECT_EQ(r["detection_limits"]["complete"], false);
+  for (const auto& c : r["candidates"]) {
+    EXPECT_TRUE(c["detection_limit"].is_null()) << c.dump(1);
+    EXPECT_NE(c["detection_limit_reason"].get<std::string>().find("time limit"), std::string::npos);
+  }
+  EXPECT_LT(r["elapsed_s"].get<double>(), 1.0);
 }
 
 TEST(Explain, RefusesANegativeOrNonFiniteTimeLimit) {
