@@ -305,13 +305,12 @@ int run_explain() {
       } else if (L["baseline_value"].is_string()) {  // a stiffness: the effect grows as it falls
         std::printf("%s no %s below %.4g %s", sep.c_str(), id.c_str(), L["value"].get<double>(),
                     L["unit"].get<std::string>().c_str());
-      } else if (L["baseline_value"].get<double>() == 0.0) {
-        std::printf("%s no %s above %.4g %s", sep.c_str(), id.c_str(), std::abs(L["value"].get<double>()),
+      } else {  // one-sided: the direction of the probe kept
+        const bool up = L["delta"].get<double>() > 0;
+        std::printf("%s no %s %s %.4g %s", sep.c_str(), id.c_str(), up ? "above" : "below", L["value"].get<double>(),
                     L["unit"].get<std::string>().c_str());
-      } else {
-        std::printf("%s no %s off %.4g by more than %.3g %s", sep.c_str(), id.c_str(),
-                    L["baseline_value"].get<double>(), std::abs(L["delta"].get<double>()),
-                    L["unit"].get<std::string>().c_str());
+        if (L["baseline_value"].get<double>() != 0.0)
+          std::printf(" (baseline %.4g)", L["baseline_value"].get<double>());
       }
       if (L.is_object() && L["within_bounds"] == false) std::printf(" (beyond its bounds)");
       sep = ",";

@@ -515,7 +515,8 @@ Sets candidate_sets(const Sets& base_sets, const Candidate& c, double m) {
 }
 
 // The limit of one candidate: a first probe, then (when the prediction is more than 1.5x away from
-// it and inside the bounds) a second probe at the predicted limit, whose secant is the one kept.
+// it and inside the bounds) a second probe at the predicted limit, whose secant is the one kept;
+// or (when the prediction is beyond the bounds) a second probe the other way from the baseline.
 Limit detection_limit(Evaluator& ev, const Candidate& c, const ExplainSettings& st, const Sets& base_sets,
                       const std::vector<Block>& blocks, const std::vector<std::vector<double>>& u, double need) {
   Limit L;
@@ -577,7 +578,23 @@ Limit detection_limit(Evaluator& ev, const Candidate& c, const ExplainSettings& 
     L.x = std::sqrt(need / s);
     const double m_pred = to_m(L.sign * L.x);
     const bool inside = m_pred >= p.lo && m_pred <= p.hi;
-    if (inside && (L.x > 1.5 * std::abs(x1) || L.x < std::abs(x1) / 1.5)) {
+    const double room = L.sign > 0 ? L.m0 - p.lo : p.hi - L.m0;  // the other direction's (finite baseline)
+    if (!inside && !L.inverse && room > 0) {
+      // Beyond the bounds this way: the second probe goes the other way (as far as the predicted
+      // limit or the bound), and is kept if it predicts a smaller limit there.
+      const double x2 = -L.sign * std::min(L.x, room);
+      std::vector<double> j2;
+      if (derivative(x2, &j2)) {
+        const double s2 = information(j2, u);
+        if (s2 > 1e-9 * jj && std::sqrt(need / s2) < L.x) {
+          L.sign = -L.sign;
+          L.probe_x = x2;
+          L.j = j2;
+          L.information = s2;
+          L.x = std::sqrt(need / s2);
+        }
+      }
+    } else if (inside && (L.x > 1.5 * std::abs(x1) || L.x < std::abs(x1) / 1.5)) {
       std::vector<double> j2;
       if (derivative(L.sign * L.x, &j2)) {
         const double s2 = information(j2, u);
@@ -853,8 +870,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   bool limits_complete = true;
   for (const Limit& L : limits) limits_complete = limits_complete && !L.time_up;
   for (const Next& nx : next) limits_complete = limits_complete && !nx.cut;
-  say("detection limits: " + std::to_string(limit_runs) + " runs, next experiments: " +
-      std::to_string(proposal_runs) + " runs, " + std::to_string(ev.elapsed_s() - t_limits) + " s" +
+  say("detection limits: " + std::to_string(limit_runs) + " runs, next experiments: " + std::to_string(proposal_runs) +
+      " runs, " + std::to_string(ev.elapsed_s() - t_limits) + " s" +
       (limits_complete ? "" : " (time limit reached: not all computed)"));
 
   // Report. Its residual tables are of points the fits simulated (memoized): lift the limit so
