@@ -312,7 +312,7 @@ int run_explain() {
         if (L["baseline_value"].get<double>() != 0.0)
           std::printf(" (baseline %.4g)", L["baseline_value"].get<double>());
       }
-      if (L.is_object() && L["within_bounds"] == false) std::printf(" (beyond its bounds)");
+      if (L.is_object() && L["within_bounds"] == false) std::printf(" (outside its bounds)");
       sep = ",";
     }
   }
