@@ -138,6 +138,15 @@ TEST(Explain, AmbiguousTwinsAreListedWithTheExperimentThatSeparatesThem) {
   EXPECT_EQ(r["separating_experiment"]["conditions"]["c"], 5.0);
   EXPECT_EQ(r["separating_experiment"]["observable"], "speed");
   EXPECT_GT(r["separating_experiment"]["separation_sigmas"].get<double>(), 10.0);
+  // The rivals' next experiment is that one (one ranking); the others get their own.
+  for (const auto& c : r["candidates"]) {
+    const bool rival = c["id"] == "drag" || c["id"] == "twin";
+    if (rival) {
+      EXPECT_EQ(c["next_experiment"], "separating_experiment") << c.dump(1);
+    } else {
+      EXPECT_TRUE(c["next_experiment"].is_object()) << c.dump(1);
+    }
+  }
 }
 
 TEST(Explain, IsDeterministicWhateverTheNumberOfJobs) {
