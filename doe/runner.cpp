@@ -1,7 +1,5 @@
 #include "doe/runner.h"
 
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include "core/error.h"
 #include "doe/executor.h"
 #include "doe/journal.h"
+#include "doe/progress.h"
 #include "doe/results.h"
 
 namespace sprawl::doe {
@@ -96,31 +95,30 @@ RunRecord evaluate_safely(const Evaluator& evaluate, const RunRequest& request) 
   return failed;
 }
 
-// Prints progress on a terminal, at most every kInterval, and always the last state.
+// Progress of the runs (doe/progress.h: in place on a terminal, a line every 10 s in a log).
 class Progress {
  public:
-  Progress(std::size_t total, std::size_t done, std::size_t failed, bool enabled)
-      : total_(total), done_(done), failed_(failed), enabled_(enabled), start_(Clock::now()) {}
+  Progress(std::size_t total, std::size_t done, std::size_t failed, ProgressPrinter::Mode mode)
+      : total_(total), done_(done), failed_(failed), printer_(mode), start_(Clock::now()) {}
 
   void finished(bool failed) {
     ++done_;
     ++session_done_;
     if (failed) ++failed_;
-    const auto now = Clock::now();
-    if (!enabled_ || (now - last_print_ < kInterval && done_ < total_)) return;
-    last_print_ = now;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    if (done_ < total_ && !printer_.due()) return;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     const double eta = elapsed / static_cast<double>(session_done_) * static_cast<double>(total_ - done_);
-    std::fprintf(stderr, "\r%s\033[K%s", progress_line(done_, total_, failed_, eta).c_str(),
-                 done_ == total_ ? "\n" : "");
-    std::fflush(stderr);
+    const std::string line = progress_line(done_, total_, failed_, eta);
+    if (done_ == total_)
+      printer_.finish(line);
+    else
+      printer_.print(line);
   }
 
  private:
-  static constexpr std::chrono::milliseconds kInterval{250};
   std::size_t total_, done_, failed_, session_done_ = 0;
-  bool enabled_;
-  Clock::time_point start_, last_print_{};
+  ProgressPrinter printer_;
+  Clock::time_point start_;
 };
 
 }  // namespace
@@ -163,7 +161,7 @@ void run_study(const Study& study, const Evaluator& evaluate, const RunOptions& 
     std::fprintf(stderr, "doe: resuming '%s': %zu of %zu runs already in the journal\n", study.name.c_str(), done,
                  study.runs());
 
-  Progress progress(study.runs(), done, failed, !options.quiet && ::isatty(STDERR_FILENO));
+  Progress progress(study.runs(), done, failed, ProgressPrinter::mode_for(options.quiet));
   ThreadExecutor threads(options.jobs);
   RunExecutor& executor = options.executor ? *options.executor : threads;
   executor.run(

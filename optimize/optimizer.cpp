@@ -1,7 +1,6 @@
 #include "optimize/optimizer.h"
 
 #include <nlopt.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -22,6 +21,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "doe/progress.h"
 #include "doe/csv.h"
 #include "doe/designs.h"
 #include "doe/executor.h"
@@ -276,7 +276,7 @@ std::vector<std::vector<double>> screen_points(const Spec& spec) {
 
 class Progress {
  public:
-  Progress(const Spec& spec, bool enabled) : spec_(spec), enabled_(enabled) {}
+  Progress(const Spec& spec, doe::ProgressPrinter::Mode mode) : spec_(spec), printer_(mode) {}
 
   void point(bool feasible, double objective, const std::vector<double>& values) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -291,32 +291,24 @@ class Progress {
       }
       found_ = true;
     }
-    const auto now = Clock::now();
-    if (!enabled_ || now - last_ < std::chrono::milliseconds(250)) return;
-    last_ = now;
-    print();
+    if (printer_.due()) printer_.print(line());
   }
   void finish() {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!enabled_ || points_ == 0) return;
-    print();
-    std::fprintf(stderr, "\n");
+    if (points_ > 0) printer_.finish(line());
   }
 
  private:
-  void print() {
-    std::fprintf(stderr, "\r%s\033[K",
-                 progress_line(points_, spec_.max_evaluations, feasible_, spec_.objective, found_, best_, at_).c_str());
-    std::fflush(stderr);
+  std::string line() const {
+    return progress_line(points_, spec_.max_evaluations, feasible_, spec_.objective, found_, best_, at_);
   }
   const Spec& spec_;
-  bool enabled_;
+  doe::ProgressPrinter printer_;  // doe/progress.h: in place on a terminal, a line every 10 s in a log
   std::mutex mutex_;
   int points_ = 0, feasible_ = 0;
   bool found_ = false;
   double best_ = 0;
   std::string at_;  // the best point, "(v1, v2, ...)" in variable order
-  Clock::time_point last_{};
 };
 
 // ---- the engine shared by the searches ----
@@ -804,7 +796,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   const std::filesystem::path dir = doe::prepare_out_dir(options.out_dir, options.jobs);
 
   EvaluationJournal journal((dir / "evaluations.jsonl").string(), spec, options.quiet);
-  Progress progress(spec, !options.quiet && ::isatty(STDERR_FILENO));
+  Progress progress(spec, doe::ProgressPrinter::mode_for(options.quiet));
   Engine engine(spec, evaluate, journal, progress);
   if (spec.uncertainty.enabled) {
     engine.samples = draw_samples(spec.uncertainty, spec.uncertainty.samples, spec.uncertainty.seed);
