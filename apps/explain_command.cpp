@@ -1,5 +1,5 @@
 // sprawl explain DESIGN [--set PATH=VALUE]... --measured FILE [--out FILE]: from measured data to
-// the missing physics (docs/explain.md). The workflow is optimize/explain.h; this file wires the
+// the missing physics (docs/explain.md). The workflow is identify/explain.h; this file wires the
 // simulator in, builds the candidate list from core/extensions.h's registry, writes the report,
 // the extended design and the residual figure, and prints a readable summary.
 #include <algorithm>
@@ -15,7 +15,7 @@
 #include "apps/plot.h"
 #include "core/extensions.h"
 #include "core/measured.h"
-#include "optimize/explain.h"
+#include "identify/explain.h"
 #include "physics_bullet/run.h"
 #include "core/json_io.h"
 
@@ -49,8 +49,8 @@ double number_at(const Scenario& s, std::string path) {
 
 // --calibrate PATH=LO:HI[:log]; default: the effective piston pressure within +-15 % of the
 // design's (it is an estimate: the supply pressure is known, the losses to the piston are not).
-std::vector<opt::FitParam> uncertain_params(const Scenario& s) {
-  std::vector<opt::FitParam> out;
+std::vector<identify::FitParam> uncertain_params(const Scenario& s) {
+  std::vector<identify::FitParam> out;
   if (g_ex.no_calibrate) return out;
   if (g_ex.calibrate.empty()) {
     const double p = s.pneumatics.p_max;
@@ -64,7 +64,7 @@ std::vector<opt::FitParam> uncertain_params(const Scenario& s) {
       throw InputError("--calibrate", arg, "expected PATH=LO:HI or PATH=LO:HI:log");
     const std::string path = arg.substr(0, eq);
     check_parameter_path(path, "--calibrate");
-    opt::FitParam p;
+    identify::FitParam p;
     p.path = path;
     // The whole text must be the number: std::stod alone takes "0.1abc" as 0.1.
     const auto number = [&](const std::string& text) {
@@ -112,12 +112,12 @@ double baseline_value(const Scenario& design, const CandidateInfo& info) {
   return 0.0;
 }
 
-std::vector<opt::Candidate> candidate_list(const Scenario& design) {
+std::vector<identify::Candidate> candidate_list(const Scenario& design) {
   const std::vector<std::string>& ids = g_ex.candidates;  // CLI11 splits "a,b" (delimiter ',')
-  std::vector<opt::Candidate> out;
+  std::vector<identify::Candidate> out;
   for (const CandidateInfo& info : candidate_registry()) {
     if (!ids.empty() && std::find(ids.begin(), ids.end(), info.id) == ids.end()) continue;
-    opt::Candidate c;
+    identify::Candidate c;
     c.id = info.id;
     c.description = info.description;
     const std::string pre = "extensions." + info.id + ".";
@@ -169,7 +169,7 @@ int run_explain() {
   std::string source;
   const Scenario design = resolve_design(g_ex.design, g_ex.sets, &source);
   const MeasuredData data = load_measured(g_ex.measured, {});
-  opt::ExplainSettings st;
+  identify::ExplainSettings st;
   st.uncertain = uncertain_params(design);
   st.folds = g_ex.folds;
   st.jobs = g_ex.jobs;
@@ -195,16 +195,16 @@ int run_explain() {
     check_parameter_path(path, "--propose");
     for (const std::string& v : split(arg.substr(eq + 1), ','))
       for (const Experiment& e : data.experiments) {
-        opt::Sets s;
+        identify::Sets s;
         for (const auto& c : e.conditions)
           if (c.first != path) s.push_back(c);
         s.emplace_back(path, parse_set_value(v, path));  // a bad value is an InputError, not a parse_error
         st.proposals.push_back(s);
       }
   }
-  const std::vector<opt::Candidate> cands = candidate_list(design);
+  const std::vector<identify::Candidate> cands = candidate_list(design);
   // Every condition path must be a parameter path (load_measured checks them too).
-  const opt::SummaryFn run = [&design, &source](const opt::Sets& sets) -> nlohmann::json {
+  const identify::SummaryFn run = [&design, &source](const identify::Sets& sets) -> nlohmann::json {
     std::vector<std::pair<std::string, Json>> s;
     for (const auto& [p, v] : sets) s.emplace_back(p, Json::parse(v.dump()));
     const Scenario sc = apply_overrides(design, s, source);
@@ -212,7 +212,7 @@ int run_explain() {
   };
   std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
             << st.uncertain.size() << " uncertain parameters, " << st.jobs << " jobs\n";
-  nlohmann::ordered_json report = opt::explain(
+  nlohmann::ordered_json report = identify::explain(
       data, cands, st, run, [](const std::string& line) { std::cerr << "sprawl explain: " << line << "\n"; });
 
   // The extended design, as a file that `sprawl simulate` runs.

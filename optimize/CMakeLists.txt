@@ -1,6 +1,6 @@
 # optimize: NLopt searches over the DOE evaluator (cache, journal, resume, constraints) and
 # Floquet multipliers of a stroboscopic map. No physics here: the CLI passes the evaluator.
-# Uses core (error.h, measured.h for explain) and doe's study/runner types (sprawl_doe).
+# Uses core (error.h) and doe's study/runner types (sprawl_doe).
 file(GLOB SPRAWL_OPTIMIZE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(sprawl_optimize STATIC ${SPRAWL_OPTIMIZE_SOURCES})
 target_include_directories(sprawl_optimize PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-// The explain workflow (optimize/explain.h) on an analytic "simulator" whose hidden effects are
+// The explain workflow (identify/explain.h) on an analytic "simulator" whose hidden effects are
 // known exactly: it must name the hidden cause and its magnitude, answer `none` when nothing is
 // hidden, see through a nuisance parameter error, and answer `ambiguous` (with the separating
 // experiment) when two candidates predict the same data.
@@ -12,9 +12,9 @@
 #include <thread>
 
 #include "core/error.h"
-#include "optimize/explain.h"
+#include "identify/explain.h"
 
-namespace sprawl::opt {
+namespace sprawl::identify {
 namespace {
 
 // Observables of the analytic model at condition c (a stride-period-like knob):
@@ -337,4 +337,4 @@ TEST(Explain, RefusesASingleExperiment) {
 }
 
 }  // namespace
-}  // namespace sprawl::opt
+}  // namespace sprawl::identify

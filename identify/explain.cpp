@@ -1,4 +1,4 @@
-#include "optimize/explain.h"
+#include "identify/explain.h"
 
 #include "doe/executor.h"
 
@@ -17,7 +17,7 @@
 
 #include "core/error.h"
 
-namespace sprawl::opt {
+namespace sprawl::identify {
 namespace {
 
 // A missing metric (a run that failed) counts as this z-score: far worse than any fit, finite so
@@ -1012,4 +1012,4 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   return report;
 }
 
-}  // namespace sprawl::opt
+}  // namespace sprawl::identify

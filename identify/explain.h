@@ -24,7 +24,7 @@
 
 #include "core/measured.h"
 
-namespace sprawl::opt {
+namespace sprawl::identify {
 
 using Sets = std::vector<std::pair<std::string, nlohmann::json>>;
 // One run: the design with `sets` applied (uncertain parameters, a candidate's parameters, an
@@ -109,4 +109,4 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                                const ExplainSettings& settings, const SummaryFn& run,
                                const ExplainProgress& progress = {});
 
-}  // namespace sprawl::opt
+}  // namespace sprawl::identify
