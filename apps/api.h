@@ -60,6 +60,26 @@ void run_study(const std::string& study_file, const nlohmann::json* study, const
 // `sprawl analyze RESULTS --speed R --out F`: the analysis JSON of a results.json.
 nlohmann::ordered_json analyze(const std::string& results_file, const std::string& speed = "speed");
 
+struct ExplainOptions {
+  std::string design;                   // "" = the shipped Sprawlita
+  std::vector<std::string> sets;        // PATH=VALUE overrides of the design
+  std::string measured;                 // measured data file (required)
+  std::string out, extended, figure;    // report / extended design / residual figure ("" = not written;
+                                        // out given: the other two default beside it)
+  std::vector<std::string> candidates;  // ids to try (empty: all)
+  std::vector<std::string> calibrate;   // PATH=LO:HI[:log] (empty: pneumatics.p_max +-15 %)
+  bool no_calibrate = false;            // calibrate no design parameter
+  std::vector<std::string> proposals;   // PATH=V1,V2,... (empty: Fig. 4's stride periods)
+  int folds = 0, jobs = 2, scan = 9, max_evals = 20, fold_evals = 6;
+  double max_time = 0;  // [s], 0 = none
+  bool quiet = false;   // no progress on stderr
+};
+// `sprawl explain`: the report of docs/architecture.md "Explain report" (with design, measured,
+// measured_name and the extended design); writes out / extended / figure when given.
+nlohmann::ordered_json explain(const ExplainOptions& options);
+// Where the extended design and the residual figure go: as given, else beside `out`.
+std::pair<std::string, std::string> explain_output_paths(const ExplainOptions& options);
+
 struct CalibrateOptions {
   std::string out_dir = "calibrate_out";
   int jobs = 2;        // simulations at a time (>= 1)

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/plot.h"
 #include "core/extensions.h"
@@ -22,13 +23,7 @@
 namespace sprawl::cli {
 namespace {
 
-struct ExplainArgs {
-  std::string design, measured, out, extended, figure;
-  std::vector<std::string> sets, candidates, calibrate, proposals;
-  bool no_calibrate = false;
-  int folds = 0, jobs = 2, scan = 9, max_evals = 20, fold_evals = 6;
-  double max_time = 0;
-} g_ex;
+api::ExplainOptions g_ex;  // the command line
 CLI::App* g_ex_cmd = nullptr;
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -49,15 +44,15 @@ double number_at(const Scenario& s, std::string path) {
 
 // --calibrate PATH=LO:HI[:log]; default: the effective piston pressure within +-15 % of the
 // design's (it is an estimate: the supply pressure is known, the losses to the piston are not).
-std::vector<identify::FitParam> uncertain_params(const Scenario& s) {
+std::vector<identify::FitParam> uncertain_params(const Scenario& s, const api::ExplainOptions& o) {
   std::vector<identify::FitParam> out;
-  if (g_ex.no_calibrate) return out;
-  if (g_ex.calibrate.empty()) {
+  if (o.no_calibrate) return out;
+  if (o.calibrate.empty()) {
     const double p = s.pneumatics.p_max;
     out.push_back({"pneumatics.p_max", "Pa", 0.85 * p, 1.15 * p, false, p});
     return out;
   }
-  for (const std::string& arg : g_ex.calibrate) {
+  for (const std::string& arg : o.calibrate) {
     const auto eq = arg.find('=');
     const std::vector<std::string> parts = split(eq == std::string::npos ? "" : arg.substr(eq + 1), ':');
     if (eq == std::string::npos || parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && parts[2] != "log"))
@@ -112,8 +107,8 @@ double baseline_value(const Scenario& design, const CandidateInfo& info) {
   return 0.0;
 }
 
-std::vector<identify::Candidate> candidate_list(const Scenario& design) {
-  const std::vector<std::string>& ids = g_ex.candidates;  // CLI11 splits "a,b" (delimiter ',')
+std::vector<identify::Candidate> candidate_list(const Scenario& design, const api::ExplainOptions& o) {
+  const std::vector<std::string>& ids = o.candidates;  // CLI11 splits "a,b" (delimiter ',')
   std::vector<identify::Candidate> out;
   for (const CandidateInfo& info : candidate_registry()) {
     if (!ids.empty() && std::find(ids.begin(), ids.end(), info.id) == ids.end()) continue;
@@ -165,12 +160,29 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
   }
 }
 
-int run_explain() {
+}  // namespace
+}  // namespace sprawl::cli
+
+namespace sprawl::api {
+
+std::pair<std::string, std::string> explain_output_paths(const ExplainOptions& o) {
+  std::string extended_path = o.extended, figure = o.figure;
+  if (!o.out.empty() && o.out != "-") {
+    const std::filesystem::path out(o.out);
+    const std::string stem = (out.parent_path() / out.stem()).string();
+    if (extended_path.empty()) extended_path = stem + "_extended_design.json";
+    if (figure.empty()) figure = stem + "_residuals.png";
+  }
+  return {extended_path, figure};
+}
+
+nlohmann::ordered_json explain(const ExplainOptions& g_ex) {
+  using namespace cli;
   std::string source;
-  const Scenario design = resolve_design(g_ex.design, g_ex.sets, &source);
+  const Scenario design = cli::resolve_design(g_ex.design, g_ex.sets, &source);
   const MeasuredData data = load_measured(g_ex.measured, {});
   identify::ExplainSettings st;
-  st.uncertain = uncertain_params(design);
+  st.uncertain = uncertain_params(design, g_ex);
   st.folds = g_ex.folds;
   st.jobs = g_ex.jobs;
   st.scan_points = g_ex.scan;
@@ -202,7 +214,7 @@ int run_explain() {
         st.proposals.push_back(s);
       }
   }
-  const std::vector<identify::Candidate> cands = candidate_list(design);
+  const std::vector<identify::Candidate> cands = candidate_list(design, g_ex);
   // Every condition path must be a parameter path (load_measured checks them too).
   const identify::SummaryFn run = [&design, &source](const identify::Sets& sets) -> nlohmann::json {
     std::vector<std::pair<std::string, Json>> s;
@@ -210,10 +222,13 @@ int run_explain() {
     const Scenario sc = apply_overrides(design, s, source);
     return nlohmann::json::parse(run_summary(run_scenario(sc), sc).dump());
   };
-  std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
-            << st.uncertain.size() << " uncertain parameters, " << st.jobs << " jobs\n";
-  nlohmann::ordered_json report = identify::explain(
-      data, cands, st, run, [](const std::string& line) { std::cerr << "sprawl explain: " << line << "\n"; });
+  if (!g_ex.quiet)
+    std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
+              << st.uncertain.size() << " uncertain parameters, " << st.jobs << " jobs\n";
+  nlohmann::ordered_json report =
+      identify::explain(data, cands, st, run, [quiet = g_ex.quiet](const std::string& line) {
+        if (!quiet) std::cerr << "sprawl explain: " << line << "\n";
+      });
 
   // The extended design, as a file that `sprawl simulate` runs.
   std::vector<std::pair<std::string, Json>> ext;
@@ -228,20 +243,27 @@ int run_explain() {
   for (auto it = report.begin(); it != report.end(); ++it) head[it.key()] = *it;
   report = head;
 
-  std::string extended_path = g_ex.extended, figure = g_ex.figure;
-  if (!g_ex.out.empty() && g_ex.out != "-") {
-    const std::filesystem::path o(g_ex.out);
-    const std::string stem = (o.parent_path() / o.stem()).string();
-    if (extended_path.empty()) extended_path = stem + "_extended_design.json";
-    if (figure.empty()) figure = stem + "_residuals.png";
-  }
-  write_output(g_ex.out, report.dump(2) + "\n");
+  const auto [extended_path, figure] = explain_output_paths(g_ex);
+  if (!g_ex.out.empty()) write_output(g_ex.out, report.dump(2) + "\n");
   if (!extended_path.empty()) write_output(extended_path, report["extended_design"].dump(2) + "\n");
   if (!figure.empty() && report["baseline"].contains("residuals")) write_figure(report, figure);
+  return report;
+}
 
+}  // namespace sprawl::api
+
+namespace sprawl::cli {
+namespace {
+
+int run_explain() {
+  const nlohmann::ordered_json report = api::explain(g_ex);
+  if (g_ex.out.empty()) std::cout << report.dump(2) << "\n";
+  const auto [extended_path, figure] = api::explain_output_paths(g_ex);
+  const std::string source = report["design"].get<std::string>();
+  const std::string measured_name = report["measured_name"].get<std::string>();
   // The readable summary.
   const auto& b = report["baseline"];
-  std::printf("explain %s against %s (%d observations, %d experiments)\n", source.c_str(), data.name.c_str(),
+  std::printf("explain %s against %s (%d observations, %d experiments)\n", source.c_str(), measured_name.c_str(),
               b["observations"].get<int>(), b["experiments"].get<int>());
   const auto runs_line = [&report] {
     std::printf("%ld simulations in %.1f s%s\n", report["runs"].get<long>(), report["elapsed_s"].get<double>(),

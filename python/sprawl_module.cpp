@@ -348,6 +348,35 @@ py::object calibration_score(const std::string& spec, const std::string& design,
   return to_python(r);
 }
 
+py::object explain(const std::string& design, const std::vector<std::string>& sets, const std::string& measured,
+                   const std::string& out, const std::vector<std::string>& candidates,
+                   const std::vector<std::string>& calibrate, bool no_calibrate,
+                   const std::vector<std::string>& proposals, int folds, int jobs, int scan, int max_evaluations,
+                   int fold_evaluations, double max_time, bool quiet) {
+  sprawl::api::ExplainOptions o;
+  o.design = design;
+  o.sets = sets;
+  o.measured = measured;
+  o.out = out;
+  o.candidates = candidates;
+  o.calibrate = calibrate;
+  o.no_calibrate = no_calibrate;
+  o.proposals = proposals;
+  o.folds = folds;
+  o.jobs = jobs;
+  o.scan = scan;
+  o.max_evals = max_evaluations;
+  o.fold_evals = fold_evaluations;
+  o.max_time = max_time;
+  o.quiet = quiet;
+  nlohmann::ordered_json r;
+  {
+    py::gil_scoped_release release;
+    r = sprawl::api::explain(o);
+  }
+  return to_python(r);
+}
+
 py::list params() {
   py::list out;
   for (const sprawl::ParamInfo& p : sprawl::parameter_list()) {
@@ -398,6 +427,10 @@ PYBIND11_MODULE(_sprawl, m) {
         py::arg("measured"), py::arg("experiment"));
   m.def("calibrate", &calibrate, py::arg("spec"), py::arg("out_dir"), py::arg("jobs"), py::arg("quiet"));
   m.def("calibration_score", &calibration_score, py::arg("spec"), py::arg("design"), py::arg("out_dir"),
+        py::arg("quiet"));
+  m.def("explain", &explain, py::arg("design"), py::arg("sets"), py::arg("measured"), py::arg("out"),
+        py::arg("candidates"), py::arg("calibrate"), py::arg("no_calibrate"), py::arg("proposals"), py::arg("folds"),
+        py::arg("jobs"), py::arg("scan"), py::arg("max_evaluations"), py::arg("fold_evaluations"), py::arg("max_time"),
         py::arg("quiet"));
   m.def("params", &params);
   m.def("trajectory_columns", &trajectory_columns);

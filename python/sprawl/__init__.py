@@ -18,7 +18,7 @@ from ._sprawl import InputError
 __all__ = [
     "InputError", "Trajectory", "simulate", "step_response", "design", "params", "trajectory_columns",
     "run_study", "study_results", "study_table", "analyze", "analysis_text", "optimize", "calibrate",
-    "calibration_score", "data_dir",
+    "calibration_score", "explain", "data_dir",
 ]
 
 
@@ -220,4 +220,25 @@ def calibration_score(spec, design, out_dir="calibrate_out", quiet=True):
     Returns (and writes to out_dir/score.json) J, its terms and the reference run's metrics.
     """
     return _sprawl.calibration_score(_os.fspath(spec), _os.fspath(design), _os.fspath(out_dir), bool(quiet))
+
+
+def explain(measured, design=None, set=None, out=None, candidates=None, calibrate=None, no_calibrate=False,
+            propose=None, folds=0, jobs=2, scan=9, max_evaluations=20, fold_evaluations=6, max_time=0.0,
+            quiet=True):
+    """`sprawl explain DESIGN --measured FILE`: from measured data to the missing physics (docs/explain.md).
+
+    Returns the report as a dict (docs/architecture.md "Explain report"). design: None (the shipped
+    Sprawlita) or a design file's path; set: {path: value} overrides; out: also write the report
+    there, with <out>_extended_design.json and <out>_residuals.png beside it; candidates: ids to
+    try (default all); calibrate: ["PATH=LO:HI[:log]", ...]; propose: ["PATH=V1,V2,...", ...];
+    max_time: wall-clock limit [s] (0 = none). The other arguments are the CLI's options.
+    """
+    if isinstance(design, dict):
+        raise _input_error("design", "", "explain takes a design file's path or None, not a dict")
+    design = _design_arg(design) or ""
+    sets = [] if set is None else ["%s=%s" % (k, _json.dumps(v)) for k, v in dict(set).items()]
+    return _sprawl.explain(design, sets, _os.fspath(measured), "" if out is None else _os.fspath(out),
+                           list(candidates or []), list(calibrate or []), bool(no_calibrate), list(propose or []),
+                           int(folds), int(jobs), int(scan), int(max_evaluations), int(fold_evaluations),
+                           float(max_time), bool(quiet))
 

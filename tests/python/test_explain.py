@@ -1,0 +1,49 @@
+# sprawl.explain: the CLI's report, from Python, on a tiny case (two experiments, one candidate).
+import json
+
+import pytest
+
+import sprawl
+
+MEASURED = {"name": "tiny", "source": "test", "experiments": [
+    {"id": "a", "conditions": {"gait.stride_period": 0.13},
+     "observations": {"speed": {"value": 0.5, "sigma": 0.02}}},
+    {"id": "b", "conditions": {"gait.stride_period": 0.10},
+     "observations": {"speed": {"value": 0.45, "sigma": 0.02}}}]}
+SETS = {"simulation.duration": 0.6, "simulation.transient": 0.2}
+ARGS = ["--candidates", "tether_drag", "--no-calibrate", "--scan", "2", "--max-evaluations", "2",
+        "--fold-evaluations", "1", "--jobs", "1", "--propose", "gait.stride_period=0.13"]
+
+
+def strip(r):  # wall times differ, nothing else
+    return {k: v for k, v in r.items() if k not in ("elapsed_s",)}
+
+
+def test_explain_equals_cli(cli, tmp_path, sprawlita):
+    measured = tmp_path / "m.json"
+    measured.write_text(json.dumps(MEASURED))
+    got = sprawl.explain(measured, design=sprawlita, set=SETS, out=tmp_path / "py.json", candidates=["tether_drag"],
+                         no_calibrate=True, scan=2, max_evaluations=2, fold_evaluations=1, jobs=1,
+                         propose=["gait.stride_period=0.13"])
+    sets = []
+    for k, v in SETS.items():
+        sets += ["--set", "%s=%s" % (k, v)]
+    cli("explain", sprawlita, "--measured", measured, *sets, *ARGS, "--out", tmp_path / "cli.json")
+    expected = json.loads((tmp_path / "cli.json").read_text())
+    written = json.loads((tmp_path / "py.json").read_text())
+    assert strip(got) == strip(written)
+    assert strip(got) == strip(expected)
+    assert [c["id"] for c in got["candidates"]] == ["tether_drag"]
+    assert got["runs"] > 0 and got["cause"] in ("none", "tether_drag", "ambiguous")
+    assert (tmp_path / "py_extended_design.json").exists()
+
+
+def test_explain_bad_input(tmp_path):
+    with pytest.raises(sprawl.InputError, match="nonexistent"):
+        sprawl.explain(tmp_path / "nonexistent.json")
+    measured = tmp_path / "m.json"
+    measured.write_text(json.dumps(MEASURED))
+    with pytest.raises(sprawl.InputError, match="jobs"):
+        sprawl.explain(measured, jobs=0)
+    with pytest.raises(sprawl.InputError, match="dict"):
+        sprawl.explain(measured, design={"hip": {"stiffness": 0.1}})
