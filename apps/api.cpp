@@ -8,6 +8,7 @@
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "apps/stability.h"
+#include "core/measured.h"
 #include "core/metrics.h"
 #include "core/robot_model.h"
 #include "core/scenario_io.h"
@@ -140,6 +141,46 @@ void run_study(const std::string& study_file, const nlohmann::json* study_json, 
               << out_dir << "/\n";
   doe::run_study(study, evaluate, options);
   if (!quiet) std::cerr << "sprawl doe: wrote " << out_dir << "/results.json and results.csv\n";
+}
+
+nlohmann::ordered_json design_matrix(const std::string& study_file, const nlohmann::json* study_json) {
+  const doe::Study study = study_json ? doe::parse_study(*study_json, study_file, cli::scenario_path_validator())
+                                      : doe::load_study(study_file, cli::scenario_path_validator());
+  nlohmann::ordered_json out;
+  out["name"] = study.name;
+  out["runs"] = study.runs();
+  out["factors"] = nlohmann::ordered_json::array();
+  for (const doe::Factor& f : study.factors) out["factors"].push_back(f.path);
+  out["design"] = study.design_summary;
+  out["rows"] = nlohmann::ordered_json::array();
+  for (const doe::RunRequest& r : doe::expand(study))
+    out["rows"].push_back({{"run_index", r.run_index},
+                           {"replicate", r.replicate},
+                           {"seed", r.seed},
+                           {"factors", r.factors},
+                           {"set", r.set}});
+  return out;
+}
+
+nlohmann::ordered_json misfit(const nlohmann::json& summary, const std::string& measured_file,
+                              const std::string& experiment) {
+  const MeasuredData data = load_measured(measured_file, {});
+  const Experiment* e = data.find(experiment);
+  if (!e) {
+    std::string ids;
+    for (const Experiment& x : data.experiments) ids += (ids.empty() ? "" : ", ") + x.id;
+    throw InputError(measured_file, "experiment", "no experiment '" + experiment + "' (it has: " + ids + ")");
+  }
+  if (!summary.is_object()) throw InputError("summary", "", "expected a run summary object (sprawl simulate --out)");
+  const std::vector<double> z = z_scores(summary, *e);
+  nlohmann::ordered_json out;
+  out["experiment"] = experiment;
+  const double m = sprawl::misfit(summary, *e);
+  out["misfit"] = std::isfinite(m) ? nlohmann::ordered_json(m) : nlohmann::ordered_json();
+  out["z"] = nlohmann::ordered_json::object();
+  for (std::size_t i = 0; i < e->observations.size(); ++i)
+    out["z"][e->observations[i].name] = std::isfinite(z[i]) ? nlohmann::ordered_json(z[i]) : nlohmann::ordered_json();
+  return out;
 }
 
 nlohmann::ordered_json analyze(const std::string& results_file, const std::string& speed) {

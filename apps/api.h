@@ -57,6 +57,16 @@ nlohmann::ordered_json step_response(Scenario s, const std::string& source, cons
 void run_study(const std::string& study_file, const nlohmann::json* study, const std::string& out_dir, int jobs,
                bool quiet);
 
+// The runs a study would make, without running them: {name, runs, factors (paths), design (the
+// design's summary: type, aliases...), rows: [{run_index, replicate, seed, factors {PATH: V},
+// set {PATH: V}}]} in run order (doe/study.h make_request). `study` as in run_study.
+nlohmann::ordered_json design_matrix(const std::string& study_file, const nlohmann::json* study);
+
+// The misfit of one run summary against one experiment of a measured file (core/measured.h):
+// {experiment, misfit (sum of z^2; null if a metric is missing), z: {metric: z or null}}.
+nlohmann::ordered_json misfit(const nlohmann::json& summary, const std::string& measured_file,
+                              const std::string& experiment);
+
 // `sprawl analyze RESULTS --speed R --out F`: the analysis JSON of a results.json.
 nlohmann::ordered_json analyze(const std::string& results_file, const std::string& speed = "speed");
 

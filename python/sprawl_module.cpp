@@ -291,6 +291,21 @@ void run_study(const py::object& study, const std::string& name, const std::stri
   }
 }
 
+py::object design_matrix(const py::object& study, const std::string& name) {
+  nlohmann::ordered_json r;
+  if (py::isinstance<py::dict>(study)) {
+    const nlohmann::json j = to_json(study, name);
+    r = sprawl::api::design_matrix(name, &j);
+  } else {
+    r = sprawl::api::design_matrix(utf8(study, "study"), nullptr);
+  }
+  return to_python(r);
+}
+
+py::object misfit(const py::object& summary, const std::string& measured, const std::string& experiment) {
+  return to_python(sprawl::api::misfit(to_json(summary, "summary"), measured, experiment));
+}
+
 py::object analyze(const std::string& results_file, const std::string& speed) {
   nlohmann::ordered_json a;
   {
@@ -421,6 +436,8 @@ PYBIND11_MODULE(_sprawl, m) {
   m.def("design", &design, py::arg("design"), py::arg("set"));
   m.def("run_study", &run_study, py::arg("study"), py::arg("name"), py::arg("out_dir"), py::arg("jobs"),
         py::arg("quiet"));
+  m.def("design_matrix", &design_matrix, py::arg("study"), py::arg("name"));
+  m.def("misfit", &misfit, py::arg("summary"), py::arg("measured"), py::arg("experiment"));
   m.def("analyze", &analyze, py::arg("results_file"), py::arg("speed"));
   m.def("analysis_text", &analysis_text, py::arg("analysis"));
   m.def("optimize", &optimize, py::arg("spec"), py::arg("out_dir"), py::arg("jobs"), py::arg("quiet"),

@@ -18,7 +18,7 @@ from ._sprawl import InputError
 __all__ = [
     "InputError", "Trajectory", "simulate", "step_response", "design", "params", "trajectory_columns",
     "run_study", "study_results", "study_table", "analyze", "analysis_text", "optimize", "calibrate",
-    "calibration_score", "explain", "data_dir",
+    "calibration_score", "explain", "design_matrix", "misfit", "data_dir",
 ]
 
 
@@ -241,4 +241,23 @@ def explain(measured, design=None, set=None, out=None, candidates=None, calibrat
                            list(candidates or []), list(calibrate or []), bool(no_calibrate), list(propose or []),
                            int(folds), int(jobs), int(scan), int(max_evaluations), int(fold_evaluations),
                            float(max_time), bool(quiet))
+
+
+def design_matrix(study, name=None):
+    """The runs a study would make, without running them (`sprawl doe` expands the same way).
+
+    study: a study file's path or a dict (name: how messages call it, default "study"). Returns
+    {name, runs, factors, design, rows: [{run_index, replicate, seed, factors, set}]} in run order.
+    """
+    if isinstance(study, dict):
+        return _sprawl.design_matrix(study, name or "study")
+    return _sprawl.design_matrix(_os.fspath(study), "")
+
+
+def misfit(summary, measured, experiment):
+    """The misfit of a run summary (sprawl.simulate's dict) against one experiment of a measured file.
+
+    Returns {experiment, misfit (sum of squared z-scores, None if a metric is missing), z: {metric: z}}.
+    """
+    return _sprawl.misfit(summary, _os.fspath(measured), experiment)
 
