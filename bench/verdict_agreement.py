@@ -162,6 +162,7 @@ def main():
     max_speed = max_speed_p1 = 0.0
     lo, hi = PERIOD1_TOL * (1 - BAND), PERIOD1_TOL * (1 + BAND)
     res_c, res_r = [], []
+    cv_c, cv_r = [], []  # speed_cv (stride-to-stride speed variation) on ok runs, where both are > 0
     for name, idx, c, r in pairs:
         sc, sr = metrics_status(c), metrics_status(r)
         if sc != sr:
@@ -186,6 +187,10 @@ def main():
             if rc == rc and rr == rr and rr > 0:
                 res_c.append(rc)
                 res_r.append(rr)
+            vc, vr = num(c, "speed_cv"), num(r, "speed_cv")
+            if vc == vc and vr == vr and vr > 0 and vc > 0:
+                cv_c.append(vc)
+                cv_r.append(vr)
         if a.per_run:
             print("  %s #%s: status %s/%s, period1 %s/%s (residual %.4f/%.4f), speed %.4f/%.4f m/s" %
                   (name, idx, sc, sr, pc, pr, rc, rr, num(c, "speed"), num(r, "speed")))
@@ -212,6 +217,12 @@ def main():
         ratios = sorted(c / r for c, r in zip(res_c, res_r))
         print("| period-1 residual, candidate / reference (ok runs) | (information) | median %.2f, range %.2f-%.2f | - |" %
               (statistics.median(ratios), ratios[0], ratios[-1]))
+    if cv_r:
+        import statistics
+        cvs = sorted(c / r for c, r in zip(cv_c, cv_r))
+        within = sum(1 for x in cvs if 0.5 <= x <= 2.0)
+        print("| speed_cv, candidate / reference (ok runs) | (information) | median %.2f, range %.2f-%.2f; "
+              "within a factor 2 on %d of %d | - |" % (statistics.median(cvs), cvs[0], cvs[-1], within, len(cvs)))
     print("\nwall time of the doe calls (--jobs %d): candidate %.1f s, reference %.1f s (ratio %.2f)" %
           (a.jobs, walls[0], walls[1], walls[1] / walls[0] if walls[0] > 0 else float("nan")))
     print("converged: %s" % ("yes" if ok_status and ok_p1 and ok_speed else "no"))
