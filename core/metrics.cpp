@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <stdexcept>
 #include <utility>
@@ -299,6 +300,71 @@ GrfPair grf_pair(const Trajectory& tr, const std::vector<Stride>& strides, int p
   return {mean(ix), mean(prop), mean(brake), mean(peak), mean(swing)};
 }
 
+// ---- Phase-averaged traces --------------------------------------------------------------------
+
+// Time mean over [a, b] of f linearly interpolated between the samples; NaN if [a, b] is not
+// covered by the samples or f is not finite on one of those it uses.
+template <class F>
+double interval_mean(const std::vector<Sample>& s, double a, double b, F&& f) {
+  if (s.size() < 2 || !(b > a) || a < s.front().t - kTimeEps || b > s.back().t + kTimeEps) return kNaN;
+  // The segment [s[i], s[i+1]] holding a, up to the one holding b.
+  auto it = std::upper_bound(s.begin(), s.end(), a, [](double t, const Sample& x) { return t < x.t; });
+  size_t i = it == s.begin() ? 0 : static_cast<size_t>(it - s.begin()) - 1;
+  double sum = 0;
+  for (; i + 1 < s.size() && s[i].t < b; ++i) {
+    const double t0 = s[i].t, t1 = s[i + 1].t;
+    const double c0 = std::max(a, t0), c1 = std::min(b, t1);
+    if (!(c1 > c0)) continue;
+    const double v0 = f(s[i]), v1 = f(s[i + 1]);
+    const auto at = [&](double t) { return v0 + (v1 - v0) * (t - t0) / (t1 - t0); };
+    sum += 0.5 * (at(c0) + at(c1)) * (c1 - c0);
+  }
+  return sum / (b - a);
+}
+
+// Mean of f over the stride's phase interval [p0, p1) (in strides, 0 <= p0 < 1, p1 - p0 <= 1),
+// wrapped into the same stride past its end (a period-1 gait repeats there).
+template <class F>
+double phase_mean(const std::vector<Sample>& s, const Stride& st, double p0, double p1, F&& f) {
+  const double t0 = st.start->t, T = st.duration();
+  if (p1 <= 1.0 + kTimeEps) return interval_mean(s, t0 + p0 * T, t0 + std::min(p1, 1.0) * T, f);
+  const double w0 = 1.0 - p0, w1 = p1 - 1.0;
+  return (w0 * interval_mean(s, t0 + p0 * T, t0 + T, f) + w1 * interval_mean(s, t0, t0 + w1 * T, f)) / (w0 + w1);
+}
+
+std::vector<std::vector<double>> compute_traces(const Trajectory& tr, const std::vector<Stride>& strides, int n) {
+  const auto& S = tr.samples;
+  std::vector<std::vector<double>> out;
+  const auto bins = [&](auto&& per_bin) {
+    std::vector<double> v(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      v[static_cast<size_t>(k)] = mean_over_strides(strides, [&](const Stride& st) { return per_bin(st, k); });
+    }
+    out.push_back(std::move(v));
+  };
+  const double w = 1.0 / n;
+  const auto simple = [&](auto&& f) {
+    bins([&](const Stride& st, int k) { return phase_mean(S, st, k * w, (k + 1) * w, f); });
+  };
+  simple([](const Sample& x) { return kDeg * x.pitch; });
+  simple([](const Sample& x) { return x.pos[2]; });
+  for (int pair = 0; pair < 3; ++pair) {
+    bins([&](const Stride& st, int k) {
+      double sum = 0;
+      for (int leg = 2 * pair; leg < 2 * pair + 2; ++leg) {
+        const double shift = leg_tripod(leg) == 0 ? 0.0 : 0.5;  // tripod B opens T/2 later
+        const double p0 = std::fmod(k * w + shift, 1.0);
+        sum += phase_mean(S, st, p0, p0 + w, [leg](const Sample& x) { return kDeg * x.hip_q[leg]; });
+      }
+      return 0.5 * sum;
+    });
+  }
+  for (int pair = 0; pair < 3; ++pair) {
+    simple([pair](const Sample& x) { return x.contact_force[2 * pair][2] + x.contact_force[2 * pair + 1][2]; });
+  }
+  return out;
+}
+
 // ---- Body and foot contact --------------------------------------------------------------------
 
 void fill_contacts(const Trajectory& tr, const std::vector<Stride>& strides, Span window, Metrics& m) {
@@ -428,6 +494,7 @@ Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt) {
     fill_kinematics(tr, strides, window, m);
     for (int p = 0; p < 3; ++p) m.grf[p] = grf_pair(tr, strides, p);
     fill_contacts(tr, strides, window, m);
+    if (opt.phase_bins > 0) m.traces = compute_traces(tr, strides, opt.phase_bins);
   }
   classify(tr, opt, m);
   return m;
@@ -471,6 +538,10 @@ nlohmann::ordered_json metrics_to_json(const Metrics& m) {
   put("rear_body_contact_fraction", m.rear_body_contact_fraction, "-");
   put("front_body_contact_impulse", m.front_body_contact_impulse, "N*s");
   put("mean_feet_in_contact", m.mean_feet_in_contact, "-");
+  for (size_t t = 0; t < m.traces.size() && t < std::size(kTraces); ++t) {
+    for (size_t k = 0; k < m.traces[t].size(); ++k)
+      put(std::string("trace_") + kTraces[t].name + "_" + std::to_string(k), m.traces[t][k], kTraces[t].unit);
+  }
   j["units"] = units;
   return j;
 }
@@ -486,7 +557,37 @@ std::string metric_unit(const std::string& name) {
     return u;
   }();
   const auto it = units.find(name);
-  return it == units.end() ? "" : it->second;
+  if (it != units.end()) return it->second;
+  int trace = 0, bin = 0;
+  if (parse_trace_metric(name, &trace, &bin) && bin >= 0) return kTraces[trace].unit;
+  return "";
+}
+
+bool parse_trace_metric(const std::string& name, int* trace, int* bin) {
+  const std::string prefix = "trace_";
+  if (name.compare(0, prefix.size(), prefix) != 0) return false;
+  for (size_t t = 0; t < std::size(kTraces); ++t) {
+    const std::string base = prefix + kTraces[t].name;
+    if (name.compare(0, base.size(), base) != 0) continue;
+    const std::string rest = name.substr(base.size());
+    *trace = static_cast<int>(t);
+    if (rest.empty()) {
+      *bin = -1;
+      return true;
+    }
+    // "_<k>": decimal digits, no leading zero, k < kMaxPhaseBins
+    if (rest.size() < 2 || rest.size() > 3 || rest[0] != '_' || (rest.size() == 3 && rest[1] == '0')) continue;
+    int k = 0;
+    bool digits = true;
+    for (size_t i = 1; i < rest.size(); ++i) {
+      digits = digits && rest[i] >= '0' && rest[i] <= '9';
+      k = 10 * k + (rest[i] - '0');
+    }
+    if (!digits || k >= kMaxPhaseBins) continue;
+    *bin = k;
+    return true;
+  }
+  return false;
 }
 
 StepResponse analyze_step_response(const std::vector<double>& t, const std::vector<double>& q) {
@@ -547,6 +648,8 @@ const std::vector<std::string>& summary_metric_names() {
 void check_metric_name(const std::string& name, const std::string& file, const std::string& key) {
   const auto& names = summary_metric_names();
   if (std::find(names.begin(), names.end(), name) != names.end()) return;
+  int trace = 0, bin = 0;
+  if (parse_trace_metric(name, &trace, &bin) && bin >= 0) return;
   // The three nearest by the bounded edit distance of core/scenario_io.h.
   std::vector<std::pair<std::size_t, std::string>> scored;
   for (const std::string& b : names) scored.emplace_back(edit_distance(name, b), b);

@@ -63,7 +63,44 @@ struct MetricsOptions {
   double period1_tol = 0.05;        // max stride-to-stride change of the strobe state / its range [-]
   double stall_speed = 0.05;        // [m/s]
   double nose_impulse_frac = 0.01;  // nose dive if front-corner impulse > frac * weight * window time [-]
+  int phase_bins = 0;               // phase-averaged traces: bins per stride, 0 = none ("Traces" below)
 };
+
+// ---- Phase-averaged traces (opt-in: simulation.phase_bins = N > 0) -------------------------------
+// Bin k (k = 0..N-1) of an analysed stride [t0, t0 + T] is [t0 + k T / N, t0 + (k + 1) T / N), T the
+// stride's duration (strobe to strobe, so phase 0 is tripod A's valve opening). A bin's value is the
+// time mean over the bin of the quantity, linearly interpolated between the recorded samples (so a
+// bin need not hold a sample), and trace_<name>_<k> is its mean over the analysed strides:
+//   pitch      body pitch [deg]
+//   com_z      body COM height [m]
+//   hip_<pair> hip_q of the pair's two legs [deg], each at its own tripod's phase: the tripod-A leg
+//              (L1, R2, L3) in bin k, the tripod-B leg in the bin half a stride later (its valve
+//              opens T/2 after tripod A's), averaged. The two legs of a pair swing half a stride
+//              apart, so averaging them at the same time would cancel the stride-rate swing.
+//   fz_<pair>  vertical ground force F_z of the pair's two feet, summed at the same time [N].
+// All are from the recorded samples (the GRF accumulators of core/trajectory.h hold no F_z
+// impulse), so fz_* depends on simulation.record_rate: a touchdown spike shorter than a sample
+// interval is missed or caught depending on where the samples fall (tests/core/traces_test.cpp
+// pins the size of it).
+// range_floor: the smallest max - min over the bins `sprawl synth` scales its noise by (its
+// sigma = noise x max(range, range_floor), docs/explain.md "Phase-averaged traces"); estimated as
+// a lab's resolution of the quantity (0.1 deg of a video angle, 0.1 mm of height, 0.01 N of a
+// force plate), not from the paper.
+struct TraceInfo {
+  const char* name;
+  const char* unit;
+  double range_floor;
+};
+inline constexpr TraceInfo kTraces[] = {{"pitch", "deg", 0.1},      {"com_z", "m", 1e-4},     {"hip_front", "deg", 0.1},
+                                        {"hip_middle", "deg", 0.1}, {"hip_rear", "deg", 0.1}, {"fz_front", "N", 0.01},
+                                        {"fz_middle", "N", 0.01},   {"fz_rear", "N", 0.01}};
+inline constexpr int kMinPhaseBins = 4;   // fewer bins do not resolve a stride's shape
+inline constexpr int kMaxPhaseBins = 50;  // bound on the summary's size (8 x 50 keys)
+
+// "trace_<name>_<k>" with <name> in kTraces and 0 <= k < kMaxPhaseBins: true, and the trace's
+// index in kTraces and k. Without "_<k>" ("trace_pitch", the form `sprawl synth` expands):
+// true with *bin = -1. Anything else: false.
+bool parse_trace_metric(const std::string& name, int* trace, int* bin);
 
 // Ground reaction force of one leg pair, per leg: averaged over the pair's two legs and the analysed
 // strides (paper, Fig. 5 and "Ground Reaction Forces": rear legs propel, front legs brake, middle
@@ -114,6 +151,10 @@ struct Metrics {
   double rear_body_contact_fraction = kNaN;  // window samples where sphere 8 or 9 penetrates [-]
   double front_body_contact_impulse = kNaN;  // |normal (z) force| of spheres 6, 7 over the window [N*s]
   double mean_feet_in_contact = kNaN;        // mean number of feet (spheres 0..5) penetrating [-]
+
+  // Phase-averaged traces ("Traces" above), in kTraces order, each of MetricsOptions::phase_bins
+  // bins; empty when phase_bins is 0 (the summary then holds no trace_* key).
+  std::vector<std::vector<double>> traces;
 };
 
 Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt);
@@ -136,7 +177,8 @@ std::string metric_unit(const std::string& name);
 // a measured observation or an optimizer objective may use. Checked before the first run.
 const std::vector<std::string>& summary_metric_names();
 
-// Throws InputError(file, key, ...) if `name` is not in summary_metric_names(); the message
+// Throws InputError(file, key, ...) if `name` is not in summary_metric_names() nor a trace bin
+// trace_<name>_<k> (parse_trace_metric; the bins a summary holds depend on phase_bins); the message
 // lists the nearest names.
 void check_metric_name(const std::string& name, const std::string& file, const std::string& key);
 

@@ -164,6 +164,8 @@ struct Simulation {
   double transient = 1.0;       // strides starting before this time are not analysed [s]
   int analysis_strides = 10;    // analyse at most the last N complete strides
   double record_rate = 1000.0;  // trajectory samples per second [Hz]
+  int phase_bins = 0;           // phase-averaged traces in the summary, bins per stride: 0 (none) or
+                                // 4..50 (core/metrics.h, "Phase-averaged traces")
   int seed = 0;                 // seeds the initial-state perturbation
   double perturbation = 0.0;    // std. dev. of the initial forward velocity [m/s]
   double drop_height = 0.002;   // feet start this far above the ground [m]
@@ -345,6 +347,7 @@ void visit(V& v, Simulation& s) {
   v.num("transient", s.transient, "s", Range::non_negative());
   v.integer("analysis_strides", s.analysis_strides, "-", {2, 1e6, false, false});
   v.num("record_rate", s.record_rate, "Hz", Range::positive());
+  v.integer("phase_bins", s.phase_bins, "-", {0, 50, false, false});  // and not 1..3: scenario_io.cpp
   v.integer("seed", s.seed, "-", {0, 2147483647.0, false, false});
   v.num("perturbation", s.perturbation, "m/s", Range::non_negative());
   v.num("drop_height", s.drop_height, "m", Range::non_negative());

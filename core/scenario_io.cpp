@@ -1,6 +1,7 @@
 #include "core/scenario_io.h"
 
 #include "core/json_io.h"
+#include "core/metrics.h"
 #include "core/stability_limits.h"
 #include "core/trajectory.h"
 
@@ -399,6 +400,10 @@ void validate_scenario(const Scenario& s, const std::string& source) {
                      "got " + std::to_string(sim.dt) + " s, expected below the explicit stability limit " +
                          std::to_string(limit.h_max) + " s of the " + limit.mode + " (set by " + limit.parameter +
                          "): reduce simulation.dt");
+  if (sim.phase_bins > 0 && sim.phase_bins < kMinPhaseBins)
+    throw InputError(source, "simulation.phase_bins",
+                     "got " + std::to_string(sim.phase_bins) + ", expected 0 (no traces) or " +
+                         std::to_string(kMinPhaseBins) + " to " + std::to_string(kMaxPhaseBins) + " bins per stride");
   if (1.0 / sim.record_rate < sim.dt)
     throw InputError(source, "simulation.record_rate",
                      "expected at most 1/dt = " + std::to_string(1.0 / sim.dt) + " Hz");

@@ -11,6 +11,7 @@ MetricsOptions metrics_options(const Scenario& s) {
   MetricsOptions o;
   o.transient = s.simulation.transient;
   o.analysis_strides = s.simulation.analysis_strides;
+  o.phase_bins = s.simulation.phase_bins;
   return o;
 }
 
