@@ -2,7 +2,13 @@
 // measured data simulated from a "truth" design (docs/architecture.md "Experiments file" -> "Measured
 // dataset"), each observation with seeded Gaussian noise of standard deviation REL x |value|,
 // its sigma set to that standard deviation (or, with --noise 0, to 1e-9 x max(|value|, 1)).
+// An observable "trace_<name>" (a phase-averaged trace, core/metrics.h; the run needs
+// simulation.phase_bins > 0) records its N bins trace_<name>_<k>, each with the standard deviation
+// REL x max(max - min of the trace over its bins, the trace's range_floor): a trace crosses zero,
+// so REL x |value| would be no noise where it does. The experiment's conditions then carry
+// simulation.phase_bins, so that `sprawl explain` and `sprawl score` simulate the same bins.
 // The explain workflow's tests hide an effect in such data.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -47,17 +53,55 @@ int run_synth() {
   out["source"] = "sprawl synth: simulated from " + source + " with relative noise " + std::to_string(g_synth.noise) +
                   ", seed " + std::to_string(g_synth.seed);
   out["experiments"] = nlohmann::ordered_json::array();
+  // Every experiment's scenario, checked before the first simulation.
+  std::vector<Scenario> scenarios;
+  for (std::size_t i = 0; i < plan.experiments.size(); ++i) {
+    const std::string where = "experiments[" + std::to_string(i) + "]";
+    std::vector<std::pair<std::string, Json>> sets = sim_sets;
+    const nlohmann::json& conditions = plan.experiments[i].conditions;
+    for (auto it = conditions.begin(); it != conditions.end(); ++it)
+      sets.emplace_back(it.key(), Json::parse(it->dump()));
+    scenarios.push_back(apply_overrides(truth, sets, f + " " + where));
+    for (const std::string& name : plan.observables) {
+      int trace = 0, bin = 0;
+      if (parse_trace_metric(name, &trace, &bin) && scenarios.back().simulation.phase_bins == 0)
+        throw InputError(f, "simulation.phase_bins",
+                         "'" + name + "' is a phase-averaged trace: set simulation.phase_bins (" +
+                             std::to_string(kMinPhaseBins) + " to " + std::to_string(kMaxPhaseBins) +
+                             ") in the experiments file's simulation (" + where + " has 0)");
+    }
+  }
   for (std::size_t i = 0; i < plan.experiments.size(); ++i) {
     const ExperimentPlan::Entry& e = plan.experiments[i];
     const std::string where = "experiments[" + std::to_string(i) + "]";
-    std::vector<std::pair<std::string, Json>> sets = sim_sets;
     const nlohmann::json& conditions = e.conditions;
-    for (auto it = conditions.begin(); it != conditions.end(); ++it)
-      sets.emplace_back(it.key(), Json::parse(it->dump()));
-    const Scenario s = apply_overrides(truth, sets, f + " " + where);
+    const Scenario& s = scenarios[i];
     const nlohmann::ordered_json summary = run_summary(run_scenario(s), s);
     nlohmann::ordered_json obs;
+    nlohmann::json recorded_conditions = conditions;
     for (const std::string& name : plan.observables) {
+      int trace = 0, bin = 0;
+      if (parse_trace_metric(name, &trace, &bin) && bin < 0) {
+        std::vector<double> v;
+        for (int k = 0; k < s.simulation.phase_bins; ++k) {
+          const std::string key = name + "_" + std::to_string(k);
+          if (!summary.contains(key) || !summary[key].is_number())
+            throw InputError(f, where,
+                             "the truth run gave no value for '" + key + "' (status " +
+                                 summary.value("status", std::string("?")) + ")");
+          v.push_back(summary[key].get<double>());
+        }
+        const double range = *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
+        const double scale = std::max(range, kTraces[trace].range_floor);
+        const double sigma = g_synth.noise > 0 ? g_synth.noise * scale : 1e-9 * std::max(scale, 1.0);
+        for (int k = 0; k < s.simulation.phase_bins; ++k) {
+          const double x = v[static_cast<std::size_t>(k)];
+          obs[name + "_" + std::to_string(k)] = {{"value", x + (g_synth.noise > 0 ? sigma * normal_deviate(rng) : 0.0)},
+                                                 {"sigma", sigma}};
+        }
+        recorded_conditions["simulation.phase_bins"] = s.simulation.phase_bins;
+        continue;
+      }
       if (!summary.contains(name))
         throw InputError(f, "observables", "'" + excerpt_text(name) + "' is not in this run's summary");
       if (!summary[name].is_number())
@@ -69,7 +113,7 @@ int run_synth() {
       obs[name] = {{"value", v + (g_synth.noise > 0 ? sigma * normal_deviate(rng) : 0.0)},
                    {"sigma", sigma > 0 ? sigma : 1e-12}};
     }
-    out["experiments"].push_back({{"id", e.id}, {"conditions", conditions}, {"observations", obs}});
+    out["experiments"].push_back({{"id", e.id}, {"conditions", recorded_conditions}, {"observations", obs}});
   }
   write_output(g_synth.out, out.dump(2) + "\n");
   return 0;

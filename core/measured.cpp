@@ -137,7 +137,9 @@ ExperimentPlan parse_experiment_plan(const nlohmann::json& spec, const std::stri
     const nlohmann::json& o = spec["observables"][i];
     const std::string key = "observables[" + std::to_string(i) + "]";
     if (!o.is_string()) throw InputError(f, key, "got " + excerpt(o) + ", expected a run-summary metric name");
-    check_metric_name(o.get<std::string>(), f, key);
+    // A trace name without its bin ("trace_pitch") stands for all its bins (`sprawl synth`).
+    int trace = 0, bin = 0;
+    if (!parse_trace_metric(o.get<std::string>(), &trace, &bin)) check_metric_name(o.get<std::string>(), f, key);
     plan.observables.push_back(o.get<std::string>());
   }
   if (spec.contains("name")) {

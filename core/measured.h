@@ -40,7 +40,8 @@ MeasuredData parse_measured(const nlohmann::json& j, const std::string& path,
 // An experiments file (docs/architecture.md "Experiments file"; `sprawl synth`): which
 // experiments to simulate and which observables to record, read and checked in full before the
 // first simulation (unknown keys, a non-string id, conditions that are not an object of parameter
-// paths, an observable that is not a run-summary metric, a `simulation` that is not an object).
+// paths, an observable that is not a run-summary metric nor a trace name such as "trace_pitch",
+// which stands for all its bins trace_pitch_<k> (core/metrics.h), a `simulation` that is not an object).
 struct ExperimentPlan {
   struct Entry {
     std::string id;

@@ -59,6 +59,7 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("E_name.json", R"({"name": 5, "experiments": [{"id": "a"}], "observables": ["speed"]})");
     write("E_cond.json", R"({"experiments": [{"id": "a", "conditions": 3}], "observables": ["speed"]})");
     write("E_obs.json", R"({"experiments": [{"id": "a"}], "observables": [7]})");
+    write("E_trace.json", R"({"experiments": [{"id": "a"}], "observables": ["trace_pitch"]})");
     // an unknown condition path in the last experiment: refused before the first simulation
     write("E_path.json", R"({"experiments": [{"id": "a"}, {"id": "b", "conditions": {"gait.strid_period": 0.1}}],
       "observables": ["speed"], "simulation": {"duration": 100}})");
@@ -217,6 +218,11 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"6 experiments name", "synth --experiments $T/E_name.json", 2, "name"},
         Row{"6 experiments conditions", "synth --experiments $T/E_cond.json", 2, "conditions"},
         Row{"6 experiments observables", "synth --experiments $T/E_obs.json", 2, "observables[0]"},
+        Row{"6 experiments trace without phase_bins", "synth --experiments $T/E_trace.json", 2,
+            "simulation.phase_bins"},
+        Row{"8 phase_bins 2", "simulate --set simulation.phase_bins=2", 2, "simulation.phase_bins"},
+        Row{"8 phase_bins 51", "simulate --set simulation.phase_bins=51", 2, "phase_bins"},
+        Row{"8 phase_bins 4.5", "simulate --set simulation.phase_bins=4.5", 2, "phase_bins"},
         Row{"9 experiments condition path", "synth --experiments $T/E_path.json", 2, "gait.stride_period"},
         Row{"6 measured name", "explain --measured $T/M_name.json", 2, "name"},
         Row{"6 measured value", "explain --measured $T/M_val.json", 2, "value"},
