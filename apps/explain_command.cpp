@@ -15,6 +15,7 @@
 #include "apps/plot.h"
 #include "core/extensions.h"
 #include "core/measured.h"
+#include "core/metrics.h"
 #include "optimize/explain.h"
 #include "physics_bullet/run.h"
 #include "core/json_io.h"
@@ -151,9 +152,17 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
      << "set ylabel 'z'\nset grid ytics\nset key top left\nset yrange [*:*]\n$d << EOD\n";
   for (std::size_t i = 0; i < given.size(); ++i) {
     auto z = [](const nlohmann::ordered_json& r) { return r["z"].is_number() ? r["z"].get<double>() : 0.0; };
-    gp << plot::gnuplot_string(given[i]["experiment"].get<std::string>() + ":" +
-                               given[i]["observable"].get<std::string>())
-       << " " << z(given[i]) << " " << z(cal[i]) << " " << (ext ? z((*ext)[i]) : 0.0) << "\n";
+    // A phase-averaged trace's bins (trace_<name>_<k>) are one group of bars, labelled once at
+    // its bin 0, so that a few traces of many bins keep the labels readable.
+    const std::string obs = given[i]["observable"].get<std::string>();
+    int trace = 0, bin = 0;
+    const bool is_bin = parse_trace_metric(obs, &trace, &bin) && bin >= 0;
+    const std::string label =
+        !is_bin    ? given[i]["experiment"].get<std::string>() + ":" + obs
+        : bin == 0 ? given[i]["experiment"].get<std::string>() + ":" + obs.substr(0, obs.rfind('_')) + " (bins)"
+                   : std::string();
+    gp << plot::gnuplot_string(label) << " " << z(given[i]) << " " << z(cal[i]) << " " << (ext ? z((*ext)[i]) : 0.0)
+       << "\n";
   }
   gp << "EOD\nplot $d using 2:xtic(1) title 'design as given', '' using 3 title 'calibrated baseline'"
      << (ext ? ", '' using 4 title 'extended model'" : "") << "\n";
