@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -96,12 +97,31 @@ class Evaluator {
     nlohmann::json key = nlohmann::json::array();
     for (const auto& [p, v] : all) key.push_back({p, v});
     const std::string k = key.dump();
+    // A point is simulated once: a thread that asks for a point another thread is simulating
+    // waits for that run instead of starting its own (so `runs` counts distinct points and is the
+    // same on every rerun, whatever the threads' timing).
+    std::shared_future<nlohmann::json> other;
+    std::promise<nlohmann::json> mine;
     {
       std::lock_guard<std::mutex> lock(mu_);
       auto it = cache_.find(k);
       if (it != cache_.end()) return it->second;
+      auto f = in_flight_.find(k);
+      if (f != in_flight_.end()) other = f->second;
     }
+    if (other.valid()) return other.get();
     if (limited_ && past_time_limit()) throw TimeUp{};
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      auto it = cache_.find(k);
+      if (it != cache_.end()) return it->second;
+      auto f = in_flight_.find(k);
+      if (f != in_flight_.end())
+        other = f->second;
+      else
+        in_flight_.emplace(k, mine.get_future().share());
+    }
+    if (other.valid()) return other.get();
     // A point the model refuses (the dt stability check, a run-size limit: an InputError) is a
     // failed evaluation with its reason, as in `sprawl optimize`: its metrics are missing, so it
     // costs kMissingZ per observation. Nothing is thrown out of here into NLopt's C frames or
@@ -113,14 +133,25 @@ class Evaluator {
     } catch (const InputError& refusal) {
       s = {{"status", "refused"}, {"failure_reason", refusal.what()}};
       refused = true;
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        in_flight_.erase(k);
+      }
+      mine.set_exception(std::current_exception());  // the waiters see the same failure
+      throw;
     }
-    std::lock_guard<std::mutex> lock(mu_);
-    ++runs_;
-    if (refused) {
-      ++refused_;
-      if (first_refusal_.empty()) first_refusal_ = s["failure_reason"].get<std::string>();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++runs_;
+      if (refused) {
+        ++refused_;
+        if (first_refusal_.empty()) first_refusal_ = s["failure_reason"].get<std::string>();
+      }
+      cache_.emplace(k, s);
+      in_flight_.erase(k);
     }
-    cache_.emplace(k, s);
+    mine.set_value(s);
     return s;
   }
 
@@ -154,6 +185,7 @@ class Evaluator {
   std::atomic<bool> time_up_{false};
   std::mutex mu_;
   std::map<std::string, nlohmann::json> cache_;
+  std::map<std::string, std::shared_future<nlohmann::json>> in_flight_;  // points being simulated
   long runs_ = 0;
   long refused_ = 0;
   std::string first_refusal_;

@@ -3,6 +3,7 @@
 // run's status, and bad input is an InputError (exit 2) that names the file.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -247,8 +248,9 @@ TEST(ViewCli, BadInputIsExitTwoNamingTheFile) {
 // An optimizer's folder: the history table, and the best point's row linked to a run page that is
 // the best design simulated again, bit for bit the optimizer's evaluation.
 TEST(ViewCli, OptimizerFolderLinksTheBestRun) {
-  const std::string dir = temp_path("opt");
-  std::remove((dir + "/best_run.html").c_str());
+  // A folder of this run's own: the test's temp dir is shared by every build on the machine.
+  std::string tmpl = temp_path("opt_XXXXXX");
+  const std::string dir = std::string(mkdtemp(tmpl.data())) + "/opt";
   const std::string spec =
       write_file("opt_spec.json", R"({"name": "view_test", "base": {"design": ")" + std::string(SPRAWL_SOURCE_DIR) +
                                       R"(/data/designs/sprawlita.json"},

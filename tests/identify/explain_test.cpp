@@ -7,8 +7,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
+#include <mutex>
+#include <string>
 #include <thread>
 
 #include "core/error.h"
@@ -162,6 +165,36 @@ TEST(Explain, IsDeterministicWhateverTheNumberOfJobs) {
   }
   EXPECT_EQ(a.dump(), b.dump());
   EXPECT_EQ(a["cause"], "offset");
+}
+
+// Each distinct point is simulated once, also when two candidates' fits ask for it at the same
+// time: the second waits for the first's run (so `runs` is the same for any number of jobs and on
+// every rerun). A 1 ms model makes the threads overlap.
+TEST(Explain, APointIsSimulatedOnceWhateverTheThreadsTiming) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}});
+  std::mutex mu;
+  std::map<std::string, int> calls;
+  const SummaryFn counted = [&](const Sets& sets) {
+    nlohmann::json key = nlohmann::json::array();
+    for (const auto& [p, v] : sets) key.push_back({p, v});
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      ++calls[key.dump()];
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return analytic(sets);
+  };
+  ExplainSettings one = settings();
+  for (double c : {1.0, 4.0}) one.proposals.push_back({{"c", c}});
+  ExplainSettings three = one;
+  three.jobs = 3;
+  const auto a = explain(data, library(), one, analytic);
+  const auto b = explain(data, library(), three, counted);
+  int most = 0;
+  for (const auto& [k, n] : calls) most = std::max(most, n);
+  EXPECT_EQ(most, 1) << "a point was simulated twice";
+  EXPECT_EQ(b["runs"].get<long>(), static_cast<long>(calls.size()));
+  EXPECT_EQ(a["runs"], b["runs"]);
 }
 
 // The analytic model at >= 2 ms a run: a candidate's fit (scan, golden section, folds: over a
