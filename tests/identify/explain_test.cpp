@@ -159,10 +159,8 @@ TEST(Explain, IsDeterministicWhateverTheNumberOfJobs) {
   ExplainSettings two = one;
   two.jobs = 2;
   auto a = explain(data, library(), one, analytic), b = explain(data, library(), two, analytic);
-  for (const char* k : {"runs", "elapsed_s"}) {
-    a.erase(k);
-    b.erase(k);
-  }
+  a.erase("elapsed_s");  // the wall time alone differs; the runs count does not
+  b.erase("elapsed_s");
   EXPECT_EQ(a.dump(), b.dump());
   EXPECT_EQ(a["cause"], "offset");
 }
