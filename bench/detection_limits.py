@@ -20,9 +20,10 @@ one row per case and writes OUT/detection_limits.json. Usage:
 import argparse
 import json
 import os
-import subprocess
 import sys
-import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from explain_bench import explain_cmd, limit_magnitude, run, synth_cmd, timed_report, value_at  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_DESIGN = os.path.join(ROOT, "data", "designs", "sprawlita_table2_fit.json")
@@ -35,39 +36,21 @@ EXPERIMENTS = {
 }
 
 
-def run(cmd):
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit("detection_limits: failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stderr[-2000:]))
-    return p
-
-
 def synth(args, sets, seed, path):
-    cmd = [args.sprawl, "synth", args.design, "--experiments", os.path.join(args.out, "experiments.json"),
-           "--noise", str(args.noise), "--seed", str(seed), "--out", path]
-    for s in sets:
-        cmd += ["--set", s]
-    run(cmd)
+    run(synth_cmd(args.sprawl, args.design, os.path.join(args.out, "experiments.json"), args.noise, seed, path, sets),
+        "detection_limits")
 
 
 def explain(args, measured, report, candidates):
-    short = ["--set", "simulation.duration=%g" % args.duration, "--set", "simulation.transient=%g" % args.transient]
-    cmd = [args.sprawl, "explain", args.design] + short + ["--measured", measured, "--out", report, "--no-calibrate",
-                                                      "--jobs", str(args.jobs), "--candidates", candidates]
-    t0 = time.time()
-    run(cmd)
-    with open(report) as f:
-        r = json.load(f)
-    return r, time.time() - t0
+    cmd = explain_cmd(args.sprawl, args.design, measured, report, args.duration, args.transient,
+                      ["--no-calibrate", "--jobs", str(args.jobs), "--candidates", candidates])
+    return timed_report(cmd, report)
 
 
 def hidden_sets(limit, factor):
     """The truth overrides that hide the candidate at factor x its limit."""
     cid = limit["param"].split(".")[1]
-    if limit["baseline_value"] == "infinity":  # a stiffness: compliance scales with the factor
-        value = limit["value"] / factor
-    else:
-        value = limit["baseline_value"] + factor * limit["delta"]
+    value = value_at(factor * limit_magnitude(limit), limit["baseline_value"])  # a stiffness: its compliance
     return ["extensions.%s.enabled=true" % cid, "%s=%.6g" % (limit["param"], value)], value
 
 

@@ -1,0 +1,74 @@
+"""Shared helpers of the explain benchmarks (bench/detection_limits.py, bench/explain_generalization.py):
+run `sprawl synth` and `sprawl explain` as subprocesses, and read a candidate's magnitude the way explain's
+detection limits do (docs/explain.md, "Detection limits")."""
+import json
+import math
+import subprocess
+import sys
+import time
+
+
+class RunError(Exception):
+    """A sprawl command failed; the message holds the command and the tail of its stderr."""
+
+
+def run(cmd, who="bench"):
+    """Run cmd; on a non-zero exit stop the benchmark with the command and its stderr."""
+    try:
+        return run_checked(cmd)
+    except RunError as e:
+        sys.exit("%s: %s" % (who, e))
+
+
+def run_checked(cmd):
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RunError("failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stderr[-2000:]))
+    return p
+
+
+def synth_cmd(sprawl, design, experiments, noise, seed, out, sets=()):
+    cmd = [sprawl, "synth", design, "--experiments", experiments, "--noise", str(noise), "--seed", str(seed),
+           "--out", out]
+    for s in sets:
+        cmd += ["--set", s]
+    return cmd
+
+
+def explain_cmd(sprawl, design, measured, report, duration, transient, extra=()):
+    """explain with the short runs of the experiments file (explain takes them from the design)."""
+    return [sprawl, "explain", design, "--set", "simulation.duration=%g" % duration, "--set",
+            "simulation.transient=%g" % transient, "--measured", measured, "--out", report] + list(extra)
+
+
+def timed_report(cmd, report, checked=False):
+    """Run an explain command and read its report; returns (report, seconds)."""
+    t0 = time.time()
+    if checked:
+        run_checked(cmd)
+    else:
+        run(cmd)
+    with open(report) as f:
+        return json.load(f), time.time() - t0
+
+
+def magnitude(value, baseline_value):
+    """A candidate parameter's departure x from its baseline value, as explain's detection_limit measures it:
+    value - baseline, or the compliance 1/value for a stiffness (baseline "infinity")."""
+    if baseline_value == "infinity" or (isinstance(baseline_value, float) and math.isinf(baseline_value)):
+        return 1.0 / value
+    return value - baseline_value
+
+
+def value_at(x, baseline_value):
+    """The parameter value at departure x (inverse of magnitude)."""
+    if baseline_value == "infinity" or (isinstance(baseline_value, float) and math.isinf(baseline_value)):
+        return 1.0 / x
+    return baseline_value + x
+
+
+def limit_magnitude(limit):
+    """The signed departure of a detection_limit (its one-sided direction is the sign of delta)."""
+    if limit["baseline_value"] == "infinity":
+        return 1.0 / limit["value"]
+    return limit["delta"]
