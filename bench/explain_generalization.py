@@ -256,9 +256,10 @@ def score(case, rep):
         return row
     cause = rep["cause"]
     amb = rep.get("ambiguous") or []
+    gain = rep.get("gain") or {}
     row.update(outcome=cause, ambiguous=amb, runs=rep.get("runs"), elapsed_s=rep.get("elapsed_s"),
-               gain=rep.get("gain", {}).get("reduction"), holdout_before=rep.get("gain", {}).get("before"),
-               holdout_after=rep.get("gain", {}).get("after"))
+               gain=gain.get("reduction"), holdout_before=gain.get("holdout_cost_before"),
+               holdout_after=gain.get("holdout_cost_after"))
     if cause == "incomplete":
         row.update(right=False, false_cause=False, provisional=rep.get("provisional_cause"))
         return row
@@ -281,7 +282,7 @@ def score(case, rep):
         row["right"] = x * L > 0 and abs(L) > abs(x)  # same direction and the limit above the hidden magnitude
         row["none_covered_by_limit"] = row["right"]
     if found and c is not None:
-        named = (rep.get("extended_sets") or {}).get(case["param"], c["params"].get(case["param"]))
+        named = (rep.get("extended_sets") or {}).get(case["param"], (c.get("params") or {}).get(case["param"]))
         row["named_value"] = named
         row["hidden_value"] = case["hidden_value"]
         xn = magnitude(named, case["baseline_value"]) if named is not None else None
@@ -338,16 +339,18 @@ def summarize(rows, g, selected, total):
         out.append("| %s | %d | %s | %d | %d |" % (k, s["cases"], pct(s["right"], s["cases"]), s["false_cause"],
                                                   s["incomplete"]))
     out.append("")
+    def verdict(t):
+        return "not measured (no case)" if not t["of"] else ("met" if t["met"] else "not met")
+
     out.append("Targets (issue 19): right cause at realistic magnitudes %s: %s, **%s**; false cause on null and "
                "nuisance cases %s: %s, **%s**; parameter within 25 %% when named (relative error of the departure "
                "from the baseline): %s, **%s**." % (
                    targets["realistic_right"]["target"], pct(stats["realistic"]["right"], stats["realistic"]["cases"]),
-                   "met" if targets["realistic_right"]["met"] else "not met", targets["null_false_cause"]["target"],
-                   pct(nf, nulls), "met" if targets["null_false_cause"]["met"] else "not met",
-                   pct(targets["param_within_25pct"]["value"], len(errs)),
-                   "met" if targets["param_within_25pct"]["met"] else "not met"))
+                   verdict(targets["realistic_right"]), targets["null_false_cause"]["target"], pct(nf, nulls),
+                   verdict(targets["null_false_cause"]), pct(targets["param_within_25pct"]["value"], len(errs)),
+                   verdict(targets["param_within_25pct"])))
     out.append("")
-    out.append("| case | answer | right | named / hidden | rel. error | detection limit | held-out gain | runs | s |")
+    out.append("| case | answer | right | named / hidden | rel. error | detection limit | held-out cost (gain) | runs | s |")
     out.append("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         ans = r["outcome"] + (" %s" % ",".join(r.get("ambiguous", [])) if r["outcome"] == "ambiguous" else "")
@@ -356,7 +359,8 @@ def summarize(rows, g, selected, total):
         nv = "%.4g / %.4g" % (r["named_value"], r["hidden_value"]) if r.get("named_value") is not None else "-"
         re_ = "%.0f %%" % (100 * r["param_rel_error"]) if r.get("param_rel_error") is not None else "-"
         lim = "%.4g" % r["limit"] if r.get("limit") is not None else "-"
-        gain = "%.2f" % r["gain"] if r.get("gain") is not None else "-"
+        gain = "%.4g -> %.4g (%.2f)" % (r["holdout_before"], r["holdout_after"], r["gain"]) \
+            if r.get("gain") is not None else "-"
         out.append("| `%s` | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             r["id"], ans, "yes" if r["right"] else ("**false cause**" if r["false_cause"] else "no"), nv, re_, lim,
             gain, r.get("runs", "-"), "%.0f" % r["elapsed_s"] if r.get("elapsed_s") is not None else "-"))
