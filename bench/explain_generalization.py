@@ -425,8 +425,9 @@ def main():
         sys.stderr.write("[%d/%d] %s: %s (%s)\n" % (i + 1, len(sel), case["id"], row["outcome"], note))
     text, agg = summarize(rows, g, len(sel), len(cases))
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")
-    header = ("Measured %s: %d cases of `%s` (`--cases %s`, `--max-time %g`, explain `--jobs %d`)." %
-              (date, len(rows), os.path.relpath(args.grid, ROOT), args.cases, args.max_time, args.jobs))
+    chosen = "`--cases %s`" % args.cases if len(args.cases) <= 80 else "the ids below, by `--cases`"
+    header = ("Measured %s: %d cases of `%s` (%s, `--max-time %g`, explain `--jobs %d`)." %
+              (date, len(rows), os.path.relpath(args.grid, ROOT), chosen, args.max_time, args.jobs))
     print(header + "\n\n" + text)
     with open(os.path.join(args.out, "summary.json"), "w") as f:
         json.dump({"date": date, "grid": os.path.relpath(args.grid, ROOT), "cases_pattern": args.cases,
