@@ -90,6 +90,16 @@ nlohmann::ordered_json explain(const ExplainOptions& options);
 // Where the extended design and the residual figure go: as given, else beside `out`.
 std::pair<std::string, std::string> explain_output_paths(const ExplainOptions& options);
 
+struct SynthOptions {
+  std::string design;             // the truth design ("" = the shipped Sprawlita)
+  std::vector<std::string> sets;  // PATH=VALUE overrides of the truth
+  std::string experiments;        // experiments file (required)
+  double noise = 0.02;            // relative noise (standard deviation / |value|, or / a trace's range)
+  int seed = 1;                   // noise seed
+};
+// `sprawl synth`: the measured dataset simulated from the truth (apps/synth_command.cpp header).
+nlohmann::ordered_json synth(const SynthOptions& options);
+
 struct CalibrateOptions {
   std::string out_dir = "calibrate_out";
   int jobs = 2;        // simulations at a time (>= 1)

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <random>
 
+#include "apps/api.h"
 #include "apps/commands.h"
 #include "physics_bullet/run.h"
 #include "core/json_io.h"
@@ -24,12 +25,8 @@
 namespace sprawl::cli {
 namespace {
 
-struct SynthArgs {
-  std::string design, experiments, out;
-  std::vector<std::string> sets;
-  double noise = 0.02;
-  int seed = 1;
-} g_synth;
+api::SynthOptions g_synth;  // the command line
+std::string g_synth_out;
 CLI::App* g_synth_cmd = nullptr;
 
 double normal_deviate(std::mt19937_64& rng) {
@@ -38,13 +35,19 @@ double normal_deviate(std::mt19937_64& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
-int run_synth() {
+}  // namespace
+}  // namespace sprawl::cli
+
+namespace sprawl::api {
+
+nlohmann::ordered_json synth(const SynthOptions& g_synth) {
+  using namespace cli;
   const std::string& f = g_synth.experiments;
   const ExperimentPlan plan = parse_experiment_plan(load_json_file(f, "experiments file"), f);
   if (!(g_synth.noise >= 0)) throw InputError("--noise", "--noise", "expected a relative noise >= 0");
 
   std::string source;
-  const Scenario truth = resolve_design(g_synth.design, g_synth.sets, &source);
+  const Scenario truth = cli::resolve_design(g_synth.design, g_synth.sets, &source);
   std::vector<std::pair<std::string, Json>> sim_sets;
   for (const auto& [path, value] : plan.simulation) sim_sets.emplace_back(path, Json::parse(value.dump()));
   std::mt19937_64 rng(static_cast<std::uint64_t>(g_synth.seed) * 0x9E3779B97F4A7C15ULL + 11);
@@ -115,7 +118,16 @@ int run_synth() {
     }
     out["experiments"].push_back({{"id", e.id}, {"conditions", recorded_conditions}, {"observations", obs}});
   }
-  write_output(g_synth.out, out.dump(2) + "\n");
+  return out;
+}
+
+}  // namespace sprawl::api
+
+namespace sprawl::cli {
+namespace {
+
+int run_synth() {
+  write_output(g_synth_out, api::synth(g_synth).dump(2) + "\n");
   return 0;
 }
 
@@ -132,7 +144,7 @@ void register_synth_commands(CLI::App& app) {
   g_synth_cmd->add_option("--noise", g_synth.noise, "relative noise (standard deviation / |value|)")
       ->capture_default_str();
   g_synth_cmd->add_option("--seed", g_synth.seed, "noise seed")->capture_default_str();
-  g_synth_cmd->add_option("--out", g_synth.out, "write the measured dataset here (default: stdout)");
+  g_synth_cmd->add_option("--out", g_synth_out, "write the measured dataset here (default: stdout)");
 }
 
 int run_synth_commands() { return g_synth_cmd->parsed() ? run_synth() : -1; }

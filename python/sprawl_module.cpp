@@ -291,6 +291,22 @@ void run_study(const py::object& study, const std::string& name, const std::stri
   }
 }
 
+py::object synth(const std::string& design, const std::vector<std::string>& sets, const std::string& experiments,
+                 double noise, int seed) {
+  sprawl::api::SynthOptions o;
+  o.design = design;
+  o.sets = sets;
+  o.experiments = experiments;
+  o.noise = noise;
+  o.seed = seed;
+  nlohmann::ordered_json r;
+  {
+    py::gil_scoped_release release;
+    r = sprawl::api::synth(o);
+  }
+  return to_python(r);
+}
+
 py::object design_matrix(const py::object& study, const std::string& name) {
   nlohmann::ordered_json r;
   if (py::isinstance<py::dict>(study)) {
@@ -436,6 +452,7 @@ PYBIND11_MODULE(_sprawl, m) {
   m.def("design", &design, py::arg("design"), py::arg("set"));
   m.def("run_study", &run_study, py::arg("study"), py::arg("name"), py::arg("out_dir"), py::arg("jobs"),
         py::arg("quiet"));
+  m.def("synth", &synth, py::arg("design"), py::arg("sets"), py::arg("experiments"), py::arg("noise"), py::arg("seed"));
   m.def("design_matrix", &design_matrix, py::arg("study"), py::arg("name"));
   m.def("misfit", &misfit, py::arg("summary"), py::arg("measured"), py::arg("experiment"));
   m.def("analyze", &analyze, py::arg("results_file"), py::arg("speed"));

@@ -18,7 +18,7 @@ from ._sprawl import InputError
 __all__ = [
     "InputError", "Trajectory", "simulate", "step_response", "design", "params", "trajectory_columns",
     "run_study", "study_results", "study_table", "analyze", "analysis_text", "optimize", "calibrate",
-    "calibration_score", "explain", "design_matrix", "misfit", "data_dir",
+    "calibration_score", "explain", "synth", "design_matrix", "misfit", "data_dir",
 ]
 
 
@@ -260,4 +260,23 @@ def misfit(summary, measured, experiment):
     Returns {experiment, misfit (sum of squared z-scores, None if a metric is missing), z: {metric: z}}.
     """
     return _sprawl.misfit(summary, _os.fspath(measured), experiment)
+
+
+def synth(experiments, design=None, set=None, noise=0.02, seed=1, out=None):
+    """`sprawl synth DESIGN --experiments FILE`: measured data simulated from a truth design.
+
+    Each observation gets seeded Gaussian noise of standard deviation noise x |value| (a trace's
+    bins: noise x the trace's range) and that sigma. design: None (the shipped Sprawlita) or a
+    design file's path; set: {path: value} overrides of the truth. Returns the dataset (the
+    format `sprawl explain --measured` reads); out: also write it there.
+    """
+    if isinstance(design, dict):
+        raise _input_error("design", "", "synth takes a design file's path or None, not a dict")
+    sets = [] if set is None else ["%s=%s" % (k, _json.dumps(v)) for k, v in dict(set).items()]
+    data = _sprawl.synth(_design_arg(design) or "", sets, _os.fspath(experiments), float(noise), int(seed))
+    if out is not None:
+        with open(_os.fspath(out), "w") as f:
+            _json.dump(data, f, indent=2)
+            f.write("\n")
+    return data
 

@@ -1,4 +1,4 @@
-# sprawl.explain: the CLI's report, from Python, on a tiny case (two experiments, one candidate).
+# sprawl.explain and sprawl.synth: the CLI's report and dataset, from Python, on tiny cases.
 import json
 
 import pytest
@@ -47,3 +47,22 @@ def test_explain_bad_input(tmp_path):
         sprawl.explain(measured, jobs=0)
     with pytest.raises(sprawl.InputError, match="dict"):
         sprawl.explain(measured, design={"hip": {"stiffness": 0.1}})
+
+
+def test_synth_equals_cli(cli, tmp_path, sprawlita):
+    plan = {"name": "p", "observables": ["speed", "delta_com_z"],
+            "simulation": {"duration": 0.6, "transient": 0.2},
+            "experiments": [{"id": "a", "conditions": {"gait.stride_period": 0.13}},
+                            {"id": "b", "conditions": {"gait.stride_period": 0.10}}]}
+    f = tmp_path / "plan.json"
+    f.write_text(json.dumps(plan))
+    got = sprawl.synth(f, design=sprawlita, set={"tether.c": 0.4}, noise=0.03, seed=5, out=tmp_path / "py.json")
+    cli("synth", sprawlita, "--set", "tether.c=0.4", "--experiments", f, "--noise", 0.03, "--seed", 5,
+        "--out", tmp_path / "cli.json")
+    assert got == json.loads((tmp_path / "cli.json").read_text())
+    assert json.loads((tmp_path / "py.json").read_text()) == got
+    assert [e["id"] for e in got["experiments"]] == ["a", "b"]
+    obs = got["experiments"][0]["observations"]["speed"]
+    assert obs["sigma"] > 0
+    with pytest.raises(sprawl.InputError, match="noise"):
+        sprawl.synth(f, noise=-1)
