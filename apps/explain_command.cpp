@@ -185,19 +185,19 @@ std::pair<std::string, std::string> explain_output_paths(const ExplainOptions& o
   return {extended_path, figure};
 }
 
-nlohmann::ordered_json explain(const ExplainOptions& g_ex) {
+nlohmann::ordered_json explain(const ExplainOptions& o) {
   using namespace cli;
   std::string source;
-  const Scenario design = cli::resolve_design(g_ex.design, g_ex.sets, &source);
-  const MeasuredData data = load_measured(g_ex.measured, {});
+  const Scenario design = cli::resolve_design(o.design, o.sets, &source);
+  const MeasuredData data = load_measured(o.measured, {});
   identify::ExplainSettings st;
-  st.uncertain = uncertain_params(design, g_ex);
-  st.folds = g_ex.folds;
-  st.jobs = g_ex.jobs;
-  st.scan_points = g_ex.scan;
-  st.max_evaluations = g_ex.max_evals;
-  st.fold_max_evaluations = g_ex.fold_evals;
-  st.max_time_s = g_ex.max_time;
+  st.uncertain = uncertain_params(design, o);
+  st.folds = o.folds;
+  st.jobs = o.jobs;
+  st.scan_points = o.scan;
+  st.max_evaluations = o.max_evals;
+  st.fold_max_evaluations = o.fold_evals;
+  st.max_time_s = o.max_time;
   if (!std::isfinite(st.max_time_s) || st.max_time_s < 0)
     throw InputError("--max-time", std::to_string(st.max_time_s),
                      "expected a finite number of seconds >= 0 (0 = no limit)");
@@ -206,7 +206,7 @@ nlohmann::ordered_json explain(const ExplainOptions& g_ex) {
     throw InputError("--max-evaluations", "", "evaluation budgets must be positive");
   // Proposals to separate ambiguous candidates: the measured conditions, and each of them at the
   // stride periods of Fig. 4 unless the user gives --propose PATH=V1,V2,...
-  std::vector<std::string> props = g_ex.proposals;
+  std::vector<std::string> props = o.proposals;
   if (props.empty()) props.push_back("gait.stride_period=0.08,0.10,0.13,0.16,0.20");
   for (const Experiment& e : data.experiments) st.proposals.push_back(e.conditions);
   for (const std::string& arg : props) {
@@ -223,7 +223,7 @@ nlohmann::ordered_json explain(const ExplainOptions& g_ex) {
         st.proposals.push_back(s);
       }
   }
-  const std::vector<identify::Candidate> cands = candidate_list(design, g_ex);
+  const std::vector<identify::Candidate> cands = candidate_list(design, o);
   // Every condition path must be a parameter path (load_measured checks them too).
   const identify::SummaryFn run = [&design, &source](const identify::Sets& sets) -> nlohmann::json {
     std::vector<std::pair<std::string, Json>> s;
@@ -231,13 +231,12 @@ nlohmann::ordered_json explain(const ExplainOptions& g_ex) {
     const Scenario sc = apply_overrides(design, s, source);
     return nlohmann::json::parse(run_summary(run_scenario(sc), sc).dump());
   };
-  if (!g_ex.quiet)
+  if (!o.quiet)
     std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
               << st.uncertain.size() << " uncertain parameters, " << st.jobs << " jobs\n";
-  nlohmann::ordered_json report =
-      identify::explain(data, cands, st, run, [quiet = g_ex.quiet](const std::string& line) {
-        if (!quiet) std::cerr << "sprawl explain: " << line << "\n";
-      });
+  nlohmann::ordered_json report = identify::explain(data, cands, st, run, [quiet = o.quiet](const std::string& line) {
+    if (!quiet) std::cerr << "sprawl explain: " << line << "\n";
+  });
 
   // The extended design, as a file that `sprawl simulate` runs.
   std::vector<std::pair<std::string, Json>> ext;
@@ -247,13 +246,13 @@ nlohmann::ordered_json explain(const ExplainOptions& g_ex) {
   report["extended_design"] = scenario_to_json(extended);
   nlohmann::ordered_json head;
   head["design"] = source;
-  head["measured"] = g_ex.measured;
+  head["measured"] = o.measured;
   head["measured_name"] = data.name;
   for (auto it = report.begin(); it != report.end(); ++it) head[it.key()] = *it;
   report = head;
 
-  const auto [extended_path, figure] = explain_output_paths(g_ex);
-  if (!g_ex.out.empty()) write_output(g_ex.out, report.dump(2) + "\n");
+  const auto [extended_path, figure] = explain_output_paths(o);
+  if (!o.out.empty()) write_output(o.out, report.dump(2) + "\n");
   if (!extended_path.empty()) write_output(extended_path, report["extended_design"].dump(2) + "\n");
   if (!figure.empty() && report["baseline"].contains("residuals")) write_figure(report, figure);
   return report;

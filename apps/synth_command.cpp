@@ -40,21 +40,21 @@ double normal_deviate(std::mt19937_64& rng) {
 
 namespace sprawl::api {
 
-nlohmann::ordered_json synth(const SynthOptions& g_synth) {
+nlohmann::ordered_json synth(const SynthOptions& o) {
   using namespace cli;
-  const std::string& f = g_synth.experiments;
+  const std::string& f = o.experiments;
   const ExperimentPlan plan = parse_experiment_plan(load_json_file(f, "experiments file"), f);
-  if (!(g_synth.noise >= 0)) throw InputError("--noise", "--noise", "expected a relative noise >= 0");
+  if (!(o.noise >= 0)) throw InputError("--noise", "--noise", "expected a relative noise >= 0");
 
   std::string source;
-  const Scenario truth = cli::resolve_design(g_synth.design, g_synth.sets, &source);
+  const Scenario truth = cli::resolve_design(o.design, o.sets, &source);
   std::vector<std::pair<std::string, Json>> sim_sets;
   for (const auto& [path, value] : plan.simulation) sim_sets.emplace_back(path, Json::parse(value.dump()));
-  std::mt19937_64 rng(static_cast<std::uint64_t>(g_synth.seed) * 0x9E3779B97F4A7C15ULL + 11);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(o.seed) * 0x9E3779B97F4A7C15ULL + 11);
   nlohmann::ordered_json out;
   out["name"] = plan.name;
-  out["source"] = "sprawl synth: simulated from " + source + " with relative noise " + std::to_string(g_synth.noise) +
-                  ", seed " + std::to_string(g_synth.seed);
+  out["source"] = "sprawl synth: simulated from " + source + " with relative noise " + std::to_string(o.noise) +
+                  ", seed " + std::to_string(o.seed);
   out["experiments"] = nlohmann::ordered_json::array();
   // Every experiment's scenario, checked before the first simulation.
   std::vector<Scenario> scenarios;
@@ -96,10 +96,10 @@ nlohmann::ordered_json synth(const SynthOptions& g_synth) {
         }
         const double range = *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
         const double scale = std::max(range, kTraces[trace].range_floor);
-        const double sigma = g_synth.noise > 0 ? g_synth.noise * scale : 1e-9 * std::max(scale, 1.0);
+        const double sigma = o.noise > 0 ? o.noise * scale : 1e-9 * std::max(scale, 1.0);
         for (int k = 0; k < s.simulation.phase_bins; ++k) {
           const double x = v[static_cast<std::size_t>(k)];
-          obs[name + "_" + std::to_string(k)] = {{"value", x + (g_synth.noise > 0 ? sigma * normal_deviate(rng) : 0.0)},
+          obs[name + "_" + std::to_string(k)] = {{"value", x + (o.noise > 0 ? sigma * normal_deviate(rng) : 0.0)},
                                                  {"sigma", sigma}};
         }
         recorded_conditions["simulation.phase_bins"] = s.simulation.phase_bins;
@@ -112,8 +112,8 @@ nlohmann::ordered_json synth(const SynthOptions& g_synth) {
                          "the truth run gave no value for '" + name + "' (status " +
                              summary.value("status", std::string("?")) + ")");
       const double v = summary[name].get<double>();
-      const double sigma = g_synth.noise > 0 ? g_synth.noise * std::abs(v) : 1e-9 * std::max(std::abs(v), 1.0);
-      obs[name] = {{"value", v + (g_synth.noise > 0 ? sigma * normal_deviate(rng) : 0.0)},
+      const double sigma = o.noise > 0 ? o.noise * std::abs(v) : 1e-9 * std::max(std::abs(v), 1.0);
+      obs[name] = {{"value", v + (o.noise > 0 ? sigma * normal_deviate(rng) : 0.0)},
                    {"sigma", sigma > 0 ? sigma : 1e-12}};
     }
     out["experiments"].push_back({{"id", e.id}, {"conditions", recorded_conditions}, {"observations", obs}});

@@ -107,17 +107,10 @@ class Evaluator {
       auto it = cache_.find(k);
       if (it != cache_.end()) return it->second;
       auto f = in_flight_.find(k);
-      if (f != in_flight_.end()) other = f->second;
-    }
-    if (other.valid()) return other.get();
-    if (limited_ && past_time_limit()) throw TimeUp{};
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      auto it = cache_.find(k);
-      if (it != cache_.end()) return it->second;
-      auto f = in_flight_.find(k);
       if (f != in_flight_.end())
         other = f->second;
+      else if (limited_ && past_time_limit())
+        throw TimeUp{};
       else
         in_flight_.emplace(k, mine.get_future().share());
     }

@@ -291,6 +291,18 @@ void run_study(const py::object& study, const std::string& name, const std::stri
   }
 }
 
+// Runs an api call with the GIL released (simulations take seconds; other Python threads run
+// meanwhile) and converts its JSON result.
+template <class F>
+py::object released(F&& call) {
+  nlohmann::ordered_json r;
+  {
+    py::gil_scoped_release release;
+    r = call();
+  }
+  return to_python(r);
+}
+
 py::object synth(const std::string& design, const std::vector<std::string>& sets, const std::string& experiments,
                  double noise, int seed) {
   sprawl::api::SynthOptions o;
@@ -299,12 +311,7 @@ py::object synth(const std::string& design, const std::vector<std::string>& sets
   o.experiments = experiments;
   o.noise = noise;
   o.seed = seed;
-  nlohmann::ordered_json r;
-  {
-    py::gil_scoped_release release;
-    r = sprawl::api::synth(o);
-  }
-  return to_python(r);
+  return released([&] { return sprawl::api::synth(o); });
 }
 
 py::object design_matrix(const py::object& study, const std::string& name) {
@@ -344,12 +351,7 @@ py::object optimize(const std::string& spec, const std::string& out_dir, int job
   o.quiet = quiet;
   o.measured = measured;
   o.experiment = experiment;
-  nlohmann::ordered_json r;
-  {
-    py::gil_scoped_release release;
-    r = sprawl::api::optimize(spec, o);
-  }
-  return to_python(r);
+  return released([&] { return sprawl::api::optimize(spec, o); });
 }
 
 py::object calibrate(const std::string& spec, const std::string& out_dir, int jobs, bool quiet) {
@@ -357,12 +359,7 @@ py::object calibrate(const std::string& spec, const std::string& out_dir, int jo
   o.out_dir = out_dir;
   o.jobs = jobs;
   o.quiet = quiet;
-  nlohmann::ordered_json r;
-  {
-    py::gil_scoped_release release;
-    r = sprawl::api::calibrate(spec, o);
-  }
-  return to_python(r);
+  return released([&] { return sprawl::api::calibrate(spec, o); });
 }
 
 py::object calibration_score(const std::string& spec, const std::string& design, const std::string& out_dir,
@@ -371,12 +368,7 @@ py::object calibration_score(const std::string& spec, const std::string& design,
   o.out_dir = out_dir;
   o.jobs = 1;
   o.quiet = quiet;
-  nlohmann::ordered_json r;
-  {
-    py::gil_scoped_release release;
-    r = sprawl::api::calibration_score(spec, design, o);
-  }
-  return to_python(r);
+  return released([&] { return sprawl::api::calibration_score(spec, design, o); });
 }
 
 py::object explain(const std::string& design, const std::vector<std::string>& sets, const std::string& measured,
@@ -400,12 +392,7 @@ py::object explain(const std::string& design, const std::vector<std::string>& se
   o.fold_evals = fold_evaluations;
   o.max_time = max_time;
   o.quiet = quiet;
-  nlohmann::ordered_json r;
-  {
-    py::gil_scoped_release release;
-    r = sprawl::api::explain(o);
-  }
-  return to_python(r);
+  return released([&] { return sprawl::api::explain(o); });
 }
 
 py::list params() {
