@@ -8,7 +8,7 @@
 #include "apps/commands.h"
 #include "apps/evaluator.h"
 #include "apps/stability.h"
-#include "core/measured.h"
+#include "identify/measured.h"
 #include "core/metrics.h"
 #include "core/robot_model.h"
 #include "core/scenario_io.h"
@@ -164,18 +164,18 @@ nlohmann::ordered_json design_matrix(const std::string& study_file, const nlohma
 
 nlohmann::ordered_json misfit(const nlohmann::json& summary, const std::string& measured_file,
                               const std::string& experiment) {
-  const MeasuredData data = load_measured(measured_file, {});
-  const Experiment* e = data.find(experiment);
+  const identify::MeasuredData data = identify::load_measured(measured_file, {});
+  const identify::Experiment* e = data.find(experiment);
   if (!e) {
     std::string ids;
-    for (const Experiment& x : data.experiments) ids += (ids.empty() ? "" : ", ") + x.id;
+    for (const identify::Experiment& x : data.experiments) ids += (ids.empty() ? "" : ", ") + x.id;
     throw InputError(measured_file, "experiment", "no experiment '" + experiment + "' (it has: " + ids + ")");
   }
   if (!summary.is_object()) throw InputError("summary", "", "expected a run summary object (sprawl simulate --out)");
-  const std::vector<double> z = z_scores(summary, *e);
+  const std::vector<double> z = identify::z_scores(summary, *e);
   nlohmann::ordered_json out;
   out["experiment"] = experiment;
-  const double m = sprawl::misfit(summary, *e);
+  const double m = identify::misfit(summary, *e);
   out["misfit"] = std::isfinite(m) ? nlohmann::ordered_json(m) : nlohmann::ordered_json();
   out["z"] = nlohmann::ordered_json::object();
   for (std::size_t i = 0; i < e->observations.size(); ++i)

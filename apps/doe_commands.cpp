@@ -6,7 +6,7 @@
 #include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/evaluator.h"
-#include "apps/plot.h"
+#include "report/plot.h"
 #include "core/json_io.h"
 #include "doe/doe.h"
 #ifdef SPRAWL_WITH_MPI

@@ -13,12 +13,13 @@
 
 #include "apps/api.h"
 #include "apps/commands.h"
-#include "apps/plot.h"
 #include "core/extensions.h"
-#include "core/measured.h"
+#include "identify/measured.h"
 #include "core/metrics.h"
 #include "identify/explain.h"
 #include "physics_bullet/run.h"
+#include "report/figures.h"
+#include "report/plot.h"
 #include "core/json_io.h"
 
 namespace sprawl::cli {
@@ -132,38 +133,12 @@ std::vector<identify::Candidate> candidate_list(const Scenario& design, const ap
   return out;
 }
 
-// The residual figure: z-scores of every observation, design as given, calibrated baseline, and
-// the extended model, one cluster per experiment:observable.
+// The residual figure (report/figures.h); a gnuplot that is missing or fails costs the figure only.
 void write_figure(const nlohmann::ordered_json& report, const std::string& png) {
-  const auto& given = report["baseline"]["residuals_as_given"];
-  const auto& cal = report["baseline"]["residuals"];
-  const nlohmann::ordered_json* ext = report.contains("extended_residuals") ? &report["extended_residuals"] : nullptr;
-  std::ostringstream gp;
-  gp << plot::gnuplot_terminal(std::filesystem::path(png).filename().string(), 1200, 600) << "set title "
-     << plot::gnuplot_string("sprawl explain: z-scores (simulated - measured) / sigma, cause: " +
-                             report["cause"].get<std::string>())
-     << "\nset style data histogram\nset style histogram clustered gap 1\n"
-     << "set style fill solid 0.8 border -1\nset boxwidth 0.9\nset xtics rotate by -45 scale 0 font ',8'\n"
-     << "set ylabel 'z'\nset grid ytics\nset key top left\nset yrange [*:*]\n$d << EOD\n";
-  for (std::size_t i = 0; i < given.size(); ++i) {
-    auto z = [](const nlohmann::ordered_json& r) { return r["z"].is_number() ? r["z"].get<double>() : 0.0; };
-    // A phase-averaged trace's bins (trace_<name>_<k>) are one group of bars, labelled once at
-    // its bin 0, so that a few traces of many bins keep the labels readable.
-    const std::string obs = given[i]["observable"].get<std::string>();
-    int trace = 0, bin = 0;
-    const bool is_bin = parse_trace_metric(obs, &trace, &bin) && bin >= 0;
-    const std::string label =
-        !is_bin    ? given[i]["experiment"].get<std::string>() + ":" + obs
-        : bin == 0 ? given[i]["experiment"].get<std::string>() + ":" + obs.substr(0, obs.rfind('_')) + " (bins)"
-                   : std::string();
-    gp << plot::gnuplot_string(label) << " " << z(given[i]) << " " << z(cal[i]) << " " << (ext ? z((*ext)[i]) : 0.0)
-       << "\n";
-  }
-  gp << "EOD\nplot $d using 2:xtic(1) title 'design as given', '' using 3 title 'calibrated baseline'"
-     << (ext ? ", '' using 4 title 'extended model'" : "") << "\n";
   const std::string script = png + ".gp";
+  const std::string text = plot::residual_figure_script(report, std::filesystem::path(png).filename().string());
   try {
-    plot::run_gnuplot(script, gp.str(), png);
+    plot::run_gnuplot(script, text, png);
   } catch (const std::runtime_error& e) {
     std::cerr << "sprawl explain: no residual figure (" << e.what() << "); the script is " << script << "\n";
   }
@@ -189,7 +164,7 @@ nlohmann::ordered_json explain(const ExplainOptions& o) {
   using namespace cli;
   std::string source;
   const Scenario design = cli::resolve_design(o.design, o.sets, &source);
-  const MeasuredData data = load_measured(o.measured, {});
+  const identify::MeasuredData data = identify::load_measured(o.measured, {});
   identify::ExplainSettings st;
   st.uncertain = uncertain_params(design, o);
   st.folds = o.folds;
@@ -208,14 +183,14 @@ nlohmann::ordered_json explain(const ExplainOptions& o) {
   // stride periods of Fig. 4 unless the user gives --propose PATH=V1,V2,...
   std::vector<std::string> props = o.proposals;
   if (props.empty()) props.push_back("gait.stride_period=0.08,0.10,0.13,0.16,0.20");
-  for (const Experiment& e : data.experiments) st.proposals.push_back(e.conditions);
+  for (const identify::Experiment& e : data.experiments) st.proposals.push_back(e.conditions);
   for (const std::string& arg : props) {
     const auto eq = arg.find('=');
     if (eq == std::string::npos) throw InputError("--propose", arg, "expected PATH=V1,V2,...");
     const std::string path = arg.substr(0, eq);
     check_parameter_path(path, "--propose");
     for (const std::string& v : split(arg.substr(eq + 1), ','))
-      for (const Experiment& e : data.experiments) {
+      for (const identify::Experiment& e : data.experiments) {
         identify::Sets s;
         for (const auto& c : e.conditions)
           if (c.first != path) s.push_back(c);
@@ -224,19 +199,23 @@ nlohmann::ordered_json explain(const ExplainOptions& o) {
       }
   }
   const std::vector<identify::Candidate> cands = candidate_list(design, o);
-  // Every condition path must be a parameter path (load_measured checks them too).
+  // Every condition path must be a parameter path (identify::load_measured checks them too).
   const identify::SummaryFn run = [&design, &source](const identify::Sets& sets) -> nlohmann::json {
     std::vector<std::pair<std::string, Json>> s;
     for (const auto& [p, v] : sets) s.emplace_back(p, Json::parse(v.dump()));
     const Scenario sc = apply_overrides(design, s, source);
     return nlohmann::json::parse(run_summary(run_scenario(sc), sc).dump());
   };
-  if (!o.quiet)
-    std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
-              << st.uncertain.size() << " uncertain parameters, " << st.jobs << " jobs\n";
-  nlohmann::ordered_json report = identify::explain(data, cands, st, run, [quiet = o.quiet](const std::string& line) {
+  const auto progress = [quiet = o.quiet](const std::string& line) {
     if (!quiet) std::cerr << "sprawl explain: " << line << "\n";
-  });
+  };
+  nlohmann::ordered_json report;
+  {
+    if (!o.quiet)
+      std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
+                << st.uncertain.size() << " uncertain parameters, " << st.jobs << " jobs\n";
+    report = identify::explain(data, cands, st, run, progress);
+  }
 
   // The extended design, as a file that `sprawl simulate` runs.
   std::vector<std::pair<std::string, Json>> ext;

@@ -11,8 +11,8 @@
 #include "apps/api.h"
 #include "apps/commands.h"
 #include "apps/evaluator.h"
-#include "apps/plot.h"
-#include "core/measured.h"
+#include "report/figures.h"
+#include "identify/measured.h"
 #include "core/metrics.h"
 #include "optimize/optimizer.h"
 #ifdef SPRAWL_WITH_MPI
@@ -30,60 +30,23 @@ struct OptimizeArgs {
 CLI::App* g_opt_cmd = nullptr;
 
 // Adds "misfit" (sum of squared z-scores against one measured experiment) to every record.
-doe::Evaluator with_misfit(doe::Evaluator inner, const Experiment& e) {
+doe::Evaluator with_misfit(doe::Evaluator inner, const identify::Experiment& e) {
   return [inner, e](const doe::RunRequest& r) {
     doe::RunRecord rec = inner(r);
-    const double m = misfit(rec.responses, e);
+    const double m = identify::misfit(rec.responses, e);
     rec.responses["misfit"] = std::isfinite(m) ? nlohmann::ordered_json(m) : nlohmann::ordered_json(nullptr);
     return rec;
   };
 }
 
-// Convergence figure: every feasible objective value and the best so far against evaluation.
+// The convergence figure (report/figures.h); a gnuplot that is missing or fails costs the figure only.
 void convergence_figure(const opt::Result& result, const opt::Spec& spec, const std::string& dir) {
-  const std::string dat = dir + "/convergence.dat", gp = dir + "/convergence.gp";
-  std::ofstream d(dat);
-  d << "# evaluation objective feasible best_so_far (" << spec.objective << ")\n";
-  bool have = false;
-  double best = 0;
-  int i = 0;
-  for (const auto& row : result.history.value("rows", nlohmann::ordered_json::array())) {
-    const bool feasible = row.value("feasible", false);
-    const auto& obj = row.contains("objective") ? row["objective"] : nlohmann::ordered_json();
-    if (feasible && obj.is_number()) {
-      const double v = obj.get<double>();
-      if (!have || (spec.maximize ? v > best : v < best)) best = v;
-      have = true;
-    }
-    d << i++ << " " << (obj.is_number() ? obj.dump() : "NaN") << " " << (feasible ? 1 : 0) << " "
-      << (have ? std::to_string(best) : "NaN") << "\n";
-  }
-  d.close();
-  if (!have) {
-    // Nothing to draw (gnuplot would fail on an all-NaN column): say so instead of "gnuplot failed".
-    std::cerr << "sprawl optimize: no feasible point, so no convergence figure (the points are in " << dat << ")\n";
-    return;
-  }
-  // SCREEN+<local>: a dashed line where the screen (rows of start -1) ends.
-  int screen_rows = 0;
-  for (const auto& row : result.history.value("rows", nlohmann::ordered_json::array()))
-    screen_rows += row.value("start", 0) == -1;
-  std::ostringstream g;
-  if (screen_rows > 0)
-    g << "set arrow from " << screen_rows - 0.5 << ", graph 0 to " << screen_rows - 0.5
-      << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
-      << "set label " << plot::gnuplot_string("screen | local searches") << " at " << screen_rows - 0.5
-      << ", graph 0.97 center front\n";
-  g << plot::gnuplot_terminal("convergence.png", 900, 560) << "set title "
-    << plot::gnuplot_string(spec.name + ": " + spec.algorithm + ", " + (spec.maximize ? "maximize " : "minimize ") +
-                            spec.objective)
-    << "\nset xlabel 'evaluation'\nset ylabel " << plot::gnuplot_string(spec.objective) << "\nset grid\n"
-    << "set key bottom right\n"
-    << "plot 'convergence.dat' using 1:($3==1?$2:1/0) with points pt 7 ps 0.6 lc rgb '#1f77b4' title 'feasible', \\\n"
-    << "     'convergence.dat' using 1:($3==0?$2:1/0) with points pt 2 ps 0.6 lc rgb '#d62728' title 'infeasible', \\\n"
-    << "     'convergence.dat' using 1:4 with steps lw 2 lc rgb 'black' title 'best feasible so far'\n";
+  const std::string gp = dir + "/convergence.gp";
   try {
-    plot::run_gnuplot(gp, g.str(), dir + "/convergence.png");
+    if (!plot::convergence_figure(result.history.value("rows", nlohmann::ordered_json::array()),
+                                  {spec.name, spec.algorithm, spec.objective, spec.maximize}, dir))
+      std::cerr << "sprawl optimize: no feasible point, so no convergence figure (the points are in " << dir
+                << "/convergence.dat)\n";
   } catch (const std::runtime_error& e) {
     std::cerr << "sprawl optimize: no convergence figure (" << e.what() << "); " << gp << " is kept\n";
   }
@@ -110,8 +73,8 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
   doe::Evaluator evaluate = make_simulation_evaluator(spec.base_design);
   if (!o.measured.empty()) {
     // The evaluator keeps its own copy of the experiment.
-    const MeasuredData data = load_measured(o.measured, {});
-    const Experiment* e = o.experiment.empty() ? &data.experiments.front() : data.find(o.experiment);
+    const identify::MeasuredData data = identify::load_measured(o.measured, {});
+    const identify::Experiment* e = o.experiment.empty() ? &data.experiments.front() : data.find(o.experiment);
     if (!e) throw InputError(o.measured, "--experiment", "no experiment '" + o.experiment + "'");
     evaluate = with_misfit(evaluate, *e);
   }

@@ -19,7 +19,7 @@
 #include "apps/commands.h"
 #include "physics_bullet/run.h"
 #include "core/json_io.h"
-#include "core/measured.h"
+#include "identify/measured.h"
 #include "core/metrics.h"
 
 namespace sprawl::cli {
@@ -43,7 +43,7 @@ namespace sprawl::api {
 nlohmann::ordered_json synth(const SynthOptions& o) {
   using namespace cli;
   const std::string& f = o.experiments;
-  const ExperimentPlan plan = parse_experiment_plan(load_json_file(f, "experiments file"), f);
+  const identify::ExperimentPlan plan = identify::parse_experiment_plan(load_json_file(f, "experiments file"), f);
   if (!(o.noise >= 0)) throw InputError("--noise", "--noise", "expected a relative noise >= 0");
 
   std::string source;
@@ -75,7 +75,7 @@ nlohmann::ordered_json synth(const SynthOptions& o) {
     }
   }
   for (std::size_t i = 0; i < plan.experiments.size(); ++i) {
-    const ExperimentPlan::Entry& e = plan.experiments[i];
+    const identify::ExperimentPlan::Entry& e = plan.experiments[i];
     const std::string where = "experiments[" + std::to_string(i) + "]";
     const nlohmann::json& conditions = e.conditions;
     const Scenario& s = scenarios[i];

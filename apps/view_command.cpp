@@ -10,7 +10,7 @@
 
 #include "apps/api.h"
 #include "apps/commands.h"
-#include "apps/view.h"
+#include "report/view.h"
 #include "core/trajectory_io.h"
 #include "core/json_io.h"
 

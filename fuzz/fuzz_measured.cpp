@@ -1,9 +1,9 @@
-// A measured-data file (core/measured.h).
+// A measured-data file (identify/measured.h).
 #include "core/json_io.h"
-#include "core/measured.h"
+#include "identify/measured.h"
 #include "fuzz/fuzz_util.h"
 
 SPRAWL_FUZZ_TARGET({
   const nlohmann::json j = sprawl::parse_json_text(text, "fuzz.json");
-  (void)sprawl::parse_measured(j, "fuzz.json", {});
+  (void)sprawl::identify::parse_measured(j, "fuzz.json", {});
 })

@@ -10,7 +10,7 @@
 //   misfit_t3 = sum_k ((m_k - value_k) / sigma_k)^2 over the observations of the spec's
 //               "table2" experiment (data/measured/paper_table2.json, experiment table2_model:
 //               the paper's Table 2 model column, six metrics, 30 % sigmas), m_k of the run at
-//               the experiment's gait.stride_period (130 ms): core/measured.h's misfit().
+//               the experiment's gait.stride_period (130 ms): identify/measured.h's misfit().
 //               100 when that reference run fails (no Table 2 metrics to score).
 //   shape     = sum_{T in in_band} (max(0, v_T - (1 - d) v_ref) / s_v)^2
 //                 Fig. 4 / T2a, "peaking near 130 ms" with a significant effect of the period:
@@ -71,7 +71,7 @@
 #include <string>
 #include <vector>
 
-#include "core/measured.h"
+#include "identify/measured.h"
 #include "doe/runner.h"
 #include "doe/spec_reader.h"
 

@@ -22,7 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/measured.h"
+#include "identify/measured.h"
 
 namespace sprawl::identify {
 

@@ -26,7 +26,8 @@ endif()
 if(TARGET sprawl_identify)
   sprawl_test_folder(sprawl_identify_tests identify sprawl_identify sprawl_core)
 endif()
-sprawl_test_folder(sprawl_cli_tests apps sprawl_core sprawl_view sprawl_plot)
+sprawl_test_folder(sprawl_report_tests report sprawl_report sprawl_core)
+sprawl_test_folder(sprawl_cli_tests apps sprawl_identify sprawl_core)
 
 # The Python module's pytest suite (tests/python/), only when the module is built. pytest's exit
 # code 5 (no tests collected) fails the test like any other non-zero code.

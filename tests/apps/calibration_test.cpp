@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/measured.h"
+#include "identify/measured.h"
 #include "tests/apps/cli_util.h"
 
 namespace {
@@ -22,9 +22,9 @@ nlohmann::json simulate(const std::string& design, const std::string& sets = "")
 // running at 130 ms, and Fig. 4's shape, a speed optimum inside 100-160 ms that beats both
 // ends of the sweep (100 and 180 ms) by more than 3 % (the calibration found it at 120 ms, 0.542 m/s; 0.481 at 100 ms,
 // 0.455 at 180 ms). Table 2's model column with its 30 % sigmas (data/measured/paper_table2.json).
-const sprawl::Experiment* table2_model() {
-  static const sprawl::MeasuredData d =
-      sprawl::load_measured(std::string(SPRAWL_SOURCE_DIR) + "/data/measured/paper_table2.json", {});
+const sprawl::identify::Experiment* table2_model() {
+  static const sprawl::identify::MeasuredData d =
+      sprawl::identify::load_measured(std::string(SPRAWL_SOURCE_DIR) + "/data/measured/paper_table2.json", {});
   return d.find("table2_model");
 }
 
@@ -54,9 +54,9 @@ TEST(Calibration, ShippedSprawlitaRunsPeriodOneWithAnInteriorStridePeriodOptimum
 TEST(Calibration, ShippedSprawlitaMatchesTable2ButTheFrontSwing) {
   const nlohmann::json j = simulate("sprawlita.json");
   ASSERT_EQ(j["status"], "ok");
-  const sprawl::Experiment* e = table2_model();
+  const sprawl::identify::Experiment* e = table2_model();
   ASSERT_NE(e, nullptr);
-  const std::vector<double> z = sprawl::z_scores(j, *e);
+  const std::vector<double> z = sprawl::identify::z_scores(j, *e);
   for (std::size_t k = 0; k < z.size(); ++k) {
     const std::string& name = e->observations[k].name;
     if (name == "delta_theta_front") {
@@ -67,7 +67,7 @@ TEST(Calibration, ShippedSprawlitaMatchesTable2ButTheFrontSwing) {
       EXPECT_LT(std::abs(z[k]), 1.5) << name;
     }
   }
-  EXPECT_LT(sprawl::misfit(j, *e), 9.0);
+  EXPECT_LT(sprawl::identify::misfit(j, *e), 9.0);
 }
 
 // The Table 2 fit: stable period-1 running at 130 ms with Table 2's model column within the
@@ -76,9 +76,9 @@ TEST(Calibration, Table2FitRunsPeriodOneAndMatchesTable2) {
   const nlohmann::json j = simulate("sprawlita_table2_fit.json");
   ASSERT_EQ(j["status"], "ok");
   EXPECT_TRUE(j["period1"].get<bool>()) << "residual " << j["period1_residual"];
-  const sprawl::Experiment* e = table2_model();
+  const sprawl::identify::Experiment* e = table2_model();
   ASSERT_NE(e, nullptr);
-  const std::vector<double> z = sprawl::z_scores(j, *e);
+  const std::vector<double> z = sprawl::identify::z_scores(j, *e);
   for (std::size_t k = 0; k < z.size(); ++k) {
     if (e->observations[k].name == "delta_theta_front") {
       EXPECT_LT(z[k], -1.0) << "the front-swing gap closed: update docs/calibration.md";
@@ -86,7 +86,7 @@ TEST(Calibration, Table2FitRunsPeriodOneAndMatchesTable2) {
     }
     EXPECT_LT(std::abs(z[k]), 1.5) << e->observations[k].name;
   }
-  EXPECT_LT(sprawl::misfit(j, *e), 7.0);
+  EXPECT_LT(sprawl::identify::misfit(j, *e), 7.0);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// sprawl view (apps/view.h, docs/viewer.md): the page inlines three.js and embeds every frame,
+// sprawl view (report/view.h, docs/viewer.md): the page inlines three.js and embeds every frame,
 // draws the design's geometry, splits contact forces into normal and friction, shows a failed
 // run's status, and bad input is an InputError (exit 2) that names the file.
 #include <cmath>
@@ -14,7 +14,7 @@
 #include "common/files.h"
 #include <nlohmann/json.hpp>
 
-#include "apps/view.h"
+#include "report/view.h"
 #include "core/error.h"
 #include "core/robot_model.h"
 #include "core/trajectory_io.h"

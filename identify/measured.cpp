@@ -1,4 +1,4 @@
-#include "core/measured.h"
+#include "identify/measured.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "core/metrics.h"
 #include "core/scenario_io.h"
 
-namespace sprawl {
+namespace sprawl::identify {
 namespace {
 
 void only_keys(const nlohmann::json& j, const std::string& file, const std::string& where,
@@ -178,4 +178,4 @@ ExperimentPlan parse_experiment_plan(const nlohmann::json& spec, const std::stri
   return plan;
 }
 
-}  // namespace sprawl
+}  // namespace sprawl::identify

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace sprawl {
+namespace sprawl::identify {
 
 struct Observation {
   std::string name;  // a run-summary metric
@@ -60,4 +60,4 @@ std::vector<double> z_scores(const nlohmann::json& summary, const Experiment& e)
 // Sum of squared z-scores; +inf if any is NaN (the run did not produce the metric).
 double misfit(const nlohmann::json& summary, const Experiment& e);
 
-}  // namespace sprawl
+}  // namespace sprawl::identify

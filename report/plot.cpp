@@ -1,7 +1,7 @@
-// The paper's figures as gnuplot scripts (apps/plot.h). This file depends only on the C++
-// standard library, nlohmann-json and the header-only core/error.h, so tests/apps/plot_test.cpp
-// can compile it into the test itself (the CLI test target links sprawl_core only).
-#include "apps/plot.h"
+// The paper's figures as gnuplot scripts, and the one gnuplot emitter (report/plot.h). Needs no
+// physics: results tables are read with doe's reader (doe/results.h); tests/report/plot_test.cpp
+// links it through sprawl_report.
+#include "report/plot.h"
 
 #include <algorithm>
 #include <cmath>

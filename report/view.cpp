@@ -1,4 +1,4 @@
-#include "apps/view.h"
+#include "report/view.h"
 
 #include <algorithm>
 #include <cctype>
@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "apps/web_templates.h"  // generated from apps/web/*.html (apps/CMakeLists.txt)
+#include "report/web_templates.h"  // generated from report/web/*.html (report/CMakeLists.txt)
 #include "core/error.h"
 #include "core/robot_model.h"
 #include "core/scenario_io.h"

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "core/measured.h"
+#include "identify/measured.h"
 
-namespace sprawl {
+namespace sprawl::identify {
 namespace {
 
 using ::testing::HasSubstr;
@@ -67,4 +67,4 @@ TEST(Measured, BadFilesNameTheKey) {
 }
 
 }  // namespace
-}  // namespace sprawl
+}  // namespace sprawl::identify

@@ -1,7 +1,7 @@
-// The figures of `sprawl plot` (apps/plot.h): the gnuplot scripts built from small synthetic result
+// The figures of `sprawl plot` (report/plot.h): the gnuplot scripts built from small synthetic result
 // tables, the PNG and SVG files gnuplot renders from them, and the messages for bad input.
-// Links the library sprawl_plot (apps/plot.cpp) and uses only its public header.
-#include "apps/plot.h"
+// Links the library sprawl_report (report/plot.cpp) and uses only its public header.
+#include "report/plot.h"
 #include "common/files.h"
 #include "core/error.h"
 
