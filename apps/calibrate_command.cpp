@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -15,6 +16,9 @@
 #include "core/error.h"
 #include "doe/runner.h"
 #include "identify/calibrate.h"
+#ifdef SPRAWL_WITH_MPI
+#include "mpi/distributed.h"
+#endif
 
 namespace sprawl::cli {
 namespace {
@@ -58,17 +62,40 @@ struct Prepared {
 Prepared prepare(const std::string& spec_file, const api::CalibrateOptions& options) {
   Prepared p{identify::load_calibration_spec(spec_file, scenario_path_validator()), {}, {}};
   if (options.jobs < 1) throw InputError("--jobs", std::to_string(options.jobs), "expected at least 1");
-  p.dir = doe::prepare_out_dir(options.out_dir, options.jobs).string();
   p.options.jobs = options.jobs;
   p.options.quiet = options.quiet;
-  p.options.out_dir = p.dir;
   if (!options.quiet)
     p.options.progress = [](const std::string& line) { std::cerr << "sprawl calibrate: " << line << "\n"; };
+#ifdef SPRAWL_WITH_MPI
+  // A worker rank only simulates: rank 0 owns the folder, the journal and the output.
+  if (mpi::is_worker()) return p;
+#endif
+  p.dir = doe::prepare_out_dir(options.out_dir, options.jobs).string();
+  p.options.out_dir = p.dir;
   return p;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// body(evaluate, jobs) in this process, or, under mpirun with more than one rank, on rank 0 with an
+// evaluator whose runs go to every rank's threads (mpi/distributed.h; `jobs` is then the threads per
+// rank). Returns false on a worker rank, which only simulated.
+bool run_distributed(const doe::Evaluator& evaluate, int jobs, bool quiet,
+                     const std::function<void(const doe::Evaluator&, int)>& body) {
+#ifdef SPRAWL_WITH_MPI
+  if (mpi::size() > 1) {
+    const int threads = mpi::threads_per_rank(jobs);
+    if (!quiet && !mpi::is_worker())
+      std::cerr << "sprawl calibrate: " << mpi::size() << " ranks x " << threads
+                << (threads == 1 ? " thread" : " threads") << " each\n";
+    return mpi::distribute_evaluator(jobs, evaluate, body);
+  }
+#endif
+  (void)quiet;
+  body(evaluate, jobs);
+  return true;
 }
 
 }  // namespace
@@ -84,7 +111,14 @@ nlohmann::ordered_json calibration_score(const std::string& spec_file, const std
   // J of one design: resolve it first (bad input is exit 2 before any run).
   std::string source;
   (void)cli::resolve_design(design, {}, &source);
-  nlohmann::ordered_json rec = identify::score(p.spec, calibration_evaluator(design), p.options);
+  nlohmann::ordered_json rec;
+  if (!run_distributed(calibration_evaluator(design), p.options.jobs, p.options.quiet,
+                       [&](const doe::Evaluator& evaluate, int slots) {
+                         identify::Options o = p.options;
+                         o.jobs = slots;
+                         rec = identify::score(p.spec, evaluate, o);
+                       }))
+    return nlohmann::ordered_json();  // null: a worker rank reports nothing
   nlohmann::ordered_json out;
   out["design"] = design;
   out["spec"] = p.spec.name;
@@ -130,7 +164,14 @@ nlohmann::ordered_json calibrate(const std::string& spec_file, const CalibrateOp
                          std::string("the base design with this variant's set does not run: ") + e.what());
     }
   }
-  const identify::Outcome r = identify::calibrate(spec, calibration_evaluator(spec.base.design), o);
+  identify::Outcome r;
+  if (!run_distributed(calibration_evaluator(spec.base.design), o.jobs, o.quiet,
+                       [&](const doe::Evaluator& evaluate, int slots) {
+                         identify::Options ro = o;
+                         ro.jobs = slots;
+                         r = identify::calibrate(spec, evaluate, ro);
+                       }))
+    return nlohmann::ordered_json();  // null: a worker rank reports nothing
   std::vector<std::string> sets;
   for (auto it = r.best_set.begin(); it != r.best_set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());
   // The reference run's seed (it matters only when simulation.perturbation > 0), as the evaluator reduces it.
@@ -176,7 +217,7 @@ int run_calibrate() {
   o.quiet = g_cal.quiet;
   const nlohmann::ordered_json out =
       g_cal.score.empty() ? api::calibrate(g_cal.spec, o) : api::calibration_score(g_cal.spec, g_cal.score, o);
-  std::cout << out.dump(2) << "\n";
+  if (!out.is_null()) std::cout << out.dump(2) << "\n";  // null on MPI worker ranks
   return 0;
 }
 

@@ -20,6 +20,9 @@
 #include "physics_bullet/run.h"
 #include "report/figures.h"
 #include "report/plot.h"
+#ifdef SPRAWL_WITH_MPI
+#include "mpi/distributed.h"
+#endif
 #include "core/json_io.h"
 
 namespace sprawl::cli {
@@ -210,6 +213,34 @@ nlohmann::ordered_json explain(const ExplainOptions& o) {
     if (!quiet) std::cerr << "sprawl explain: " << line << "\n";
   };
   nlohmann::ordered_json report;
+#ifdef SPRAWL_WITH_MPI
+  if (mpi::size() > 1) {
+    // Rank 0 runs the workflow on one thread per slot of the job (--jobs per rank), and every
+    // simulation goes to a free thread of some rank as the JSON text of its sets; the summary comes
+    // back as JSON text (the local summary function goes through text too: the same numbers).
+    const mpi::TextFn compute = [&run](const std::string& text) {
+      identify::Sets sets;
+      for (const auto& kv : nlohmann::json::parse(text)) sets.emplace_back(kv.at(0).get<std::string>(), kv.at(1));
+      return run(sets).dump();
+    };
+    const int threads = mpi::threads_per_rank(st.jobs);
+    if (!o.quiet && !mpi::is_worker())
+      std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
+                << st.uncertain.size() << " uncertain parameters, " << mpi::size() << " ranks x " << threads
+                << (threads == 1 ? " thread" : " threads") << " each\n";
+    const bool root = mpi::distribute(st.jobs, compute, [&](const mpi::TextFn& remote, int slots) {
+      identify::ExplainSettings rs = st;
+      rs.jobs = slots;
+      const identify::SummaryFn remote_run = [&remote](const identify::Sets& sets) {
+        nlohmann::json text = nlohmann::json::array();
+        for (const auto& [p, v] : sets) text.push_back({p, v});
+        return nlohmann::json::parse(remote(text.dump()));
+      };
+      report = identify::explain(data, cands, rs, remote_run, progress);
+    });
+    if (!root) return nlohmann::ordered_json();  // null: a worker rank reports nothing
+  } else
+#endif
   {
     if (!o.quiet)
       std::cerr << "sprawl explain: " << data.experiments.size() << " experiments, " << cands.size() << " candidates, "
@@ -244,6 +275,7 @@ namespace {
 
 int run_explain() {
   const nlohmann::ordered_json report = api::explain(g_ex);
+  if (report.is_null()) return 0;  // an MPI worker rank: rank 0 reports
   if (g_ex.out.empty()) std::cout << report.dump(2) << "\n";
   const auto [extended_path, figure] = api::explain_output_paths(g_ex);
   const std::string source = report["design"].get<std::string>();

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/error.h"
 #include "mpi/pool.h"
 
 namespace sprawl::mpi {
@@ -143,27 +144,65 @@ doe::RunRequest request_from_text(const std::string& text) {
   return r;
 }
 
+namespace {
+
+struct NonStandard {};  // rethrown as a non-standard exception, as the local evaluator would
+
+// What an exception becomes on the wire, as a JSON object.
+ordered_json error_json(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const InputError& e) {
+    return {{"error", e.what()}, {"input_error", {{"file", e.file()}, {"key", e.key()}}}};
+  } catch (const std::exception& e) {
+    return {{"error", e.what()}};
+  } catch (...) {
+    return {{"error_nonstandard", true}};
+  }
+}
+
+// Rethrows the exception of an error object (error_json); returns when `j` is not one.
+void rethrow_error(const ordered_json& j) {
+  if (j.contains("input_error")) {
+    // InputError composes "FILE: key 'KEY': MESSAGE"; rebuilt from its parts, what() is the same.
+    const std::string file = j["input_error"].at("file").get<std::string>();
+    const std::string key = j["input_error"].at("key").get<std::string>();
+    std::string message = j.at("error").get<std::string>();
+    const std::string prefix = (file.empty() ? "" : file + ": ") + (key.empty() ? "" : "key '" + key + "': ");
+    if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+    throw InputError(file, key, message);
+  }
+  if (j.contains("error")) throw std::runtime_error(j["error"].get<std::string>());
+  if (j.contains("error_nonstandard")) throw NonStandard{};
+}
+
+std::string dump(const ordered_json& j) { return j.dump(-1, ' ', false, ordered_json::error_handler_t::replace); }
+
+// compute(text) as {"answer": text} or an error object: never throws.
+std::string guarded(const TextFn& compute, const std::string& text) {
+  try {
+    return dump(ordered_json{{"answer", compute(text)}});
+  } catch (...) {
+    return dump(error_json(std::current_exception()));
+  }
+}
+
+}  // namespace
+
 std::string evaluate_to_text(const doe::Evaluator& evaluate, const doe::RunRequest& request) {
   ordered_json out;
   try {
     const doe::RunRecord rec = evaluate(request);
     out = {{"status", rec.status}, {"failure_reason", rec.failure_reason}, {"responses", rec.responses}};
-  } catch (const std::exception& e) {
-    out = {{"error", e.what()}};
   } catch (...) {
-    out = {{"error_nonstandard", true}};
+    out = error_json(std::current_exception());
   }
-  return out.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
+  return dump(out);
 }
-
-namespace {
-struct NonStandard {};  // rethrown as a non-standard exception, as the local evaluator would
-}  // namespace
 
 doe::RunRecord record_from_text(const std::string& text) {
   const ordered_json j = ordered_json::parse(text);
-  if (j.contains("error")) throw std::runtime_error(j["error"].get<std::string>());
-  if (j.contains("error_nonstandard")) throw NonStandard{};
+  rethrow_error(j);
   doe::RunRecord rec;
   rec.status = j.at("status").get<std::string>();
   rec.failure_reason = j.at("failure_reason").get<std::string>();
@@ -171,23 +210,44 @@ doe::RunRecord record_from_text(const std::string& text) {
   return rec;
 }
 
-std::optional<opt::Result> optimize(const opt::Spec& spec, const doe::Evaluator& evaluate, opt::Options options) {
-  const int jobs = threads_per_rank(options.jobs);
+bool distribute(int jobs, const TextFn& compute, const std::function<void(const TextFn& remote, int slots)>& body) {
+  const int threads = threads_per_rank(jobs);
   if (is_worker()) {
-    serve(jobs, [&](const std::string& text) { return evaluate_to_text(evaluate, request_from_text(text)); });
-    return std::nullopt;
+    serve(threads, [&compute](const std::string& text) { return guarded(compute, text); });
+    return false;
   }
-  Pool pool(jobs);
-  const doe::Evaluator remote = [&pool, &evaluate](const doe::RunRequest& request) {
+  Pool pool(threads);
+  const TextFn remote = [&pool, &compute](const std::string& text) {
     std::promise<std::string> answer;
     std::future<std::string> f = answer.get_future();
-    pool.submit(Task{request_text(request), [&evaluate, request] { return evaluate_to_text(evaluate, request); },
-                     [&answer](std::string text) { answer.set_value(std::move(text)); }, 0});
-    return record_from_text(f.get());
+    pool.submit(Task{text, [&compute, text] { return guarded(compute, text); },
+                     [&answer](std::string a) { answer.set_value(std::move(a)); }, 0});
+    const ordered_json j = ordered_json::parse(f.get());
+    rethrow_error(j);
+    return j.at("answer").get<std::string>();
   };
+  body(remote, size() * threads);
+  return true;
+}
+
+bool distribute_evaluator(int jobs, const doe::Evaluator& evaluate,
+                          const std::function<void(const doe::Evaluator& remote, int slots)>& body) {
+  const TextFn compute = [&evaluate](const std::string& text) {
+    return evaluate_to_text(evaluate, request_from_text(text));
+  };
+  return distribute(jobs, compute, [&body](const TextFn& remote, int slots) {
+    body([&remote](const doe::RunRequest& request) { return record_from_text(remote(request_text(request))); }, slots);
+  });
+}
+
+std::optional<opt::Result> optimize(const opt::Spec& spec, const doe::Evaluator& evaluate, opt::Options options) {
+  std::optional<opt::Result> result;
   // One search thread per slot of the job: each waits on one evaluation at a time.
-  options.jobs = size() * jobs;
-  return opt::optimize(spec, remote, options);
+  distribute_evaluator(options.jobs, evaluate, [&](const doe::Evaluator& remote, int slots) {
+    options.jobs = slots;
+    result = opt::optimize(spec, remote, options);
+  });
+  return result;
 }
 
 }  // namespace sprawl::mpi

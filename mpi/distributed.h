@@ -11,12 +11,18 @@
 //   optimize:           rank 0: opt::optimize with an evaluator that sends each request to the
 //                       pool (the MULTISTART searches run as threads on rank 0, one per slot of
 //                       the job, and each evaluation goes to a free slot); other ranks: serve.
+//   distribute:         the same for any verb whose work is calls of one function (text in, text
+//                       out) from threads of rank 0: `sprawl calibrate` (distribute_evaluator:
+//                       the calibration's runs) and `sprawl explain` (its summary function). The
+//                       verb runs on rank 0 with `slots` threads, each call going to a free slot.
 // Rank 0 computes too, on `jobs` threads (like every other rank); its dispatcher thread sleeps
 // while it waits. `jobs` = 0: one thread per hardware thread of that rank's node.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "doe/executor.h"
 #include "doe/runner.h"
@@ -65,11 +71,29 @@ int threads_per_rank(int jobs);
 bool run_study(const doe::Study& study, const doe::Evaluator& evaluate, doe::RunOptions options);
 std::optional<opt::Result> optimize(const opt::Spec& spec, const doe::Evaluator& evaluate, opt::Options options);
 
-// The wire format of an optimizer evaluation (JSON text): a RunRequest out; a RunRecord, or
-// {"error": what} when the evaluator threw, back. Exposed for tests.
+// A computation as text: what a task carries out to a rank and back.
+using TextFn = std::function<std::string(const std::string&)>;
+
+// All ranks call this with the same `jobs` and an equivalent `compute`. Worker ranks serve
+// `compute` on threads_per_rank(jobs) threads until rank 0 is done, and return false. Rank 0
+// calls body(remote, slots) and returns true: remote(text) is compute(text) on a free slot of some
+// rank (rank 0's own threads included); it may be called from any thread, blocks until the answer,
+// and rethrows what compute threw there (an InputError as an InputError with its file and key, any
+// other exception as std::runtime_error with its what()). slots = size() * threads_per_rank(jobs):
+// run body on that many threads to keep every slot busy.
+bool distribute(int jobs, const TextFn& compute, const std::function<void(const TextFn& remote, int slots)>& body);
+
+// distribute() for a doe::Evaluator: body gets an evaluator that runs each request on a free slot.
+bool distribute_evaluator(int jobs, const doe::Evaluator& evaluate,
+                          const std::function<void(const doe::Evaluator& remote, int slots)>& body);
+
+// The wire format of an evaluation (JSON text): a RunRequest out; a RunRecord, or {"error": what}
+// (with "input_error": {file, key} for an InputError) when the evaluator threw, back. Exposed for
+// tests.
 std::string request_text(const doe::RunRequest& request);
 doe::RunRequest request_from_text(const std::string& text);
 std::string evaluate_to_text(const doe::Evaluator& evaluate, const doe::RunRequest& request);
-doe::RunRecord record_from_text(const std::string& text);  // throws std::runtime_error for {"error"}
+// Throws InputError for {"error", "input_error"}, std::runtime_error for {"error"}.
+doe::RunRecord record_from_text(const std::string& text);
 
 }  // namespace sprawl::mpi

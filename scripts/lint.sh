@@ -15,7 +15,7 @@ if [ "${1:-}" = "--tidy-only" ]; then tidy_only=1; shift; fi
 build=${1:-build}
 [ $# -gt 0 ] && shift
 patterns=("$@")
-[ ${#patterns[@]} -eq 0 ] && patterns=('core/*.cpp' 'physics_bullet/*.cpp' 'doe/*.cpp' 'optimize/*.cpp' 'identify/*.cpp' 'apps/*.cpp')
+[ ${#patterns[@]} -eq 0 ] && patterns=('core/*.cpp' 'physics_bullet/*.cpp' 'doe/*.cpp' 'optimize/*.cpp' 'identify/*.cpp' 'report/*.cpp' 'apps/*.cpp')
 if [ $tidy_only -eq 0 ]; then
   mapfile -t files < <(git ls-files '*.cpp' '*.h')
   bad=()

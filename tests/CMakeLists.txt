@@ -56,6 +56,10 @@ if(SPRAWL_WITH_MPI)
   add_test(NAME mpi_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_study_test.sh
            $<TARGET_FILE:sprawl> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_study PROPERTIES TIMEOUT 900 LABELS mpi)
+  # mpirun calibrate and explain on tiny inputs: result.json / the report byte-identical to one process.
+  add_test(NAME mpi_calibrate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_calibrate_test.sh
+           $<TARGET_FILE:sprawl> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_calibrate PROPERTIES TIMEOUT 900 LABELS mpi)
 endif()
 
 # CI slice of the time-step validation set (docs/timestep.md, "Converged verdicts"): designs that

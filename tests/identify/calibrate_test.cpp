@@ -41,8 +41,8 @@ sprawl::doe::RunRecord failed_run() {
   return r;
 }
 
-sprawl::Experiment two_observations() {
-  sprawl::Experiment e;
+sprawl::identify::Experiment two_observations() {
+  sprawl::identify::Experiment e;
   e.id = "t";
   e.observations = {{"delta_pitch", 1.0, 0.5}, {"mean_pitch", 9.0, 3.0}};
   return e;

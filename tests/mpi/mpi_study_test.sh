@@ -16,7 +16,7 @@ mpirun=${3:-mpirun}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 mpi=("$mpirun" --allow-run-as-root --oversubscribe -np 3)
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/mpi_test_lib.sh"
 runs_in() { grep -c '"run_index"' "$1/runs.jsonl"; }
 
 cat > "$tmp/study.json" <<JSON
@@ -47,12 +47,7 @@ cmp "$tmp/single/results.csv" "$tmp/mpi/results.csv" || fail "results.csv differ
 grep -q '3 ranks x 1 thread each' "$tmp/mpi.err" || fail "no rank count in the opening line"
 
 echo "== mpirun -np 3 with rank 1 dying when handed its second run"
-set +e
-"${mpi[@]}" -x SPRAWL_MPI_TEST_DIE_AFTER=1 "$sprawl" doe "$tmp/study.json" --out "$tmp/died" --jobs 1 --quiet \
-  > "$tmp/died.out" 2>&1
-rc=$?
-set -e
-[ "$rc" -ne 0 ] || { cat "$tmp/died.out"; fail "the job with a dying rank exited 0"; }
+run_with_dying_rank "$tmp/died.out" "$sprawl" doe "$tmp/study.json" --out "$tmp/died" --jobs 1 --quiet
 [ ! -e "$tmp/died/results.json" ] || fail "a job that lost a rank wrote tables"
 journaled=$(runs_in "$tmp/died")
 echo "   job ended (mpirun exit $rc) with $journaled of 9 runs journaled"
