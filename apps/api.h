@@ -62,7 +62,7 @@ void run_study(const std::string& study_file, const nlohmann::json* study, const
 // set {PATH: V}}]} in run order (doe/study.h make_request). `study` as in run_study.
 nlohmann::ordered_json design_matrix(const std::string& study_file, const nlohmann::json* study);
 
-// The misfit of one run summary against one experiment of a measured file (core/measured.h):
+// The misfit of one run summary against one experiment of a measured file (identify/measured.h):
 // {experiment, misfit (sum of z^2; null if a metric is missing), z: {metric: z or null}}.
 nlohmann::ordered_json misfit(const nlohmann::json& summary, const std::string& measured_file,
                               const std::string& experiment);
