@@ -111,6 +111,7 @@ nlohmann::ordered_json calibrate(const std::string& spec_file, const CalibrateOp
   double longest = spec.t_ref;
   for (double t : spec.in_band) longest = std::max(longest, t);
   for (double t : spec.out_of_band) longest = std::max(longest, t);
+  for (double t : spec.no_failure) longest = std::max(longest, t);
   for (const identify::Variant& v : spec.variants) {
     std::vector<std::string> sets;
     for (auto it = spec.base.set.begin(); it != spec.base.set.end(); ++it) sets.push_back(it.key() + "=" + it->dump());

@@ -34,6 +34,7 @@ using nlohmann::ordered_json;
 constexpr int kJournalVersion = 1;
 constexpr double kFailedRun = 1000.0;       // per failed run in the band (header comment)
 constexpr double kFailedReference = 100.0;  // misfit_t3 when the reference run fails
+constexpr double kShortfallCap = 100.0;     // c(r) <= ln 100 (header comment)
 
 std::vector<CalParam> read_params(const Reader& in, const json& list, const std::string& key,
                                   const doe::PathValidator& validate) {
@@ -246,12 +247,26 @@ const char* const kAtRef[] = {"speed",       "period1",           "period1_resid
 
 ordered_json num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
 
-ordered_json terms_json(const Terms& t) {
-  return {{"misfit_t3", num(t.misfit_t3)},
-          {"shape", num(t.shape)},
-          {"level", num(t.level)},
-          {"period1", num(t.period1)},
-          {"failed", num(t.failed)}};
+// The optional terms appear only when the spec enables them (a spec without them writes what it
+// wrote before they existed).
+ordered_json terms_json(const CalibrationSpec& spec, const Terms& t, bool robust) {
+  ordered_json j = {{"misfit_t3", num(t.misfit_t3)},
+                    {"shape", num(t.shape)},
+                    {"level", num(t.level)},
+                    {"period1", num(t.period1)},
+                    {"failed", num(t.failed)}};
+  if (!spec.no_failure.empty()) j["no_failure"] = num(t.no_failure);
+  if (spec.band_period1_on) j["band_period1"] = num(t.band_period1);
+  if (robust) j["robust"] = num(t.robust);  // not with --score: no point to perturb
+  return j;
+}
+
+// The no_failure periods that are not out-of-band periods: extra runs.
+std::vector<double> extra_periods(const CalibrationSpec& spec) {
+  std::vector<double> out;
+  for (double t : spec.no_failure)
+    if (std::find(spec.out_of_band.begin(), spec.out_of_band.end(), t) == spec.out_of_band.end()) out.push_back(t);
+  return out;
 }
 
 struct Evaluation {
@@ -272,19 +287,37 @@ class Scorer {
     std::vector<double> ts = {spec_.t_ref};
     ts.insert(ts.end(), spec_.in_band.begin(), spec_.in_band.end());
     ts.insert(ts.end(), spec_.out_of_band.begin(), spec_.out_of_band.end());
+    const std::vector<double> extra = extra_periods(spec_);
+    ts.insert(ts.end(), extra.begin(), extra.end());
+    // Per point: the runs at ts, then the robustness perturbations at the reference period (none
+    // without a point's parameters: --score scores the design as it is).
+    const int n_rob = params.empty() ? 0 : spec_.robustness.samples;
+    const std::size_t per_point = ts.size() + static_cast<std::size_t>(n_rob);
     std::vector<RunJob> jobs;
-    for (const auto& x : xs)
+    for (const auto& x : xs) {
       for (double t : ts) jobs.push_back(make_job(spec_, v, params, x, t));
+      for (int k = 0; k < n_rob; ++k)
+        jobs.push_back(make_job(spec_, v, params, perturbed(spec_.robustness, params, x, k), spec_.t_ref));
+    }
     run_all(jobs, evaluate_, store_, options_.jobs);
     std::vector<Evaluation> out;
     for (std::size_t p = 0; p < xs.size(); ++p) {
-      const RunJob* j = &jobs[p * ts.size()];
+      const RunJob* j = &jobs[p * per_point];
       const doe::RunRecord& ref = store_.get(j[0].key);
-      std::vector<doe::RunRecord> band, outer;
+      std::vector<doe::RunRecord> band, outer, never_fail, rob;
       for (std::size_t i = 0; i < spec_.in_band.size(); ++i) band.push_back(store_.get(j[1 + i].key));
       for (std::size_t i = 0; i < spec_.out_of_band.size(); ++i)
         outer.push_back(store_.get(j[1 + spec_.in_band.size() + i].key));
-      const Terms t = joint_cost(spec_.table2, spec_.weights, ref, band, outer);
+      for (double t : spec_.no_failure) {
+        const std::size_t i =
+            static_cast<std::size_t>(std::find(ts.begin() + 1 + spec_.in_band.size(), ts.end(), t) - ts.begin());
+        never_fail.push_back(store_.get(j[i].key));
+      }
+      for (int k = 0; k < n_rob; ++k) rob.push_back(store_.get(j[ts.size() + static_cast<std::size_t>(k)].key));
+      Terms t = joint_cost(spec_.table2, spec_.weights, ref, band, outer);
+      t.no_failure = no_failure_cost(spec_.weights, never_fail);
+      if (spec_.band_period1_on) t.band_period1 = band_period1_cost(spec_.weights, spec_.t_ref, spec_.in_band, band);
+      if (n_rob > 0) t.robust = robust_cost(spec_.robustness, spec_.weights, rob);
       Evaluation e;
       e.J = t.J();
       e.ref_seed = j[0].seed;
@@ -295,7 +328,7 @@ class Scorer {
       for (std::size_t i = 0; i < params.size(); ++i) x[params[i].path] = xs[p][i];
       rec["x"] = x;
       rec["J"] = num(e.J);
-      rec["terms"] = terms_json(t);
+      rec["terms"] = terms_json(spec_, t, n_rob > 0);
       ordered_json at = {{"status", ref.status}, {"failure_reason", ref.failure_reason}};
       for (const char* k : kAtRef) at[k] = ref.responses.contains(k) ? ref.responses[k] : ordered_json(nullptr);
       rec["at_ref"] = at;
@@ -309,6 +342,24 @@ class Scorer {
       }
       rec["shape_speeds"] = speeds;
       rec["seeds"] = seeds;
+      if (!spec_.no_failure.empty()) {
+        ordered_json st = ordered_json::object();
+        for (std::size_t i = 0; i < spec_.no_failure.size(); ++i)
+          st[period_key(spec_.no_failure[i])] = never_fail[i].status;
+        rec["no_failure_status"] = st;
+      }
+      if (n_rob > 0) {
+        ordered_json rl = ordered_json::array();
+        for (int k = 0; k < n_rob; ++k) {
+          const doe::RunRecord& r = rob[static_cast<std::size_t>(k)];
+          rl.push_back({{"status", r.status},
+                        {"period1", r.responses.contains("period1") ? r.responses["period1"] : ordered_json(nullptr)},
+                        {"period1_residual", r.responses.contains("period1_residual") ? r.responses["period1_residual"]
+                                                                                      : ordered_json(nullptr)},
+                        {"seed", j[ts.size() + static_cast<std::size_t>(k)].seed}});
+        }
+        rec["robust_runs"] = rl;
+      }
       log.push_back(rec);
       e.record = rec;
       out.push_back(e);
@@ -385,7 +436,7 @@ CalibrationSpec parse_calibration_spec(const json& j, const std::string& file, c
   in.object(j, "");
   in.only_keys(j, "",
                {"name", "description", "base", "simulation", "variants", "parameters", "table2", "shape_periods",
-                "weights", "lhs", "refine"});
+                "weights", "robustness", "lhs", "refine"});
   for (const char* k : {"base", "variants", "parameters", "table2", "shape_periods", "weights", "lhs", "refine"})
     in.require(j, "", k);
   CalibrationSpec s;
@@ -468,14 +519,29 @@ CalibrationSpec parse_calibration_spec(const json& j, const std::string& file, c
   }
 
   const json& sp = in.object(j["shape_periods"], "shape_periods");
-  in.only_keys(sp, "shape_periods", {"in_band", "out_of_band"});
+  in.only_keys(sp, "shape_periods", {"in_band", "out_of_band", "no_failure"});
   in.require(sp, "shape_periods", "in_band");
   in.require(sp, "shape_periods", "out_of_band");
   s.in_band = periods(in, sp["in_band"], "shape_periods.in_band");
   s.out_of_band = periods(in, sp["out_of_band"], "shape_periods.out_of_band");
+  if (sp.contains("no_failure")) {
+    s.no_failure = periods(in, sp["no_failure"], "shape_periods.no_failure");
+    if (s.no_failure.empty()) in.expected("shape_periods.no_failure", sp["no_failure"], "at least one period");
+    for (std::size_t i = 0; i < s.no_failure.size(); ++i) {
+      const double t = s.no_failure[i];
+      const std::string k = item("shape_periods.no_failure", i);
+      if (t == s.t_ref || std::find(s.in_band.begin(), s.in_band.end(), t) != s.in_band.end())
+        in.expected(k, sp["no_failure"][i],
+                    "a period other than the reference and the in-band ones (their failures are counted in `failed`)");
+      if (std::find(s.no_failure.begin(), s.no_failure.begin() + static_cast<std::ptrdiff_t>(i), t) !=
+          s.no_failure.begin() + static_cast<std::ptrdiff_t>(i))
+        in.expected(k, sp["no_failure"][i], "a period not listed before");
+    }
+  }
 
   const json& w = in.object(j["weights"], "weights");
-  in.only_keys(w, "weights", {"speed_scale", "speed_min", "period1", "period1_margin", "band_drop"});
+  in.only_keys(w, "weights",
+               {"speed_scale", "speed_min", "period1", "period1_margin", "band_drop", "no_failure", "band_period1"});
   for (const char* k : {"speed_scale", "speed_min", "period1", "period1_margin", "band_drop"})
     in.require(w, "weights", k);
   s.weights.speed_scale = positive(in, w["speed_scale"], "weights.speed_scale");
@@ -486,22 +552,80 @@ CalibrationSpec parse_calibration_spec(const json& j, const std::string& file, c
   s.weights.band_drop = in.number(w["band_drop"], "weights.band_drop");
   if (!(s.weights.band_drop >= 0 && s.weights.band_drop < 1))
     in.expected("weights.band_drop", w["band_drop"], "a fraction in [0, 1)");
+  if (w.contains("no_failure")) s.weights.no_failure = positive(in, w["no_failure"], "weights.no_failure");
+  if (w.contains("band_period1")) {
+    s.weights.band_period1 = in.number(w["band_period1"], "weights.band_period1");
+    if (s.weights.band_period1 < 0) in.expected("weights.band_period1", w["band_period1"], "a number >= 0");
+    s.band_period1_on = true;
+  }
+
+  if (j.contains("robustness")) {
+    const json& rb = in.object(j["robustness"], "robustness");
+    in.only_keys(rb, "robustness", {"samples", "relative", "seed", "weight"});
+    for (const char* k : {"samples", "relative", "seed", "weight"}) in.require(rb, "robustness", k);
+    s.robustness.samples = static_cast<int>(in.integer(rb["samples"], "robustness.samples", 1, 1000));
+    s.robustness.relative = in.number(rb["relative"], "robustness.relative");
+    if (!(s.robustness.relative > 0 && s.robustness.relative < 1))
+      in.expected("robustness.relative", rb["relative"], "a fraction in (0, 1) of each parameter's value");
+    s.robustness.seed = in.unsigned_integer(rb["seed"], "robustness.seed");
+    s.robustness.weight = in.number(rb["weight"], "robustness.weight");
+    if (s.robustness.weight < 0) in.expected("robustness.weight", rb["weight"], "a number >= 0");
+  }
 
   const json& lhs = in.object(j["lhs"], "lhs");
   in.only_keys(lhs, "lhs", {"samples", "seed"});
   in.require(lhs, "lhs", "samples");
   in.require(lhs, "lhs", "seed");
-  s.lhs_samples = static_cast<int>(in.integer(lhs["samples"], "lhs.samples", 1, 100000));
+  s.lhs_samples = static_cast<int>(in.integer(lhs["samples"], "lhs.samples", 0, 100000));
   s.lhs_seed = in.unsigned_integer(lhs["seed"], "lhs.seed");
 
   const json& rf = in.object(j["refine"], "refine");
-  in.only_keys(rf, "refine", {"starts", "max_evaluations", "initial_step"});
+  in.only_keys(rf, "refine", {"starts", "max_evaluations", "initial_step", "start_points"});
   for (const char* k : {"starts", "max_evaluations", "initial_step"}) in.require(rf, "refine", k);
   s.refine_starts = static_cast<int>(in.integer(rf["starts"], "refine.starts", 1, 1000));
   s.refine_max_evaluations = static_cast<int>(in.integer(rf["max_evaluations"], "refine.max_evaluations", 1, 100000));
   s.initial_step = in.number(rf["initial_step"], "refine.initial_step");
   if (!(s.initial_step > 0 && s.initial_step < 1))
     in.expected("refine.initial_step", rf["initial_step"], "a number in (0, 1) (a fraction of each range)");
+  if (rf.contains("start_points")) {
+    const json& list = in.array(rf["start_points"], "refine.start_points");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string k = item("refine.start_points", i);
+      const json& p = in.object(list[i], k);
+      in.only_keys(p, k, {"variant", "x"});
+      in.require(p, k, "x");
+      StartPoint st;
+      if (p.contains("variant")) {
+        const std::string name = in.string(p["variant"], child(k, "variant"));
+        const auto it =
+            std::find_if(s.variants.begin(), s.variants.end(), [&](const Variant& v) { return v.name == name; });
+        if (it == s.variants.end()) in.expected(child(k, "variant"), p["variant"], "the name of a variant");
+        st.variant = static_cast<std::size_t>(it - s.variants.begin());
+      } else if (s.variants.size() != 1) {
+        in.fail(k, "\"variant\" is required with more than one variant");
+      }
+      const json& x = in.object(p["x"], child(k, "x"));
+      const std::vector<CalParam> ps = s.variant_params(s.variants[st.variant]);
+      for (auto it = x.begin(); it != x.end(); ++it) {
+        const std::string& path = it.key();
+        if (std::none_of(ps.begin(), ps.end(), [&](const CalParam& c) { return c.path == path; }))
+          in.fail(child(child(k, "x"), path), "not a parameter of variant '" + s.variants[st.variant].name + "'");
+      }
+      for (const CalParam& c : ps) {
+        const std::string key = child(child(k, "x"), c.path);
+        if (!x.contains(c.path)) in.fail(child(k, "x"), "no value for parameter " + c.path);
+        const double v = in.number(x[c.path], key);
+        if (!(v >= c.lo && v <= c.hi))
+          in.expected(
+              key, x[c.path],
+              "a value inside the bounds [" + doe::spec::number_text(c.lo) + ", " + doe::spec::number_text(c.hi) + "]");
+        st.x.push_back(v);
+      }
+      s.start_points.push_back(st);
+    }
+  }
+  if (s.lhs_samples == 0 && s.start_points.empty())
+    in.expected("lhs.samples", lhs["samples"], "an integer >= 1 (0 only with refine.start_points)");
 
   s.hash = doe::study_hash(j, s.base.design_bytes, measured_bytes);
   return s;
@@ -541,6 +665,58 @@ Terms joint_cost(const Experiment& table2, const Weights& w, const doe::RunRecor
   return t;
 }
 
+std::vector<double> Robustness::offsets(int k, std::size_t n) const {
+  doe::SplitMix64 g(doe::run_seed(seed, static_cast<std::uint64_t>(k)));
+  std::vector<double> u(n);
+  for (double& x : u) x = 2.0 * g.uniform() - 1.0;
+  return u;
+}
+
+std::vector<double> perturbed(const Robustness& r, const std::vector<CalParam>& params, const std::vector<double>& x,
+                              int k) {
+  const std::vector<double> u = r.offsets(k, params.size());
+  std::vector<double> out(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double scale = x[i] != 0 ? std::fabs(x[i]) : params[i].hi - params[i].lo;
+    out[i] = std::min(params[i].hi, std::max(params[i].lo, x[i] + r.relative * u[i] * scale));
+  }
+  return out;
+}
+
+double period1_shortfall(const Weights& w, const doe::RunRecord& run) {
+  const double cap = std::log(kShortfallCap);
+  if (run.status != "ok") return cap;
+  const auto it = run.responses.find("period1_residual");
+  if (it == run.responses.end() || !it->is_number() || !std::isfinite(it->get<double>())) return cap;
+  const double r = std::min(std::max(it->get<double>(), 1e-12), kShortfallCap * w.period1_margin);
+  return std::max(0.0, std::log(r / w.period1_margin));
+}
+
+double no_failure_cost(const Weights& w, const std::vector<doe::RunRecord>& runs) {
+  return w.no_failure *
+         static_cast<double>(std::count_if(runs.begin(), runs.end(), [](const auto& r) { return r.status != "ok"; }));
+}
+
+double band_period1_cost(const Weights& w, double t_ref, const std::vector<double>& in_band,
+                         const std::vector<doe::RunRecord>& band) {
+  std::vector<std::size_t> order(in_band.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::fabs(in_band[a] - t_ref) < std::fabs(in_band[b] - t_ref);
+  });
+  double c = 0;
+  for (std::size_t k = 0; k < std::min<std::size_t>(2, order.size()); ++k)
+    if (band[order[k]].status == "ok") c += period1_shortfall(w, band[order[k]]);  // a failed one is in `failed`
+  return w.band_period1 * c;
+}
+
+double robust_cost(const Robustness& r, const Weights& w, const std::vector<doe::RunRecord>& runs) {
+  if (runs.empty()) return 0;
+  double c = 0;
+  for (const doe::RunRecord& run : runs) c += period1_shortfall(w, run);
+  return r.weight * c / static_cast<double>(runs.size());
+}
+
 Outcome calibrate(const CalibrationSpec& spec, const doe::Evaluator& evaluate, const Options& options) {
   Scorer scorer(spec, evaluate, options);
   const auto say = [&](const std::string& line) {
@@ -553,13 +729,22 @@ Outcome calibrate(const CalibrationSpec& spec, const doe::Evaluator& evaluate, c
     double J;
   };
   std::vector<Start> starts;
+  if (!spec.start_points.empty()) {
+    for (const StartPoint& sp : spec.start_points) {
+      const Evaluation e = scorer.evaluate(&spec.variants[sp.variant], {sp.x}, "start")[0];
+      starts.push_back({sp.variant, sp.x, e.J});
+      say("start point " + std::to_string(starts.size()) + " (" + spec.variants[sp.variant].name + "): J " + fmt(e.J));
+    }
+  }
   ordered_json lhs_seeds = ordered_json::object();
-  const std::size_t runs_per_point = 1 + spec.in_band.size() + spec.out_of_band.size();
+  const std::size_t runs_per_point = 1 + spec.in_band.size() + spec.out_of_band.size() + extra_periods(spec).size() +
+                                     static_cast<std::size_t>(spec.robustness.samples);
   for (std::size_t vi = 0; vi < spec.variants.size(); ++vi) {
     const Variant& v = spec.variants[vi];
     const std::vector<CalParam> params = spec.variant_params(v);
     const std::uint64_t seed = doe::run_seed(spec.lhs_seed, vi);
     lhs_seeds[v.name] = seed;
+    if (spec.lhs_samples == 0) continue;  // only the start points (parse_calibration_spec)
     const doe::CodedMatrix u = doe::latin_hypercube(spec.lhs_samples, static_cast<int>(params.size()), seed, false);
     std::vector<std::vector<double>> xs;
     for (const auto& row : u) xs.push_back(to_x(params, row.data()));

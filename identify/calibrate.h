@@ -31,6 +31,28 @@
 //   failed    = 1000 per run that is not "ok" among the reference and the in-band runs (nose
 //               dive, flip, stall, a dt beyond the friction's stability limit, ...).
 //   When the reference run fails, shape, level and period1 are 0 (they need v_ref).
+//
+// Optional terms (issue 17, "not a knife edge"; each 0 and absent from the result unless its spec
+// key is given, so a spec without them keeps its hash, its runs and its J):
+//   no_failure   = weights.no_failure (default 1000, as `failed`) per run that is not "ok" among
+//                  the runs at shape_periods.no_failure (periods outside the reference and the band,
+//                  e.g. the issue's 90-200 ms: Fig. 4's model runs there). A period also listed in
+//                  out_of_band reuses that run; the others are extra runs that only count here.
+//   band_period1 = weights.band_period1 * sum over the (up to) two in_band periods nearest the
+//                  reference (ties: the first listed) of c(r_T), for the ok runs there (a failed one
+//                  is already in `failed`): the gait stays period-1 on either side of 130 ms, so a
+//                  small change of the design does not move an irregular run's speed (the rounding
+//                  target) and Fig. 4's band speeds are those of settled gaits.
+//   robust       = robustness.weight * (1/K) sum_k c(r_k): K = robustness.samples perturbed copies
+//                  of the point, each run at the reference period; copy k moves every parameter i
+//                  by robustness.relative * u_ki * |x_i| (by relative * u_ki * (hi - lo) where x_i
+//                  = 0), clamped to the bounds, u_ki uniform in [-1, 1] from splitmix64 seeded with
+//                  doe::run_seed(robustness.seed, k), the i-th draw: the same u for every point
+//                  (common random numbers), so J stays a deterministic function of the point. It is
+//                  the issue's +-5 % neighbourhood target, seen by the search at K runs per point.
+//   c(r)         = max(0, ln(min(r, 100 m) / m)), m = weights.period1_margin: the period-1 term's
+//                  log shortfall, capped at ln 100 (a residual 100 m is already fully irregular);
+//                  a failed run, or one without a finite residual, gives the cap ln 100 (robust).
 // Speeds v are the runs' `speed` (m/s, steady mean, core/metrics.h). The period-1 criterion
 // itself is core/metrics.h's and is not changed here.
 //
@@ -41,10 +63,16 @@
 //   parameters              [{"path", "unit" (optional), "bounds": [LO, HI]}], common to all variants
 //   variants                [{"name", "set" (optional), "parameters" (optional)}], at least one
 //   table2                  {"measured": FILE, "experiment": ID}
-//   shape_periods           {"in_band": [T...], "out_of_band": [T...]} (s, > 0)
-//   weights                 {speed_scale, speed_min, period1, period1_margin, band_drop}
-//   lhs                     {"samples" >= 1, "seed"}
-//   refine                  {"starts" >= 1, "max_evaluations" >= 1, "initial_step" in (0, 1)}
+//   shape_periods           {"in_band": [T...], "out_of_band": [T...], "no_failure": [T...] (optional;
+//                           not the reference or an in-band period, no repeats)} (s, > 0)
+//   weights                 {speed_scale, speed_min, period1, period1_margin, band_drop,
+//                           no_failure (optional, > 0), band_period1 (optional, >= 0)}
+//   robustness              {"samples" in [1, 1000], "relative" in (0, 1), "seed", "weight" >= 0} (optional)
+//   lhs                     {"samples" >= 1 (>= 0 with refine.start_points), "seed"}
+//   refine                  {"starts" >= 1, "max_evaluations" >= 1, "initial_step" in (0, 1),
+//                           "start_points": [{"variant": NAME (optional with one variant),
+//                           "x": {PATH: VALUE} (every parameter of the variant, inside its bounds)}]
+//                           (optional: extra Nelder-Mead starts, run before the LHS's best)}
 //
 // Runs: a run is the base design with base.set, simulation.*, simulation.duration = duration,
 // the variant's set, the point's values and gait.stride_period = T, in that order. Its key is
@@ -62,6 +90,7 @@
 // bounds; the refine.starts best points of each variant start a bounded Nelder-Mead (NLopt
 // LN_NELDERMEAD in unit coordinates [0,1]^k, initial step refine.initial_step, at most
 // refine.max_evaluations evaluations, xtol_abs 1e-3, ftol_abs 0.05), one start after another.
+// The start_points (in the spec's order) start a Nelder-Mead each before the LHS's best points do.
 // The best refined point (ties: the first) is the result.
 #pragma once
 
@@ -90,6 +119,27 @@ struct Variant {
 
 struct Weights {
   double speed_scale = 0.01, speed_min = 0.42, period1 = 3.0, period1_margin = 0.025, band_drop = 0.05;
+  double no_failure = 1000.0;  // per failed run at a shape_periods.no_failure period
+  double band_period1 = 0.0;   // 0: the band_period1 term is off
+};
+
+// The seeded perturbations of the robust term (header comment); samples 0 = off.
+struct Robustness {
+  int samples = 0;
+  double relative = 0.05, weight = 3.0;
+  std::uint64_t seed = 0;
+  // The offsets u_k (n values in [-1, 1]) of perturbation k for a point of n parameters.
+  std::vector<double> offsets(int k, std::size_t n) const;
+};
+
+// A point of the search moved by perturbation k (each value by relative * u_ki * |x_i|, or of the
+// range where x_i = 0, clamped to the bounds).
+std::vector<double> perturbed(const Robustness& r, const std::vector<CalParam>& params, const std::vector<double>& x,
+                              int k);
+
+struct StartPoint {
+  std::size_t variant = 0;
+  std::vector<double> x;  // in the order of the variant's parameters
 };
 
 struct CalibrationSpec {
@@ -102,11 +152,15 @@ struct CalibrationSpec {
   Experiment table2;
   double t_ref = 0.13;  // the experiment's gait.stride_period
   std::vector<double> in_band, out_of_band;
+  std::vector<double> no_failure;  // shape_periods.no_failure (empty: the term is off)
+  bool band_period1_on = false;    // weights.band_period1 given
   Weights weights;
+  Robustness robustness;
   int lhs_samples = 1;
   std::uint64_t lhs_seed = 0;
   int refine_starts = 1, refine_max_evaluations = 1;
   double initial_step = 0.08;
+  std::vector<StartPoint> start_points;
   nlohmann::json canonical;  // the spec as read (for result.json and the hash)
   std::string hash;
   // The common parameters, then the variant's own.
@@ -121,12 +175,23 @@ CalibrationSpec parse_calibration_spec(const nlohmann::json& spec, const std::st
 // The terms of J (header comment).
 struct Terms {
   double misfit_t3 = 0, shape = 0, level = 0, period1 = 0, failed = 0;
-  double J() const { return misfit_t3 + shape + level + period1 + failed; }
+  double no_failure = 0, band_period1 = 0, robust = 0;  // the optional terms
+  double J() const { return misfit_t3 + shape + level + period1 + failed + no_failure + band_period1 + robust; }
 };
 
 // J's terms from the reference run and the shape runs (in_band then out_of_band, as given).
 Terms joint_cost(const Experiment& table2, const Weights& w, const doe::RunRecord& ref,
                  const std::vector<doe::RunRecord>& band, const std::vector<doe::RunRecord>& outer);
+
+// The optional terms (header comment). c(r) of one run: the capped log period-1 shortfall.
+double period1_shortfall(const Weights& w, const doe::RunRecord& run);
+// `runs`: the runs at shape_periods.no_failure, in its order.
+double no_failure_cost(const Weights& w, const std::vector<doe::RunRecord>& runs);
+// `band`: the runs at in_band (as given), t_ref the reference period.
+double band_period1_cost(const Weights& w, double t_ref, const std::vector<double>& in_band,
+                         const std::vector<doe::RunRecord>& band);
+// `runs`: the K perturbed runs at the reference period.
+double robust_cost(const Robustness& r, const Weights& w, const std::vector<doe::RunRecord>& runs);
 
 struct Options {
   int jobs = 1;

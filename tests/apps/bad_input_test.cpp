@@ -134,6 +134,15 @@ class BadInput : public ::testing::TestWithParam<Row> {
     std::string short_run = cal(tether, "");
     short_run.replace(short_run.find("\"duration\": 0.5"), 15, "\"duration\": 0.2");
     write("cal_short.json", short_run);
+    // the optional terms and start points (identify/calibrate.h): one fault each
+    write("cal_robust.json", cal(tether, R"("robustness": {"samples": 2, "relative": 1.5, "seed": 1, "weight": 3}, )"));
+    std::string no_fail = cal(tether, "");
+    no_fail.replace(no_fail.find("\"out_of_band\": [0.09]"), 21, "\"out_of_band\": [0.09], \"no_failure\": [0.1]");
+    write("cal_nofail.json", no_fail);
+    std::string start = cal(tether, "");
+    start.replace(start.find("\"initial_step\": 0.1}"), 20,
+                  "\"initial_step\": 0.1, \"start_points\": [{\"x\": {\"tether.c\": 0.9}}]}");
+    write("cal_start.json", start);
     // 12. a 1 MB unknown key
     write("bigkey.json", "{\"" + std::string(1 << 20, 'a') + "\": 1}");
     // 13. view: a trajectory with a bad cell and one with an extra cell
@@ -262,6 +271,11 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"6 calibrate bounds", "calibrate $T/cal_bounds.json --out $T/calb", 2, "parameters[0].bounds"},
         Row{"6 calibrate stride period", "calibrate $T/cal_period.json --out $T/calt", 2, "set by the calibration"},
         Row{"8 calibrate duration", "calibrate $T/cal_short.json --out $T/cals", 2, "simulation.duration"},
+        Row{"6 calibrate robustness.relative", "calibrate $T/cal_robust.json --out $T/calr", 2, "robustness.relative"},
+        Row{"6 calibrate no_failure in the band", "calibrate $T/cal_nofail.json --out $T/caln", 2,
+            "shape_periods.no_failure[0]"},
+        Row{"6 calibrate start point outside its bounds", "calibrate $T/cal_start.json --out $T/calsp", 2,
+            "refine.start_points[0].x.tether.c"},
         Row{"10 calibrate journal", "calibrate $T/cal_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"13 calibrate --jobs 0", "calibrate $T/cal_ok.json --jobs 0 --out $T/calj", 2, "--jobs"},
         // 12. a 1 MB unknown key: capped in time and echo (the size check above)

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/apps/cli_util.h"
 
@@ -73,6 +74,27 @@ TEST(CalibrateCli, TinySpecWritesARunnableBestDesignAndScores) {
   ASSERT_EQ(sc.code, 0) << sc.out;
   const nlohmann::json scored = nlohmann::json::parse(slurp(dir + "/score/score.json"));
   EXPECT_EQ(scored["terms"], best["terms"]);
+  fs::remove_all(dir);
+}
+
+// The optional terms of identify/calibrate.h are off unless a spec names them: the committed
+// stage-4 spec keeps its hash and the shipped design its J (6.2549 on 2026-12-17, before they
+// existed; docs/calibration.md "Stage 4"), with the same five terms.
+TEST(CalibrateCli, JointSpecKeepsItsHashAndJ) {
+  std::string tmpl = ::testing::TempDir() + "sprawl_calibrate_joint_XXXXXX";
+  const std::string dir = mkdtemp(tmpl.data());
+  const std::string src = SPRAWL_SOURCE_DIR;
+  const auto r = sprawl::test::run_cli_timed("calibrate " + src + "/data/calibration/joint.json --score " + src +
+                                                 "/data/designs/sprawlita.json --out " + dir + " --quiet",
+                                             120);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir + "/score.json"));
+  EXPECT_EQ(s["hash"], "79c0318ba2946888");
+  EXPECT_NEAR(s["J"].get<double>(), 6.2549, 1e-3);
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : s["terms"].items()) keys.push_back(k);
+  EXPECT_EQ(keys, (std::vector<std::string>{"failed", "level", "misfit_t3", "period1", "shape"}));
+  EXPECT_FALSE(s.contains("no_failure_status"));
   fs::remove_all(dir);
 }
 

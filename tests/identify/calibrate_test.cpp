@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -90,6 +91,101 @@ TEST(JointCost, FailedReference) {
   EXPECT_EQ(t.shape + t.level + t.period1, 0.0);
 }
 
+// The optional terms by hand (identify/calibrate.h). c(r) = max(0, ln(min(r, 100 m)/m)), m 0.025.
+TEST(JointCost, OptionalTermsByHand) {
+  sprawl::identify::Weights w;
+  EXPECT_EQ(sprawl::identify::period1_shortfall(w, ok_run(0.5, 0.01)), 0.0);
+  EXPECT_NEAR(sprawl::identify::period1_shortfall(w, ok_run(0.5, 0.05)), std::log(2.0), 1e-12);
+  EXPECT_NEAR(sprawl::identify::period1_shortfall(w, ok_run(0.5, 10.0)), std::log(100.0), 1e-12);  // capped
+  EXPECT_NEAR(sprawl::identify::period1_shortfall(w, failed_run()), std::log(100.0), 1e-12);
+  sprawl::doe::RunRecord no_residual = ok_run(0.5);
+  no_residual.responses.erase("period1_residual");
+  EXPECT_NEAR(sprawl::identify::period1_shortfall(w, no_residual), std::log(100.0), 1e-12);
+
+  // no_failure: 25 per failed run, whatever its speed.
+  w.no_failure = 25;
+  EXPECT_EQ(sprawl::identify::no_failure_cost(w, {ok_run(0.5), failed_run(), failed_run()}), 50.0);
+  EXPECT_EQ(sprawl::identify::no_failure_cost(w, {ok_run(0.5)}), 0.0);
+
+  // band_period1: the two in-band periods nearest 130 ms are 125 and 100 ms (200 ms is left out
+  // even though it is the least regular); a failed one adds nothing (it is in `failed`).
+  w.band_period1 = 2;
+  const std::vector<double> band_t = {0.1, 0.125, 0.2};
+  EXPECT_NEAR(
+      sprawl::identify::band_period1_cost(w, 0.13, band_t, {ok_run(0.5, 0.1), ok_run(0.5, 0.05), ok_run(0.5, 2)}),
+      2 * (std::log(4.0) + std::log(2.0)), 1e-12);
+  EXPECT_NEAR(sprawl::identify::band_period1_cost(w, 0.13, band_t, {ok_run(0.5, 0.1), failed_run(), ok_run(0.5, 2)}),
+              2 * std::log(4.0), 1e-12);
+
+  // robust: the weight times the mean of c over the perturbed runs.
+  sprawl::identify::Robustness r;
+  r.weight = 3;
+  EXPECT_NEAR(
+      sprawl::identify::robust_cost(r, w, {ok_run(0.5, 0.01), ok_run(0.5, 0.1), failed_run(), ok_run(0.5, 0.02)}),
+      3.0 * (std::log(4.0) + std::log(100.0)) / 4.0, 1e-12);
+  EXPECT_EQ(sprawl::identify::robust_cost(r, w, {}), 0.0);
+
+  // J sums the optional terms with the others.
+  Terms t;
+  t.misfit_t3 = 1;
+  t.no_failure = 2;
+  t.band_period1 = 4;
+  t.robust = 8;
+  EXPECT_EQ(t.J(), 15.0);
+}
+
+// The perturbations: within +-relative of each value (of the range where the value is 0), clamped
+// to the bounds, the same for every call (common random numbers), different for each k.
+TEST(JointCost, PerturbationsAreSeededBoundedAndCommon) {
+  sprawl::identify::Robustness r;
+  r.samples = 8;
+  r.relative = 0.05;
+  r.seed = 11;
+  const std::vector<sprawl::identify::CalParam> ps = {{"a", "", 0.0, 1.0}, {"b", "", -1.0, 1.0}, {"c", "", 0.0, 2.0}};
+  const std::vector<double> x = {0.5, 0.0, 2.0};  // c at its upper bound
+  bool any_differs = false, c_below = false;
+  for (int k = 0; k < r.samples; ++k) {
+    const std::vector<double> p = sprawl::identify::perturbed(r, ps, x, k);
+    ASSERT_EQ(p.size(), 3u);
+    EXPECT_EQ(p, sprawl::identify::perturbed(r, ps, x, k));
+    EXPECT_LE(std::fabs(p[0] - 0.5), 0.05 * 0.5 + 1e-15);
+    EXPECT_LE(std::fabs(p[1]), 0.05 * 2.0 + 1e-15);  // x = 0: of the range (2)
+    EXPECT_LE(p[2], 2.0);
+    EXPECT_GE(p[2], 2.0 - 0.05 * 2.0 - 1e-15);
+    c_below = c_below || p[2] < 2.0;
+    if (k > 0) any_differs = any_differs || p != sprawl::identify::perturbed(r, ps, x, k - 1);
+    for (double u : r.offsets(k, 3)) {
+      EXPECT_GE(u, -1.0);
+      EXPECT_LT(u, 1.0);
+    }
+  }
+  EXPECT_TRUE(any_differs);
+  EXPECT_TRUE(c_below);
+  // Another seed, other offsets.
+  sprawl::identify::Robustness r2 = r;
+  r2.seed = 12;
+  EXPECT_NE(r.offsets(0, 3), r2.offsets(0, 3));
+}
+
+// The committed specs do not use the optional keys: their hash (and so their journals) is what it
+// was before the keys existed (measured 2026-12-19 with the code before them).
+TEST(JointCost, CommittedSpecsKeepTheirHash) {
+  const auto hash_of = [](const std::string& name) {
+    return sprawl::identify::load_calibration_spec(std::string(SPRAWL_SOURCE_DIR) + "/data/calibration/" + name,
+                                                   [](const std::string& p) { sprawl::check_parameter_path(p, "t"); })
+        .hash;
+  };
+  EXPECT_EQ(hash_of("joint.json"), "79c0318ba2946888");
+  EXPECT_EQ(hash_of("paper_damping.json"), "0d52c9095dbd69c9");
+  const CalibrationSpec v2 = sprawl::identify::load_calibration_spec(
+      std::string(SPRAWL_SOURCE_DIR) + "/data/calibration/paper_damping_v2.json",
+      [](const std::string& p) { sprawl::check_parameter_path(p, "t"); });
+  EXPECT_EQ(v2.no_failure.size(), 3u);
+  EXPECT_EQ(v2.robustness.samples, 4);
+  ASSERT_EQ(v2.start_points.size(), 1u);
+  EXPECT_EQ(v2.start_points[0].x.size(), v2.params.size());
+}
+
 // The analytic "robot": one parameter x = tether.c in [0, 1], speed peaking at 130 ms and rising
 // with x, Table 2 metrics off the paper's by amounts that shrink toward x = 0.6, period-1 residual
 // smallest there; x > 0.7 nose-dives at 130 and 160 ms (one LHS point of four always does) (a failure penalty inside
@@ -144,6 +240,20 @@ class CalibrateSearch : public ::testing::Test {
       "refine": {"starts": 1, "max_evaluations": 6, "initial_step": 0.1}})";
     const std::string path = dir_ + "/" + name;
     std::ofstream(path) << text;
+    return path;
+  }
+  // The spec of write_spec with `edit` applied to its JSON.
+  std::string write_edited(const std::string& name, int seed, const std::function<void(json&)>& edit) {
+    const std::string path = write_spec(name, seed);
+    json j;
+    {
+      std::ifstream in(path);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      j = json::parse(ss.str());
+    }
+    edit(j);
+    std::ofstream(path, std::ios::trunc) << j.dump();
     return path;
   }
   CalibrationSpec load(const std::string& path) {
@@ -202,6 +312,78 @@ TEST_F(CalibrateSearch, SameResultForAnyJobsAndAfterResume) {
   EXPECT_EQ(d.result.dump(), a.result.dump());
 }
 
+// Without the optional keys the terms are the five of joint.json; with them, J holds the new
+// terms, every point runs the extra periods and perturbations, the start point is evaluated first,
+// and the search is still the same for any --jobs and after a resume.
+TEST_F(CalibrateSearch, OptionalTermsAndStartPoints) {
+  const auto plain = run(load(write_spec("p.json", 7)), dir_ + "/p", 1);
+  for (const auto& e : plain.result["evaluations"]) {
+    EXPECT_EQ(e["terms"].size(), 5u);
+    EXPECT_FALSE(e.contains("robust_runs"));
+  }
+  const std::string path = write_edited("o.json", 7, [](json& j) {
+    j["robustness"] = {{"samples", 3}, {"relative", 0.05}, {"seed", 5}, {"weight", 3}};
+    j["refine"]["start_points"] = json::array({{{"variant", "b"}, {"x", {{"tether.c", 0.65}}}}});
+    j["shape_periods"]["no_failure"] = {0.2, 0.09};
+    j["weights"]["no_failure"] = 25;
+    j["weights"]["band_period1"] = 1;
+  });
+  const CalibrationSpec s = load(path);
+  ASSERT_EQ(s.start_points.size(), 1u);
+  EXPECT_EQ(s.start_points[0].variant, 1u);
+  const auto a = run(s, dir_ + "/oa", 1);
+  const auto b = run(s, dir_ + "/ob", 2);
+  EXPECT_EQ(a.result.dump(), b.result.dump());
+  const auto& evals = a.result["evaluations"];
+  ASSERT_GT(evals.size(), 3u);
+  EXPECT_EQ(evals[0]["phase"], "start");
+  EXPECT_EQ(evals[0]["x"]["tether.c"], 0.65);
+  for (const auto& e : evals) {
+    const auto& t = e["terms"];
+    ASSERT_TRUE(t.contains("no_failure") && t.contains("band_period1") && t.contains("robust")) << t.dump();
+    double sum = 0;
+    for (const auto& [k, v] : t.items()) sum += v.get<double>();
+    EXPECT_NEAR(e["J"].get<double>(), sum, 1e-9 * std::max(1.0, sum));
+    EXPECT_EQ(e["robust_runs"].size(), 3u);
+    EXPECT_EQ(e["no_failure_status"].size(), 2u);
+    // The analytic robot fails at 200 ms above x = 0.7: exactly then no_failure is 25.
+    const double x = e["x"]["tether.c"].get<double>();
+    EXPECT_EQ(t["no_failure"].get<double>(), x > 0.7 ? 25.0 : 0.0) << x;
+    EXPECT_EQ(e["no_failure_status"]["0.2"], x > 0.7 ? "unstable" : "ok");
+    EXPECT_EQ(e["no_failure_status"]["0.09"], "ok");
+  }
+  // Runs: per point 130, 100, 160, 90 (out of band and no_failure: one run), 200 ms and 3 perturbations.
+  std::ifstream in(dir_ + "/oa/runs.jsonl");
+  std::size_t lines = 0;
+  for (std::string l; std::getline(in, l);) ++lines;
+  EXPECT_EQ(lines - 1, a.simulated);
+  EXPECT_GT(a.simulated, plain.simulated);
+  // Resume from half of the journal: the same result.
+  std::ifstream in2(dir_ + "/oa/runs.jsonl");
+  std::vector<std::string> ls;
+  for (std::string l; std::getline(in2, l);) ls.push_back(l);
+  fs::create_directories(dir_ + "/oc");
+  {
+    std::ofstream out(dir_ + "/oc/runs.jsonl");
+    for (std::size_t i = 0; i < ls.size() / 2; ++i) out << ls[i] << "\n";
+  }
+  EXPECT_EQ(run(s, dir_ + "/oc", 2).result.dump(), a.result.dump());
+}
+
+// lhs.samples 0 with a start point: only the start point's Nelder-Mead.
+TEST_F(CalibrateSearch, StartPointsAlone) {
+  const std::string path = write_edited("z.json", 7, [](json& j) {
+    j["lhs"]["samples"] = 0;
+    j["refine"]["start_points"] = json::array({{{"variant", "a"}, {"x", {{"tether.c", 0.3}}}}});
+  });
+  const auto a = run(load(path), dir_ + "/z", 2);
+  const auto& evals = a.result["evaluations"];
+  EXPECT_EQ(evals[0]["phase"], "start");
+  for (std::size_t i = 1; i + 1 < evals.size(); ++i) EXPECT_EQ(evals[i]["phase"], "refine");
+  EXPECT_EQ(a.result["refined"].size(), 1u);
+  EXPECT_LE(a.best_J, evals[0]["J"].get<double>());
+}
+
 TEST_F(CalibrateSearch, RefusesTheJournalOfAnotherSpec) {
   run(load(write_spec("s.json", 7)), dir_ + "/a", 2);
   const CalibrationSpec other = load(write_spec("t.json", 8));  // another LHS seed
@@ -230,6 +412,62 @@ TEST_F(CalibrateSearch, BadSpecNamesTheKey) {
   EXPECT_EQ(key_of(R"("lhs_samples": 3, )"), "lhs_samples");
   EXPECT_EQ(key_of(R"("simulation": {"dt": -1}, )"), "simulation.dt");
   EXPECT_EQ(key_of(R"("simulation": {"dtt": 1e-4}, )"), "simulation.dtt");
+  // The optional keys, one fault each.
+  const auto edited = [&](const std::function<void(json&)>& edit) {
+    try {
+      load(write_edited("bad.json", 7, edit));
+    } catch (const sprawl::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+      return e.key();
+    }
+    return std::string("(accepted)");
+  };
+  const auto rob = [&](const json& body) { return edited([&](json& j) { j["robustness"] = body; }); };
+  const json r_ok = {{"samples", 2}, {"relative", 0.05}, {"seed", 1}, {"weight", 3}};
+  EXPECT_EQ(rob(r_ok), "(accepted)");
+  const auto r_with = [&](const char* k, const json& v) {
+    json b = r_ok;
+    b[k] = v;
+    return b;
+  };
+  EXPECT_EQ(rob(r_with("samples", 0)), "robustness.samples");
+  EXPECT_EQ(rob(r_with("relative", 0)), "robustness.relative");
+  EXPECT_EQ(rob(r_with("relative", 1)), "robustness.relative");
+  EXPECT_EQ(rob(r_with("seed", -1)), "robustness.seed");
+  EXPECT_EQ(rob(r_with("weight", -3)), "robustness.weight");
+  EXPECT_EQ(rob(r_with("k", 1)), "robustness.k");
+  json r_missing = r_ok;
+  r_missing.erase("weight");
+  EXPECT_EQ(rob(r_missing), "robustness.weight");
+  const auto nf = [&](const json& list) { return edited([&](json& j) { j["shape_periods"]["no_failure"] = list; }); };
+  EXPECT_EQ(nf({0.2, 0.09}), "(accepted)");                           // 0.09 is also out of band: one run
+  EXPECT_EQ(nf({0.2, 0.1}), "shape_periods.no_failure[1]");           // an in-band period
+  EXPECT_EQ(nf(json::array({0.13})), "shape_periods.no_failure[0]");  // the reference
+  EXPECT_EQ(nf({0.2, 0.2}), "shape_periods.no_failure[1]");           // twice
+  EXPECT_EQ(nf(json::array({-0.2})), "shape_periods.no_failure[0]");
+  EXPECT_EQ(nf(json::array()), "shape_periods.no_failure");
+  const auto wt = [&](const char* k, const json& v) { return edited([&](json& j) { j["weights"][k] = v; }); };
+  EXPECT_EQ(wt("no_failure", 0), "weights.no_failure");
+  EXPECT_EQ(wt("band_period1", -1), "weights.band_period1");
+  EXPECT_EQ(wt("band_period1", 0), "(accepted)");
+  const auto sp = [&](const json& points, int samples = 4) {
+    return edited([&](json& j) {
+      j["lhs"]["samples"] = samples;
+      j["refine"]["start_points"] = points;
+    });
+  };
+  const auto point = [](const char* variant, const json& x) {
+    json p = {{"x", x}};
+    if (variant) p["variant"] = variant;
+    return json::array({p});
+  };
+  EXPECT_EQ(sp(point("a", {{"tether.c", 0.5}}), 0), "(accepted)");
+  EXPECT_EQ(sp(point(nullptr, {{"tether.c", 0.5}})), "refine.start_points[0]");  // two variants: which?
+  EXPECT_EQ(sp(point("c", {{"tether.c", 0.5}})), "refine.start_points[0].variant");
+  EXPECT_EQ(sp(point("a", {{"tether.c", 1.5}})), "refine.start_points[0].x.tether.c");
+  EXPECT_EQ(sp(point("a", json::object())), "refine.start_points[0].x");
+  EXPECT_EQ(sp(point("a", {{"tether.c", 0.5}, {"hip.damping", 1e-4}})), "refine.start_points[0].x.hip.damping");
+  EXPECT_EQ(sp(json::array(), 0), "lhs.samples");  // no LHS and no start point: nothing to search
 }
 
 }  // namespace
