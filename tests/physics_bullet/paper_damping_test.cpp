@@ -1,9 +1,10 @@
 // The recalibration at the paper's own hip damping (data/designs/sprawlita_paper_damping.json,
 // docs/calibration.md "Paper damping"), pinned loosely with its own short runs: the design keeps
 // the paper's flexure damping with no tubing drag, runs period-1 at 130 ms at its own step and at
-// half of it, near its calibrated speed, and Fig. 4's short-period side (100 ms slower than 130 ms)
-// holds. Measured 2026-12-18: 0.5502 m/s, residual 0.0198 (dt 1e-4) and 0.0011 (5e-5); 100 ms
-// 0.5225 m/s.
+// half of it, near its calibrated speed, and Fig. 4's shape (100 and 160 ms both slower than 130 ms)
+// holds. Measured 2026-12-19 on the v2 calibration (data/calibration/paper_damping_v2.json):
+// 0.5391 m/s, residual 0.0044 (dt 1e-4) and 0.0042 (5e-5); 100 ms 0.4849 m/s (-10.1 %), 160 ms
+// 0.5057 m/s (-6.2 %). (The v1 design it replaced: 0.5502 m/s, 160 ms only 0.4 % slower.)
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -37,15 +38,19 @@ TEST(PaperDamping, PeriodOneAt130msAtItsStepAndHalfOfIt) {
                 r.metrics.period1_residual);
     ASSERT_EQ(r.metrics.status, "ok") << dt;
     EXPECT_TRUE(r.metrics.period1) << dt << ": residual " << r.metrics.period1_residual;
-    EXPECT_NEAR(r.metrics.speed, 0.550, 0.015) << dt;
+    EXPECT_NEAR(r.metrics.speed, 0.539, 0.015) << dt;
   }
 }
 
-TEST(PaperDamping, ShorterStrideIsSlower) {
+TEST(PaperDamping, ShorterAndLongerStridesAreSlower) {
   const RunResult a = run_scenario(paper_damping({}));
-  const RunResult b = run_scenario(paper_damping({"gait.stride_period=0.1"}));
-  ASSERT_EQ(b.metrics.status, "ok");
-  EXPECT_LT(b.metrics.speed, 0.97 * a.metrics.speed);
+  for (const char* t : {"gait.stride_period=0.1", "gait.stride_period=0.16"}) {
+    const RunResult b = run_scenario(paper_damping({t}));
+    std::printf("[ measured ] %s: %s, %.4f m/s (130 ms: %.4f)\n", t, b.metrics.status.c_str(), b.metrics.speed,
+                a.metrics.speed);
+    ASSERT_EQ(b.metrics.status, "ok") << t;
+    EXPECT_LT(b.metrics.speed, 0.97 * a.metrics.speed) << t;
+  }
 }
 
 }  // namespace
