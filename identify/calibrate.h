@@ -49,7 +49,10 @@
 //                  = 0), clamped to the bounds, u_ki uniform in [-1, 1] from splitmix64 seeded with
 //                  doe::run_seed(robustness.seed, k), the i-th draw: the same u for every point
 //                  (common random numbers), so J stays a deterministic function of the point. It is
-//                  the issue's +-5 % neighbourhood target, seen by the search at K runs per point.
+//                  the issue's +-5 % neighbourhood target, seen by the search at K runs per point
+//                  (coarsely: every parameter moves at once, not one at a time as the target
+//                  counts; docs/calibration.md "Paper damping, v2"). `score` (--score) has no
+//                  point to perturb: it leaves the term out.
 //   c(r)         = max(0, ln(min(r, 100 m) / m)), m = weights.period1_margin: the period-1 term's
 //                  log shortfall, capped at ln 100 (a residual 100 m is already fully irregular);
 //                  a failed run, or one without a finite residual, gives the cap ln 100 (robust).
