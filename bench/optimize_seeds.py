@@ -49,7 +49,18 @@ for n in (30, 40, 50, 60, 80, 100):
                     STRATEGIES[name]["constraints"] = RESIDUAL
                 for frm in ("objective", "mixed"):
                     STRATEGIES[name + "_" + frm] = dict(STRATEGIES[name], refine_from=frm)
-STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refine_from", "constraints"]
+# screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed]: the same with M surrogate-proposed points
+# between the screen and the local searches (optimize/surrogate.h); the residual constraint always.
+for n in (20, 30, 40, 60):
+    for m in range(10, 140, 10):
+        for r in (1, 2, 3):
+            for step in (2, 5, 10):
+                name = "screen%d_gp%d_r%d" % (n, m, r) + ("" if step == 10 else "_s%d" % step) + "_residual"
+                STRATEGIES[name] = {"algorithm": "SCREEN+LN_COBYLA", "screen": n, "surrogate": m, "refine": r,
+                                    "refine_step": step / 100.0, "constraints": RESIDUAL}
+                for frm in ("objective", "mixed"):
+                    STRATEGIES[name + "_" + frm] = dict(STRATEGIES[name], refine_from=frm)
+STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refine_from", "surrogate", "constraints"]
 
 
 def grid_best(sprawl, design, out, jobs):

@@ -29,6 +29,7 @@
 #include "doe/runner.h"
 #include "doe/seed.h"
 #include "optimize/journal.h"
+#include "optimize/surrogate.h"
 #include "optimize/uncertainty.h"
 
 namespace sprawl::opt {
@@ -741,6 +742,84 @@ std::string summarize_reasons(const std::vector<std::unique_ptr<Search>>& search
   return text;
 }
 
+// ---- the surrogate phase of SCREEN+<local> (optimize/surrogate.h) ----
+
+// h of an outcome for the feasibility model: <= 0 exactly when feasible. Per constraint, the
+// margin beyond its tolerance in units of its bound's size (|bound|, at least the tolerance and
+// 1e-12), squashed by asinh and capped at kFailedH: period1_residual 0.014 against 0.05 gives
+// -0.67, 0.1 gives 0.88, 1.28 the cap. A boolean constraint gives -1 (holds) or +1. h is the
+// largest over the constraints (-1 with none); a run that did not run ok gets kFailedH.
+double feasibility_measure(const Spec& spec, const Outcome& o) {
+  if (!o.has_objective) return kFailedH;
+  double h = -1;
+  for (std::size_t i = 0; i < spec.constraints.size(); ++i) {
+    const Constraint& c = spec.constraints[i];
+    double hi = 0;
+    if (c.kind == Constraint::Kind::equals_bool) {
+      hi = o.violation[i] <= c.tolerance ? -1.0 : 1.0;
+    } else {
+      const double scale = std::max({std::fabs(c.bound), c.tolerance, 1e-12});
+      hi = std::asinh((o.c[i] - c.tolerance) / scale);
+      if (o.violation[i] <= c.tolerance)
+        hi = std::min(hi, 0.0);  // the verdict decides at the edge
+      else
+        hi = std::max(hi, 1e-9);
+    }
+    h = i == 0 ? hi : std::max(h, hi);
+  }
+  return std::min(kFailedH, std::max(-kFailedH, h));
+}
+
+// Runs `model` (start -2): spec.surrogate points, each proposed from every row of `before` and
+// of `model` itself so far. Stops early when the search is halted (time, internal failure).
+void run_surrogate(Search& model, const std::vector<const Row*>& before) {
+  const Spec& spec = model.spec();
+  const std::size_t d = spec.variables.size();
+  std::vector<SurrogatePoint> points;
+  std::set<std::string> keys;
+  const auto add = [&](const Row& r) {
+    if (!keys.insert(r.key).second) return;
+    SurrogatePoint p;
+    p.u.resize(d);
+    for (std::size_t j = 0; j < d; ++j) {
+      const Variable& v = spec.variables[j];
+      p.u[j] = (r.values[j] - v.lo) / (v.hi - v.lo);
+    }
+    const Outcome& o = r.entry->outcome;
+    // The objective model takes the run's value whenever the run returned one, also when its
+    // status is not ok (a nose dive still has a mean speed): it shows the slope into the region
+    // that fails. Feasibility still follows the status (h = kFailedH).
+    const ordered_json& responses = r.entry->record.at("responses");
+    p.ran = o.has_objective;
+    if (o.has_objective) {
+      p.score = model.score(o);
+    } else if (responses.is_object() && responses.contains(spec.objective) && responses[spec.objective].is_number()) {
+      const double v = responses[spec.objective].get<double>();
+      p.ran = std::isfinite(v);
+      p.score = spec.maximize ? v : -v;
+    }
+    p.h = feasibility_measure(spec, o);
+    p.feasible = o.feasible;
+    points.push_back(std::move(p));
+  };
+  for (const Row* r : before) add(*r);
+  if (points.empty()) return;
+  // Each proposal is a new point, except when rounding (integer variables) or clamping lands on
+  // one already seen; a bounded number of such repeats keeps the loop finite.
+  int attempts = 0;
+  while (static_cast<int>(model.seen.size()) < spec.surrogate && attempts++ < 3 * spec.surrogate + 10) {
+    const Proposal p =
+        propose(points, static_cast<int>(d), doe::run_seed(spec.seed ^ 0x6D6F64656CULL, attempts));  // "model"
+    std::vector<double> x(d);
+    for (std::size_t j = 0; j < d; ++j) {
+      const Variable& v = spec.variables[j];
+      x[j] = v.lo + p.u[j] * (v.hi - v.lo);
+    }
+    const Row* r = model.request(x.data(), Call::objective);
+    if (!r) break;
+    add(*r);
+  }
+}
 }  // namespace
 
 doe::RunRequest point_request(const Spec& spec, const std::vector<double>& values) {
@@ -820,6 +899,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   // The searches and their budgets.
   std::vector<std::unique_ptr<Search>> searches;
   std::unique_ptr<Search> screen;  // SCREEN+<local>: its rows come first (start -1)
+  std::unique_ptr<Search> model;   // its surrogate phase (start -2), after the screen's rows
   std::vector<int> refined_rows;   // the screen rows the local searches start from
   if (spec.screened) {
     const auto points = screen_points(spec);
@@ -855,15 +935,35 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
       screen->code = "NLOPT_MAXTIME_REACHED";
       screen->reason = "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached in the screen";
     }
+    // The surrogate's points (start -2), after the screen's rows.
+    std::vector<const Row*> pool;  // the screen's rows, then the surrogate's: history rows 0, 1, ...
+    for (const auto& r : screen->rows) pool.push_back(&r);
+    if (spec.surrogate > 0 && screen->stop == Stop::none) {
+      model = std::make_unique<Search>(engine, -2, std::vector<double>(), spec.surrogate);
+      try {
+        run_surrogate(*model, pool);
+      } catch (...) {
+        model->fail(std::current_exception());
+      }
+      if (model->error) {
+        progress.finish();
+        std::rethrow_exception(model->error);
+      }
+      if (model->stop == Stop::time) {
+        screen->stop = Stop::time;
+        screen->code = "NLOPT_MAXTIME_REACHED";
+        screen->reason =
+            "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached in the surrogate phase";
+      }
+      for (const auto& r : model->rows) pool.push_back(&r);
+    }
     // The points that ran (with an objective), in two rankings (the earlier row on ties):
     // by_feasible: feasible points by score, then the others by total violation (least first);
     // by_objective: all by score, feasible or not.
     std::vector<int> ran;
-    for (std::size_t i = 0; i < screen->rows.size(); ++i)
-      if (!screen->rows[i].cached && screen->rows[i].entry->outcome.has_objective) ran.push_back(static_cast<int>(i));
-    const auto outcome = [&](int i) -> const Outcome& {
-      return screen->rows[static_cast<std::size_t>(i)].entry->outcome;
-    };
+    for (std::size_t i = 0; i < pool.size(); ++i)
+      if (!pool[i]->cached && pool[i]->entry->outcome.has_objective) ran.push_back(static_cast<int>(i));
+    const auto outcome = [&](int i) -> const Outcome& { return pool[static_cast<std::size_t>(i)]->entry->outcome; };
     std::vector<int> by_feasible = ran, by_objective = ran;
     std::stable_sort(by_feasible.begin(), by_feasible.end(), [&](int a, int b) {
       const Outcome &oa = outcome(a), &ob = outcome(b);
@@ -896,14 +996,16 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     }
     // Each local search's budget counts its start, a screen point already simulated: one more
     // than its share of what the screen left, so the total stays within max_evaluations.
-    const int left = spec.max_evaluations - static_cast<int>(screen->seen.size());
+    std::set<std::string> spent = screen->seen;
+    if (model) spent.insert(model->seen.begin(), model->seen.end());
+    const int left = spec.max_evaluations - static_cast<int>(spent.size());
     const int n = static_cast<int>(order.size());
     std::vector<double> step;
     if (spec.refine_step > 0)
       for (const auto& v : spec.variables) step.push_back(spec.refine_step * (v.hi - v.lo));
     for (int k = 0; k < n; ++k) {
       const int budget = 1 + left / n + (k < left % n ? 1 : 0);
-      const Row& from = screen->rows[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+      const Row& from = *pool[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
       searches.push_back(std::make_unique<Search>(engine, k, from.values, budget));
       searches.back()->initial_step = step;
       refined_rows.push_back(order[static_cast<std::size_t>(k)]);
@@ -930,6 +1032,8 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   std::vector<const Row*> rows;
   if (screen)
     for (const auto& r : screen->rows) rows.push_back(&r);
+  if (model)
+    for (const auto& r : model->rows) rows.push_back(&r);
   for (const auto& s : searches)
     for (const auto& r : s->rows) rows.push_back(&r);
   const Row* best = nullptr;
@@ -1013,6 +1117,10 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     result.screen_points = static_cast<int>(screen->seen.size());
     for (const auto& r : screen->rows) result.screen_feasible += !r.cached && r.entry->outcome.feasible;
     result.refined_rows = refined_rows;
+    if (model) {
+      result.surrogate_points = static_cast<int>(model->seen.size());
+      for (const auto& r : model->rows) result.surrogate_feasible += !r.cached && r.entry->outcome.feasible;
+    }
   }
   // The nearest infeasible row to the best, in coordinates normalized by each variable's range.
   if (best) {
@@ -1096,6 +1204,7 @@ ordered_json to_json(const Result& r) {
                       {"starts", starts}};
   if (r.screen_points > 0)
     out["screen"] = {{"points", r.screen_points}, {"feasible", r.screen_feasible}, {"refined_rows", r.refined_rows}};
+  if (r.surrogate_points > 0) out["surrogate"] = {{"points", r.surrogate_points}, {"feasible", r.surrogate_feasible}};
   if (!r.samples.is_null())
     out["robust"] = {{"samples", r.samples},
                      {"nominal_optimum",

@@ -172,6 +172,8 @@ struct Result {
   // each local search started from (in start order).
   int screen_points = 0, screen_feasible = 0;
   std::vector<int> refined_rows;
+  // Its surrogate phase (Spec::surrogate > 0): points proposed (rows with start -2), how many feasible.
+  int surrogate_points = 0, surrogate_feasible = 0;
   // The infeasible row nearest to the best point (-1: none, or no best point): the Euclidean
   // distance in coordinates scaled by each variable's range ((x - lo) / (hi - lo)), its point
   // and status ("ok" when it ran but broke a constraint).

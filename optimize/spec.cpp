@@ -388,6 +388,8 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
     if (spec.contains("starts")) in.fail("starts", "applies only to a \"MULTISTART:<local algorithm>\" algorithm");
     if (spec.contains("screen")) s.screen = static_cast<int>(in.integer(spec["screen"], "screen", 1, 100'000'000));
     if (spec.contains("refine")) s.refine = static_cast<int>(in.integer(spec["refine"], "refine", 1, 10000));
+    if (spec.contains("surrogate"))
+      s.surrogate = static_cast<int>(in.integer(spec["surrogate"], "surrogate", 0, 100'000'000));
     if (spec.contains("refine_from")) {
       s.refine_from = in.string(spec["refine_from"], "refine_from");
       if (s.refine_from != "feasible" && s.refine_from != "objective" && s.refine_from != "mixed")
@@ -415,7 +417,7 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
     if (spec.contains("starts")) in.fail("starts", "applies only to a \"MULTISTART:<local algorithm>\" algorithm");
   }
   if (!s.screened)
-    for (const char* k : {"screen", "refine", "refine_step", "refine_from"})
+    for (const char* k : {"screen", "refine", "refine_step", "refine_from", "surrogate"})
       if (spec.contains(k)) in.fail(k, "applies only to a \"SCREEN+<local algorithm>\" algorithm");
   if (s.nlopt_algorithm == "LN_BOBYQA" && s.variables.size() < 2)
     in.fail("algorithm", "LN_BOBYQA needs at least 2 variables (NLopt refuses 1); use LN_SBPLX or LN_COBYLA");
@@ -435,6 +437,11 @@ void read_budget(const Reader& in, const json& spec, Spec& s) {
   if (s.screened && s.max_evaluations < s.screen)
     in.fail("max_evaluations", "got " + std::to_string(s.max_evaluations) + ", expected at least the screen's " +
                                    std::to_string(s.screen) + " points (the budget includes the screen)");
+  if (s.screened && s.surrogate > 0 && s.max_evaluations < s.screen + s.surrogate)
+    in.fail("max_evaluations",
+            "got " + std::to_string(s.max_evaluations) +
+                ", expected at least screen + surrogate = " + std::to_string(s.screen + s.surrogate) +
+                " points (the budget includes the screen and the surrogate's points)");
   const auto non_negative = [&](const char* k, double& out) {
     if (!spec.contains(k)) return;
     out = in.number(spec[k], k);
@@ -464,7 +471,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
   in.only_keys(spec, "",
                {"name",     "description", "base",   "variables",   "objective",   "constraints",     "algorithm",
                 "starts",   "screen",      "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s",
-                "ftol_rel", "xtol_rel",    "seed",   "simulation",  "uncertainty", "compare"});
+                "ftol_rel", "xtol_rel",    "seed",   "simulation",  "uncertainty", "compare",         "surrogate"});
   in.require(spec, "", "variables");
   Spec s;
   s.file = file;
@@ -491,6 +498,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
     canonical["refine"] = s.refine;
     canonical["refine_step"] = s.refine_step;
     canonical["refine_from"] = s.refine_from;
+    if (s.surrogate > 0) canonical["surrogate"] = s.surrogate;  // absent when 0: older hashes hold
   }
   canonical["max_evaluations"] = s.max_evaluations;
   canonical["max_time_s"] = s.max_time_s;

@@ -21,6 +21,7 @@
 //    "starts": 4,                                       MULTISTART only, required there, >= 1
 //    "screen": 60, "refine": 3, "refine_step": 0.05,    SCREEN+<LN_...> only, see "SCREEN"
 //    "refine_from": "mixed",                            [60, 3, 0.05, "mixed"]
+//    "surrogate": 90,                                   SCREEN+ only: model-proposed points [0]
 //    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
 //    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
 //    "ftol_rel": 0, "xtol_rel": 1e-4,                   NLopt stopping tolerances, 0 = off [0, 1e-4]
@@ -64,6 +65,12 @@
 // response (period1_residual <= 0.05, core/metrics.h's period1_tol, exactly the period1 verdict)
 // rather than the boolean, so that a search started from an infeasible point sees a slope.
 // The screen is part of max_evaluations (at least `screen`); the local searches share what it leaves.
+// "surrogate": M > 0 puts M points between the screen and the local searches, each proposed by
+// Gaussian-process models of the objective and of feasibility fitted to every point so far
+// (constrained expected improvement, optimize/surrogate.h); the local searches then start from
+// the best points of the screen and the surrogate together. max_evaluations must hold screen +
+// surrogate. 0 (the default) leaves the key out of the canonical spec, so the hash of a spec
+// without it is unchanged.
 // Why: the stable period-1 region of the outdoor robot is patchy, and a local method started in
 // one pocket stays there; the screen looks everywhere first. The defaults (screen, refine,
 // refine_step, refine_from) are those measured best on the two outdoor designs over seeds 1..5
@@ -170,6 +177,7 @@ struct Spec {
   bool screened = false;        // "SCREEN+<local>": a space-filling screen, then local searches from its best
   int screen = kDefaultScreen;  // screen points (part of max_evaluations)
   int refine = kDefaultRefine;  // local searches, from the best screen points
+  int surrogate = 0;            // points proposed by the surrogate after the screen (optimize/surrogate.h; 0: none)
   double refine_step = kDefaultRefineStep;       // their initial step, fraction of each range (0: NLopt's)
   std::string refine_from = kDefaultRefineFrom;  // which screen points: "feasible", "objective", "mixed"
   int max_evaluations = 100;

@@ -111,6 +111,16 @@ class BadInput : public ::testing::TestWithParam<Row> {
         "opt_unc_path.json",
         unc(R"({"parameters": [{"path": "tether.cc", "distribution": "uniform", "bounds": [0.1, 0.3]}], "samples": 2})"));
     write("opt_unc_samples.json", unc(R"({"samples": 0})"));
+    // the surrogate phase of SCREEN+ (optimize/surrogate.h): only with SCREEN+, and within the budget
+    write("opt_surrogate_algo.json", spec("[0.05, 0.25]", "speed", R"("surrogate": 2, )"));
+    {
+      std::string screened = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": 5, )");
+      screened.replace(screened.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
+      write("opt_surrogate_budget.json", screened);
+      std::string negative = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": -1, )");
+      negative.replace(negative.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
+      write("opt_surrogate_negative.json", negative);
+    }
     write("opt_infeasible.json",
           spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
     // calibrate (identify/calibrate.h): a valid spec, and the same with one fault each
@@ -250,6 +260,11 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"9 optimize uncertainty unknown path", "optimize $T/opt_unc_path.json --out $T/ou3", 2, "tether.cc"},
         Row{"9 optimize uncertainty samples 0", "optimize $T/opt_unc_samples.json --out $T/ou4", 2,
             "uncertainty.samples"},
+        Row{"9 optimize surrogate without SCREEN", "optimize $T/opt_surrogate_algo.json --out $T/osa", 2,
+            "'surrogate'"},
+        Row{"9 optimize surrogate beyond the budget", "optimize $T/opt_surrogate_budget.json --out $T/osb", 2,
+            "screen + surrogate"},
+        Row{"9 optimize surrogate < 0", "optimize $T/opt_surrogate_negative.json --out $T/osn", 2, "'surrogate'"},
         // 10. output folders
         Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"10 plot folder", "plot $T/results_rows.json --figure stride_period --out $T/nowhere/x.png", 2, "nowhere"},

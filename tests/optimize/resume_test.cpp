@@ -58,6 +58,7 @@ struct ResumeCase {
   int max_evaluations;
   int kill_after;
   int jobs;
+  int surrogate = 0;  // SCREEN+ only: points proposed by the surrogate (optimize/surrogate.h)
 };
 
 void PrintTo(const ResumeCase& c, std::ostream* os) {
@@ -73,6 +74,7 @@ json resume_spec(const ResumeCase& c) {
   if (c.algorithm.rfind("SCREEN", 0) == 0) {
     spec["screen"] = 30;
     spec["refine"] = 3;
+    if (c.surrogate > 0) spec["surrogate"] = c.surrogate;
   }
   return spec;
 }
@@ -125,9 +127,12 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
                                            ResumeCase{"MULTISTART:LN_BOBYQA", 120, 33, 2},
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 12, 1},  // killed in the screen
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 50, 1},  // in the refinement
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 45, 2}),
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 45, 2},
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 40, 1, 30},   // in the surrogate phase
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 70, 2, 30}),  // after it
                          [](const ::testing::TestParamInfo<ResumeCase>& p) {
-                           std::string s = p.param.algorithm + "_jobs" + std::to_string(p.param.jobs);
+                           std::string s = p.param.algorithm + (p.param.surrogate ? "_gp" : "") + "_jobs" +
+                                           std::to_string(p.param.jobs);
                            for (char& ch : s)
                              if (ch == ':' || ch == '+') ch = '_';
                            return s + "_kill" + std::to_string(p.param.kill_after);
