@@ -64,16 +64,24 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
     std::cerr << "sprawl optimize: no feasible point, so no convergence figure (the points are in " << dat << ")\n";
     return;
   }
-  // SCREEN+<local>: a dashed line where the screen (rows of start -1) ends.
-  int screen_rows = 0;
-  for (const auto& row : result.history.value("rows", nlohmann::ordered_json::array()))
+  // SCREEN+<local>: a dashed line where the screen (rows of start -1) ends, and one where its
+  // surrogate phase (rows of start -2, right after the screen's) ends.
+  int screen_rows = 0, surrogate_rows = 0;
+  for (const auto& row : result.history.value("rows", nlohmann::ordered_json::array())) {
     screen_rows += row.value("start", 0) == -1;
+    surrogate_rows += row.value("start", 0) == -2;
+  }
   std::ostringstream g;
-  if (screen_rows > 0)
-    g << "set arrow from " << screen_rows - 0.5 << ", graph 0 to " << screen_rows - 0.5
-      << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
-      << "set label " << plot::gnuplot_string("screen | local searches") << " at " << screen_rows - 0.5
-      << ", graph 0.97 center front\n";
+  const auto divider = [&](int at, const std::string& label, double height) {
+    g << "set arrow from " << at - 0.5 << ", graph 0 to " << at - 0.5 << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
+      << "set label " << plot::gnuplot_string(label) << " at " << at - 0.5 << ", graph " << height << " center front\n";
+  };
+  if (screen_rows > 0 && surrogate_rows > 0) {
+    divider(screen_rows, "screen | surrogate", 0.97);
+    divider(screen_rows + surrogate_rows, "surrogate | local searches", 0.92);
+  } else if (screen_rows > 0) {
+    divider(screen_rows, "screen | local searches", 0.97);
+  }
   g << plot::gnuplot_terminal("convergence.png", 900, 560) << "set title "
     << plot::gnuplot_string(spec.name + ": " + spec.algorithm + ", " + (spec.maximize ? "maximize " : "minimize ") +
                             spec.objective)

@@ -808,8 +808,10 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
   // one already seen; a bounded number of such repeats keeps the loop finite.
   int attempts = 0;
   while (static_cast<int>(model.seen.size()) < spec.surrogate && attempts++ < 3 * spec.surrogate + 10) {
-    const Proposal p =
-        propose(points, static_cast<int>(d), doe::run_seed(spec.seed ^ 0x6D6F64656CULL, attempts));  // "model"
+    const bool local_only =
+        static_cast<double>(model.seen.size()) >= (1 - kLocalFraction) * static_cast<double>(spec.surrogate);
+    const Proposal p = propose(points, static_cast<int>(d), doe::run_seed(spec.seed ^ 0x6D6F64656CULL, attempts),
+                               local_only);  // "model"
     std::vector<double> x(d);
     for (std::size_t j = 0; j < d; ++j) {
       const Variable& v = spec.variables[j];

@@ -154,7 +154,7 @@ void GaussianProcess::predict(const std::vector<double>& u, double& mean, double
   sd = s[0];
 }
 
-Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed) {
+Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only) {
   if (points.empty() || dims < 1) throw std::invalid_argument("propose: no points");
   const std::size_t d = static_cast<std::size_t>(dims);
   // The models.
@@ -194,8 +194,9 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
   feasibility.fit(xh, yh);
 
   // The candidates: a seeded Latin hypercube, then cubes around the best feasible points.
-  std::vector<std::vector<double>> cand =
-      doe::latin_hypercube(kCandidates, dims, doe::splitmix64_mix(seed ^ 0x7375727267617465ULL), false);  // "surrgate"
+  std::vector<std::vector<double>> cand;
+  if (!local_only || feasible.empty())
+    cand = doe::latin_hypercube(kCandidates, dims, doe::splitmix64_mix(seed ^ 0x7375727267617465ULL), false);
   std::stable_sort(feasible.begin(), feasible.end(),
                    [&](std::size_t a, std::size_t b) { return points[a].score > points[b].score; });
   doe::SplitMix64 rng(doe::splitmix64_mix(seed ^ 0x6C6F63616C2B2B2BULL));  // "local+++"
@@ -235,10 +236,13 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
     const double pof = sh[i] > 0 ? normal_cdf(-mh[i] / sh[i]) : (mh[i] <= 0 ? 1.0 : 0.0);
     double ei = 1;
     if (any_feasible && have_objective) {
+      // The spread of an observation, not only of the latent mean: what is compared is the next
+      // observed value against the best observed one, and the scatter of a chaotic gait can lift it.
+      const double sd = std::sqrt(so[i] * so[i] + objective.noise_variance());
       const double delta = mo[i] - best;
-      if (so[i] > 0) {
-        const double z = delta / so[i];
-        ei = delta * normal_cdf(z) + so[i] * normal_pdf(z);
+      if (sd > 0) {
+        const double z = delta / sd;
+        ei = delta * normal_cdf(z) + sd * normal_pdf(z);
       } else {
         ei = std::max(0.0, delta);
       }

@@ -22,10 +22,15 @@
 // ---- The proposal ----
 // a(u) = EI(u) * PoF(u), EI the expected improvement of the objective model over the best
 // feasible score seen (Jones, Schonlau, Welch 1998; the product with PoF: Schonlau, Welch,
-// Jones 1998, Gardner et al. 2014); without a feasible point a(u) = PoF(u). The maximum is
+// Jones 1998, Gardner et al. 2014); without a feasible point a(u) = PoF(u). EI takes the
+// spread of an observation, sqrt(sd(u)^2 + noise variance), not only of the latent mean: the
+// best feasible score is itself one observation of a scattering (chaotic) gait, and the next
+// observation is what must beat it. The maximum is
 // taken over a deterministic candidate set: a Latin hypercube of kCandidates points (seeded by
 // `seed`) and, around each of the kLocalCentres best feasible points (by score), kLocalPerCentre
 // points uniform in cubes of half-width 0.01, 0.03 and 0.1 (in turn), clamped to the unit cube.
+// With local_only (the last kLocalFraction of the surrogate's points, optimizer.cpp) only the
+// cubes are candidates: the budget's end goes to the neighbourhood of the best points.
 // Candidates within kMinSeparation of a point already evaluated are skipped (a repeat would
 // teach the model nothing). The first candidate of largest a(u) wins (candidate order is fixed).
 // Everything depends only on the points, their values and `seed`: the same history gives the
@@ -52,6 +57,7 @@ inline constexpr int kCandidates = 2000;
 inline constexpr int kLocalCentres = 5;
 inline constexpr int kLocalPerCentre = 150;
 inline constexpr double kMinSeparation = 1e-4;
+inline constexpr double kLocalFraction = 0.5;  // of the surrogate's points, at its end: local candidates only
 
 struct Proposal {
   std::vector<double> u;  // the point, normalized
@@ -60,7 +66,8 @@ struct Proposal {
 };
 
 // The next point to evaluate, given at least one point. `dims` = number of variables.
-Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed);
+// local_only: candidates only around the best feasible points (no Latin hypercube), when there is one.
+Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only = false);
 
 // A Gaussian process as above, exposed for the tests: fit on rows of X (normalized) and y.
 class GaussianProcess {
@@ -73,6 +80,8 @@ class GaussianProcess {
   void predict(const std::vector<std::vector<double>>& u, std::vector<double>& mean, std::vector<double>& sd) const;
   const std::vector<double>& length_scales() const { return ls_; }
   double nugget() const { return nugget_; }
+  // The observation noise in y's units squared: nugget * sd^2.
+  double noise_variance() const { return nugget_ * sd_ * sd_; }
 
   GaussianProcess();
   ~GaussianProcess();
