@@ -101,6 +101,20 @@
 //    MULTISTART's (floor(L / n), the first L % n one more), and each search gets one more than
 //    its share, for its start point (a screen point: served from the cache, counted in its own
 //    sequence). So the points simulated are at most max_evaluations.
+// 2b. With surrogate = M > 0, before the starts are chosen: M points, one at a time, each
+//    proposed by optimize/surrogate.h from every point so far (the screen's and the surrogate's;
+//    coordinates normalized by the ranges; the objective model takes a run's objective value
+//    whatever its status, the feasibility model h = feasibility_measure below), the proposal
+//    seeded by run_seed(seed ^ "model", attempt number); the last third (kLocalFraction) only
+//    around the best feasible points. Rows of start -2, after the screen's, step = position.
+//    A proposal that lands on a point already seen (integer rounding) costs nothing and the loop
+//    tries again (at most 3 M + 10 proposals). h per constraint is asinh((c - tolerance) /
+//    max(|bound|, tolerance, 1e-12)) (c = NLopt's constraint value), the largest over the
+//    constraints, capped to [-2, 2], forced <= 0 exactly when the row is feasible; a run that
+//    did not run ok has h = 2. The starts are then ranked over the screen's and the
+//    surrogate's rows together, and L = max_evaluations - (screen + surrogate points).
+//    The proposals depend only on the points and values before them (no clock, no threads), so
+//    the phase replays from the journal like a local search.
 // Everything the local searches see is fixed by the screen's values, which are fixed by the
 // points, so the result is independent of jobs and a killed run resumes to the same history
 // (the screen replays from the journal first). Raising max_evaluations keeps the screen and the

@@ -197,12 +197,29 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
   std::vector<std::vector<double>> cand;
   if (!local_only || feasible.empty())
     cand = doe::latin_hypercube(kCandidates, dims, doe::splitmix64_mix(seed ^ 0x7375727267617465ULL), false);
+  // Faces: every third of them has one coordinate (in turn) on its lower or upper bound, since a
+  // box-constrained optimum often lies there and a Latin hypercube never does.
+  doe::SplitMix64 faces(doe::splitmix64_mix(seed ^ 0x666163657321212BULL));  // "faces!!+"
+  for (std::size_t i = 0; i < cand.size(); i += 3) cand[i][(i / 3) % d] = faces.next() >> 63 ? 1.0 : 0.0;
   std::stable_sort(feasible.begin(), feasible.end(),
                    [&](std::size_t a, std::size_t b) { return points[a].score > points[b].score; });
+  // The centres: the best feasible points, each at least kCentreSeparation from those chosen
+  // before (so that they are not one cluster), best first.
+  std::vector<std::size_t> centres;
+  for (std::size_t f : feasible) {
+    if (centres.size() >= static_cast<std::size_t>(kLocalCentres)) break;
+    bool apart = true;
+    for (std::size_t c : centres) {
+      double d2 = 0;
+      for (std::size_t j = 0; j < d; ++j) d2 += (points[f].u[j] - points[c].u[j]) * (points[f].u[j] - points[c].u[j]);
+      apart = apart && d2 >= kCentreSeparation * kCentreSeparation;
+    }
+    if (apart) centres.push_back(f);
+  }
   doe::SplitMix64 rng(doe::splitmix64_mix(seed ^ 0x6C6F63616C2B2B2BULL));  // "local+++"
   const double widths[] = {0.01, 0.03, 0.1};
-  for (std::size_t c = 0; c < feasible.size() && c < static_cast<std::size_t>(kLocalCentres); ++c) {
-    const std::vector<double>& centre = points[feasible[c]].u;
+  for (std::size_t c : centres) {
+    const std::vector<double>& centre = points[c].u;
     for (int k = 0; k < kLocalPerCentre; ++k) {
       const double w = widths[k % 3];
       std::vector<double> u(d);
@@ -236,9 +253,10 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
     const double pof = sh[i] > 0 ? normal_cdf(-mh[i] / sh[i]) : (mh[i] <= 0 ? 1.0 : 0.0);
     double ei = 1;
     if (any_feasible && have_objective) {
-      // The spread of an observation, not only of the latent mean: what is compared is the next
-      // observed value against the best observed one, and the scatter of a chaotic gait can lift it.
-      const double sd = std::sqrt(so[i] * so[i] + objective.noise_variance());
+      // Local phase: the spread of an observation, not only of the latent mean (what is compared is
+      // the next observed value against the best observed one, and a chaotic gait's scatter can
+      // lift it). Global phase: the latent mean's alone, or re-sampling the best would win.
+      const double sd = std::sqrt(so[i] * so[i] + (local_only ? objective.noise_variance() : 0.0));
       const double delta = mo[i] - best;
       if (sd > 0) {
         const double z = delta / sd;

@@ -23,12 +23,17 @@
 // a(u) = EI(u) * PoF(u), EI the expected improvement of the objective model over the best
 // feasible score seen (Jones, Schonlau, Welch 1998; the product with PoF: Schonlau, Welch,
 // Jones 1998, Gardner et al. 2014); without a feasible point a(u) = PoF(u). EI takes the
-// spread of an observation, sqrt(sd(u)^2 + noise variance), not only of the latent mean: the
-// best feasible score is itself one observation of a scattering (chaotic) gait, and the next
-// observation is what must beat it. The maximum is
+// latent mean's spread sd(u) in the global phase; in the local one (local_only) the spread of an
+// observation, sqrt(sd(u)^2 + noise variance): the best feasible score is itself one
+// observation of a scattering (chaotic) gait, and the next observation is what must beat it
+// (measured: with it in both phases, re-sampling the first good cluster crowded out the search
+// for better ones, docs/optimize.md). The maximum is
 // taken over a deterministic candidate set: a Latin hypercube of kCandidates points (seeded by
-// `seed`) and, around each of the kLocalCentres best feasible points (by score), kLocalPerCentre
-// points uniform in cubes of half-width 0.01, 0.03 and 0.1 (in turn), clamped to the unit cube.
+// `seed`; every third one with one coordinate, in turn, moved to its lower or upper bound, drawn:
+// a box-constrained optimum often lies on a face) and, around each of up to kLocalCentres best
+// feasible points (by score, each at least kCentreSeparation from the centres before it),
+// kLocalPerCentre points uniform in cubes of half-width 0.01, 0.03 and 0.1 (in turn), clamped to
+// the unit cube.
 // With local_only (the last kLocalFraction of the surrogate's points, optimizer.cpp) only the
 // cubes are candidates: the budget's end goes to the neighbourhood of the best points.
 // Candidates within kMinSeparation of a point already evaluated are skipped (a repeat would
@@ -57,7 +62,8 @@ inline constexpr int kCandidates = 2000;
 inline constexpr int kLocalCentres = 5;
 inline constexpr int kLocalPerCentre = 150;
 inline constexpr double kMinSeparation = 1e-4;
-inline constexpr double kLocalFraction = 0.5;  // of the surrogate's points, at its end: local candidates only
+inline constexpr double kLocalFraction = 1.0 / 3;  // of the surrogate's points, at its end: local candidates only
+inline constexpr double kCentreSeparation = 0.1;   // between the centres of the local cubes (normalized)
 
 struct Proposal {
   std::vector<double> u;  // the point, normalized
