@@ -121,9 +121,10 @@ def main():
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     p.add_argument("--designs", nargs="+", default=DESIGNS, choices=DESIGNS)
-    p.add_argument("--strategy", nargs="+", default=["screen60_r3_s5_residual_mixed"], metavar="NAME",
-                   help="the shipped spec's strategy unless given: multistart6, multistart6_residual or "
-                        "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] (docs/optimize.md)")
+    p.add_argument("--strategy", nargs="+", default=["screen30_gp120_r1_residual_mixed"], metavar="NAME",
+                   help="the shipped spec's strategy unless given: multistart6, multistart6_residual, "
+                        "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] or "
+                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed] (docs/optimize.md)")
     p.add_argument("--grid", action="store_true", help="run the grid studies for the reference speeds")
     a = p.parse_args()
     for name in a.strategy:

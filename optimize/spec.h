@@ -73,11 +73,12 @@
 // without it is unchanged.
 // Why: the stable period-1 region of the outdoor robot is patchy, and a local method started in
 // one pocket stays there; the screen looks everywhere first. The defaults (screen, refine,
-// refine_step, refine_from) are those measured best on the two outdoor designs over seeds 1..5
-// (docs/optimize.md, bench/optimize_seeds.py): 60 / 3 / 0.05 / mixed beat the grid's best period-1
-// speed in 4 of 5 seeds on the first-estimate design and 1 of 5 on the calibrated one, where
-// every candidate measured fell short (the grid's best there is an isolated point at a
-// nose-dive edge).
+// refine_step, refine_from) are those measured best without a surrogate on the two outdoor
+// designs over seeds 1..5 (docs/optimize.md, bench/optimize_seeds.py): 60 / 3 / 0.05 / mixed
+// beat the grid's best period-1 speed in 4 of 5 seeds on the first-estimate design and 1 of 5
+// on the calibrated one. The shipped outdoor spec now uses screen 30 + surrogate 120 instead
+// (docs/optimize.md: the table per seed); surrogate stays 0 by default so that every spec
+// without the key runs and hashes as before.
 //
 // Integer variables. NLopt searches a continuous interval [lo, hi]; the evaluation rounds the
 // coordinate to the nearest integer (halves away from zero) and clamps it to
