@@ -72,15 +72,18 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
     surrogate_rows += row.value("start", 0) == -2;
   }
   std::ostringstream g;
-  const auto divider = [&](int at, const std::string& label, double height) {
+  const auto divider = [&](int at, const std::string& label, double height, const char* justify) {
     g << "set arrow from " << at - 0.5 << ", graph 0 to " << at - 0.5 << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
-      << "set label " << plot::gnuplot_string(label) << " at " << at - 0.5 << ", graph " << height << " center front\n";
+      << "set label " << plot::gnuplot_string(label) << " at " << at - 0.5 << ", graph " << height << " " << justify
+      << " front\n";
   };
   if (screen_rows > 0 && surrogate_rows > 0) {
-    divider(screen_rows, "screen | surrogate", 0.97);
-    divider(screen_rows + surrogate_rows, "surrogate | local searches", 0.92);
+    divider(screen_rows, "screen | surrogate", 0.97, "center");
+    // Near the right edge (the local searches may have little or no budget) the label ends at its line.
+    const bool near_end = screen_rows + surrogate_rows > 0.8 * i;
+    divider(screen_rows + surrogate_rows, "surrogate | local searches", 0.92, near_end ? "right" : "center");
   } else if (screen_rows > 0) {
-    divider(screen_rows, "screen | local searches", 0.97);
+    divider(screen_rows, "screen | local searches", 0.97, "center");
   }
   g << plot::gnuplot_terminal("convergence.png", 900, 560) << "set title "
     << plot::gnuplot_string(spec.name + ": " + spec.algorithm + ", " + (spec.maximize ? "maximize " : "minimize ") +
