@@ -59,15 +59,27 @@ bool convergence_figure(const ordered_json& history_rows, const ConvergenceLabel
   }
   d.close();
   if (!have) return false;  // gnuplot would fail on an all-NaN column
-  // SCREEN+<local>: a dashed line where the screen (rows of start -1) ends.
-  int screen_rows = 0;
-  for (const auto& row : history_rows) screen_rows += row.value("start", 0) == -1;
+  // SCREEN+<local>: a dashed line where the screen (rows of start -1) ends, and one where its
+  // surrogate phase (rows of start -2, right after the screen's) ends.
+  int screen_rows = 0, surrogate_rows = 0;
+  for (const auto& row : history_rows) {
+    screen_rows += row.value("start", 0) == -1;
+    surrogate_rows += row.value("start", 0) == -2;
+  }
   std::ostringstream g;
-  if (screen_rows > 0)
-    g << "set arrow from " << screen_rows - 0.5 << ", graph 0 to " << screen_rows - 0.5
-      << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
-      << "set label " << gnuplot_string("screen | local searches") << " at " << screen_rows - 0.5
-      << ", graph 0.97 center front\n";
+  const auto divider = [&](int at, const std::string& label, double height, const char* justify) {
+    g << "set arrow from " << at - 0.5 << ", graph 0 to " << at - 0.5 << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
+      << "set label " << gnuplot_string(label) << " at " << at - 0.5 << ", graph " << height << " " << justify
+      << " front\n";
+  };
+  if (screen_rows > 0 && surrogate_rows > 0) {
+    divider(screen_rows, "screen | surrogate", 0.97, "center");
+    // Near the right edge (the local searches may have little or no budget) the label ends at its line.
+    const bool near_end = screen_rows + surrogate_rows > 0.8 * i;
+    divider(screen_rows + surrogate_rows, "surrogate | local searches", 0.92, near_end ? "right" : "center");
+  } else if (screen_rows > 0) {
+    divider(screen_rows, "screen | local searches", 0.97, "center");
+  }
   g << gnuplot_terminal("convergence.png", 900, 560) << "set title "
     << gnuplot_string(labels.name + ": " + labels.algorithm + ", " + (labels.maximize ? "maximize " : "minimize ") +
                       labels.objective)
