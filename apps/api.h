@@ -80,7 +80,10 @@ struct ExplainOptions {
   std::vector<std::string> calibrate;   // PATH=LO:HI[:log] (empty: pneumatics.p_max +-15 %)
   bool no_calibrate = false;            // calibrate no design parameter
   std::vector<std::string> proposals;   // PATH=V1,V2,... (empty: Fig. 4's stride periods)
+  std::vector<std::string> nuisance;    // PATH=LO:HI[:log] nuisance shifts, or "none" (empty: pneumatics.tau
+                                        // +-15 % unless no_calibrate)
   int folds = 0, jobs = 2, scan = 9, max_evals = 20, fold_evals = 6;
+  int starts = 3;       // starts of each candidate's joint fit (docs/explain.md "Several starts")
   double max_time = 0;  // [s], 0 = none
   bool quiet = false;   // no progress on stderr
 };

@@ -43,23 +43,17 @@ double number_at(const Scenario& s, std::string path) {
   return j.is_number() ? j.get<double>() : NAN;
 }
 
-// --calibrate PATH=LO:HI[:log]; default: the effective piston pressure within +-15 % of the
-// design's (it is an estimate: the supply pressure is known, the losses to the piston are not).
-std::vector<identify::FitParam> uncertain_params(const Scenario& s, const api::ExplainOptions& o) {
+// PATH=LO:HI[:log] arguments of `flag` (--calibrate, --nuisance), each starting at the design's value.
+std::vector<identify::FitParam> parse_fit_params(const Scenario& s, const std::vector<std::string>& args,
+                                                 const std::string& flag) {
   std::vector<identify::FitParam> out;
-  if (o.no_calibrate) return out;
-  if (o.calibrate.empty()) {
-    const double p = s.pneumatics.p_max;
-    out.push_back({"pneumatics.p_max", "Pa", 0.85 * p, 1.15 * p, false, p});
-    return out;
-  }
-  for (const std::string& arg : o.calibrate) {
+  for (const std::string& arg : args) {
     const auto eq = arg.find('=');
     const std::vector<std::string> parts = split(eq == std::string::npos ? "" : arg.substr(eq + 1), ':');
     if (eq == std::string::npos || parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && parts[2] != "log"))
-      throw InputError("--calibrate", arg, "expected PATH=LO:HI or PATH=LO:HI:log");
+      throw InputError(flag, arg, "expected PATH=LO:HI or PATH=LO:HI:log");
     const std::string path = arg.substr(0, eq);
-    check_parameter_path(path, "--calibrate");
+    check_parameter_path(path, flag);
     identify::FitParam p;
     p.path = path;
     // The whole text must be the number: std::stod alone takes "0.1abc" as 0.1.
@@ -71,25 +65,50 @@ std::vector<identify::FitParam> uncertain_params(const Scenario& s, const api::E
       } catch (const std::exception&) {
         used = 0;
       }
-      if (used == 0 || used != text.size())
-        throw InputError("--calibrate", excerpt_text(arg), "LO and HI must be numbers");
+      if (used == 0 || used != text.size()) throw InputError(flag, excerpt_text(arg), "LO and HI must be numbers");
       return v;
     };
     p.lo = number(parts[0]);
     p.hi = number(parts[1]);
     p.log_scale = parts.size() == 3;
     if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || std::fabs(p.lo) > 1e12 || std::fabs(p.hi) > 1e12)
-      throw InputError("--calibrate", excerpt_text(arg),
-                       "expected finite LO and HI within +-1e12 (docs/input_limits.md)");
+      throw InputError(flag, excerpt_text(arg), "expected finite LO and HI within +-1e12 (docs/input_limits.md)");
     if (!(p.lo < p.hi) || (p.log_scale && p.lo <= 0))
-      throw InputError("--calibrate", arg, "expected LO < HI (and LO > 0 for :log)");
+      throw InputError(flag, arg, "expected LO < HI (and LO > 0 for :log)");
     p.start = number_at(s, path);
     if (!std::isfinite(p.start))
-      throw InputError("--calibrate", path, "is not a number in the design (only numeric parameters are calibrated)");
+      throw InputError(flag, path, "is not a number in the design (only numeric parameters are calibrated)");
     p.unit = find_parameter(path) ? find_parameter(path)->unit : "";
     out.push_back(p);
   }
   return out;
+}
+
+// --calibrate PATH=LO:HI[:log]; default: the effective piston pressure within +-15 % of the
+// design's (it is an estimate: the supply pressure is known, the losses to the piston are not).
+std::vector<identify::FitParam> uncertain_params(const Scenario& s, const api::ExplainOptions& o) {
+  if (o.no_calibrate) return {};
+  if (o.calibrate.empty()) {
+    const double p = s.pneumatics.p_max;
+    return {{"pneumatics.p_max", "Pa", 0.85 * p, 1.15 * p, false, p}};
+  }
+  return parse_fit_params(s, o.calibrate, "--calibrate");
+}
+
+// --nuisance PATH=LO:HI[:log] (docs/explain.md "Nuisance shifts"); default: the pressure time
+// constant within +-15 % of the design's (calibrated in stage 4 of docs/calibration.md, not by
+// explain's default; +-15 % estimated, the same margin as the default calibration of p_max), none
+// with --no-calibrate or --nuisance none.
+std::vector<identify::FitParam> nuisance_params(const Scenario& s, const api::ExplainOptions& o) {
+  if (o.nuisance.size() == 1 && o.nuisance[0] == "none") return {};
+  if (o.nuisance.empty()) {
+    if (o.no_calibrate) return {};
+    const double tau = s.pneumatics.tau;
+    return {{"pneumatics.tau", "s", 0.85 * tau, 1.15 * tau, false, tau}};
+  }
+  for (const std::string& arg : o.nuisance)
+    if (arg == "none") throw InputError("--nuisance", arg, "'none' cannot be combined with PATH=LO:HI shifts");
+  return parse_fit_params(s, o.nuisance, "--nuisance");
 }
 
 // The value of a candidate's magnitude at which it changes nothing (docs/explain.md "Detection
@@ -192,6 +211,13 @@ nlohmann::ordered_json explain(const ExplainOptions& o) {
   const MeasuredData data = load_measured(o.measured, {});
   identify::ExplainSettings st;
   st.uncertain = uncertain_params(design, o);
+  st.nuisance_shifts = nuisance_params(design, o);
+  for (const identify::FitParam& n : st.nuisance_shifts)
+    for (const identify::FitParam& u : st.uncertain)
+      if (n.path == u.path)
+        throw InputError("--nuisance", n.path, "is calibrated already (--calibrate): a shift of it is the baseline");
+  st.starts = o.starts;
+  if (st.starts < 1) throw InputError("--starts", std::to_string(st.starts), "expected at least 1");
   st.folds = o.folds;
   st.jobs = o.jobs;
   st.scan_points = o.scan;
@@ -309,7 +335,32 @@ int run_explain() {
                 c["bic"].get<double>(), c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ",
                 c["params"].dump().c_str());
   }
+  for (const auto& c : report["nuisance_shifts"]) {
+    if (c["complete"] == false) {
+      std::printf("  %-20s not fitted (time limit)\n", c["id"].get<std::string>().c_str());
+      continue;
+    }
+    std::printf("  %-20s cost %10.2f  held-out %10.2f  BIC %10.2f  dBIC %+9.2f %s  %s\n",
+                c["id"].get<std::string>().c_str(), c["train_cost"].get<double>(), c["holdout_cost"].get<double>(),
+                c["bic"].get<double>(), c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ",
+                c["params"].dump().c_str());
+  }
+  for (const char* list : {"candidates", "nuisance_shifts"})
+    for (const auto& c : report[list])
+      if (c.contains("profile") && c["profile"].is_object() && c["profile"].value("computed", true)) {
+        const auto& iv = c["profile"]["interval"];
+        std::printf("  profile of %s: magnitude within [%s%.4g, %.4g%s] (level %.2f), no-effect cost %+.2f: %s\n",
+                    c["id"].get<std::string>().c_str(), iv["lo_open"] == true ? "<=" : "",
+                    iv["magnitude_lo"].get<double>(), iv["magnitude_hi"].get<double>(),
+                    iv["hi_open"] == true ? "+" : "", c["profile"]["level"].get<double>(),
+                    c["profile"]["null_cost"].get<double>() - c["profile"]["min_cost"].get<double>(),
+                    c["profile"]["contains_null"] == true ? "contains no effect: not named" : "excludes no effect");
+      }
   std::printf("cause: %s", report["cause"].get<std::string>().c_str());
+  if (report["nuisance_shift"].is_object())
+    std::printf(" of missing physics: the nuisance shift %s %s explains the data",
+                report["nuisance_shift"]["id"].get<std::string>().c_str(),
+                report["nuisance_shift"]["params"].dump().c_str());
   if (report["cause"] == "incomplete")
     std::printf(" (the time limit of %g s stopped %zu candidates; the finished ones alone say: %s; raise --max-time)",
                 g_ex.max_time, report["incomplete_candidates"].size(),
@@ -383,7 +434,13 @@ void register_explain_commands(CLI::App& app) {
   g_ex_cmd->add_option("--calibrate", g_ex.calibrate,
                        "PATH=LO:HI[:log], an uncertain design parameter calibrated first (repeatable; "
                        "default: pneumatics.p_max within +-15 %)");
-  g_ex_cmd->add_flag("--no-calibrate", g_ex.no_calibrate, "calibrate no design parameter");
+  g_ex_cmd->add_flag("--no-calibrate", g_ex.no_calibrate,
+                     "calibrate no design parameter (and no default nuisance shift)");
+  g_ex_cmd->add_option("--nuisance", g_ex.nuisance,
+                       "PATH=LO:HI[:log], a design parameter refitted alone as a rival explanation without "
+                       "missing physics (repeatable; default: pneumatics.tau within +-15 %; 'none': no shift)");
+  g_ex_cmd->add_option("--starts", g_ex.starts, "starts of each candidate's joint fit (the best is kept)")
+      ->capture_default_str();
   g_ex_cmd->add_option("--propose", g_ex.proposals,
                        "PATH=V1,V2,... conditions tried to separate ambiguous candidates "
                        "(default: gait.stride_period=0.08,0.10,0.13,0.16,0.20)");

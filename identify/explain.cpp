@@ -339,6 +339,14 @@ Folds make_folds(std::size_t n, int requested) {
   return f;
 }
 
+// One start of a candidate's fit (docs/explain.md "Several starts").
+struct StartInfo {
+  std::string label;      // calibrated | design | scan minimum | scan point
+  std::vector<double> u;  // unit-box start (after its scan)
+  double cost = 0;        // training cost reached from it
+  int evaluations = 0;
+};
+
 struct Assessment {
   std::string id, description;
   Model model;
@@ -347,51 +355,119 @@ struct Assessment {
   std::vector<double> fold_costs;
   int evaluations = 0;
   double bic = 0;
+  std::vector<StartInfo> starts;
+  std::size_t best_start = 0;
 };
 
+// The coarse scan of the first parameter from `start` (the others held): the grid's (u, cost).
+std::vector<std::pair<double, double>> scan_first(Evaluator& ev, const Model& m, const std::vector<double>& start,
+                                                  const std::vector<std::size_t>& all, int points, int* evals) {
+  std::vector<std::pair<double, double>> grid;
+  for (int i = 0; i < points; ++i) {
+    std::vector<double> u = start;
+    u[0] = static_cast<double>(i) / (points - 1);
+    grid.emplace_back(u[0], ev.cost(m.sets(u), all));
+    ++*evals;
+  }
+  return grid;
+}
+
+// The grid point of lowest cost (the first of equals).
+double grid_best(const std::vector<std::pair<double, double>>& g) {
+  std::size_t b = 0;
+  for (std::size_t i = 1; i < g.size(); ++i)
+    if (g[i].second < g[b].second) b = i;
+  return g[b].first;
+}
+
 // `own` = how many of m.params are the candidate's own (the rest are the uncertain parameters).
+// `design_u`: the uncertain parameters' values before the calibration (unit box), the second start.
 Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, bool scan, std::size_t own,
-                  const ExplainSettings& st, const Folds& folds, std::size_t n_experiments, std::size_t n_obs) {
+                  const ExplainSettings& st, const Folds& folds, std::size_t n_experiments, std::size_t n_obs,
+                  const std::vector<double>& design_u = {}) {
   Assessment a;
   a.model = m;
-  std::vector<double> start = u0;
   const auto all = all_indices(n_experiments);
   int evals = 0;
-  if (scan && !m.params.empty() && st.scan_points > 1) {
-    // Coarse scan of the first parameter (the effect's magnitude): the cost of a hidden effect
-    // is rarely convex over its whole range, a local search from mid-range can miss it.
-    double best = std::numeric_limits<double>::infinity();
-    double best_u = start[0];
-    for (int i = 0; i < st.scan_points; ++i) {
-      std::vector<double> u = start;
-      u[0] = static_cast<double>(i) / (st.scan_points - 1);
-      const double c = ev.cost(m.sets(u), all);
-      ++evals;
-      if (c < best) {
-        best = c;
-        best_u = u[0];
-      }
-    }
-    start[0] = best_u;
-  }
+  const bool scanning = scan && !m.params.empty() && st.scan_points > 1;
   const double step = scan ? 1.0 / std::max(st.scan_points - 1, 1) : 0.2;
-  if (own < m.params.size() && own > 0) {
-    // With uncertain parameters, block coordinate descent before the joint polish: the
-    // candidate's own parameters (uncertain ones held), then the uncertain ones (own held), then
-    // the own again, then BOBYQA on all. A joint local search straight from the scan stalls where
-    // the uncertain parameters have absorbed part of the effect and the cost is rough.
-    std::vector<std::size_t> mine, theirs;
-    for (std::size_t k = 0; k < m.params.size(); ++k) (k < own ? mine : theirs).push_back(k);
-    int e1 = 0, e2 = 0, e3 = 0;
-    start = fit_block(ev, m, start, mine, all, st.max_evaluations, step, &e1);
-    start = fit_block(ev, m, start, theirs, all, st.max_evaluations, 0.2, &e2);
-    start = fit_block(ev, m, start, mine, all, st.max_evaluations, 0.5 * step, &e3);
-    evals += e1 + e2 + e3;
-    a.full = fit(ev, m, start, all, std::max(2, st.max_evaluations / 2), 0.25 * step);
+  // One local fit from `start`.
+  auto descend = [&](std::vector<double> start, int* e) {
+    if (own < m.params.size() && own > 0) {
+      // With uncertain parameters, block coordinate descent before the joint polish: the
+      // candidate's own parameters (uncertain ones held), then the uncertain ones (own held), then
+      // the own again, then BOBYQA on all. A joint local search straight from the scan stalls where
+      // the uncertain parameters have absorbed part of the effect and the cost is rough.
+      std::vector<std::size_t> mine, theirs;
+      for (std::size_t k = 0; k < m.params.size(); ++k) (k < own ? mine : theirs).push_back(k);
+      start = fit_block(ev, m, start, mine, all, st.max_evaluations, step, e);
+      start = fit_block(ev, m, start, theirs, all, st.max_evaluations, 0.2, e);
+      start = fit_block(ev, m, start, mine, all, st.max_evaluations, 0.5 * step, e);
+      const FitResult r = fit(ev, m, start, all, std::max(2, st.max_evaluations / 2), 0.25 * step);
+      *e += r.evaluations;
+      return r;
+    }
+    const FitResult r = fit(ev, m, start, all, st.max_evaluations, step);
+    *e += r.evaluations;
+    return r;
+  };
+  // The starts (docs/explain.md "Several starts"), in this order, up to st.starts: 1. the
+  // uncertain parameters at their calibrated values, the magnitude at the scan's best; 2. the
+  // uncertain parameters at the design's own values (before the calibration, which may have
+  // absorbed the effect), the magnitude at a scan made there; 3+. the calibrated values, the
+  // magnitude at the first scan's other local minima by cost, then at its other points by cost,
+  // each at least two grid steps from the magnitudes already started from.
+  std::vector<StartInfo> starts;
+  if (!scanning) {
+    starts.push_back({"calibrated", u0, 0, 0});
   } else {
-    a.full = fit(ev, m, start, all, st.max_evaluations, step);
+    const auto g1 = scan_first(ev, m, u0, all, st.scan_points, &evals);
+    StartInfo s1{"calibrated", u0, 0, 0};
+    s1.u[0] = grid_best(g1);
+    starts.push_back(s1);
+    bool differs = false;
+    for (std::size_t k = 0; k < design_u.size() && own + k < u0.size(); ++k)
+      differs = differs || std::abs(design_u[k] - u0[own + k]) > 1e-9;
+    if (static_cast<int>(starts.size()) < st.starts && differs) {
+      StartInfo s2{"design", u0, 0, 0};
+      for (std::size_t k = 0; k < design_u.size() && own + k < u0.size(); ++k) s2.u[own + k] = design_u[k];
+      s2.u[0] = grid_best(scan_first(ev, m, s2.u, all, st.scan_points, &evals));
+      starts.push_back(s2);
+    }
+    std::vector<std::size_t> minima, rest;
+    for (std::size_t i = 0; i < g1.size(); ++i) {
+      const bool left = i == 0 || g1[i].second <= g1[i - 1].second;
+      const bool right = i + 1 == g1.size() || g1[i].second <= g1[i + 1].second;
+      (left && right ? minima : rest).push_back(i);
+    }
+    const auto by_cost = [&](std::size_t x, std::size_t y) { return g1[x].second < g1[y].second; };
+    std::stable_sort(minima.begin(), minima.end(), by_cost);
+    std::stable_sort(rest.begin(), rest.end(), by_cost);
+    std::vector<double> used{s1.u[0]};
+    for (const auto* list : {&minima, &rest})
+      for (std::size_t i : *list) {
+        if (static_cast<int>(starts.size()) >= st.starts) break;
+        bool near = false;
+        for (double v : used) near = near || std::abs(v - g1[i].first) < 1.5 * step;
+        if (near) continue;
+        StartInfo s{list == &minima ? "scan minimum" : "scan point", u0, 0, 0};
+        s.u[0] = g1[i].first;
+        used.push_back(s.u[0]);
+        starts.push_back(s);
+      }
   }
-  evals += a.full.evaluations;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    int e = 0;
+    const FitResult r = descend(starts[k].u, &e);
+    evals += e;
+    starts[k].cost = r.cost;
+    starts[k].evaluations = e;
+    if (k == 0 || r.cost < a.full.cost) {  // the earlier start keeps a tie
+      a.full = r;
+      a.best_start = k;
+    }
+  }
+  a.starts = starts;
   for (std::size_t k = 0; k < folds.train.size(); ++k) {
     const FitResult fr = fit(ev, m, a.full.u, folds.train[k], st.fold_max_evaluations, 0.1);
     evals += fr.evaluations;
@@ -402,6 +478,181 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   a.evaluations = evals;
   a.bic = a.full.cost + static_cast<double>(m.params.size()) * std::log(static_cast<double>(n_obs));
   return a;
+}
+
+// ---- Profiles (docs/explain.md "Profiles") ----
+//
+// The fit cost of a candidate with its magnitude x (the first parameter's departure from its
+// baseline_value; for a baseline at infinity the compliance 1/value) held at fixed values and every
+// other parameter (its own others and the uncertain ones) refitted. The interval at a level is the
+// set of magnitudes whose profile cost is within `level` of the lowest, read between the points by
+// linear interpolation; an end at the last point computed is open.
+struct ProfilePoint {
+  double x = 0, value = 0, cost = 0;
+  bool null = false;  // the no-effect point
+};
+
+struct Interval {
+  double lo = 0, hi = 0;
+  bool lo_open = false, hi_open = false;
+};
+
+struct Profile {
+  bool computed = false;
+  std::string reason;  // when not computed
+  std::vector<ProfilePoint> points;
+  double null_cost = 0, min_cost = 0, level = 0;
+  Interval interval, interval95;
+  bool contains_null = false;
+  int evaluations = 0;
+};
+
+Interval interval_at(const std::vector<ProfilePoint>& pts, double min_cost, double level) {
+  std::size_t i0 = 0;
+  for (std::size_t i = 1; i < pts.size(); ++i)
+    if (pts[i].cost < pts[i0].cost) i0 = i;
+  const double top = min_cost + level;
+  const auto cross = [&](const ProfilePoint& in, const ProfilePoint& out) {
+    return in.x + (out.x - in.x) * (top - in.cost) / (out.cost - in.cost);
+  };
+  Interval iv;
+  std::size_t i = i0;
+  while (i > 0 && pts[i - 1].cost <= top) --i;
+  if (i == 0) {
+    iv.lo = pts[0].x;
+    iv.lo_open = true;
+  } else {
+    iv.lo = cross(pts[i], pts[i - 1]);
+  }
+  i = i0;
+  while (i + 1 < pts.size() && pts[i + 1].cost <= top) ++i;
+  if (i + 1 == pts.size()) {
+    iv.hi = pts.back().x;
+    iv.hi_open = true;
+  } else {
+    iv.hi = cross(pts[i], pts[i + 1]);
+  }
+  return iv;
+}
+
+// The profile of a fitted candidate (its assessment a, `own` of a.model.params its own) at the
+// fitted magnitude times kProfileFractions; `level` is the naming rule's chi-square margin.
+constexpr double kProfileFractions[] = {0.0, 0.5, 0.8, 1.0, 1.25, 2.0};
+constexpr double kChi2OneDof95 = 3.841;  // the 95 % point of a chi-square with one degree of freedom
+
+Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::size_t own, const ExplainSettings& st,
+                std::size_t n_experiments, double level) {
+  Profile pr;
+  pr.level = level;
+  const FitParam& p0 = a.model.params[0];
+  const double m0 = c.baseline_value;
+  const bool inverse = std::isinf(m0) && m0 > 0;
+  if (std::isnan(m0) || (std::isinf(m0) && !inverse)) {
+    pr.reason = "the baseline's value of " + p0.path + " is unknown (no no-effect point)";
+    return pr;
+  }
+  const auto all = all_indices(n_experiments);
+  const double fitted = to_value(a.full.u[0], p0);
+  const double xhat = inverse ? 1.0 / fitted : fitted - m0;
+  const int budget = std::max(4, st.max_evaluations / 2);
+  std::vector<std::size_t> others;
+  for (std::size_t k = 1; k < a.model.params.size(); ++k) others.push_back(k);
+  for (double f : kProfileFractions) {
+    if (f != 0.0 && xhat == 0.0) continue;  // fitted at the no-effect value: that point alone
+    ProfilePoint pt;
+    pt.x = f * xhat;
+    pt.null = f == 0.0;
+    if (f == 1.0) {
+      pt.value = fitted;
+      pt.cost = a.full.cost;
+      pr.points.push_back(pt);
+      continue;
+    }
+    if (inverse && pt.null) {
+      // A rigid part: the candidate off, the uncertain parameters refitted from this fit's values.
+      Model off;
+      std::vector<double> u;
+      for (std::size_t k = own; k < a.model.params.size(); ++k) {
+        off.params.push_back(a.model.params[k]);
+        u.push_back(a.full.u[k]);
+      }
+      pt.value = std::numeric_limits<double>::infinity();
+      const FitResult r = fit(ev, off, u, all, budget, 0.2);
+      pr.evaluations += r.evaluations;
+      pt.cost = r.cost;
+      pr.points.push_back(pt);
+      continue;
+    }
+    pt.value = inverse ? 1.0 / pt.x : m0 + pt.x;
+    if (!pt.null && (pt.value < p0.lo || pt.value > p0.hi)) continue;  // beyond what explain searches
+    std::vector<double> u = a.full.u;
+    u[0] = to_unit(pt.value, p0);
+    Model m = a.model;
+    if (pt.null && (pt.value < p0.lo || pt.value > p0.hi)) {
+      // The no-effect value outside the bounds (a design's own value): set it as is.
+      m.fixed.emplace_back(p0.path, pt.value);
+      for (const Coupled& cp : m.coupled)
+        if (cp.of == p0.path) m.fixed.emplace_back(cp.path, cp.factor * pt.value);
+      m.params.erase(m.params.begin());
+      m.coupled.erase(
+          std::remove_if(m.coupled.begin(), m.coupled.end(), [&](const Coupled& cp) { return cp.of == p0.path; }),
+          m.coupled.end());
+      u.erase(u.begin());
+      const FitResult r = fit(ev, m, u, all, budget, 0.2);
+      pr.evaluations += r.evaluations;
+      pt.cost = r.cost;
+      pr.points.push_back(pt);
+      continue;
+    }
+    int e = 0;
+    if (!others.empty()) u = fit_block(ev, m, u, others, all, budget, 0.2, &e);
+    pr.evaluations += e + 1;
+    pt.cost = ev.cost(m.sets(u), all);  // memoized when the refit saw it
+    pr.points.push_back(pt);
+  }
+  std::stable_sort(pr.points.begin(), pr.points.end(),
+                   [](const ProfilePoint& x, const ProfilePoint& y) { return x.x < y.x; });
+  pr.min_cost = std::numeric_limits<double>::infinity();
+  for (const ProfilePoint& pt : pr.points) {
+    pr.min_cost = std::min(pr.min_cost, pt.cost);
+    if (pt.null) pr.null_cost = pt.cost;
+  }
+  pr.interval = interval_at(pr.points, pr.min_cost, level);
+  pr.interval95 = interval_at(pr.points, pr.min_cost, kChi2OneDof95);
+  pr.contains_null = pr.null_cost - pr.min_cost < level;
+  pr.computed = true;
+  return pr;
+}
+
+nlohmann::ordered_json profile_json(const Profile& pr, const Candidate& c) {
+  nlohmann::ordered_json j;
+  if (!pr.computed) {
+    j["computed"] = false;
+    j["reason"] = pr.reason;
+    return j;
+  }
+  const bool inverse = std::isinf(c.baseline_value);
+  j["param"] = c.params[0].path;
+  j["magnitude"] = inverse ? "compliance 1/value" : "value - baseline_value";
+  j["points"] = nlohmann::ordered_json::array();
+  for (const ProfilePoint& pt : pr.points)
+    j["points"].push_back(
+        {{"magnitude", pt.x},
+         {"value", std::isfinite(pt.value) ? nlohmann::ordered_json(pt.value) : nlohmann::ordered_json("infinity")},
+         {"cost", pt.cost},
+         {"no_effect", pt.null}});
+  const auto iv = [](const Interval& i) {
+    return nlohmann::ordered_json{
+        {"magnitude_lo", i.lo}, {"magnitude_hi", i.hi}, {"lo_open", i.lo_open}, {"hi_open", i.hi_open}};
+  };
+  j["null_cost"] = pr.null_cost;
+  j["min_cost"] = pr.min_cost;
+  j["level"] = pr.level;
+  j["interval"] = iv(pr.interval);
+  j["interval_95"] = iv(pr.interval95);
+  j["contains_null"] = pr.contains_null;
+  j["evaluations"] = pr.evaluations;
+  return j;
 }
 
 nlohmann::ordered_json residual_table(Evaluator& ev, const MeasuredData& data, const Sets& sets) {
@@ -666,6 +917,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   if (!(st.max_time_s >= 0) || !std::isfinite(st.max_time_s))
     throw InputError("max_time_s", std::to_string(st.max_time_s),
                      "expected a finite number of seconds >= 0 (0 = no limit)");
+  if (st.starts < 1) throw InputError("starts", std::to_string(st.starts), "expected at least 1 start per fit");
   std::size_t n_obs = 0;
   for (const Experiment& e : data.experiments) n_obs += e.observations.size();
   auto say = [&](const std::string& s) {
@@ -719,6 +971,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     b["parameters"] = st.uncertain.size();
     report["baseline"] = b;
     report["candidates"] = nlohmann::ordered_json::array();
+    report["nuisance_shifts"] = nlohmann::ordered_json::array();
     report["cause"] = "incomplete";
     report["provisional_cause"] = nullptr;
     report["ambiguous"] = nlohmann::ordered_json::array();
@@ -727,6 +980,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     report["detection_limits"] = {{"complete", false}, {"reason", "not computed: the time limit was reached"}};
     std::vector<std::string> unfinished;
     for (const Candidate& c : candidates) unfinished.push_back(c.id);
+    for (const FitParam& p : st.nuisance_shifts) unfinished.push_back("shift:" + p.path);
     finish(unfinished);
     return report;
   }
@@ -735,16 +989,31 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       std::to_string(baseline.full.cost) + ", held-out " + std::to_string(baseline.holdout) + ", BIC " +
       std::to_string(baseline.bic));
 
-  // 3. Each candidate: its parameters and the uncertain ones, warm-started from the baseline.
-  std::vector<Assessment> results(candidates.size());
-  std::vector<std::exception_ptr> errors(candidates.size());
-  std::vector<char> unfinished(candidates.size(), 0);
+  // 3. Each candidate, and each nuisance shift (docs/explain.md "Nuisance shifts": one more
+  // design parameter refitted, no missing physics), with the uncertain parameters, from several
+  // starts.
+  const std::size_t nc = candidates.size();
+  std::vector<Candidate> fits = candidates;
+  for (const FitParam& p : st.nuisance_shifts) {
+    Candidate s;
+    s.id = "shift:" + p.path;
+    s.description = "no missing physics: " + p.path + " off its design value (a nuisance shift)";
+    s.params.push_back(p);
+    s.baseline_value = std::isfinite(p.start) ? p.start : NAN;
+    fits.push_back(s);
+  }
+  std::vector<double> design_u;  // the uncertain parameters before the calibration (unit box)
+  for (const FitParam& p : st.uncertain) design_u.push_back(to_unit(std::isfinite(p.start) ? p.start : NAN, p));
+  const long runs_before_fits = ev.runs();
+  std::vector<Assessment> results(fits.size());
+  std::vector<std::exception_ptr> errors(fits.size());
+  std::vector<char> unfinished(fits.size(), 0);
   std::mutex say_mu;
   auto fit_candidate = [&](std::size_t i) {
-    results[i].id = candidates[i].id;
-    results[i].description = candidates[i].description;
+    results[i].id = fits[i].id;
+    results[i].description = fits[i].description;
     try {
-      const Candidate& c = candidates[i];
+      const Candidate& c = fits[i];
       Model m;
       m.fixed = c.fixed;
       m.params = c.params;
@@ -755,12 +1024,14 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
         m.params.push_back(st.uncertain[k]);
         u0.push_back(baseline.full.u[k]);
       }
-      results[i] = assess(ev, m, u0, /*scan=*/true, c.params.size(), st, folds, n_exp, n_obs);
+      results[i] = assess(ev, m, u0, /*scan=*/true, c.params.size(), st, folds, n_exp, n_obs, design_u);
       results[i].id = c.id;
       results[i].description = c.description;
       std::lock_guard<std::mutex> lock(say_mu);
-      say("candidate " + c.id + ": cost " + std::to_string(results[i].full.cost) + ", held-out " +
-          std::to_string(results[i].holdout) + ", BIC " + std::to_string(results[i].bic));
+      say((i < nc ? "candidate " : "nuisance ") + c.id + ": cost " + std::to_string(results[i].full.cost) +
+          ", held-out " + std::to_string(results[i].holdout) + ", BIC " + std::to_string(results[i].bic) + " (" +
+          std::to_string(results[i].starts.size()) +
+          " starts, best: " + results[i].starts[results[i].best_start].label + ")");
     } catch (const TimeUp&) {
       unfinished[i] = 1;  // the wall-clock limit stopped its fit: reported, never ranked
     } catch (...) {
@@ -769,25 +1040,48 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       errors[i] = std::current_exception();
     }
   };
-  doe::parallel_for(candidates.size(), std::max(1, st.jobs), fit_candidate);
+  doe::parallel_for(fits.size(), std::max(1, st.jobs), fit_candidate);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+  const long fit_runs = ev.runs() - runs_before_fits;
 
   // 4. The cause.
   auto beats = [&](const Assessment& a) {
     return baseline.bic - a.bic >= st.bic_min && baseline.holdout - a.holdout > noise;
+  };
+  // Every fit that beats the baseline is profiled over its magnitude; it can be named (or be a
+  // rival) only when its interval at the naming rule's level, bic_min + k ln n, excludes the
+  // no-effect value: with the magnitude at no effect and everything else refitted, the cost must be
+  // worse by what the BIC rule asks of the candidate against the baseline.
+  const long runs_before_profiles = ev.runs();
+  std::vector<Profile> profiles(fits.size());
+  std::vector<char> profiled(fits.size(), 0);
+  doe::parallel_for(fits.size(), std::max(1, st.jobs), [&](std::size_t i) {
+    if (unfinished[i] || !beats(results[i])) return;
+    try {
+      const double k = static_cast<double>(fits[i].params.size());
+      profiles[i] = profile(ev, results[i], fits[i], fits[i].params.size(), st, n_exp,
+                            st.bic_min + k * std::log(static_cast<double>(n_obs)));
+      profiled[i] = 1;
+    } catch (const TimeUp&) {
+      unfinished[i] = 1;  // its profile not finished: it cannot be named
+    }
+  });
+  const long profile_runs = ev.runs() - runs_before_profiles;
+  auto eligible = [&](std::size_t i) {
+    return beats(results[i]) && !(profiled[i] && profiles[i].computed && profiles[i].contains_null);
   };
   std::vector<std::size_t> order;
   std::vector<std::string> unfinished_ids;
   for (std::size_t i = 0; i < results.size(); ++i) {
     if (unfinished[i])
       unfinished_ids.push_back(results[i].id);
-    else if (beats(results[i]))
+    else if (eligible(i))
       order.push_back(i);
   }
   if (!unfinished_ids.empty())
     time_note("with " + std::to_string(unfinished_ids.size()) + " of " + std::to_string(results.size()) +
-              " candidates not fitted: no cause claimed");
+              " fits not finished: no cause claimed");
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return results[a].bic < results[b].bic; });
   std::string cause = "none";
@@ -799,8 +1093,15 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       const Assessment& r = results[order[k]];
       if (r.bic - best.bic < st.ambiguity_bic && r.holdout - best.holdout <= noise) rivals.push_back(order[k]);
     }
-    cause = rivals.size() == 1 ? best.id : "ambiguous";
+    bool any_candidate = false;
+    for (std::size_t i : rivals) any_candidate = any_candidate || i < nc;
+    // Only nuisance shifts explain the data: no missing physics is needed (`nuisance_shift` says
+    // which). A shift among candidates that fit alike: ambiguous, the shift listed.
+    cause = !any_candidate ? "none" : rivals.size() == 1 ? best.id : "ambiguous";
   }
+  const bool shift_explains = cause == "none" && !rivals.empty();
+  const std::size_t shift_best = shift_explains ? rivals[0] : 0;
+  if (shift_explains) rivals.clear();
   // A candidate not fitted could have beaten the one named: no cause is claimed, the finished
   // ones' verdict is reported as provisional.
   const std::string provisional = cause;
@@ -856,7 +1157,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   }
   const long limit_runs = ev.runs() - runs_before_limits;
   std::vector<char> detected(candidates.size(), 0);
-  for (std::size_t i : rivals) detected[i] = 1;
+  for (std::size_t i : rivals)
+    if (i < nc) detected[i] = 1;
   struct Next {
     bool ranked = false, cut = false;
     std::size_t best = 0, count = 0;
@@ -915,16 +1217,21 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   b["residuals"] = residual_table(ev, data, base_sets);
   report["baseline"] = b;
   report["candidates"] = nlohmann::ordered_json::array();
+  report["nuisance_shifts"] = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < results.size(); ++i) {
     const Assessment& a = results[i];
+    const bool shift = i >= nc;
     nlohmann::ordered_json c;
     c["id"] = a.id;
     c["description"] = a.description;
     c["complete"] = !unfinished[i];
-    c["detection_limit"] = limit_json(limits[i], candidates[i]);
-    if (!limits[i].computed) c["detection_limit_reason"] = limits[i].reason;
+    if (!shift) {
+      c["detection_limit"] = limit_json(limits[i], candidates[i]);
+      if (!limits[i].computed) c["detection_limit_reason"] = limits[i].reason;
+    }
     if (std::find(rivals.begin(), rivals.end(), i) != rivals.end()) {
       if (cause == "ambiguous") c["next_experiment"] = "separating_experiment";  // one ranking, below
+    } else if (shift) {
     } else if (limits[i].computed) {
       const Next& nx = next[i];
       if (nx.ranked) {
@@ -945,8 +1252,9 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                                              : "no proposal could be run (failed runs at every proposal)";
       }
     }
+    auto& list = report[shift ? "nuisance_shifts" : "candidates"];
     if (unfinished[i]) {
-      report["candidates"].push_back(c);
+      list.push_back(c);
       continue;
     }
     c["params"] = a.model.values(a.full.u);
@@ -958,16 +1266,47 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     c["holdout_gain"] = baseline.holdout - a.holdout;
     c["beats_baseline"] = beats(a);
     c["evaluations"] = a.evaluations;
-    report["candidates"].push_back(c);
+    nlohmann::ordered_json starts = nlohmann::ordered_json::array();
+    for (std::size_t k = 0; k < a.starts.size(); ++k) {
+      const StartInfo& si = a.starts[k];
+      starts.push_back({{"label", si.label},
+                        {"start", a.model.values(si.u)},
+                        {"train_cost", si.cost},
+                        {"evaluations", si.evaluations},
+                        {"best", k == a.best_start}});
+    }
+    c["starts"] = starts;
+    if (profiled[i]) {
+      c["profile"] = profile_json(profiles[i], fits[i]);
+      c["named_eligible"] = eligible(i);
+    } else {
+      c["profile"] = nullptr;  // profiled only when it beats the baseline
+      c["named_eligible"] = false;
+    }
+    list.push_back(c);
   }
   report["cause"] = cause;
   if (!unfinished_ids.empty())  // null when no candidate finished
     report["provisional_cause"] =
         unfinished_ids.size() < results.size() ? nlohmann::ordered_json(provisional) : nlohmann::ordered_json(nullptr);
+  if (shift_explains) {
+    const Assessment& sa = results[shift_best];
+    report["nuisance_shift"] = {{"id", sa.id},
+                                {"params", sa.model.values(sa.full.u)},
+                                {"delta_bic", baseline.bic - sa.bic},
+                                {"holdout_gain", baseline.holdout - sa.holdout}};
+  } else {
+    report["nuisance_shift"] = nullptr;
+  }
+  report["multi_start"] = {{"starts", st.starts},
+                           {"fit_runs", fit_runs},
+                           {"profile_runs", profile_runs},
+                           {"profile_fractions", kProfileFractions}};
   report["criteria"] = {{"bic_min", st.bic_min},
                         {"holdout_noise", noise},
                         {"holdout_sd", st.holdout_sd},
                         {"ambiguity_bic", st.ambiguity_bic},
+                        {"profile_level", "bic_min + k ln n"},
                         {"folds", folds.train.size()}};
   report["detection_limits"] = {{"method", "linearized"},
                                 {"required_delta_chi2", "max(bic_min + k ln n, holdout_sd sqrt(2 n))"},

@@ -63,9 +63,21 @@ struct ExplainSettings {
   std::vector<FitParam> uncertain;  // the design's uncertain parameters (step 2)
   int folds = 0;                    // k of the k-fold held-out cost; 0 = leave one out (at most 5)
   int scan_points = 9;              // coarse scan of a candidate's first parameter before BOBYQA
-  int max_evaluations = 20;         // cost evaluations of one fit (on all experiments)
-  int fold_max_evaluations = 6;     // of one fold's refit (warm-started from the full fit)
-  int jobs = 1;                     // candidates fitted in parallel
+  // Starts of each candidate's joint fit (docs/explain.md "Several starts"), the best kept: 1. the
+  // uncertain parameters at their calibrated values, the magnitude at the scan's best; 2. the
+  // uncertain parameters at their own values before the calibration (FitParam::start), the
+  // magnitude at a scan made there; 3+. the calibrated values with the magnitude at the first
+  // scan's other local minima, then its other points, by cost (two grid steps apart). A start
+  // identical to an earlier one is skipped. 1 = the single start of before.
+  int starts = 3;
+  // Nuisance shifts (docs/explain.md "Nuisance shifts"): design parameters, each refitted alone
+  // (with the uncertain ones) as a rival explanation without missing physics, id "shift:<path>",
+  // its no-effect value FitParam::start (the design's). A shift that fits best answers `none` with
+  // `nuisance_shift`; one that fits like a candidate makes the answer `ambiguous`.
+  std::vector<FitParam> nuisance_shifts;
+  int max_evaluations = 20;      // cost evaluations of one fit (on all experiments)
+  int fold_max_evaluations = 6;  // of one fold's refit (warm-started from the full fit)
+  int jobs = 1;                  // candidates fitted in parallel
   // Wall-clock limit of the whole explain [s], 0 = none. It is checked before every new
   // simulation (a run under way is never cut short; memoized points are still served): once it
   // has passed, the fits under way stop, and the report says `complete: false`,
@@ -78,6 +90,12 @@ struct ExplainSettings {
   // standard deviations of a chi-square with as many degrees of freedom as observations; a
   // rival within `ambiguity_bic` of the best BIC whose held-out cost is not worse by that noise
   // makes the answer ambiguous.
+  // Profiles (docs/explain.md "Profiles"): every fit that beats the baseline is profiled over its
+  // magnitude (the cost with the magnitude held at 0, 0.5, 0.8, 1.25 and 2 times the fitted
+  // departure and everything else refitted); it is named (or a rival) only when the no-effect
+  // value's profile cost is above the lowest by at least bic_min + k ln n, the margin the BIC rule
+  // asks of it against the baseline: a candidate whose interval at that level contains the
+  // no-effect value is not named (its gain came from refitting the uncertain parameters).
   double bic_min = 10.0;
   double holdout_sd = 2.0;
   double ambiguity_bic = 6.0;
@@ -101,7 +119,11 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // Every candidate also has `detection_limit` (the smallest magnitude the experiments and sigmas
 // would detect by the rules above, linearized; or null with `detection_limit_reason`) and, when it
 // is neither the cause nor ambiguous, `next_experiment` (the proposal that lowers that limit most);
-// `detection_limits` sums up their rule and runs.
+// `detection_limits` sums up their rule and runs. Every fitted candidate has `starts` (label,
+// start, train_cost, evaluations, best) and, when it beats the baseline, `profile` (points,
+// interval at the naming level, interval_95, contains_null) and `named_eligible`; the nuisance
+// shifts are in `nuisance_shifts` (same fields, no limits), the best one in `nuisance_shift` when
+// it alone explains the data; `multi_start` has the starts setting and the fit and profile runs.
 // When the time limit stops the baseline's own calibration, the report has only the baseline's
 // counts, `cause: "incomplete"`, every candidate in `incomplete_candidates`, empty `extended_sets`
 // and a null `gain`.

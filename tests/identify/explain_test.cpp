@@ -25,10 +25,12 @@ namespace {
 //   bounce = 2 + 0.3 c + 0.1 b c^2 + 0.1 d           (delay b)
 //   pitch = 1 + 0.5 d + 0.05 p                        (offset d)
 // p is the uncertain design parameter (1 by default); each effect acts only when its
-// x.<id>.enabled is true.
+// x.<id>.enabled is true. q is a design parameter (1 by default) that the nuisance-shift tests
+// move: speed - 0.2 (q - 1) h(c), h(c) = c for c < 3.5, else 0 (the drag's twin below 3.5).
+nlohmann::json analytic(const Sets& sets);
 nlohmann::json analytic(const Sets& sets) {
-  std::map<std::string, double> v{{"p", 1.0},       {"c", 1.0},        {"x.drag.a", 0},
-                                  {"x.delay.b", 0}, {"x.offset.d", 0}, {"x.twin.e", 0}};
+  std::map<std::string, double> v{{"p", 1.0},        {"c", 1.0},      {"x.drag.a", 0}, {"x.delay.b", 0},
+                                  {"x.offset.d", 0}, {"x.twin.e", 0}, {"q", 1.0}};
   std::map<std::string, bool> on;
   for (const auto& [path, val] : sets) {
     if (val.is_boolean())
@@ -40,7 +42,8 @@ nlohmann::json analytic(const Sets& sets) {
   const double a = on["x.drag"] ? v["x.drag.a"] : 0, b = on["x.delay"] ? v["x.delay.b"] : 0;
   const double d = on["x.offset"] ? v["x.offset.d"] : 0, e = on["x.twin"] ? v["x.twin.e"] : 0;
   const double g = c < 3.5 ? c : 3 * c;
-  return {{"speed", p * (1 + 0.5 * c) - 0.2 * a * c - 0.2 * e * g},
+  const double h = c < 3.5 ? c : 0.0;
+  return {{"speed", p * (1 + 0.5 * c) - 0.2 * a * c - 0.2 * e * g - 0.2 * (v["q"] - 1) * h},
           {"bounce", 2 + 0.3 * c + 0.1 * b * c * c + 0.1 * d},
           {"pitch", 1 + 0.5 * d + 0.05 * p}};
 }
@@ -62,18 +65,19 @@ std::vector<Candidate> library(bool with_twin = false) {
 
 // Measured data from the model with `truth` applied, 1 % relative sigmas and fixed "noise"
 // of at most one sigma (deterministic, sign alternating).
-MeasuredData measure(const Sets& truth) {
+MeasuredData measure(const Sets& truth, const SummaryFn& model = analytic,
+                     const std::vector<double>& conditions = {1.0, 2.0, 3.0}) {
   MeasuredData m;
   m.name = "analytic";
   const double deviates[] = {0.6, -0.9, 0.3, -0.2, 0.8, -0.5, 0.1, -0.7, 0.4, -0.3, 0.9, -0.6};
   int k = 0;
-  for (double c : {1.0, 2.0, 3.0}) {
+  for (double c : conditions) {
     Experiment e;
     e.id = "c" + std::to_string(static_cast<int>(c));
     e.conditions.emplace_back("c", c);
     Sets s = truth;
     s.emplace_back("c", c);
-    const nlohmann::json out = analytic(s);
+    const nlohmann::json out = model(s);
     for (const char* name : {"speed", "bounce", "pitch"}) {
       const double value = out[name].get<double>(), sigma = 0.01 * std::abs(value);
       e.observations.push_back({name, value + deviates[k++ % 12] * sigma, sigma});
@@ -350,6 +354,125 @@ TEST(ExplainDetection, TheTimeLimitStopsTheLimitsHonestly) {
     EXPECT_NE(c["detection_limit_reason"].get<std::string>().find("time limit"), std::string::npos);
   }
   EXPECT_LT(r["elapsed_s"].get<double>(), 1.0);
+}
+
+// ---- Several starts, profiles, nuisance shifts (docs/explain.md) ----
+
+// A model where calibrating p first hides the effect: the hump's speed term aliases exactly with p
+// (the baseline takes it up with p = 1.08), and its bounce term acts only near p = 1 (w(p) = 0 for
+// |p - 1| > 0.04). From the calibrated p the hump's cost is flat in its bounce and the fit stays at
+// a = 0; from the design's own p = 1 its scan finds a = 0.4.
+nlohmann::json basin(const Sets& sets) {
+  double p = 1, c = 1, a = 0;
+  bool on = false;
+  for (const auto& [path, val] : sets) {
+    if (path == "x.hump.enabled") on = val.get<bool>();
+    if (path == "p") p = val.get<double>();
+    if (path == "c") c = val.get<double>();
+    if (path == "x.hump.a") a = val.get<double>();
+  }
+  if (!on) a = 0;
+  const double w = std::max(0.0, 1.0 - std::pow((p - 1.0) / 0.04, 2));
+  return {{"speed", (p + 0.2 * a) * (1 + 0.5 * c)}, {"bounce", 2 + 0.3 * c + 0.5 * a * c * w}, {"pitch", 1 + 0.05 * p}};
+}
+
+TEST(ExplainStarts, TheDesignsOwnValuesFindTheEffectTheCalibrationAbsorbed) {
+  const MeasuredData data = measure({{"x.hump.enabled", true}, {"x.hump.a", 0.4}}, basin);
+  ExplainSettings st = settings();
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  const std::vector<Candidate> lib{cand("hump", "a", 0, 1)};
+  st.starts = 1;  // the calibrated values alone: the wrong basin
+  const auto one = explain(data, lib, st, basin);
+  EXPECT_GT(one["baseline"]["calibrated"]["p"].get<double>(), 1.05) << "the baseline absorbed the hump";
+  EXPECT_EQ(one["cause"], "none") << one.dump(1);
+  EXPECT_LT(one["candidates"][0]["params"]["x.hump.a"].get<double>(), 0.1);
+  EXPECT_EQ(one["candidates"][0]["starts"].size(), 1u);
+  st.starts = 3;
+  const auto three = explain(data, lib, st, basin);
+  ASSERT_EQ(three["cause"], "hump") << three.dump(1);
+  EXPECT_NEAR(three["extended_sets"]["x.hump.a"].get<double>(), 0.4, 0.04);
+  EXPECT_NEAR(three["extended_sets"]["p"].get<double>(), 1.0, 0.01);
+  const auto& starts = three["candidates"][0]["starts"];
+  ASSERT_GE(starts.size(), 2u);
+  EXPECT_EQ(starts[1]["label"], "design");
+  EXPECT_EQ(starts[1]["best"], true);
+  EXPECT_LT(starts[1]["train_cost"].get<double>(), starts[0]["train_cost"].get<double>() - 100);
+  EXPECT_GT(three["runs"].get<long>(), one["runs"].get<long>());
+  EXPECT_GT(three["multi_start"]["fit_runs"].get<long>(), 0);
+}
+
+// Nothing hidden, p = 1.15 while the baseline's calibration (one golden-section bracket of a fifth
+// of the range around the design's 1.0) stops at 1.08: every candidate's joint fit moves p on to
+// 1.15 with its own magnitude near no effect, and beats the baseline by BIC and held-out cost. Its
+// profile shows it: at no effect, with p refitted, the cost is as low, so none is named.
+TEST(ExplainProfile, AnIntervalContainingTheNoEffectValueIsNotNamed) {
+  const MeasuredData data = measure({{"p", 1.15}});
+  ExplainSettings st = settings();
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  const auto r = explain(data, library(), st, analytic);
+  EXPECT_EQ(r["cause"], "none") << r.dump(1);
+  EXPECT_LT(r["baseline"]["calibrated"]["p"].get<double>(), 1.1);
+  int beat = 0;
+  for (const auto& c : r["candidates"]) {
+    if (c["beats_baseline"] != true) continue;
+    ++beat;
+    ASSERT_TRUE(c["profile"].is_object()) << c.dump(1);
+    EXPECT_TRUE(c["profile"]["contains_null"].get<bool>()) << c["profile"].dump(1);
+    EXPECT_FALSE(c["named_eligible"].get<bool>());
+    EXPECT_LT(c["profile"]["null_cost"].get<double>() - c["profile"]["min_cost"].get<double>(),
+              c["profile"]["level"].get<double>());
+    EXPECT_NEAR(c["profile"]["level"].get<double>(), 10.0 + std::log(9.0), 1e-9);
+  }
+  EXPECT_GE(beat, 1) << "the case must be one the old rules got wrong";
+}
+
+TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
+  const MeasuredData data = measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}});
+  const auto r = explain(data, library(), settings(), analytic);
+  ASSERT_EQ(r["cause"], "drag") << r.dump(1);
+  const auto& pr = r["candidates"][0]["profile"];
+  ASSERT_TRUE(pr.is_object());
+  EXPECT_FALSE(pr["contains_null"].get<bool>());
+  // speed is linear in a: the profile is a parabola, its 95 % interval brackets 0.4 closely.
+  EXPECT_LT(pr["interval_95"]["magnitude_lo"].get<double>(), 0.4);
+  EXPECT_GT(pr["interval_95"]["magnitude_hi"].get<double>(), 0.4);
+  EXPECT_GT(pr["interval"]["magnitude_lo"].get<double>(), 0.0);
+  EXPECT_LE(pr["interval"]["magnitude_lo"].get<double>(), pr["interval_95"]["magnitude_lo"].get<double>());
+}
+
+// q 1.4 (nothing hidden) moves speed exactly as a drag of 0.4 does at c = 1, 2, 3: the shift of q
+// and the drag fit alike, so the answer is ambiguous between them, and c = 5 separates them.
+TEST(ExplainNuisance, AShiftThatFitsLikeACandidateMakesItAmbiguous) {
+  const MeasuredData data = measure({{"q", 1.4}});
+  ExplainSettings st = settings();
+  st.nuisance_shifts.push_back({"q", "-", 0.5, 1.5, false, 1.0});
+  for (double c : {1.0, 3.0, 5.0}) st.proposals.push_back({{"c", c}});
+  const auto r = explain(data, library(), st, analytic);
+  ASSERT_EQ(r["cause"], "ambiguous") << r.dump(1);
+  std::vector<std::string> ids;
+  for (const auto& id : r["ambiguous"]) ids.push_back(id.get<std::string>());
+  EXPECT_EQ(ids.size(), 2u);
+  EXPECT_NE(std::find(ids.begin(), ids.end(), "drag"), ids.end());
+  EXPECT_NE(std::find(ids.begin(), ids.end(), "shift:q"), ids.end());
+  EXPECT_EQ(r["separating_experiment"]["conditions"]["c"], 5.0);
+  ASSERT_EQ(r["nuisance_shifts"].size(), 1u);
+  EXPECT_NEAR(r["nuisance_shifts"][0]["params"]["q"].get<double>(), 1.4, 0.04);
+  EXPECT_TRUE(r["extended_sets"].empty()) << "an ambiguous answer extends nothing";
+}
+
+// Measured at c = 1, 2, 5, the drag cannot mimic q (h(5) = 0): the shift alone explains the data,
+// the answer is none (no missing physics) and the report names the shift.
+TEST(ExplainNuisance, AShiftThatFitsBestAnswersNoneAndSaysSo) {
+  const MeasuredData data = measure({{"q", 1.4}}, analytic, {1.0, 2.0, 5.0});
+  ExplainSettings st = settings();
+  st.nuisance_shifts.push_back({"q", "-", 0.5, 1.5, false, 1.0});
+  const auto r = explain(data, library(), st, analytic);
+  EXPECT_EQ(r["cause"], "none") << r.dump(1);
+  ASSERT_TRUE(r["nuisance_shift"].is_object()) << r.dump(1);
+  EXPECT_EQ(r["nuisance_shift"]["id"], "shift:q");
+  EXPECT_NEAR(r["nuisance_shift"]["params"]["q"].get<double>(), 1.4, 0.04);
+  EXPECT_TRUE(r["nuisance_shifts"][0]["beats_baseline"].get<bool>());
+  EXPECT_TRUE(r["extended_sets"].empty()) << "a shift is no missing physics: the design is not extended";
 }
 
 TEST(Explain, RefusesANegativeOrNonFiniteTimeLimit) {
