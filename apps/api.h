@@ -83,7 +83,7 @@ struct ExplainOptions {
   std::vector<std::string> nuisance;    // PATH=LO:HI[:log] nuisance shifts, or "none" (empty: pneumatics.tau
                                         // +-15 % unless no_calibrate)
   int folds = 0, jobs = 2, scan = 9, max_evals = 20, fold_evals = 6;
-  int starts = 3;       // starts of each candidate's joint fit (docs/explain.md "Several starts")
+  int starts = 2;       // starts of each candidate's joint fit (docs/explain.md "Several starts")
   double max_time = 0;  // [s], 0 = none
   bool quiet = false;   // no progress on stderr
 };

@@ -358,7 +358,7 @@ int run_explain() {
       }
   std::printf("cause: %s", report["cause"].get<std::string>().c_str());
   if (report["nuisance_shift"].is_object())
-    std::printf(" of missing physics: the nuisance shift %s %s explains the data",
+    std::printf(" (no missing physics: the nuisance shift %s %s explains the data)",
                 report["nuisance_shift"]["id"].get<std::string>().c_str(),
                 report["nuisance_shift"]["params"].dump().c_str());
   if (report["cause"] == "incomplete")

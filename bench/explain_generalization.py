@@ -257,7 +257,9 @@ def score(case, rep):
     cause = rep["cause"]
     amb = rep.get("ambiguous") or []
     gain = rep.get("gain") or {}
-    row.update(outcome=cause, ambiguous=amb, runs=rep.get("runs"), elapsed_s=rep.get("elapsed_s"),
+    shift = rep.get("nuisance_shift") or {}
+    row.update(outcome=cause, ambiguous=amb, nuisance_shift=shift.get("id"), runs=rep.get("runs"),
+               elapsed_s=rep.get("elapsed_s"),
                gain=gain.get("reduction"), holdout_before=gain.get("holdout_cost_before"),
                holdout_after=gain.get("holdout_cost_after"))
     if cause == "incomplete":
@@ -354,6 +356,8 @@ def summarize(rows, g, selected, total):
     out.append("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         ans = r["outcome"] + (" %s" % ",".join(r.get("ambiguous", [])) if r["outcome"] == "ambiguous" else "")
+        if r.get("nuisance_shift"):
+            ans += " (%s explains it)" % r["nuisance_shift"]
         if r["outcome"] == "incomplete" and r.get("provisional"):
             ans += " (provisional %s)" % r["provisional"]
         nv = "%.4g / %.4g" % (r["named_value"], r["hidden_value"]) if r.get("named_value") is not None else "-"

@@ -69,7 +69,7 @@ struct ExplainSettings {
   // magnitude at a scan made there; 3+. the calibrated values with the magnitude at the first
   // scan's other local minima, then its other points, by cost (two grid steps apart). A start
   // identical to an earlier one is skipped. 1 = the single start of before.
-  int starts = 3;
+  int starts = 2;
   // Nuisance shifts (docs/explain.md "Nuisance shifts"): design parameters, each refitted alone
   // (with the uncertain ones) as a rival explanation without missing physics, id "shift:<path>",
   // its no-effect value FitParam::start (the design's). A shift that fits best answers `none` with

@@ -153,6 +153,20 @@ TEST(ExplainCli, BadInputIsAClearError) {
               " --calibrate pneumatics.p_max=5:1 2>&1");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("LO < HI"), std::string::npos) << r.out;
+  r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() + " --starts 0 2>&1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--starts"), std::string::npos) << r.out;
+  r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() + " --nuisance pneumatics.tau=1 2>&1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--nuisance"), std::string::npos) << r.out;
+  r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() +
+              " --nuisance pneumatics.p_max=3e5:4e5 2>&1");  // calibrated by default already
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("calibrated already"), std::string::npos) << r.out;
+  r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() +
+              " --nuisance none --nuisance pneumatics.tau=0.02:0.03 2>&1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("'none'"), std::string::npos) << r.out;
   r = run_cli("explain --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("--measured"), std::string::npos);
