@@ -5,9 +5,12 @@
 //      error is not blamed on missing physics);
 //   3. each candidate extension fitted (its parameters and the uncertain ones, NLopt BOBYQA from
 //      the best point of a coarse scan), with its training cost, held-out cost (k-fold over
-//      experiments) and BIC;
-//   4. the cause named by documented thresholds, or `none`, or `ambiguous` with the experiment
-//      that would separate the candidates;
+//      experiments) and BIC, from several starts (the calibrated values, the design's own values), and each nuisance
+//      shift (one more design parameter refitted, no missing physics) the same way;
+//   4. the cause named by documented thresholds (BIC, held-out cost, and a profile over the
+//      magnitude that must exclude its no-effect value), or `none` (possibly with the nuisance
+//      shift that explains the data), or `ambiguous` with the experiment that would separate the
+//      rivals (candidates or shifts);
 //   5. the extended design's overrides; 6. the gain on held-out data.
 //
 // Pure: the caller passes a function from parameter overrides to a run summary, so this is
