@@ -25,6 +25,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# SUNDIALS 6 (Debian's libsundials-dev 6.4.1): CVODE's BDF integrator behind
+# simulation.integrator = "cvode_bdf" (physics_bullet/cvode_bdf.cpp, docs/timestep.md).
+find_package(SUNDIALS 6 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 if(SPRAWL_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
 endif()

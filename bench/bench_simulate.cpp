@@ -35,13 +35,15 @@ struct Timing {
   double wall_s;
   long steps;
   double sim_s;
+  long rhs_evals;  // cvode_bdf: right-hand-side evaluations (0 for the fixed-step integrators)
+  long jac_evals, linear_setups;
 };
 
 Timing time_run(const RobotModel& m, const SimOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const Trajectory tr = simulate(m, o);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return {wall, tr.steps, tr.end_time};
+  return {wall, tr.steps, tr.end_time, tr.rhs_evals, tr.jac_evals, tr.linear_setups};
 }
 
 }  // namespace
@@ -110,6 +112,15 @@ int main(int argc, char** argv) {
       std::printf("  steps/s %.0f (x%.2f of the base), real-time factor %.1fx (x%.2f of the base), us/step %.2f\n",
                   g.steps / g.wall_s, (g.steps / g.wall_s) / (f.steps / f.wall_s), g.sim_s / g.wall_s,
                   (g.sim_s / g.wall_s) / (f.sim_s / f.wall_s), 1e6 * g.wall_s / g.steps);
+      if (g.rhs_evals > 0)
+        std::printf("  right-hand-side evaluations %ld (%.1f per step, %.2f us each, %.0f per simulated s)\n",
+                    g.rhs_evals, static_cast<double>(g.rhs_evals) / g.steps, 1e6 * g.wall_s / g.rhs_evals,
+                    g.rhs_evals / g.sim_s);
+      if (g.rhs_evals > 0)
+        std::printf(
+            "  Jacobians %ld (difference quotients, counted in the evaluations above), Newton matrix "
+            "factorizations %ld\n",
+            g.jac_evals, g.linear_setups);
     }
     return 0;
   } catch (const std::exception& e) {

@@ -179,8 +179,13 @@ struct Simulation {
   // foot contact normal; regularized friction's viscous branch) linearized in the velocities they
   // act on and integrated implicitly inside the step (docs/timestep.md, "Integrators").
   // "linearly_implicit_pistons": the same for the six piston rows only (spring, damping, hard
-  // stops); the foot contact's normal and friction stay explicit.
+  // stops); the foot contact's normal and friction stay explicit. "cvode_bdf": SUNDIALS CVODE's
+  // variable-order BDF with error control on the whole model's first-order ODE (Bullet's forward
+  // dynamics, the pressures, the tether filters); `dt` then plays no part in the stepping.
   std::string integrator = "explicit";
+  double rtol = 1e-4;  // cvode_bdf: relative tolerance of the local error test [-]; numerical setting
+  double atol = 1e-6;  // cvode_bdf: absolute tolerance in the states' SI units (m, rad, m/s, rad/s, N*s;
+                       // pressures per 1e5 Pa) [-]; numerical setting
 };
 
 // A pair's values (pair 0 front, 1 middle, 2 rear): the common value plus the pair's offset.
@@ -355,7 +360,9 @@ void visit(V& v, Simulation& s) {
   v.num("max_wall_s", s.max_wall_s, "s", Range::non_negative());
   v.flag("stability", s.stability);
   v.integer("disturbance_trials", s.disturbance_trials, "-", {0, 1000, false, false});
-  v.choice("integrator", s.integrator, {"explicit", "linearly_implicit", "linearly_implicit_pistons"});
+  v.choice("integrator", s.integrator, {"explicit", "linearly_implicit", "linearly_implicit_pistons", "cvode_bdf"});
+  v.num("rtol", s.rtol, "-", {1e-10, 0.1, false, false});
+  v.num("atol", s.atol, "-", {1e-14, 1e-2, false, false});
 }
 template <class V>
 void visit(V& v, Scenario& s) {

@@ -393,6 +393,16 @@ void validate_scenario(const Scenario& s, const std::string& source) {
     throw InputError(source, "simulation.duration",
                      "got " + std::to_string(sim.duration) + ", expected at least transient + 2 strides = " +
                          std::to_string(needed) + " s so that strides can be analysed");
+  if (sim.integrator == "cvode_bdf") {
+    if (s.contact.friction.law == "stick_slip")
+      throw InputError(source, "contact.friction.law",
+                       "the stick-slip law's anchor state is not integrated by simulation.integrator = cvode_bdf: "
+                       "use \"regularized\" friction or another integrator");
+    if (sim.stability)
+      throw InputError(source, "simulation.stability",
+                       "the stroboscopic map and the disturbance trials step at a fixed dt; simulation.integrator = "
+                       "cvode_bdf does not provide them: set simulation.stability to false or use another integrator");
+  }
   const std::vector<StepLimit> limits = step_limits(s);
   const StepLimit limit = limits.empty() ? StepLimit{"", "", HUGE_VAL} : limits.front();
   if (sim.dt >= limit.h_max)

@@ -23,6 +23,9 @@ std::vector<StepLimit> step_limits(const Scenario& s) {
     tangential = std::min(tangential, rod + inertia / (Lp * Lp));
   }
   std::vector<StepLimit> out;
+  // CVODE's BDF (simulation.integrator = "cvode_bdf") chooses its own steps by its error test, and
+  // BDF is stable on the stiff modes at any step: no explicit limit applies, dt is not its step.
+  if (s.simulation.integrator == "cvode_bdf") return out;
   // The linearly implicit integrator (simulation.integrator, docs/timestep.md) treats the stop,
   // the foot normal and the regularized friction implicitly: none of the three limits it.
   // "linearly_implicit_pistons" only the stop.

@@ -66,9 +66,13 @@ struct Trajectory {
   double body_weight = 0;       // total robot weight m*g [N], to normalise forces
   std::vector<Sample> samples;  // at the record rate, t increasing, first at t = 0
   std::vector<Sample> strobe;   // one sample at each stride start t = k * stride_period, k = 0, 1, ...
-  std::string status = "ok";    // "ok", or why the run ended early: "flip", "nonfinite", "timeout"
+  std::string status = "ok";    // "ok", or why the run ended early: "flip", "nonfinite", "timeout",
+                                // "integrator_failure" (cvode_bdf gave up)
   double end_time = 0;          // time the run ended [s]
   long steps = 0;               // integration steps taken
+  long rhs_evals = 0;           // right-hand sides evaluated (cvode_bdf), 0 otherwise
+  long jac_evals = 0;           // Jacobians (cvode_bdf; each costs one right-hand side per coupled state)
+  long linear_setups = 0;       // factorizations of the Newton matrix (cvode_bdf)
   bool grf_per_step = false;    // the samples' grf_* and front_corner_cum_z accumulators hold every
                                 // step's forces; if not (measured or synthetic data), the GRF and
                                 // body-contact impulses integrate the recorded samples

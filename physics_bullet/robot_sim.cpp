@@ -24,6 +24,7 @@
 
 #include "core/laws.h"
 #include "core/scenario_io.h"
+#include "physics_bullet/cvode_bdf.h"
 
 namespace sprawl {
 namespace {
@@ -363,6 +364,11 @@ struct RobotSim::Impl {
   // Everything that acts during [t, t + dt), evaluated at the state at t.
   void compute_forces() {
     for (int i = 0; i < kLegs; ++i) valve[i] = valve_open(t, model.legs[i].tripod, s().gait) ? 1 : 0;
+    apply_forces();
+  }
+  // Every force law at the current state (the valve command does not enter them: it drives the
+  // pressures through integrate() or the ODE's right-hand side).
+  void apply_forces() {
     contact_forces();
     gravity_forces();
     joint_forces();
@@ -517,6 +523,10 @@ struct RobotSim::Impl {
   void integrate() {
     const double dt = s().simulation.dt;
     const std::string& integrator = s().simulation.integrator;
+    if (integrator == "cvode_bdf")
+      throw InputError("design", "simulation.integrator",
+                       "cvode_bdf integrates whole runs (sprawl simulate, doe, ...); the fixed-step stepping of the "
+                       "stroboscopic map and the disturbance trials needs \"explicit\" or a linearly implicit step");
     const bool implicit = integrator != "explicit";
     std::array<double, kMaxDofs> v0{};
     if (implicit) std::copy(mb->getVelocityVector(), mb->getVelocityVector() + 6 + mb->getNumDofs(), v0.begin());
@@ -548,6 +558,184 @@ struct RobotSim::Impl {
     ++n;
     t = n * dt;
   }
+
+  // ---- simulation.integrator = "cvode_bdf" (docs/timestep.md, "Integrators") ----
+  // The first-order ODE y' = f(t, y) of the whole model, integrated by CVODE's BDF. y, SI units:
+  //   base COM position, world [m] (3); body->world quaternion (w, x, y, z) (4); joint positions,
+  //   Bullet's link order [rad or m] (links); base angular velocity and COM velocity, world [rad/s,
+  //   m/s] (6); joint rates (links); piston pressures [Pa] (6); the tether's and
+  //   extensions.tether_drag's velocity filters [m/s] (4) -- the `coupled` states f depends on --
+  //   then quadratures, which f does not read: per foot sum fx dt, sum max(fx, 0) dt, sum min(fx,
+  //   0) dt, sum fx dt while the valve is shut [N*s] (4 x 6), and the front corners' |F_z| dt [N*s].
+  // The valve command is piecewise constant in time: CVODE stops at each of its edges and restarts
+  // there (f jumps), with the command of the segment in between (seg_valve, seg_drive).
+  struct OdeLayout {
+    int q = 7, omega = 0, vel = 0, qd = 0, pressure = 0, filter = 0, coupled = 0;
+    int cum_x = 0, cum_prop = 0, cum_brake = 0, cum_swing = 0, front = 0, n = 0;
+  };
+  OdeLayout lay;
+  std::array<int, kLegs> seg_valve{}, seg_drive{};  // valve command; whether the supply drives the pressure
+
+  void make_layout() {
+    lay.omega = lay.q + links;
+    lay.vel = lay.omega + 3;
+    lay.qd = lay.vel + 3;
+    lay.pressure = lay.qd + links;
+    lay.filter = lay.pressure + kLegs;
+    lay.coupled = lay.filter + 4;
+    lay.cum_x = lay.coupled;
+    lay.cum_prop = lay.cum_x + kLegs;
+    lay.cum_brake = lay.cum_prop + kLegs;
+    lay.cum_swing = lay.cum_brake + kLegs;
+    lay.front = lay.cum_swing + kLegs;
+    lay.n = lay.front + 1;
+  }
+
+  void get_ode_state(double* y) const {
+    const btVector3 p = mb->getBasePos(), w = mb->getBaseOmega(), v = mb->getBaseVel();
+    const btQuaternion b2w = mb->getWorldToBaseRot().inverse();
+    const double head[7] = {p.x(), p.y(), p.z(), b2w.w(), b2w.x(), b2w.y(), b2w.z()};
+    std::copy(head, head + 7, y);
+    for (int i = 0; i < links; ++i) {
+      y[lay.q + i] = mb->getJointPos(i);
+      y[lay.qd + i] = mb->getJointVel(i);
+    }
+    for (int a = 0; a < 3; ++a) {
+      y[lay.omega + a] = w[a];
+      y[lay.vel + a] = v[a];
+    }
+    for (int i = 0; i < kLegs; ++i) y[lay.pressure + i] = pressure[i];
+    const double f[4] = {tether_vx, tether_vy, ext_tether_vx, ext_tether_vy};
+    std::copy(f, f + 4, y + lay.filter);
+  }
+
+  // The multibody and the model's own states from y; the quaternion normalized (the dynamics see
+  // a rotation; its norm is CVODE's to drift and ours to reset at each restart).
+  void set_ode_state(const double* y) {
+    mb->setBasePos(btVector3(y[0], y[1], y[2]));
+    const double qn = std::sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]);
+    mb->setWorldToBaseRot(btQuaternion(y[4] / qn, y[5] / qn, y[6] / qn, y[3] / qn).inverse());
+    for (int i = 0; i < links; ++i) {
+      mb->setJointPos(i, y[lay.q + i]);
+      mb->setJointVel(i, y[lay.qd + i]);
+    }
+    mb->setBaseOmega(btVector3(y[lay.omega], y[lay.omega + 1], y[lay.omega + 2]));
+    mb->setBaseVel(btVector3(y[lay.vel], y[lay.vel + 1], y[lay.vel + 2]));
+    for (int i = 0; i < kLegs; ++i) pressure[i] = y[lay.pressure + i];
+    tether_vx = y[lay.filter];
+    tether_vy = y[lay.filter + 1];
+    ext_tether_vx = y[lay.filter + 2];
+    ext_tether_vy = y[lay.filter + 3];
+  }
+
+  // f(t, y): the forces exactly as the explicit step evaluates them at its start, Bullet's
+  // articulated-body algorithm for the accelerations, the pressure ODE (eq. 2) and the filters.
+  bool ode_rhs(const double* y, double* ydot) {
+    for (int i = 0; i < lay.coupled; ++i)
+      if (!std::isfinite(y[i])) return false;
+    set_ode_state(y);
+    for (int i = 0; i < kLegs; ++i) valve[i] = seg_valve[i];
+    apply_forces();
+    // With dt = 0 the ABA leaves the velocities alone; its output (base angular and linear
+    // acceleration in the world frame, then the joint accelerations) stays in scratch_r from index
+    // getNumDofs() on (btMultiBody.cpp of Bullet 3.24; tests/physics_bullet/cvode_test.cpp checks
+    // it against a velocity step).
+    mb->computeAccelerationsArticulatedBodyAlgorithmMultiDof(0.0, scratch_r, scratch_v, scratch_m, false, false, false);
+    const btScalar* acc = &scratch_r[mb->getNumDofs()];
+    mb->clearForcesAndTorques();
+    // Kinematics: x' = v; q' = (1/2) (0, omega) * q for the body->world quaternion, omega in world.
+    const double w[3] = {y[lay.omega], y[lay.omega + 1], y[lay.omega + 2]};
+    const double qw = y[3], qx = y[4], qy = y[5], qz = y[6];
+    for (int a = 0; a < 3; ++a) ydot[a] = y[lay.vel + a];
+    ydot[3] = -0.5 * (w[0] * qx + w[1] * qy + w[2] * qz);
+    ydot[4] = 0.5 * (w[0] * qw + w[1] * qz - w[2] * qy);
+    ydot[5] = 0.5 * (w[1] * qw + w[2] * qx - w[0] * qz);
+    ydot[6] = 0.5 * (w[2] * qw + w[0] * qy - w[1] * qx);
+    for (int a = 0; a < 6; ++a) ydot[lay.omega + a] = acc[a];  // omega then vel: adjacent in y and in acc
+    for (int i = 0; i < links; ++i) {
+      ydot[lay.q + i] = y[lay.qd + i];
+      ydot[lay.qd + i] = acc[6 + mb->getLink(i).m_dofOffset];
+    }
+    // Paper eq. 2: tau dp/dt = p0 - p, p0 = p_max while the supply drives the piston.
+    const Extensions& x = s().extensions;
+    const double p_max = s().pneumatics.p_max, tau = s().pneumatics.tau;
+    const double tau_vent = x.pressure_asymmetry.enabled ? x.pressure_asymmetry.vent_ratio * tau : tau;
+    for (int i = 0; i < kLegs; ++i) {
+      const bool drive = seg_drive[i] != 0;
+      ydot[lay.pressure + i] = ((drive ? p_max : 0.0) - y[lay.pressure + i]) / (drive ? tau : tau_vent);
+    }
+    const double vx = y[lay.vel], vy = y[lay.vel + 1];
+    ydot[lay.filter] = (vx - y[lay.filter]) / s().tether.filter_tau;
+    ydot[lay.filter + 1] = (vy - y[lay.filter + 1]) / s().tether.filter_tau;
+    const bool ext = x.tether_drag.enabled;
+    ydot[lay.filter + 2] = ext ? (vx - y[lay.filter + 2]) / x.tether_drag.filter_tau : 0.0;
+    ydot[lay.filter + 3] = ext ? (vy - y[lay.filter + 3]) / x.tether_drag.filter_tau : 0.0;
+    // Quadratures of the ground reaction forces, as the explicit loop sums them (simulate()).
+    const btMatrix3x3 R(mb->getWorldToBaseRot().inverse());
+    const double yaw = std::atan2(R[1][0], R[0][0]), cy = std::cos(yaw), sy = std::sin(yaw);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Vec3& F = contact_force[leg];
+      const double fx = F[0] * cy + F[1] * sy;
+      ydot[lay.cum_x + leg] = fx;
+      ydot[lay.cum_prop + leg] = std::max(fx, 0.0);
+      ydot[lay.cum_brake + leg] = std::min(fx, 0.0);
+      ydot[lay.cum_swing + leg] = seg_valve[leg] == 0 ? fx : 0.0;
+    }
+    ydot[lay.front] = std::abs(contact_force[kFrontCorners[0]][2]) + std::abs(contact_force[kFrontCorners[1]][2]);
+    for (int i = 0; i < lay.n; ++i)
+      if (!std::isfinite(ydot[i])) return false;
+    return true;
+  }
+
+  // The first edge of the valve command (both tripods; with extensions.valve_delay also of the
+  // delayed supply and its start at t = delay) after `after` [s]. Tripod 0 opens at k T and shuts at
+  // (k + duty) T, tripod 1 half a period later (core/laws.cpp valve_open).
+  double next_valve_edge(double after) const {
+    const Gait& g = s().gait;
+    const double T = g.stride_period, eps = 1e-9 * T;
+    double best = HUGE_VAL;
+    const auto edges_shifted_by = [&](double shift) {
+      for (const double off : {0.0, 0.5})
+        for (const double ph : {0.0, g.duty}) {
+          double k = std::floor((after - shift) / T - off - ph);
+          for (int j = 0; j < 3; ++j, k += 1.0) {
+            const double te = (k + off + ph) * T + shift;
+            if (te > after + eps) {
+              best = std::min(best, te);
+              break;
+            }
+          }
+        }
+    };
+    edges_shifted_by(0.0);
+    const ValveDelayExt& vd = s().extensions.valve_delay;
+    if (vd.enabled) {
+      edges_shifted_by(vd.delay);
+      if (vd.delay > after + eps) best = std::min(best, vd.delay);
+    }
+    return best;
+  }
+
+  // The valve command of the segment (a, b) between two edges, read at its midpoint.
+  void set_segment(double a, double b) {
+    const double mid = 0.5 * (a + b);
+    const ValveDelayExt& vd = s().extensions.valve_delay;
+    for (int i = 0; i < kLegs; ++i) {
+      const bool open = valve_open(mid, model.legs[i].tripod, s().gait);
+      bool drive = open;
+      if (vd.enabled)
+        drive = drive && mid - vd.delay >= 0.0 && valve_open(mid - vd.delay, model.legs[i].tripod, s().gait);
+      seg_valve[i] = open ? 1 : 0;
+      seg_drive[i] = drive ? 1 : 0;
+    }
+  }
+
+  // A whole run with CVODE, recorded as simulate() records the explicit one: a sample at each
+  // 1/record_rate and a strobe sample at each stride start, CVODE integrating to each of those
+  // times (CV_NORMAL). Forces, valve and penetration of a sample are evaluated at its state. The
+  // impulses are the quadratures above (exact up to CVODE's error control); the stride's peak
+  // foot F_z is the largest of the recorded samples' since the last stride start.
+  void run_cvode(Trajectory& tr);
 
   Sample sample() const {
     Sample out;
@@ -620,6 +808,111 @@ struct RobotSim::Impl {
     return E;
   }
 };
+
+void RobotSim::Impl::run_cvode(Trajectory& tr) {
+  const Simulation& sim = s().simulation;
+  if (s().contact.friction.law == "stick_slip")
+    throw InputError("design", "contact.friction.law",
+                     "the stick-slip law keeps an anchor state that jumps between sticking and slipping, which "
+                     "simulation.integrator = cvode_bdf does not integrate: use \"regularized\" or another integrator");
+  make_layout();
+  std::vector<double> y(lay.n, 0.0), atol(lay.n, sim.atol);
+  get_ode_state(y.data());
+  // Absolute tolerances in the states' SI units, the pressures' per bar (1e5 Pa) so that one atol
+  // means the same for them.
+  constexpr double kPressureScale = 1e5;  // [Pa]
+  for (int i = 0; i < kLegs; ++i) atol[lay.pressure + i] = sim.atol * kPressureScale;
+  CvodeBdf ode(
+      lay.n, lay.coupled, [this](double, const double* yy, double* yd) { return ode_rhs(yy, yd); }, sim.rtol, atol);
+
+  const double T = s().gait.stride_period, eps = 1e-9 * T;
+  const double flip = sim.flip_deg * kDeg;
+  tr.grf_per_step = true;
+  std::array<double, kLegs> peak_z;
+  peak_z.fill(-HUGE_VAL);
+  long next_sample = 0, next_strobe = 0;
+  double t_now = 0, seg_start = 0, seg_end = next_valve_edge(0.0);
+  set_segment(seg_start, seg_end);
+  ode.restart(0.0, y.data(), seg_end);
+  const auto wall_start = std::chrono::steady_clock::now();
+  const auto renormalize = [&y] {
+    const double qn = std::sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]);
+    for (int a = 3; a < 7; ++a) y[a] /= qn;
+  };
+  bool failed = false;
+  for (long outputs = 0;; ++outputs) {
+    const double ts = static_cast<double>(next_sample) / sim.record_rate;
+    const double tb = static_cast<double>(next_strobe) * T;
+    double tout = std::min(ts, tb);
+    if (tout > sim.duration + eps) break;
+    const bool record = ts <= tout + eps, strobe = tb <= tout + eps;
+    if (sim.max_wall_s > 0 && outputs % 200 == 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() > sim.max_wall_s) {
+      tr.status = "timeout";
+      break;
+    }
+    // Across the valve edges before tout: stop at each, restart with the next segment's command.
+    while (tout > seg_end + eps) {
+      if (!ode.advance(seg_end, y.data())) {
+        failed = true;
+        break;
+      }
+      t_now = seg_end;
+      renormalize();
+      seg_start = seg_end;
+      seg_end = next_valve_edge(seg_start);
+      set_segment(seg_start, seg_end);
+      ode.restart(seg_start, y.data(), seg_end);
+    }
+    if (failed) break;
+    if (std::abs(tout - seg_end) <= eps) tout = seg_end;
+    if (tout > t_now) {
+      if (!ode.advance(tout, y.data())) {
+        failed = true;
+        break;
+      }
+      t_now = tout;
+    }
+    // The sample: the state at t_now, its forces and valve command as compute_forces() gives them.
+    set_ode_state(y.data());
+    t = t_now;
+    compute_forces();
+    mb->clearForcesAndTorques();
+    Sample smp = sample();
+    for (int leg = 0; leg < kLegs; ++leg) {
+      smp.grf_cum_x[leg] = y[lay.cum_x + leg];
+      smp.grf_cum_prop[leg] = y[lay.cum_prop + leg];
+      smp.grf_cum_brake[leg] = y[lay.cum_brake + leg];
+      smp.grf_cum_swing[leg] = y[lay.cum_swing + leg];
+    }
+    smp.grf_peak_z = peak_z;
+    smp.front_corner_cum_z = y[lay.front];
+    if (record) {
+      tr.samples.push_back(smp);
+      ++next_sample;
+    }
+    if (strobe) {
+      tr.strobe.push_back(smp);
+      ++next_strobe;
+    }
+    if (!finite()) {
+      tr.status = "nonfinite";
+      break;
+    }
+    if (tilt_from_ground(smp, s().environment.ground.incline_deg * kDeg) > flip) {
+      tr.status = "flip";
+      break;
+    }
+    if (strobe) peak_z.fill(-HUGE_VAL);
+    for (int leg = 0; leg < kLegs; ++leg) peak_z[leg] = std::max(peak_z[leg], contact_force[leg][2]);
+  }
+  if (failed) tr.status = "integrator_failure";
+  tr.end_time = t_now;
+  tr.steps = ode.steps();
+  tr.rhs_evals = ode.rhs_evals();
+  tr.jac_evals = ode.jac_evals();
+  tr.linear_setups = ode.linear_setups();
+}
 
 RobotSim::RobotSim(const RobotModel& model, const SimOptions& options)
     : impl_(std::make_unique<Impl>(model, options)) {}
@@ -705,6 +998,12 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
   tr.duty = s.gait.duty;
   tr.body_weight = model.total_mass * s.environment.gravity;
   check_run_size(s, "simulation");  // also for scenarios built in code: no lround overflow, no bad_alloc
+  if (sim.integrator == "cvode_bdf") {
+    tr.samples.reserve(static_cast<std::size_t>(sim.duration * sim.record_rate) + 2);
+    tr.strobe.reserve(static_cast<std::size_t>(sim.duration / s.gait.stride_period) + 2);
+    rs.impl_->run_cvode(tr);
+    return tr;
+  }
   const long total_steps = std::lround(sim.duration / sim.dt);
   const double half = 0.5 * sim.dt;
   const double flip = sim.flip_deg * kDeg;
@@ -789,6 +1088,9 @@ StepResponseRun leg_step_response(const RobotModel& model, int leg, double q0, d
   // The unactuated leg: valves shut, so the piston rests on its retracted stop under the preload.
   RobotModel unactuated = model;
   unactuated.scenario.pneumatics.p_max = 0.0;
+  // A fixed-step response (RobotSim::step): cvode_bdf integrates whole runs only, so this small
+  // closed-form experiment runs the explicit step at the design's dt.
+  if (unactuated.scenario.simulation.integrator == "cvode_bdf") unactuated.scenario.simulation.integrator = "explicit";
   RobotSim rs(unactuated, SimOptions{/*fixed_base=*/true, /*contacts=*/false});
   rs.set_hip_angle(leg, q0);
   StepResponseRun out;

@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev
   libnlopt-cxx-dev         # NLopt
   libcli11-dev             # command-line arguments
+  libsundials-dev          # SUNDIALS 6 CVODE: the BDF integrator (simulation.integrator = cvode_bdf)
   libboost-dev             # Boost.Math distributions (ANOVA p-values), header-only
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev         # Google Benchmark for bench/
