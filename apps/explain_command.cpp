@@ -336,26 +336,18 @@ int run_explain() {
   std::sort(worst.begin(), worst.end());
   for (std::size_t i = 0; i < std::min<std::size_t>(3, worst.size()); ++i) std::printf(" %s;", worst[i].second.c_str());
   std::printf("\n");
-  for (const auto& c : report["candidates"]) {
-    if (c["complete"] == false) {
-      std::printf("  %-20s not fitted (time limit)\n", c["id"].get<std::string>().c_str());
-      continue;
+  // The candidates, then the nuisance shifts (rival explanations with no missing physics).
+  for (const char* list : {"candidates", "nuisance_shifts"})
+    for (const auto& c : report[list]) {
+      if (c["complete"] == false) {
+        std::printf("  %-20s not fitted (time limit)\n", c["id"].get<std::string>().c_str());
+        continue;
+      }
+      std::printf("  %-20s cost %10.2f  held-out %10.2f  BIC %10.2f  dBIC %+9.2f %s  %s\n",
+                  c["id"].get<std::string>().c_str(), c["train_cost"].get<double>(), c["holdout_cost"].get<double>(),
+                  c["bic"].get<double>(), c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ",
+                  c["params"].dump().c_str());
     }
-    std::printf("  %-20s cost %10.2f  held-out %10.2f  BIC %10.2f  dBIC %+9.2f %s  %s\n",
-                c["id"].get<std::string>().c_str(), c["train_cost"].get<double>(), c["holdout_cost"].get<double>(),
-                c["bic"].get<double>(), c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ",
-                c["params"].dump().c_str());
-  }
-  for (const auto& c : report["nuisance_shifts"]) {
-    if (c["complete"] == false) {
-      std::printf("  %-20s not fitted (time limit)\n", c["id"].get<std::string>().c_str());
-      continue;
-    }
-    std::printf("  %-20s cost %10.2f  held-out %10.2f  BIC %10.2f  dBIC %+9.2f %s  %s\n",
-                c["id"].get<std::string>().c_str(), c["train_cost"].get<double>(), c["holdout_cost"].get<double>(),
-                c["bic"].get<double>(), c["delta_bic"].get<double>(), c["beats_baseline"] == true ? "beats" : "     ",
-                c["params"].dump().c_str());
-  }
   for (const char* list : {"candidates", "nuisance_shifts"})
     for (const auto& c : report[list])
       if (c.contains("profile") && c["profile"].is_object() && c["profile"].value("computed", true)) {

@@ -6,20 +6,14 @@
 #include <functional>
 
 #include "core/scenario_io.h"
+#include "common/errors.h"
 
 namespace sprawl {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 TEST(ScenarioIo, DefaultsAreThePapersValues) {
   const Scenario s;

@@ -18,20 +18,14 @@
 #include "physics_bullet/robot_sim.h"
 #include "physics_bullet/run.h"
 #include "test_util.h"
+#include "common/errors.h"
 
 namespace sprawl {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 // y' = lambda (y - cos t) - sin t, y(0) = 1: the solution is cos t whatever lambda; with
 // lambda = -1e5 1/s the explicit Euler limit is 2e-5 s. A quadrature z' = y gives sin t. BDF with
