@@ -64,6 +64,36 @@ double tilt_from_ground(const Sample& smp, double incline) {
   return std::max(std::abs(pitch), std::abs(roll));
 }
 
+// The sample cursor of a run, the same for every integrator: the next record index (at
+// 1/record_rate) and the next strobe index (at each stride start).
+struct SampleCursor {
+  long next_sample = 0, next_strobe = 0;
+};
+
+// Files smp into the record and/or the strobe and checks the two end conditions every integrator
+// applies after a sample: a non-finite state (`finite` false) and a tilt from the ground past
+// flip [rad] (incline [rad]). Returns false, with tr.status set, when the run ends here.
+bool file_sample(Trajectory& tr, SampleCursor& c, const Sample& smp, bool record, bool strobe, bool finite,
+                 double incline, double flip) {
+  if (record) {
+    tr.samples.push_back(smp);
+    ++c.next_sample;
+  }
+  if (strobe) {
+    tr.strobe.push_back(smp);
+    ++c.next_strobe;
+  }
+  if (!finite) {
+    tr.status = "nonfinite";
+    return false;
+  }
+  if (tilt_from_ground(smp, incline) > flip) {
+    tr.status = "flip";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 struct RobotSim::Impl {
@@ -830,7 +860,7 @@ void RobotSim::Impl::run_cvode(Trajectory& tr) {
   tr.grf_per_step = true;
   std::array<double, kLegs> peak_z;
   peak_z.fill(-HUGE_VAL);
-  long next_sample = 0, next_strobe = 0;
+  SampleCursor cur;
   double t_now = 0, seg_start = 0, seg_end = next_valve_edge(0.0);
   set_segment(seg_start, seg_end);
   ode.restart(0.0, y.data(), seg_end);
@@ -841,8 +871,8 @@ void RobotSim::Impl::run_cvode(Trajectory& tr) {
   };
   bool failed = false;
   for (long outputs = 0;; ++outputs) {
-    const double ts = static_cast<double>(next_sample) / sim.record_rate;
-    const double tb = static_cast<double>(next_strobe) * T;
+    const double ts = static_cast<double>(cur.next_sample) / sim.record_rate;
+    const double tb = static_cast<double>(cur.next_strobe) * T;
     double tout = std::min(ts, tb);
     if (tout > sim.duration + eps) break;
     const bool record = ts <= tout + eps, strobe = tb <= tout + eps;
@@ -887,22 +917,7 @@ void RobotSim::Impl::run_cvode(Trajectory& tr) {
     }
     smp.grf_peak_z = peak_z;
     smp.front_corner_cum_z = y[lay.front];
-    if (record) {
-      tr.samples.push_back(smp);
-      ++next_sample;
-    }
-    if (strobe) {
-      tr.strobe.push_back(smp);
-      ++next_strobe;
-    }
-    if (!finite()) {
-      tr.status = "nonfinite";
-      break;
-    }
-    if (tilt_from_ground(smp, s().environment.ground.incline_deg * kDeg) > flip) {
-      tr.status = "flip";
-      break;
-    }
+    if (!file_sample(tr, cur, smp, record, strobe, finite(), s().environment.ground.incline_deg * kDeg, flip)) break;
     if (strobe) peak_z.fill(-HUGE_VAL);
     for (int leg = 0; leg < kLegs; ++leg) peak_z[leg] = std::max(peak_z[leg], contact_force[leg][2]);
   }
@@ -1009,7 +1024,7 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
   const double flip = sim.flip_deg * kDeg;
   tr.samples.reserve(static_cast<std::size_t>(sim.duration * sim.record_rate) + 2);
   tr.strobe.reserve(static_cast<std::size_t>(sim.duration / s.gait.stride_period) + 2);
-  long next_sample = 0, next_strobe = 0;
+  SampleCursor cur;
   // Ground-reaction accumulators over every step (core/trajectory.h, Sample::grf_*): the force of
   // step n acts over [t_n, t_n + dt), so its impulse is F_n * dt exactly [N*s]; the stride peak is
   // the largest F_z of the steps since the last strobe [N]. Independent of record_rate.
@@ -1028,8 +1043,8 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
     const double t = rs.time();
     // Forces are those acting over [t, t + dt); sample after computing them, before integrating.
     rs.impl_->compute_forces();
-    const bool record = t >= next_sample / sim.record_rate - half;
-    const bool strobe = t >= next_strobe * s.gait.stride_period - half;
+    const bool record = t >= cur.next_sample / sim.record_rate - half;
+    const bool strobe = t >= cur.next_strobe * s.gait.stride_period - half;
     if (record || strobe) {
       Sample smp = rs.sample();
       smp.grf_cum_x = cum_x;
@@ -1038,22 +1053,7 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
       smp.grf_cum_swing = cum_swing;
       smp.grf_peak_z = peak_z;
       smp.front_corner_cum_z = cum_front_corners;
-      if (record) {
-        tr.samples.push_back(smp);
-        ++next_sample;
-      }
-      if (strobe) {
-        tr.strobe.push_back(smp);
-        ++next_strobe;
-      }
-      if (!rs.finite()) {
-        tr.status = "nonfinite";
-        break;
-      }
-      if (tilt_from_ground(smp, s.environment.ground.incline_deg * kDeg) > flip) {
-        tr.status = "flip";
-        break;
-      }
+      if (!file_sample(tr, cur, smp, record, strobe, rs.finite(), s.environment.ground.incline_deg * kDeg, flip)) break;
     }
     if (strobe) peak_z.fill(-HUGE_VAL);
     if (n == total_steps) break;

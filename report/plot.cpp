@@ -969,31 +969,15 @@ Figure build_figure(const json& results, const std::string& figure, const std::s
     throw InputError("", "--figure", "got '" + figure + "', expected one of: " + join(names, ", "));
   const Output o = check_output(out_file);
   const Table t = read_table(results, figure, results_file);
-  if (figure == "stride_period") {
-    SweepSpec s;
-    s.x_path = "gait.stride_period";
-    s.x_what = "stride period";
-    s.title = "Fig. 4: speed vs stride period";
-    s.x_seconds_to_ms = true;
-    return sweep_figure(t, s, o);
-  }
-  if (figure == "hip_stiffness") {
-    SweepSpec s;
-    s.x_path = "hip.stiffness";
-    s.x_what = "hip stiffness";
-    s.title = "Fig. 6: speed vs hip stiffness";
-    return sweep_figure(t, s, o);
-  }
-  if (figure == "battery") {
-    SweepSpec s;
-    s.x_path = "battery.x";
-    s.x_what = "battery position";
-    s.x_note = ", + forward of the body COM";
-    s.series_path = "battery.mass";
-    s.title = "Battery mass x position: speed";
-    s.com_line = true;
-    return sweep_figure(t, s, o);
-  }
+  // The sweep figures: {x path, its name on the axis, note, series path, title, s -> ms, COM line}.
+  static const std::map<std::string, SweepSpec> sweeps = {
+      {"stride_period", {"gait.stride_period", "stride period", "", "", "Fig. 4: speed vs stride period", true, false}},
+      {"hip_stiffness", {"hip.stiffness", "hip stiffness", "", "", "Fig. 6: speed vs hip stiffness", false, false}},
+      {"battery",
+       {"battery.x", "battery position", ", + forward of the body COM", "battery.mass",
+        "Battery mass x position: speed", false, true}},
+  };
+  if (const auto it = sweeps.find(figure); it != sweeps.end()) return sweep_figure(t, it->second, o);
   if (figure == "leg_angles") return leg_angles_figure(t, o);
   return stiffness_x_angle_figure(t, o);
 }
