@@ -60,7 +60,12 @@ for n in (20, 30, 40, 60):
                                     "refine_step": step / 100.0, "constraints": RESIDUAL}
                 for frm in ("objective", "mixed"):
                     STRATEGIES[name + "_" + frm] = dict(STRATEGIES[name], refine_from=frm)
-STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refine_from", "surrogate", "constraints"]
+                    # _c<k>: the surrogate's local points split over the k best clusters (surrogate_clusters)
+                    for k in (1, 2, 3):
+                        STRATEGIES[name + "_" + frm + "_c%d" % k] = dict(STRATEGIES[name], refine_from=frm,
+                                                                          surrogate_clusters=k)
+STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refine_from", "surrogate",
+                 "surrogate_clusters", "constraints"]
 
 
 def grid_best(sprawl, design, out, jobs):
@@ -124,7 +129,7 @@ def main():
     p.add_argument("--strategy", nargs="+", default=["screen30_gp120_r1_residual_mixed"], metavar="NAME",
                    help="the shipped spec's strategy unless given: multistart6, multistart6_residual, "
                         "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] or "
-                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed] (docs/optimize.md)")
+                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>] (docs/optimize.md)")
     p.add_argument("--grid", action="store_true", help="run the grid studies for the reference speeds")
     a = p.parse_args()
     for name in a.strategy:

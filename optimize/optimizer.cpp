@@ -810,8 +810,13 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
   while (static_cast<int>(model.seen.size()) < spec.surrogate && attempts++ < 3 * spec.surrogate + 10) {
     const bool local_only =
         static_cast<double>(model.seen.size()) >= (1 - kLocalFraction) * static_cast<double>(spec.surrogate);
+    // surrogate_clusters = k > 0: the local point proposed after n points of this phase looks only
+    // around cluster n mod k (a proposal depends only on the points before it: resume replays it).
+    const int cluster = local_only && spec.surrogate_clusters > 0
+                            ? static_cast<int>(model.seen.size() % static_cast<std::size_t>(spec.surrogate_clusters))
+                            : -1;
     const Proposal p = propose(points, static_cast<int>(d), doe::run_seed(spec.seed ^ 0x6D6F64656CULL, attempts),
-                               local_only);  // "model"
+                               local_only, cluster);  // "model"
     std::vector<double> x(d);
     for (std::size_t j = 0; j < d; ++j) {
       const Variable& v = spec.variables[j];

@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/json_io.h"
 #include "core/scenario_io.h"
+#include "optimize/surrogate.h"
 
 namespace sprawl::opt {
 
@@ -390,6 +391,12 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
     if (spec.contains("refine")) s.refine = static_cast<int>(in.integer(spec["refine"], "refine", 1, 10000));
     if (spec.contains("surrogate"))
       s.surrogate = static_cast<int>(in.integer(spec["surrogate"], "surrogate", 0, 100'000'000));
+    if (spec.contains("surrogate_clusters")) {
+      s.surrogate_clusters =
+          static_cast<int>(in.integer(spec["surrogate_clusters"], "surrogate_clusters", 0, kLocalCentres));
+      if (s.surrogate == 0 && s.surrogate_clusters > 0)
+        in.fail("surrogate_clusters", "applies only with \"surrogate\" > 0 (it splits the surrogate's local points)");
+    }
     if (spec.contains("refine_from")) {
       s.refine_from = in.string(spec["refine_from"], "refine_from");
       if (s.refine_from != "feasible" && s.refine_from != "objective" && s.refine_from != "mixed")
@@ -417,7 +424,7 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
     if (spec.contains("starts")) in.fail("starts", "applies only to a \"MULTISTART:<local algorithm>\" algorithm");
   }
   if (!s.screened)
-    for (const char* k : {"screen", "refine", "refine_step", "refine_from", "surrogate"})
+    for (const char* k : {"screen", "refine", "refine_step", "refine_from", "surrogate", "surrogate_clusters"})
       if (spec.contains(k)) in.fail(k, "applies only to a \"SCREEN+<local algorithm>\" algorithm");
   if (s.nlopt_algorithm == "LN_BOBYQA" && s.variables.size() < 2)
     in.fail("algorithm", "LN_BOBYQA needs at least 2 variables (NLopt refuses 1); use LN_SBPLX or LN_COBYLA");
@@ -468,10 +475,28 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
             "a coupled path is now written in its variable, as in a study's factors: "
             "\"variables\": [{\"path\": OF, ..., \"couple\": {PATH: {\"scale\": S}}}] "
             "(the top-level \"couple\" with \"of\" was removed; journals of such specs still resume)");
-  in.only_keys(spec, "",
-               {"name",     "description", "base",   "variables",   "objective",   "constraints",     "algorithm",
-                "starts",   "screen",      "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s",
-                "ftol_rel", "xtol_rel",    "seed",   "simulation",  "uncertainty", "compare",         "surrogate"});
+  in.only_keys(spec, "", {"name",
+                          "description",
+                          "base",
+                          "variables",
+                          "objective",
+                          "constraints",
+                          "algorithm",
+                          "starts",
+                          "screen",
+                          "refine",
+                          "refine_step",
+                          "refine_from",
+                          "max_evaluations",
+                          "max_time_s",
+                          "ftol_rel",
+                          "xtol_rel",
+                          "seed",
+                          "simulation",
+                          "uncertainty",
+                          "compare",
+                          "surrogate",
+                          "surrogate_clusters"});
   in.require(spec, "", "variables");
   Spec s;
   s.file = file;
@@ -499,6 +524,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
     canonical["refine_step"] = s.refine_step;
     canonical["refine_from"] = s.refine_from;
     if (s.surrogate > 0) canonical["surrogate"] = s.surrogate;  // absent when 0: older hashes hold
+    if (s.surrogate_clusters > 0) canonical["surrogate_clusters"] = s.surrogate_clusters;  // likewise
   }
   canonical["max_evaluations"] = s.max_evaluations;
   canonical["max_time_s"] = s.max_time_s;

@@ -22,6 +22,7 @@
 //    "screen": 60, "refine": 3, "refine_step": 0.05,    SCREEN+<LN_...> only, see "SCREEN"
 //    "refine_from": "mixed",                            [60, 3, 0.05, "mixed"]
 //    "surrogate": 90,                                   SCREEN+ only: model-proposed points [0]
+//    "surrogate_clusters": 2,                           with surrogate: local points' clusters [0]
 //    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
 //    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
 //    "ftol_rel": 0, "xtol_rel": 1e-4,                   NLopt stopping tolerances, 0 = off [0, 1e-4]
@@ -70,7 +71,11 @@
 // (constrained expected improvement, optimize/surrogate.h); the local searches then start from
 // the best points of the screen and the surrogate together. max_evaluations must hold screen +
 // surrogate. 0 (the default) leaves the key out of the canonical spec, so the hash of a spec
-// without it is unchanged.
+// without it is unchanged. "surrogate_clusters": k in 1..5 (optimize/surrogate.h kLocalCentres)
+// splits the surrogate's local points (its last third) over the k best distinct clusters: the
+// point proposed when n points of the surrogate phase exist looks only around centre n mod k
+// (0: the best feasible point's); 0 (the default, absent from the canonical spec) looks around
+// every centre at once, so that one cluster's unexplored spread can take the whole local budget.
 // Why: the stable period-1 region of the outdoor robot is patchy, and a local method started in
 // one pocket stays there; the screen looks everywhere first. The defaults (screen, refine,
 // refine_step, refine_from) are those measured best without a surrogate on the two outdoor
@@ -179,6 +184,7 @@ struct Spec {
   int screen = kDefaultScreen;  // screen points (part of max_evaluations)
   int refine = kDefaultRefine;  // local searches, from the best screen points
   int surrogate = 0;            // points proposed by the surrogate after the screen (optimize/surrogate.h; 0: none)
+  int surrogate_clusters = 0;   // its local points cycle over this many clusters, one per point (0: all at once)
   double refine_step = kDefaultRefineStep;       // their initial step, fraction of each range (0: NLopt's)
   std::string refine_from = kDefaultRefineFrom;  // which screen points: "feasible", "objective", "mixed"
   int max_evaluations = 100;

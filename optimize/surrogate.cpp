@@ -154,7 +154,8 @@ void GaussianProcess::predict(const std::vector<double>& u, double& mean, double
   sd = s[0];
 }
 
-Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only) {
+Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only,
+                 int cluster) {
   if (points.empty() || dims < 1) throw std::invalid_argument("propose: no points");
   const std::size_t d = static_cast<std::size_t>(dims);
   // The models.
@@ -216,11 +217,18 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
     }
     if (apart) centres.push_back(f);
   }
+  // One cluster only (local phase, cluster >= 0): the cubes of centre cluster mod (number of
+  // centres), as many candidates as all the centres' cubes would hold.
+  int per_centre = kLocalPerCentre;
+  if (local_only && cluster >= 0 && !centres.empty()) {
+    centres = {centres[static_cast<std::size_t>(cluster) % centres.size()]};
+    per_centre = kLocalPerCentre * kLocalCentres;
+  }
   doe::SplitMix64 rng(doe::splitmix64_mix(seed ^ 0x6C6F63616C2B2B2BULL));  // "local+++"
   const double widths[] = {0.01, 0.03, 0.1};
   for (std::size_t c : centres) {
     const std::vector<double>& centre = points[c].u;
-    for (int k = 0; k < kLocalPerCentre; ++k) {
+    for (int k = 0; k < per_centre; ++k) {
       const double w = widths[k % 3];
       std::vector<double> u(d);
       for (std::size_t j = 0; j < d; ++j) u[j] = std::min(1.0, std::max(0.0, centre[j] + w * (2 * rng.uniform() - 1)));

@@ -73,7 +73,11 @@ struct Proposal {
 
 // The next point to evaluate, given at least one point. `dims` = number of variables.
 // local_only: candidates only around the best feasible points (no Latin hypercube), when there is one.
-Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only = false);
+// cluster >= 0 (with local_only): only around centre `cluster` mod the number of centres (0 = the
+// best feasible point's cluster, 1 = the best one kCentreSeparation away from it, ...);
+// -1: around every centre at once.
+Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only = false,
+                 int cluster = -1);
 
 // A Gaussian process as above, exposed for the tests: fit on rows of X (normalized) and y.
 class GaussianProcess {

@@ -59,6 +59,7 @@ struct ResumeCase {
   int kill_after;
   int jobs;
   int surrogate = 0;  // SCREEN+ only: points proposed by the surrogate (optimize/surrogate.h)
+  int clusters = 0;   // its surrogate_clusters
 };
 
 void PrintTo(const ResumeCase& c, std::ostream* os) {
@@ -75,6 +76,7 @@ json resume_spec(const ResumeCase& c) {
     spec["screen"] = 30;
     spec["refine"] = 3;
     if (c.surrogate > 0) spec["surrogate"] = c.surrogate;
+    if (c.clusters > 0) spec["surrogate_clusters"] = c.clusters;
   }
   return spec;
 }
@@ -128,10 +130,12 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 12, 1},  // killed in the screen
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 50, 1},  // in the refinement
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 45, 2},
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 40, 1, 30},   // in the surrogate phase
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 70, 2, 30}),  // after it
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 40, 1, 30},      // in the surrogate phase
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 70, 2, 30},      // after it
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 55, 1, 30, 2}),  // in its local third
                          [](const ::testing::TestParamInfo<ResumeCase>& p) {
-                           std::string s = p.param.algorithm + (p.param.surrogate ? "_gp" : "") + "_jobs" +
+                           std::string s = p.param.algorithm + (p.param.surrogate ? "_gp" : "") +
+                                           (p.param.clusters ? "_c" + std::to_string(p.param.clusters) : "") + "_jobs" +
                                            std::to_string(p.param.jobs);
                            for (char& ch : s)
                              if (ch == ':' || ch == '+') ch = '_';

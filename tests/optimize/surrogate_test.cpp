@@ -1,6 +1,7 @@
 // The surrogate phase of SCREEN+<local> (optimize/surrogate.h): the Gaussian process, the
 // proposal, and the optimizer with "surrogate" (a known optimum inside a small feasible pocket,
 // the same history for every jobs, the spec key; resume after a kill: resume_test.cpp).
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -72,6 +73,51 @@ TEST(SurrogateProposal, GoesWhereTheModelExpectsImprovementAndFeasibility) {
   const Proposal b = propose(pts, 2, 7);  // deterministic
   EXPECT_EQ(a.u, b.u);
   EXPECT_EQ(a.acquisition, b.acquisition);
+}
+
+TEST(SurrogateProposal, OneClusterLooksOnlyAroundItsCentre) {
+  // Two feasible clusters: A around (0.2, 0.2), explored densely, score 1 at its centre; B at
+  // (0.8, 0.8), one point of score 0.9. cluster 0 must propose within A's cubes (half-width 0.1
+  // of its best point), cluster 1 within B's, cluster 2 (mod 2 centres) within A's again.
+  std::vector<SurrogatePoint> pts;
+  for (int i = -2; i <= 2; ++i)
+    for (int j = -2; j <= 2; ++j) {
+      SurrogatePoint p;
+      p.u = {0.2 + 0.03 * i, 0.2 + 0.03 * j};
+      p.ran = true;
+      p.score = 1.0 - 0.01 * (i * i + j * j);
+      p.h = -0.5;
+      p.feasible = true;
+      pts.push_back(p);
+    }
+  SurrogatePoint b;
+  b.u = {0.8, 0.8};
+  b.ran = true;
+  b.score = 0.9;
+  b.h = -0.5;
+  b.feasible = true;
+  pts.push_back(b);
+  for (double u : {0.5, 0.1, 0.95}) {  // infeasible, slow points elsewhere
+    SurrogatePoint p;
+    p.u = {u, 1 - u};
+    p.ran = true;
+    p.score = 0.2;
+    p.h = 1;
+    pts.push_back(p);
+  }
+  const auto within = [](const Proposal& p, double cx, double cy) {
+    return std::fabs(p.u[0] - cx) <= 0.1 + 1e-12 && std::fabs(p.u[1] - cy) <= 0.1 + 1e-12;
+  };
+  const Proposal a0 = propose(pts, 2, 11, true, 0);
+  const Proposal a1 = propose(pts, 2, 11, true, 1);
+  const Proposal a2 = propose(pts, 2, 11, true, 2);
+  EXPECT_TRUE(within(a0, 0.2, 0.2)) << a0.u[0] << ", " << a0.u[1];
+  EXPECT_TRUE(within(a1, 0.8, 0.8)) << a1.u[0] << ", " << a1.u[1];
+  EXPECT_FALSE(within(a1, 0.2, 0.2));
+  EXPECT_TRUE(within(a2, 0.2, 0.2));
+  // Outside the local phase the cluster is ignored: the global candidates are there too.
+  const Proposal g = propose(pts, 2, 11, false, 1);
+  EXPECT_EQ(g.u, propose(pts, 2, 11, false, -1).u);
 }
 
 // maximize s = x + y on [-1, 1]^2, feasible only in a disc of radius 0.12 around (-0.5, 0.4)
@@ -147,6 +193,34 @@ TEST(Surrogate, IsTheSameForEveryJobs) {
   EXPECT_EQ(one.refined_rows, three.refined_rows);
 }
 
+TEST(Surrogate, ClustersChangeOnlyTheLocalPointsAndStillFindThePocket) {
+  // surrogate_clusters 2 against 0 (every centre at once), the same seed: the screen and the
+  // surrogate's global points (its first two thirds: 15 + 24 rows) are the same, the local ones
+  // are not, and the pocket's optimum is still found. (Where each local point may lie: the
+  // proposal's test above.)
+  int changed = 0;
+  for (int seed : {1, 2, 3}) {
+    ScratchDir plain_dir, split_dir;
+    json j = pocket_spec(15, 36, 60);
+    j["seed"] = seed;
+    const Result plain = optimize(parse_spec(j, plain_dir / "opt.json", nullptr), pocket, quiet_in(plain_dir.str()));
+    j["surrogate_clusters"] = 2;
+    const Result split = optimize(parse_spec(j, split_dir / "opt.json", nullptr), pocket, quiet_in(split_dir.str()));
+    ASSERT_TRUE(split.found) << "seed " << seed;
+    EXPECT_GT(split.best_objective, kPocketBest - 0.01) << "seed " << seed;
+    EXPECT_EQ(split.surrogate_points, 36);
+    const auto& a = plain.history["rows"];
+    const auto& b = split.history["rows"];
+    ASSERT_GE(a.size(), 51u);
+    ASSERT_GE(b.size(), 51u);
+    for (std::size_t i = 0; i < 39; ++i) EXPECT_EQ(a[i], b[i]) << "seed " << seed << " row " << i;
+    bool differ = false;
+    for (std::size_t i = 39; i < 51; ++i) differ = differ || a[i] != b[i];
+    changed += differ;
+  }
+  EXPECT_GE(changed, 2);
+}
+
 // Resume after a kill (in the screen, in the surrogate phase, in the refinement): resume_test.cpp's
 // SCREEN_LN_COBYLA_gp cases.
 
@@ -171,6 +245,22 @@ TEST(Surrogate, SpecKeyIsCheckedAndOnlyInTheHashWhenUsed) {
   json l = quadratic_spec("LN_COBYLA", 40);
   l["surrogate"] = 5;
   EXPECT_THROW(parse_spec(l, "opt.json", nullptr), InputError);
+  // surrogate_clusters: absent from the hash at 0, in 0..kLocalCentres, only with a surrogate.
+  json c = j;
+  c["surrogate"] = 20;
+  c["surrogate_clusters"] = 0;
+  EXPECT_EQ(parse_spec(c, "opt.json", nullptr).hash, with.hash);
+  c["surrogate_clusters"] = 2;
+  const Spec clustered = parse_spec(c, "opt.json", nullptr);
+  EXPECT_EQ(clustered.surrogate_clusters, 2);
+  EXPECT_NE(clustered.hash, with.hash);
+  c["surrogate_clusters"] = kLocalCentres + 1;
+  EXPECT_THROW(parse_spec(c, "opt.json", nullptr), InputError);
+  c["surrogate_clusters"] = -1;
+  EXPECT_THROW(parse_spec(c, "opt.json", nullptr), InputError);
+  json n = j;  // no surrogate
+  n["surrogate_clusters"] = 2;
+  EXPECT_THROW(parse_spec(n, "opt.json", nullptr), InputError);
 }
 
 }  // namespace
