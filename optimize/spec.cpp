@@ -475,28 +475,13 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
             "a coupled path is now written in its variable, as in a study's factors: "
             "\"variables\": [{\"path\": OF, ..., \"couple\": {PATH: {\"scale\": S}}}] "
             "(the top-level \"couple\" with \"of\" was removed; journals of such specs still resume)");
-  in.only_keys(spec, "", {"name",
-                          "description",
-                          "base",
-                          "variables",
-                          "objective",
-                          "constraints",
-                          "algorithm",
-                          "starts",
-                          "screen",
-                          "refine",
-                          "refine_step",
-                          "refine_from",
-                          "max_evaluations",
-                          "max_time_s",
-                          "ftol_rel",
-                          "xtol_rel",
-                          "seed",
-                          "simulation",
-                          "uncertainty",
-                          "compare",
-                          "surrogate",
-                          "surrogate_clusters"});
+  // clang-format off
+  in.only_keys(spec, "",
+               {"name",     "description", "base",   "variables",   "objective",   "constraints",     "algorithm",
+                "starts",   "screen",      "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s",
+                "ftol_rel", "xtol_rel",    "seed",   "simulation",  "uncertainty", "compare",         "surrogate",
+                "surrogate_clusters"});
+  // clang-format on
   in.require(spec, "", "variables");
   Spec s;
   s.file = file;

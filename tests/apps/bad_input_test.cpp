@@ -120,6 +120,12 @@ class BadInput : public ::testing::TestWithParam<Row> {
       std::string negative = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": -1, )");
       negative.replace(negative.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
       write("opt_surrogate_negative.json", negative);
+      std::string clusters = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": 5, "surrogate_clusters": 9, )");
+      clusters.replace(clusters.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
+      write("opt_surrogate_clusters.json", clusters);
+      std::string lone = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate_clusters": 2, )");
+      lone.replace(lone.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
+      write("opt_surrogate_clusters_lone.json", lone);
     }
     write("opt_infeasible.json",
           spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
@@ -283,6 +289,10 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"9 optimize surrogate beyond the budget", "optimize $T/opt_surrogate_budget.json --out $T/osb", 2,
             "screen + surrogate"},
         Row{"9 optimize surrogate < 0", "optimize $T/opt_surrogate_negative.json --out $T/osn", 2, "'surrogate'"},
+        Row{"9 optimize surrogate_clusters > 5", "optimize $T/opt_surrogate_clusters.json --out $T/osc", 2,
+            "'surrogate_clusters'"},
+        Row{"9 optimize surrogate_clusters without surrogate",
+            "optimize $T/opt_surrogate_clusters_lone.json --out $T/osl", 2, "'surrogate_clusters'"},
         // 10. output folders
         Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"10 plot folder", "plot $T/results_rows.json --figure stride_period --out $T/nowhere/x.png", 2, "nowhere"},
