@@ -106,7 +106,9 @@
 //    coordinates normalized by the ranges; the objective model takes a run's objective value
 //    whatever its status, the feasibility model h = feasibility_measure below), the proposal
 //    seeded by run_seed(seed ^ "model", attempt number); the last third (kLocalFraction) only
-//    around the best feasible points. Rows of start -2, after the screen's, step = position.
+//    around the best feasible points; with surrogate_clusters = k > 0 each of those looks only
+//    around cluster n mod k (n = the phase's points so far; optimize/surrogate.h propose).
+//    Rows of start -2, after the screen's, step = position.
 //    A proposal that lands on a point already seen (integer rounding) costs nothing and the loop
 //    tries again (at most 3 M + 10 proposals). h per constraint is asinh((c - tolerance) /
 //    max(|bound|, tolerance, 1e-12)) (c = NLopt's constraint value), the largest over the
