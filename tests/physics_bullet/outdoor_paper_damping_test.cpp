@@ -1,0 +1,71 @@
+// The outdoor robot on the paper-damping calibration (data/designs/outdoor_sprawl_paper_damping.json,
+// docs/validation.md "Paper damping v2: the rerun"), pinned loosely with its own short run: the file
+// is the v2 Sprawlita with exactly the outdoor differences that make outdoor_sprawl.json from
+// sprawlita.json (100 g battery, 0.25 N*m/rad hips, damping in proportion), and the robot before
+// the redesign runs under the paper's 0.40 m/s (V2). Measured 2026-12-19 at the design's own
+// numerics (dt 1e-4 s, 6 s analysed after 4 s): 0.3692 m/s, stride speeds 0.369-0.369 m/s,
+// period-1 residual 0.094 (0.045 at dt 5e-5: on the edge of the criterion, not pinned).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "core/scenario_io.h"
+#include "physics_bullet/run.h"
+#include "test_util.h"
+
+namespace sprawl {
+namespace {
+
+Scenario design(const std::string& name) {
+  return load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/" + name + ".json");
+}
+
+TEST(OutdoorPaperDamping, IsItsSprawlitaWithExactlyTheOutdoorDifferences) {
+  const Scenario shipped = design("sprawlita");
+  const Scenario shipped_outdoor = design("outdoor_sprawl");
+  // The shipped pair differs in these three values (data/parameters.md); the paper-damping pair
+  // must differ in the same three, set to the same values.
+  ASSERT_NE(shipped.hip.stiffness, shipped_outdoor.hip.stiffness);
+  ASSERT_NE(shipped.battery.mass, shipped_outdoor.battery.mass);
+  Scenario expected = design("sprawlita_paper_damping");
+  expected.hip.stiffness = shipped_outdoor.hip.stiffness;  // [N*m/rad] 0.25
+  expected.hip.damping = shipped_outdoor.hip.damping;      // [N*m*s/rad] 1.15e-3, 2.3e-4 x 0.25/0.05
+  expected.battery.mass = shipped_outdoor.battery.mass;    // [kg] 0.100
+  const Scenario outdoor = design("outdoor_sprawl_paper_damping");
+  EXPECT_EQ(scenario_to_json(outdoor).dump(), scenario_to_json(expected).dump());
+  EXPECT_FALSE(outdoor.extensions.hip_tubing_drag.enabled);                      // v2 has none
+  EXPECT_DOUBLE_EQ(outdoor.hip.damping / outdoor.hip.stiffness, 2.3e-4 / 0.05);  // [s] the paper's ratio
+}
+
+TEST(OutdoorPaperDamping, RobotBeforeTheRedesignRunsUnderPointFourMetresPerSecond) {
+  const RunResult r = run_scenario(design("outdoor_sprawl_paper_damping"));
+  std::printf("[ measured ] %s, %.4f m/s (strides %.4f-%.4f), residual %.4f\n", r.metrics.status.c_str(),
+              r.metrics.speed, r.metrics.speed_min, r.metrics.speed_max, r.metrics.period1_residual);
+  ASSERT_EQ(r.metrics.status, "ok");
+  EXPECT_LT(r.metrics.speed, 0.40);            // [m/s] paper, Results: "under 0.40 m/s"
+  EXPECT_NEAR(r.metrics.speed, 0.369, 0.015);  // [m/s] measured 2026-12-19, loose
+  // A settled gait: every analysed stride within 1 cm/s of the others (measured 0.0006 m/s).
+  EXPECT_LT(r.metrics.speed_max - r.metrics.speed_min, 0.01);
+}
+
+// Fig. 7's nose-dive region on this design (data/studies/paper_damping/leg_angles.json, measured
+// 2026-12-19): with the redesign's 0.094 N*m/rad hips the design's own legs, through (0.068, 0.1325)
+// m, nose-dive, while 2 cm further back, through (0.04, 0.12) m, the gait is stable (0.358 m/s,
+// period-1). The explain experiment "outdoor_after_redesign" (data/measured/paper_robot.json) keeps
+// the design's legs and so meets this nose dive.
+TEST(OutdoorPaperDamping, RedesignHipsNoseDiveAtTheDesignsLegsNotFurtherBack) {
+  const Scenario base =
+      test::scenario_with({"hip.stiffness=0.094", "hip.damping=4.324e-4"}, design("outdoor_sprawl_paper_damping"));
+  const RunResult own = run_scenario(base);
+  const RunResult back =
+      run_scenario(test::scenario_with({"legs.intersection.x=0.04", "legs.intersection.z=0.12"}, base));
+  std::printf("[ measured ] design's legs: %s, %.4f m/s; (0.04, 0.12) m: %s, %.4f m/s\n", own.metrics.status.c_str(),
+              own.metrics.speed, back.metrics.status.c_str(), back.metrics.speed);
+  EXPECT_EQ(own.metrics.status, "nose_dive");
+  ASSERT_EQ(back.metrics.status, "ok");
+  EXPECT_GT(back.metrics.speed, 0.30);  // [m/s] measured 0.358, loose
+}
+
+}  // namespace
+}  // namespace sprawl
