@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 #include <Eigen/Dense>
 #include <nlopt.h>
@@ -68,9 +69,44 @@ struct Model {
   }
 };
 
+// The phase of the work the calling thread is doing (docs/explain.md "Speed"): every simulation is
+// counted under the phase of the thread that asked for it (`runs_by_phase`). Helper threads of one
+// cost evaluation take their caller's phase.
+thread_local std::string t_phase = "other";
+
+struct PhaseScope {
+  std::string saved;
+  explicit PhaseScope(std::string p) : saved(std::move(t_phase)) { t_phase = std::move(p); }
+  ~PhaseScope() { t_phase = std::move(saved); }
+  PhaseScope(const PhaseScope&) = delete;
+  PhaseScope& operator=(const PhaseScope&) = delete;
+};
+
+// The memo key of a run: its sets by path (the last of a repeated path wins, as it does when they
+// are applied), so that the same point asked for in another order (a block fit puts the uncertain
+// parameters before the candidate's own, the joint fit after them) is simulated once. Valid when
+// the sets commute, which distinct leaf paths do (the CLI writes each into the design's JSON and
+// validates once, after all: core/scenario_io.cpp apply_overrides); where one path lies inside
+// another ("legs" and "legs.splay_deg") the order is kept in the key.
+std::string memo_key(const Sets& all) {
+  std::map<std::string, const nlohmann::json*> by_path;
+  for (const auto& [p, v] : all) by_path[p] = &v;
+  bool nested = false;
+  for (const auto& [a, va] : by_path)
+    for (const auto& [b, vb] : by_path)
+      nested = nested || (b.size() > a.size() && b.compare(0, a.size(), a) == 0 && b[a.size()] == '.');
+  nlohmann::json key = nlohmann::json::array();
+  if (nested)
+    for (const auto& [p, v] : all) key.push_back({p, v});
+  else
+    for (const auto& [p, v] : by_path) key.push_back({p, *v});
+  return key.dump();
+}
+
 class Evaluator {
  public:
-  Evaluator(const MeasuredData& d, const SummaryFn& f, double max_time_s) : data_(d), run_(f), start_(Clock::now()) {
+  Evaluator(const MeasuredData& d, const SummaryFn& f, double max_time_s, int jobs = 1)
+      : data_(d), run_(f), start_(Clock::now()), idle_(std::max(1, jobs) - 1) {
     if (max_time_s > 0) {
       limited_ = has_deadline_ = true;
       deadline_ = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(max_time_s));
@@ -87,16 +123,89 @@ class Evaluator {
   // New simulations are served again (past_time_limit still tells the truth).
   void lift_time_limit() { limited_ = false; }
 
+  // Worker slots (docs/explain.md "Speed"): `jobs` threads may simulate at once. A thread doing
+  // explain's work holds a slot (Slot); a cost evaluation hands its other experiments' runs to
+  // helper threads while slots are free (the baseline's calibration, the last fits, the profiles),
+  // so that no core idles while one fit finishes. Which thread runs a point changes no number.
+  struct Slot {
+    Evaluator& ev;
+    explicit Slot(Evaluator& e) : ev(e) { --ev.idle_; }
+    ~Slot() { ++ev.idle_; }
+    Slot(const Slot&) = delete;
+    Slot& operator=(const Slot&) = delete;
+  };
+  // The calling thread stops working (it waits for a parallel_for), and starts again.
+  void release_slot() { ++idle_; }
+  void take_slot() { --idle_; }
+
   // The summary of experiment e under `sets` (memoized: fits revisit points).
   nlohmann::json summary(const Sets& sets, std::size_t e) { return summary_at(sets, data_.experiments[e].conditions); }
+
+  // The summaries of several points (sets, then conditions), the ones not yet simulated shared
+  // with helper threads while worker slots are free. Every point is computed whatever the
+  // others give (so the runs made do not depend on the threads' timing); the first failure, in
+  // the points' order, is rethrown after all are done.
+  std::vector<nlohmann::json> summaries_at(const std::vector<std::pair<const Sets*, const Sets*>>& points) {
+    const std::size_t n = points.size();
+    std::vector<nlohmann::json> out(n);
+    std::size_t fresh = 0;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (const auto& [s, c] : points) {
+        Sets all = *s;
+        all.insert(all.end(), c->begin(), c->end());
+        if (cache_.find(memo_key(all)) == cache_.end()) ++fresh;
+      }
+    }
+    int helpers = 0;
+    while (static_cast<std::size_t>(helpers) + 1 < fresh) {
+      int free = idle_.load();
+      if (free <= 0 || !idle_.compare_exchange_weak(free, free - 1)) {
+        if (free <= 0) break;
+        continue;
+      }
+      ++helpers;
+    }
+    if (helpers == 0) {
+      for (std::size_t k = 0; k < n; ++k) out[k] = summary_at(*points[k].first, *points[k].second);
+      return out;
+    }
+    std::vector<std::exception_ptr> errors(n);
+    std::atomic<std::size_t> next{0};
+    const auto work = [&] {
+      for (std::size_t k; (k = next++) < n;) {
+        try {
+          out[k] = summary_at(*points[k].first, *points[k].second);
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    const std::string phase = t_phase;
+    for (int h = 0; h < helpers; ++h) {
+      try {
+        threads.emplace_back([&, phase] {
+          t_phase = phase;
+          work();
+          ++idle_;
+        });
+      } catch (...) {  // no thread: its slot back, the others do the work
+        ++idle_;
+      }
+    }
+    work();
+    for (auto& t : threads) t.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    return out;
+  }
 
   // The summary under `sets` then `conditions` (a measured experiment's or a proposed one's).
   nlohmann::json summary_at(const Sets& sets, const Sets& conditions) {
     Sets all = sets;
     for (const auto& c : conditions) all.push_back(c);
-    nlohmann::json key = nlohmann::json::array();
-    for (const auto& [p, v] : all) key.push_back({p, v});
-    const std::string k = key.dump();
+    const std::string k = memo_key(all);
     // A point is simulated once: a thread that asks for a point another thread is simulating
     // waits for that run instead of starting its own (so `runs` counts distinct points and is the
     // same on every rerun, whatever the threads' timing).
@@ -121,6 +230,7 @@ class Evaluator {
     // out of a worker thread.
     nlohmann::json s;
     bool refused = false;
+    const Clock::time_point t0 = Clock::now();
     try {
       s = run_(all);
     } catch (const InputError& refusal) {
@@ -137,6 +247,9 @@ class Evaluator {
     {
       std::lock_guard<std::mutex> lock(mu_);
       ++runs_;
+      auto& ph = by_phase_[t_phase];
+      ++ph.first;
+      ph.second += std::chrono::duration<double>(Clock::now() - t0).count();
       if (refused) {
         ++refused_;
         if (first_refusal_.empty()) first_refusal_ = s["failure_reason"].get<std::string>();
@@ -155,12 +268,21 @@ class Evaluator {
   }
 
   double cost(const Sets& sets, const std::vector<std::size_t>& experiments) {
+    std::vector<std::pair<const Sets*, const Sets*>> points;
+    for (std::size_t e : experiments) points.emplace_back(&sets, &data_.experiments[e].conditions);
+    const std::vector<nlohmann::json> s = summaries_at(points);
     double sum = 0;
-    for (std::size_t e : experiments) {
-      for (double z : z_scores(summary(sets, e), data_.experiments[e]))
+    for (std::size_t k = 0; k < experiments.size(); ++k) {
+      for (double z : z_scores(s[k], data_.experiments[experiments[k]]))
         sum += std::isfinite(z) ? z * z : kMissingZ * kMissingZ;
     }
     return sum;
+  }
+
+  // Simulations by phase: (runs, seconds spent in them, summed over threads).
+  std::map<std::string, std::pair<long, double>> runs_by_phase() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return by_phase_;
   }
 
   long runs() {
@@ -179,6 +301,8 @@ class Evaluator {
   std::mutex mu_;
   std::map<std::string, nlohmann::json> cache_;
   std::map<std::string, std::shared_future<nlohmann::json>> in_flight_;  // points being simulated
+  std::map<std::string, std::pair<long, double>> by_phase_;
+  std::atomic<int> idle_;  // free worker slots
   long runs_ = 0;
   long refused_ = 0;
   std::string first_refusal_;
@@ -384,7 +508,7 @@ double grid_best(const std::vector<std::pair<double, double>>& g) {
 // `design_u`: the uncertain parameters' values before the calibration (unit box), the second start.
 Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, bool scan, std::size_t own,
                   const ExplainSettings& st, const Folds& folds, std::size_t n_experiments, std::size_t n_obs,
-                  const std::vector<double>& design_u = {}) {
+                  const std::vector<double>& design_u = {}, const std::string& label = "fit") {
   Assessment a;
   a.model = m;
   const auto all = all_indices(n_experiments);
@@ -421,6 +545,7 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   if (!scanning) {
     starts.push_back({"calibrated", u0, 0, 0});
   } else {
+    PhaseScope scan1(label + "/scan calibrated");
     const auto g1 = scan_first(ev, m, u0, all, st.scan_points, &evals);
     StartInfo s1{"calibrated", u0, 0, 0};
     s1.u[0] = grid_best(g1);
@@ -431,6 +556,7 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
     if (static_cast<int>(starts.size()) < st.starts && differs) {
       StartInfo s2{"design", u0, 0, 0};
       for (std::size_t k = 0; k < design_u.size() && own + k < u0.size(); ++k) s2.u[own + k] = design_u[k];
+      PhaseScope scan2(label + "/scan design");
       s2.u[0] = grid_best(scan_first(ev, m, s2.u, all, st.scan_points, &evals));
       starts.push_back(s2);
     }
@@ -458,6 +584,8 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   }
   for (std::size_t k = 0; k < starts.size(); ++k) {
     int e = 0;
+    PhaseScope phase(label == "baseline" ? std::string("baseline/calibration")
+                                         : label + "/start " + std::to_string(k + 1) + " " + starts[k].label);
     const FitResult r = descend(starts[k].u, &e);
     evals += e;
     starts[k].cost = r.cost;
@@ -468,6 +596,7 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
     }
   }
   a.starts = starts;
+  PhaseScope fold_phase(label + "/folds");
   for (std::size_t k = 0; k < folds.train.size(); ++k) {
     const FitResult fr = fit(ev, m, a.full.u, folds.train[k], st.fold_max_evaluations, 0.1);
     evals += fr.evaluations;
@@ -703,8 +832,16 @@ struct Block {
 // when a run lacks a metric (a failed run has no derivative).
 bool scaled_diffs(Evaluator& ev, const Sets& probe, const Sets& base, double h, const std::vector<Block>& blocks,
                   std::vector<double>* out) {
+  // Every block's two runs first (shared with free worker slots), then the differences.
+  std::vector<std::pair<const Sets*, const Sets*>> points;
   for (const Block& b : blocks) {
-    const nlohmann::json yp = ev.summary_at(probe, b.conditions), yb = ev.summary_at(base, b.conditions);
+    points.emplace_back(&probe, &b.conditions);
+    points.emplace_back(&base, &b.conditions);
+  }
+  const std::vector<nlohmann::json> ys = ev.summaries_at(points);
+  for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+    const Block& b = blocks[bi];
+    const nlohmann::json &yp = ys[2 * bi], &yb = ys[2 * bi + 1];
     for (const auto& [name, sigma] : b.rows) {
       const auto ip = yp.find(name), ib = yb.find(name);
       if (ip == yp.end() || ib == yb.end() || !ip->is_number() || !ib->is_number()) return false;
@@ -923,7 +1060,22 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   auto say = [&](const std::string& s) {
     if (progress) progress(s);
   };
-  Evaluator ev(data, run, st.max_time_s);
+  Evaluator ev(data, run, st.max_time_s, st.jobs);
+  // parallel_for whose workers hold the evaluator's worker slots (the calling thread gives its own
+  // back while it waits), so that a cost evaluation can use a slot a finished worker left free.
+  const auto parallel = [&](std::size_t count, const std::function<void(std::size_t)>& body) {
+    ev.release_slot();
+    try {
+      doe::parallel_for(count, std::max(1, st.jobs), [&](std::size_t i) {
+        Evaluator::Slot slot(ev);
+        body(i);
+      });
+    } catch (...) {
+      ev.take_slot();
+      throw;
+    }
+    ev.take_slot();
+  };
   const Folds folds = make_folds(n_exp, st.folds);
   const double noise = st.holdout_sd * std::sqrt(2.0 * static_cast<double>(n_obs));
   nlohmann::ordered_json report;
@@ -931,6 +1083,15 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // The counts every report ends with (wall time, time limit, runs).
   auto finish = [&](const std::vector<std::string>& unfinished) {
     report["runs"] = ev.runs();
+    // Where the runs went (docs/explain.md "Speed"): simulations by phase, and the seconds spent in
+    // them summed over threads (those differ from run to run; the counts do not).
+    nlohmann::ordered_json by_phase = nlohmann::ordered_json::object(), seconds = nlohmann::ordered_json::object();
+    for (const auto& [phase, rs] : ev.runs_by_phase()) {
+      by_phase[phase] = rs.first;
+      seconds[phase] = rs.second;
+    }
+    report["runs_by_phase"] = by_phase;
+    report["run_seconds_by_phase"] = seconds;
     const auto [refused, first_reason] = ev.refusals();
     report["refused_runs"] = refused;  // points the model refused: failed evaluations (cost kMissingZ)
     report["first_refusal"] = refused ? nlohmann::ordered_json(first_reason) : nlohmann::ordered_json(nullptr);
@@ -955,10 +1116,13 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   Assessment baseline;
   bool baseline_done = false;
   try {
-    raw_cost = ev.cost({}, all);
+    {
+      PhaseScope phase("design as given");
+      raw_cost = ev.cost({}, all);
+    }
     say("design as given: cost " + std::to_string(raw_cost) + " over " + std::to_string(n_obs) + " observations in " +
         std::to_string(n_exp) + " experiments");
-    baseline = assess(ev, base, u_base0, /*scan=*/false, 0, st, folds, n_exp, n_obs);
+    baseline = assess(ev, base, u_base0, /*scan=*/false, 0, st, folds, n_exp, n_obs, {}, "baseline");
     baseline_done = true;
   } catch (const TimeUp&) {
   }
@@ -1024,14 +1188,15 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
         m.params.push_back(st.uncertain[k]);
         u0.push_back(baseline.full.u[k]);
       }
-      results[i] = assess(ev, m, u0, /*scan=*/true, c.params.size(), st, folds, n_exp, n_obs, design_u);
+      results[i] = assess(ev, m, u0, /*scan=*/true, c.params.size(), st, folds, n_exp, n_obs, design_u, c.id);
       results[i].id = c.id;
       results[i].description = c.description;
       std::lock_guard<std::mutex> lock(say_mu);
       say((i < nc ? "candidate " : "nuisance ") + c.id + ": cost " + std::to_string(results[i].full.cost) +
           ", held-out " + std::to_string(results[i].holdout) + ", BIC " + std::to_string(results[i].bic) + " (" +
           std::to_string(results[i].starts.size()) +
-          " starts, best: " + results[i].starts[results[i].best_start].label + ")");
+          " starts, best: " + results[i].starts[results[i].best_start].label + "; " + std::to_string(ev.runs()) +
+          " runs, " + std::to_string(static_cast<int>(ev.elapsed_s())) + " s so far)");
     } catch (const TimeUp&) {
       unfinished[i] = 1;  // the wall-clock limit stopped its fit: reported, never ranked
     } catch (...) {
@@ -1040,7 +1205,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       errors[i] = std::current_exception();
     }
   };
-  doe::parallel_for(fits.size(), std::max(1, st.jobs), fit_candidate);
+  parallel(fits.size(), fit_candidate);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   const long fit_runs = ev.runs() - runs_before_fits;
@@ -1056,8 +1221,11 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   const long runs_before_profiles = ev.runs();
   std::vector<Profile> profiles(fits.size());
   std::vector<char> profiled(fits.size(), 0);
-  doe::parallel_for(fits.size(), std::max(1, st.jobs), [&](std::size_t i) {
+  parallel(fits.size(), [&](std::size_t i) {
     if (unfinished[i] || !beats(results[i])) return;
+    // One phase for all profiles: two profiles can share a point (a stiffness's no-effect point is
+    // the baseline model), and which of them runs it depends on the threads' timing.
+    PhaseScope phase("profiles");
     try {
       const double k = static_cast<double>(fits[i].params.size());
       profiles[i] = profile(ev, results[i], fits[i], fits[i].params.size(), st, n_exp,
@@ -1140,12 +1308,14 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   std::vector<std::vector<double>> u_data;
   bool columns_done = false;
   try {
+    PhaseScope phase("detection_limits");
     u_data = uncertain_columns(ev, st, base_sets, blocks);
     columns_done = true;
   } catch (const TimeUp&) {
   }
   if (columns_done) {
-    doe::parallel_for(candidates.size(), std::max(1, st.jobs), [&](std::size_t i) {
+    parallel(candidates.size(), [&](std::size_t i) {
+      PhaseScope phase("detection_limits");
       limits[i] = detection_limit(ev, candidates[i], st, base_sets, blocks, u_data,
                                   required(n_obs, candidates[i].params.size()));
     });
@@ -1165,9 +1335,10 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     double x = 0;
   };
   std::vector<Next> next(candidates.size());
-  doe::parallel_for(candidates.size(), std::max(1, st.jobs), [&](std::size_t i) {
+  parallel(candidates.size(), [&](std::size_t i) {
     const Limit& L = limits[i];
     if (!L.computed || detected[i]) return;
+    PhaseScope phase("next_experiments");
     Next& nx = next[i];
     const Sets probe = candidate_sets(base_sets, candidates[i], L.probe_value());
     for (std::size_t q = 0; q < proposals.size(); ++q) {
@@ -1204,6 +1375,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // Report. Its residual tables are of points the fits simulated (memoized): lift the limit so
   // that a table is never cut short.
   ev.lift_time_limit();
+  PhaseScope report_phase("report");
   nlohmann::ordered_json b;
   b["cost"] = baseline.full.cost;
   b["cost_as_given"] = raw_cost;
@@ -1329,8 +1501,12 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
         time_note("while ranking the separating experiments");
         break;
       }
-      std::vector<nlohmann::json> preds;
-      for (std::size_t i : rivals) preds.push_back(ev.summary_at(results[i].model.sets(results[i].full.u), prop));
+      PhaseScope phase("separating_experiment");
+      std::vector<Sets> rival_sets;
+      for (std::size_t i : rivals) rival_sets.push_back(results[i].model.sets(results[i].full.u));
+      std::vector<std::pair<const Sets*, const Sets*>> points;
+      for (const Sets& rs : rival_sets) points.emplace_back(&rs, &prop);
+      const std::vector<nlohmann::json> preds = ev.summaries_at(points);
       for (const auto& [name, sg] : sigmas) {
         const double sigma = median(sg);
         double sep = std::numeric_limits<double>::infinity();

@@ -163,10 +163,54 @@ TEST(Explain, IsDeterministicWhateverTheNumberOfJobs) {
   ExplainSettings two = one;
   two.jobs = 2;
   auto a = explain(data, library(), one, analytic), b = explain(data, library(), two, analytic);
-  a.erase("elapsed_s");  // the wall time alone differs; the runs count does not
-  b.erase("elapsed_s");
+  for (const char* k : {"elapsed_s", "run_seconds_by_phase"}) {  // the wall times alone differ; the runs do not
+    a.erase(k);
+    b.erase(k);
+  }
   EXPECT_EQ(a.dump(), b.dump());
   EXPECT_EQ(a["cause"], "offset");
+}
+
+// runs_by_phase accounts for every run (docs/explain.md "Speed"): its counts add up to `runs`,
+// the baseline's calibration, each candidate's scan, starts and folds, and the detection limits are
+// there, and every phase has its seconds.
+TEST(Explain, RunsByPhaseAddUpToTheRuns) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}});
+  ExplainSettings st = settings();
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  st.jobs = 2;
+  const auto r = explain(data, library(), st, analytic);
+  long sum = 0;
+  for (const auto& [phase, n] : r["runs_by_phase"].items()) {
+    sum += n.get<long>();
+    EXPECT_TRUE(r["run_seconds_by_phase"].contains(phase)) << phase;
+  }
+  EXPECT_EQ(sum, r["runs"].get<long>());
+  for (const char* phase : {"design as given", "baseline/calibration", "baseline/folds", "offset/scan calibrated",
+                            "offset/start 1 calibrated", "offset/folds", "detection_limits"})
+    EXPECT_TRUE(r["runs_by_phase"].contains(phase)) << phase << " in " << r["runs_by_phase"].dump();
+}
+
+// The same point asked for with its sets in another order is simulated once (the memo key sorts
+// the sets by path): the model is called with each distinct set of (path, value) once.
+TEST(Explain, APointInAnotherOrderIsSimulatedOnce) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}});
+  std::mutex mu;
+  std::map<std::string, int> calls;
+  const SummaryFn counted = [&](const Sets& sets) {
+    std::map<std::string, std::string> sorted;
+    for (const auto& [p, v] : sets) sorted[p] = v.dump();
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      ++calls[nlohmann::json(sorted).dump()];
+    }
+    return analytic(sets);
+  };
+  const auto r = explain(data, library(), settings(), counted);
+  int most = 0;
+  for (const auto& [k, n] : calls) most = std::max(most, n);
+  EXPECT_EQ(most, 1) << "a point was simulated twice under another order of its sets";
+  EXPECT_EQ(r["runs"].get<long>(), static_cast<long>(calls.size()));
 }
 
 // Each distinct point is simulated once, also when two candidates' fits ask for it at the same
@@ -255,7 +299,7 @@ TEST(Explain, AGenerousWallClockLimitChangesNothing) {
   EXPECT_FALSE(b["time_limit_reached"].get<bool>());
   EXPECT_TRUE(b["complete"].get<bool>());
   EXPECT_EQ(a["cause"], "delay");
-  for (const char* k : {"elapsed_s", "time_limit_s"}) {
+  for (const char* k : {"elapsed_s", "time_limit_s", "run_seconds_by_phase"}) {
     a.erase(k);
     b.erase(k);
   }

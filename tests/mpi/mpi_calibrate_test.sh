@@ -73,7 +73,8 @@ ex_args=(--set simulation.duration=1.0 --set simulation.transient=0.3 --measured
   fail "explain exited $?"
 "${mpi[@]}" "$sprawl" explain "$design" "${ex_args[@]}" --out "$tmp/exN.json" --figure "$tmp/exN.png" \
   > "$tmp/exN.out" 2> "$tmp/exN.err" || { cat "$tmp/exN.err" >&2; fail "mpirun explain exited $?"; }
-strip() { grep -v '"elapsed_s"' "$1"; }
+# the wall times alone differ: elapsed_s and the seconds per phase (the runs per phase do not)
+strip() { python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); [r.pop(k, None) for k in ("elapsed_s", "run_seconds_by_phase")]; print(json.dumps(r, indent=1))' "$1"; }
 cmp <(strip "$tmp/ex1.json") <(strip "$tmp/exN.json") || fail "the explain report differs from one process"
 [ "$(grep -c '^cause:' "$tmp/exN.out")" -eq 1 ] || { cat "$tmp/exN.out"; fail "not exactly one rank printed"; }
 

@@ -16,7 +16,7 @@ ARGS = ["--candidates", "tether_drag", "--no-calibrate", "--scan", "2", "--max-e
 
 
 def strip(r):  # wall times differ, nothing else
-    return {k: v for k, v in r.items() if k not in ("elapsed_s",)}
+    return {k: v for k, v in r.items() if k not in ("elapsed_s", "run_seconds_by_phase")}
 
 
 def test_explain_equals_cli(cli, tmp_path, sprawlita):
