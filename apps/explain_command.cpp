@@ -454,7 +454,10 @@ void register_explain_commands(CLI::App& app) {
                    "wall-clock limit in seconds (0: none); when it stops the search, no cause is claimed "
                    "(cause 'incomplete') and the report says what was not finished")
       ->capture_default_str();
-  g_ex_cmd->add_option("--jobs", g_ex.jobs, "candidates fitted in parallel")->capture_default_str();
+  g_ex_cmd
+      ->add_option("--jobs", g_ex.jobs,
+                   "simulations at once: candidates fitted in parallel, a fit's experiments on the idle threads")
+      ->capture_default_str();
   g_ex_cmd->add_option("--scan", g_ex.scan, "coarse-scan points of each candidate's magnitude")->capture_default_str();
   g_ex_cmd->add_option("--max-evaluations", g_ex.max_evals, "cost evaluations of one fit")->capture_default_str();
   g_ex_cmd->add_option("--fold-evaluations", g_ex.fold_evals, "cost evaluations of one fold's refit")

@@ -1209,6 +1209,9 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   const long fit_runs = ev.runs() - runs_before_fits;
+  say("fits of " + std::to_string(nc) + " candidates and " + std::to_string(fits.size() - nc) +
+      " nuisance shifts: " + std::to_string(fit_runs) + " runs, " + std::to_string(ev.runs()) + " in all, " +
+      std::to_string(static_cast<int>(ev.elapsed_s())) + " s");
 
   // 4. The cause.
   auto beats = [&](const Assessment& a) {
@@ -1236,6 +1239,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     }
   });
   const long profile_runs = ev.runs() - runs_before_profiles;
+  say("profiles: " + std::to_string(profile_runs) + " runs, " + std::to_string(static_cast<int>(ev.elapsed_s())) +
+      " s");
   auto eligible = [&](std::size_t i) {
     return beats(results[i]) && !(profiled[i] && profiles[i].computed && profiles[i].contains_null);
   };

@@ -32,7 +32,9 @@ namespace sprawl::identify {
 using Sets = std::vector<std::pair<std::string, nlohmann::json>>;
 // One run: the design with `sets` applied (uncertain parameters, a candidate's parameters, an
 // experiment's conditions, in that order) -> its summary (metric name -> number; a metric the
-// run could not produce is null or absent). Must be thread-safe and deterministic.
+// run could not produce is null or absent). Must be thread-safe and deterministic, and sets of
+// distinct paths, none inside another, must commute (runs are memoized by the sets sorted by path;
+// docs/explain.md "Speed").
 using SummaryFn = std::function<nlohmann::json(const Sets& sets)>;
 
 struct FitParam {
@@ -80,7 +82,9 @@ struct ExplainSettings {
   std::vector<FitParam> nuisance_shifts;
   int max_evaluations = 20;      // cost evaluations of one fit (on all experiments)
   int fold_max_evaluations = 6;  // of one fold's refit (warm-started from the full fit)
-  int jobs = 1;                  // candidates fitted in parallel
+  // Threads simulating at once: candidates are fitted in parallel, and a cost evaluation shares its
+  // experiments with the threads left idle (docs/explain.md "Speed").
+  int jobs = 1;
   // Wall-clock limit of the whole explain [s], 0 = none. It is checked before every new
   // simulation (a run under way is never cut short; memoized points are still served): once it
   // has passed, the fits under way stop, and the report says `complete: false`,
@@ -118,7 +122,9 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
 // bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
 // separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction},
-// runs, refused_runs, first_refusal, complete, time_limit_s, time_limit_reached, incomplete_candidates, elapsed_s.
+// runs, runs_by_phase (phase -> simulations; they add up to runs), run_seconds_by_phase (phase -> seconds
+// spent in its simulations, summed over threads: not reproducible), refused_runs, first_refusal, complete,
+// time_limit_s, time_limit_reached, incomplete_candidates, elapsed_s.
 // Every candidate also has `detection_limit` (the smallest magnitude the experiments and sigmas
 // would detect by the rules above, linearized; or null with `detection_limit_reason`) and, when it
 // is neither the cause nor ambiguous, `next_experiment` (the proposal that lowers that limit most);
