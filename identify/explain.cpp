@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <utility>
 
@@ -206,6 +207,14 @@ class Evaluator {
     Sets all = sets;
     for (const auto& c : conditions) all.push_back(c);
     const std::string k = memo_key(all);
+    {
+      // The key of the sets in the order asked (the memo key before the sort by path): how many
+      // distinct ones there are is how many runs an order-sensitive memo would have made.
+      nlohmann::json raw = nlohmann::json::array();
+      for (const auto& [p, v] : all) raw.push_back({p, v});
+      std::lock_guard<std::mutex> lock(mu_);
+      ordered_keys_.insert(raw.dump());
+    }
     // A point is simulated once: a thread that asks for a point another thread is simulating
     // waits for that run instead of starting its own (so `runs` counts distinct points and is the
     // same on every rerun, whatever the threads' timing).
@@ -289,6 +298,11 @@ class Evaluator {
     std::lock_guard<std::mutex> lock(mu_);
     return runs_;
   }
+  // Distinct points counted by their sets in the order asked (>= runs()).
+  long ordered_points() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return static_cast<long>(ordered_keys_.size());
+  }
 
  private:
   const MeasuredData& data_;
@@ -302,6 +316,7 @@ class Evaluator {
   std::map<std::string, nlohmann::json> cache_;
   std::map<std::string, std::shared_future<nlohmann::json>> in_flight_;  // points being simulated
   std::map<std::string, std::pair<long, double>> by_phase_;
+  std::set<std::string> ordered_keys_;
   std::atomic<int> idle_;  // free worker slots
   long runs_ = 0;
   long refused_ = 0;
@@ -1091,6 +1106,9 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       seconds[phase] = rs.second;
     }
     report["runs_by_phase"] = by_phase;
+    // The runs a memo keyed by the sets' order would have made: the points asked for in another
+    // order are the difference (docs/explain.md "Speed").
+    report["runs_if_memo_by_order"] = ev.ordered_points();
     report["run_seconds_by_phase"] = seconds;
     const auto [refused, first_reason] = ev.refusals();
     report["refused_runs"] = refused;  // points the model refused: failed evaluations (cost kMissingZ)
