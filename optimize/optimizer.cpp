@@ -776,6 +776,7 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
   const Spec& spec = model.spec();
   const std::size_t d = spec.variables.size();
   std::vector<SurrogatePoint> points;
+  std::vector<double> best_after;  // the best feasible score among points[0..i] (-inf: none)
   std::set<std::string> keys;
   const auto add = [&](const Row& r) {
     if (!keys.insert(r.key).second) return;
@@ -800,6 +801,9 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
     }
     p.h = feasibility_measure(spec, o);
     p.feasible = o.feasible;
+    double best = best_after.empty() ? -std::numeric_limits<double>::infinity() : best_after.back();
+    if (p.feasible && p.ran) best = std::max(best, p.score);
+    best_after.push_back(best);
     points.push_back(std::move(p));
   };
   for (const Row* r : before) add(*r);
@@ -807,16 +811,28 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
   // Each proposal is a new point, except when rounding (integer variables) or clamping lands on
   // one already seen; a bounded number of such repeats keeps the loop finite.
   int attempts = 0;
+  int local_start = -1;  // the phase's points when its local third began
   while (static_cast<int>(model.seen.size()) < spec.surrogate && attempts++ < 3 * spec.surrogate + 10) {
-    const bool local_only =
+    bool local_only =
         static_cast<double>(model.seen.size()) >= (1 - kLocalFraction) * static_cast<double>(spec.surrogate);
+    // surrogate_stall = W > 0: after the local third's first W points, a local point whose last W
+    // points did not raise the best feasible score is proposed globally instead (a stalled
+    // neighbourhood hands its turn back to exploration until a point improves again).
+    const std::size_t w = static_cast<std::size_t>(spec.surrogate_stall);
+    if (local_only && w > 0) {
+      if (local_start < 0) local_start = static_cast<int>(model.seen.size());
+      if (model.seen.size() >= static_cast<std::size_t>(local_start) + w && points.size() > w &&
+          !(best_after.back() > best_after[points.size() - 1 - w]))
+        local_only = false;
+    }
     // surrogate_clusters = k > 0: the local point proposed after n points of this phase looks only
     // around cluster n mod k (a proposal depends only on the points before it: resume replays it).
     const int cluster = local_only && spec.surrogate_clusters > 0
                             ? static_cast<int>(model.seen.size() % static_cast<std::size_t>(spec.surrogate_clusters))
                             : -1;
     const Proposal p = propose(points, static_cast<int>(d), doe::run_seed(spec.seed ^ 0x6D6F64656CULL, attempts),
-                               local_only, cluster);  // "model"
+                               local_only, cluster, spec.surrogate_polish,
+                               spec.surrogate_boundary);  // "model"
     std::vector<double> x(d);
     for (std::size_t j = 0; j < d; ++j) {
       const Variable& v = spec.variables[j];
