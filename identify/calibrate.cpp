@@ -291,7 +291,7 @@ class Scorer {
     ts.insert(ts.end(), extra.begin(), extra.end());
     // Per point: the runs at ts, then the robustness perturbations at the reference period (none
     // without a point's parameters: --score scores the design as it is).
-    const int n_rob = params.empty() ? 0 : spec_.robustness.samples;
+    const int n_rob = params.empty() ? 0 : spec_.robustness.count(params.size());
     const std::size_t per_point = ts.size() + static_cast<std::size_t>(n_rob);
     std::vector<RunJob> jobs;
     for (const auto& x : xs) {
@@ -352,11 +352,17 @@ class Scorer {
         ordered_json rl = ordered_json::array();
         for (int k = 0; k < n_rob; ++k) {
           const doe::RunRecord& r = rob[static_cast<std::size_t>(k)];
+          ordered_json moved = ordered_json(nullptr);  // one at a time: the parameter moved and its value
+          if (spec_.robustness.mode == Robustness::Mode::OneAtATime) {
+            const std::size_t i = static_cast<std::size_t>(k) / 2;
+            moved = {{"path", params[i].path}, {"value", perturbed(spec_.robustness, params, xs[p], k)[i]}};
+          }
           rl.push_back({{"status", r.status},
                         {"period1", r.responses.contains("period1") ? r.responses["period1"] : ordered_json(nullptr)},
                         {"period1_residual", r.responses.contains("period1_residual") ? r.responses["period1_residual"]
                                                                                       : ordered_json(nullptr)},
                         {"seed", j[ts.size() + static_cast<std::size_t>(k)].seed}});
+          if (!moved.is_null()) rl.back()["moved"] = moved;
         }
         rec["robust_runs"] = rl;
       }
@@ -561,13 +567,31 @@ CalibrationSpec parse_calibration_spec(const json& j, const std::string& file, c
 
   if (j.contains("robustness")) {
     const json& rb = in.object(j["robustness"], "robustness");
-    in.only_keys(rb, "robustness", {"samples", "relative", "seed", "weight"});
-    for (const char* k : {"samples", "relative", "seed", "weight"}) in.require(rb, "robustness", k);
-    s.robustness.samples = static_cast<int>(in.integer(rb["samples"], "robustness.samples", 1, 1000));
+    in.only_keys(rb, "robustness", {"mode", "samples", "relative", "seed", "weight"});
+    if (rb.contains("mode")) {
+      const std::string mode = in.string(rb["mode"], "robustness.mode");
+      if (mode == "one_at_a_time")
+        s.robustness.mode = Robustness::Mode::OneAtATime;
+      else if (mode != "random")
+        in.expected("robustness.mode", rb["mode"], "\"random\" or \"one_at_a_time\"");
+    }
+    const bool random = s.robustness.mode == Robustness::Mode::Random;
+    for (const char* k : {"samples", "seed"}) {
+      if (random) {
+        in.require(rb, "robustness", k);
+      } else if (rb.contains(k)) {
+        in.expected(std::string("robustness.") + k, rb[k],
+                    "no value: mode one_at_a_time runs every parameter's two neighbours, unseeded");
+      }
+    }
+    for (const char* k : {"relative", "weight"}) in.require(rb, "robustness", k);
+    if (random) {
+      s.robustness.samples = static_cast<int>(in.integer(rb["samples"], "robustness.samples", 1, 1000));
+      s.robustness.seed = in.unsigned_integer(rb["seed"], "robustness.seed");
+    }
     s.robustness.relative = in.number(rb["relative"], "robustness.relative");
     if (!(s.robustness.relative > 0 && s.robustness.relative < 1))
       in.expected("robustness.relative", rb["relative"], "a fraction in (0, 1) of each parameter's value");
-    s.robustness.seed = in.unsigned_integer(rb["seed"], "robustness.seed");
     s.robustness.weight = in.number(rb["weight"], "robustness.weight");
     if (s.robustness.weight < 0) in.expected("robustness.weight", rb["weight"], "a number >= 0");
   }
@@ -627,7 +651,13 @@ CalibrationSpec parse_calibration_spec(const json& j, const std::string& file, c
   if (s.lhs_samples == 0 && s.start_points.empty())
     in.expected("lhs.samples", lhs["samples"], "an integer >= 1 (0 only with refine.start_points)");
 
-  s.hash = doe::study_hash(j, s.base.design_bytes, measured_bytes);
+  // robustness.mode at its default is left out of the hash: a spec that names it keeps the hash
+  // (and the journal) of the same spec without it.
+  json hashed = j;
+  if (hashed.contains("robustness") && hashed["robustness"].contains("mode") &&
+      s.robustness.mode == Robustness::Mode::Random)
+    hashed["robustness"].erase("mode");
+  s.hash = doe::study_hash(hashed, s.base.design_bytes, measured_bytes);
   return s;
 }
 
@@ -672,8 +702,17 @@ std::vector<double> Robustness::offsets(int k, std::size_t n) const {
   return u;
 }
 
+int Robustness::count(std::size_t n) const { return mode == Mode::OneAtATime ? 2 * static_cast<int>(n) : samples; }
+
 std::vector<double> perturbed(const Robustness& r, const std::vector<CalParam>& params, const std::vector<double>& x,
                               int k) {
+  if (r.mode == Robustness::Mode::OneAtATime) {
+    std::vector<double> out = x;
+    const std::size_t i = static_cast<std::size_t>(k) / 2;
+    const double scale = x[i] != 0 ? std::fabs(x[i]) : params[i].hi - params[i].lo;
+    out[i] = x[i] + (k % 2 == 0 ? -1.0 : 1.0) * r.relative * scale;
+    return out;
+  }
   const std::vector<double> u = r.offsets(k, params.size());
   std::vector<double> out(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -737,11 +776,11 @@ Outcome calibrate(const CalibrationSpec& spec, const doe::Evaluator& evaluate, c
     }
   }
   ordered_json lhs_seeds = ordered_json::object();
-  const std::size_t runs_per_point = 1 + spec.in_band.size() + spec.out_of_band.size() + extra_periods(spec).size() +
-                                     static_cast<std::size_t>(spec.robustness.samples);
   for (std::size_t vi = 0; vi < spec.variants.size(); ++vi) {
     const Variant& v = spec.variants[vi];
     const std::vector<CalParam> params = spec.variant_params(v);
+    const std::size_t runs_per_point = 1 + spec.in_band.size() + spec.out_of_band.size() + extra_periods(spec).size() +
+                                       static_cast<std::size_t>(spec.robustness.count(params.size()));
     const std::uint64_t seed = doe::run_seed(spec.lhs_seed, vi);
     lhs_seeds[v.name] = seed;
     if (spec.lhs_samples == 0) continue;  // only the start points (parse_calibration_spec)

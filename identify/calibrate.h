@@ -53,6 +53,13 @@
 //                  (coarsely: every parameter moves at once, not one at a time as the target
 //                  counts; docs/calibration.md "Paper damping, v2"). `score` (--score) has no
 //                  point to perturb: it leaves the term out.
+//                  With robustness.mode "one_at_a_time" (docs/calibration.md "Paper damping, v3")
+//                  the K = 2P copies are instead the one-at-a-time neighbours themselves:
+//                  copy k = 2i + s moves parameter i alone, by -relative (s = 0) or +relative
+//                  (s = 1) x |x_i| (x range where x_i = 0), not clamped to the bounds (they are the
+//                  search's, not the robot's); examples/calibration_sensitivity.py counts the same
+//                  neighbours (it reads them from result.json's robust_runs). Mode "random" (the
+//                  default) is the K seeded perturbations above.
 //   c(r)         = max(0, ln(min(r, 100 m) / m)), m = weights.period1_margin: the period-1 term's
 //                  log shortfall, capped at ln 100 (a residual 100 m is already fully irregular);
 //                  a failed run, or one without a finite residual, gives the cap ln 100 (robust).
@@ -70,7 +77,9 @@
 //                           not the reference or an in-band period, no repeats)} (s, > 0)
 //   weights                 {speed_scale, speed_min, period1, period1_margin, band_drop,
 //                           no_failure (optional, > 0), band_period1 (optional, >= 0)}
-//   robustness              {"samples" in [1, 1000], "relative" in (0, 1), "seed", "weight" >= 0} (optional)
+//   robustness              {"mode": "random" (default) | "one_at_a_time", "relative" in (0, 1),
+//                           "weight" >= 0, random only: "samples" in [1, 1000], "seed"} (optional; a
+//                           "mode" of "random" is left out of the hash, so old specs keep theirs)
 //   lhs                     {"samples" >= 1 (>= 0 with refine.start_points), "seed"}
 //   refine                  {"starts" >= 1, "max_evaluations" >= 1, "initial_step" in (0, 1),
 //                           "start_points": [{"variant": NAME (optional with one variant),
@@ -126,17 +135,22 @@ struct Weights {
   double band_period1 = 0.0;   // 0: the band_period1 term is off
 };
 
-// The seeded perturbations of the robust term (header comment); samples 0 = off.
+// The perturbations of the robust term (header comment); random with samples 0 = off.
 struct Robustness {
-  int samples = 0;
+  enum class Mode { Random, OneAtATime };
+  Mode mode = Mode::Random;
+  int samples = 0;  // random mode only
   double relative = 0.05, weight = 3.0;
-  std::uint64_t seed = 0;
-  // The offsets u_k (n values in [-1, 1]) of perturbation k for a point of n parameters.
+  std::uint64_t seed = 0;  // random mode only
+  // The number of perturbed runs per point of n parameters: samples, or 2n one at a time.
+  int count(std::size_t n) const;
+  // The offsets u_k (n values in [-1, 1]) of perturbation k for a point of n parameters (random).
   std::vector<double> offsets(int k, std::size_t n) const;
 };
 
-// A point of the search moved by perturbation k (each value by relative * u_ki * |x_i|, or of the
-// range where x_i = 0, clamped to the bounds).
+// A point of the search moved by perturbation k: random, each value by relative * u_ki * |x_i|
+// (or of the range where x_i = 0), clamped to the bounds; one at a time, parameter k / 2 alone by
+// (k odd ? + : -) relative * |x_i| (or of the range where x_i = 0), not clamped.
 std::vector<double> perturbed(const Robustness& r, const std::vector<CalParam>& params, const std::vector<double>& x,
                               int k);
 

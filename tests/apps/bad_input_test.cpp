@@ -152,6 +152,8 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("cal_short.json", short_run);
     // the optional terms and start points (identify/calibrate.h): one fault each
     write("cal_robust.json", cal(tether, R"("robustness": {"samples": 2, "relative": 1.5, "seed": 1, "weight": 3}, )"));
+    write("cal_robust_mode.json",
+          cal(tether, R"("robustness": {"mode": "one_at_a_time", "samples": 2, "relative": 0.05, "weight": 3}, )"));
     std::string no_fail = cal(tether, "");
     no_fail.replace(no_fail.find("\"out_of_band\": [0.09]"), 21, "\"out_of_band\": [0.09], \"no_failure\": [0.1]");
     write("cal_nofail.json", no_fail);
@@ -306,6 +308,8 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"6 calibrate stride period", "calibrate $T/cal_period.json --out $T/calt", 2, "set by the calibration"},
         Row{"8 calibrate duration", "calibrate $T/cal_short.json --out $T/cals", 2, "simulation.duration"},
         Row{"6 calibrate robustness.relative", "calibrate $T/cal_robust.json --out $T/calr", 2, "robustness.relative"},
+        Row{"6 calibrate robustness samples one at a time", "calibrate $T/cal_robust_mode.json --out $T/calrm", 2,
+            "robustness.samples"},
         Row{"6 calibrate no_failure in the band", "calibrate $T/cal_nofail.json --out $T/caln", 2,
             "shape_periods.no_failure[0]"},
         Row{"6 calibrate start point outside its bounds", "calibrate $T/cal_start.json --out $T/calsp", 2,

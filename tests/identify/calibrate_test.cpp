@@ -167,6 +167,38 @@ TEST(JointCost, PerturbationsAreSeededBoundedAndCommon) {
   EXPECT_NE(r.offsets(0, 3), r2.offsets(0, 3));
 }
 
+// One at a time (issue 17's neighbours): 2P perturbations, perturbation 2i - then 2i + moves
+// parameter i alone by relative x |x_i| (of the range where x_i = 0), not clamped to the bounds.
+TEST(JointCost, OneAtATimeNeighbours) {
+  sprawl::identify::Robustness r;
+  r.mode = sprawl::identify::Robustness::Mode::OneAtATime;
+  r.relative = 0.05;
+  r.samples = 4;  // ignored in this mode
+  const std::vector<sprawl::identify::CalParam> ps = {{"a", "", 0.0, 1.0}, {"b", "", -1.0, 1.0}, {"c", "", 0.0, 2.0}};
+  const std::vector<double> x = {0.5, 0.0, 2.0};  // c at its upper bound
+  ASSERT_EQ(r.count(ps.size()), 6);
+  const std::vector<double> step = {0.05 * 0.5, 0.05 * 2.0, 0.05 * 2.0};
+  for (int k = 0; k < 6; ++k) {
+    const std::vector<double> p = sprawl::identify::perturbed(r, ps, x, k);
+    ASSERT_EQ(p.size(), 3u);
+    EXPECT_EQ(p, sprawl::identify::perturbed(r, ps, x, k));  // deterministic
+    const std::size_t moved = static_cast<std::size_t>(k / 2);
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (i != moved) {
+        EXPECT_EQ(p[i], x[i]) << "k " << k << " moved parameter " << i;
+      } else {
+        EXPECT_NEAR(p[i] - x[i], (k % 2 == 0 ? -1.0 : 1.0) * step[i], 1e-15) << "k " << k;
+      }
+    }
+  }
+  EXPECT_NEAR(sprawl::identify::perturbed(r, ps, x, 5)[2], 2.1, 1e-15);  // beyond the bound: not clamped
+  // A negative value moves by its magnitude: minus is more negative.
+  EXPECT_NEAR(sprawl::identify::perturbed(r, ps, {0.5, -0.4, 1.0}, 2)[1], -0.42, 1e-15);
+  // Random mode keeps its K.
+  r.mode = sprawl::identify::Robustness::Mode::Random;
+  EXPECT_EQ(r.count(ps.size()), 4);
+}
+
 // The committed specs do not use the optional keys: their hash (and so their journals) is what it
 // was before the keys existed (measured 2026-12-19 with the code before them).
 TEST(JointCost, CommittedSpecsKeepTheirHash) {
@@ -184,6 +216,14 @@ TEST(JointCost, CommittedSpecsKeepTheirHash) {
   EXPECT_EQ(v2.robustness.samples, 4);
   ASSERT_EQ(v2.start_points.size(), 1u);
   EXPECT_EQ(v2.start_points[0].x.size(), v2.params.size());
+  EXPECT_EQ(v2.robustness.mode, sprawl::identify::Robustness::Mode::Random);
+  // v3: the one-at-a-time neighbours, from the shipped v2 design.
+  const CalibrationSpec v3 = sprawl::identify::load_calibration_spec(
+      std::string(SPRAWL_SOURCE_DIR) + "/data/calibration/paper_damping_v3.json",
+      [](const std::string& p) { sprawl::check_parameter_path(p, "t"); });
+  EXPECT_EQ(v3.robustness.mode, sprawl::identify::Robustness::Mode::OneAtATime);
+  EXPECT_EQ(v3.robustness.count(v3.params.size()), 26);
+  EXPECT_NE(v3.hash, v2.hash);
 }
 
 // The analytic "robot": one parameter x = tether.c in [0, 1], speed peaking at 130 ms and rising
@@ -370,6 +410,40 @@ TEST_F(CalibrateSearch, OptionalTermsAndStartPoints) {
   EXPECT_EQ(run(s, dir_ + "/oc", 2).result.dump(), a.result.dump());
 }
 
+// robustness.mode: "random" named is the default (same hash, same result); "one_at_a_time" runs
+// the 2 neighbours of the one parameter, records which parameter moved and where, and its robust
+// term is the weight times the mean c(r) of those two runs, for any --jobs.
+TEST_F(CalibrateSearch, OneAtATimeRobustness) {
+  const json random = {{"samples", 3}, {"relative", 0.05}, {"seed", 5}, {"weight", 3}};
+  const auto with = [&](const std::string& name, const json& rob) {
+    return load(write_edited(name, 7, [&](json& j) { j["robustness"] = rob; }));
+  };
+  json named = random;
+  named["mode"] = "random";
+  EXPECT_EQ(with("r1.json", random).hash, with("r2.json", named).hash);
+  const json oat = {{"mode", "one_at_a_time"}, {"relative", 0.05}, {"weight", 3}};
+  const CalibrationSpec s = with("o.json", oat);
+  EXPECT_NE(s.hash, with("r1.json", random).hash);
+  const auto a = run(s, dir_ + "/a", 1);
+  const auto b = run(s, dir_ + "/b", 2);
+  EXPECT_EQ(a.result.dump(), b.result.dump());
+  sprawl::identify::Weights w;
+  for (const auto& e : a.result["evaluations"]) {
+    const double x = e["x"]["tether.c"].get<double>();
+    ASSERT_EQ(e["robust_runs"].size(), 2u);
+    EXPECT_EQ(e["robust_runs"][0]["moved"]["path"], "tether.c");
+    EXPECT_NEAR(e["robust_runs"][0]["moved"]["value"].get<double>(), x != 0 ? 0.95 * x : -0.05, 1e-12);
+    EXPECT_NEAR(e["robust_runs"][1]["moved"]["value"].get<double>(), x != 0 ? 1.05 * x : 0.05, 1e-12);
+    // The analytic robot's residual at the two neighbours, by hand (failed above 0.7 at 130 ms).
+    double c = 0;
+    for (double xn : {x - 0.05 * std::fabs(x), x + 0.05 * std::fabs(x)}) {
+      const double r = 0.01 + 0.2 * (xn - 0.6) * (xn - 0.6);
+      c += xn > 0.7 ? std::log(100.0) : std::max(0.0, std::log(std::min(r, 2.5) / 0.025));
+    }
+    EXPECT_NEAR(e["terms"]["robust"].get<double>(), 3.0 * c / 2.0, 1e-9) << x;
+  }
+}
+
 // lhs.samples 0 with a start point: only the start point's Nelder-Mead.
 TEST_F(CalibrateSearch, StartPointsAlone) {
   const std::string path = write_edited("z.json", 7, [](json& j) {
@@ -439,6 +513,20 @@ TEST_F(CalibrateSearch, BadSpecNamesTheKey) {
   json r_missing = r_ok;
   r_missing.erase("weight");
   EXPECT_EQ(rob(r_missing), "robustness.weight");
+  const json oat = {{"mode", "one_at_a_time"}, {"relative", 0.05}, {"weight", 3}};
+  EXPECT_EQ(rob(oat), "(accepted)");
+  json oat_samples = oat;
+  oat_samples["samples"] = 4;
+  EXPECT_EQ(rob(oat_samples), "robustness.samples");  // no K one at a time
+  json oat_seed = oat;
+  oat_seed["seed"] = 1;
+  EXPECT_EQ(rob(oat_seed), "robustness.seed");
+  EXPECT_EQ(rob(r_with("mode", "all_at_once")), "robustness.mode");
+  EXPECT_EQ(rob(r_with("mode", 1)), "robustness.mode");
+  EXPECT_EQ(rob(r_with("mode", "random")), "(accepted)");
+  json oat_missing = oat;
+  oat_missing.erase("relative");
+  EXPECT_EQ(rob(oat_missing), "robustness.relative");
   const auto nf = [&](const json& list) { return edited([&](json& j) { j["shape_periods"]["no_failure"] = list; }); };
   EXPECT_EQ(nf({0.2, 0.09}), "(accepted)");                           // 0.09 is also out of band: one run
   EXPECT_EQ(nf({0.2, 0.1}), "shape_periods.no_failure[1]");           // an in-band period
