@@ -11,7 +11,10 @@ the best point of `sprawl calibrate` with each parameter moved by -10 % and +10 
 value is 0; not clamped to the search bounds, which are the calibration's, not the robot's): the
 robustness target of the fidelity issue (item 3: at least 80 % of the +-5 % one-at-a-time
 neighbours keep period-1 at the reference period and no failed run at the in-band periods);
-the last line counts them.
+the last line counts them. When the search's robust term ran these neighbours itself
+(robustness.mode "one_at_a_time", identify/calibrate.h), the moved values are read from the best
+point's robust_runs in result.json, so the check and the search share one definition of a
+neighbour (the formula here is the same one, for searches without that mode).
 
 Writes DIR/sensitivity.json (DIR/robustness.json with --relative) (J, its terms and the 130 ms metrics of every moved point) and prints
 one line per parameter. A thin example over the verb: the cost, the runs and the design files are
@@ -50,6 +53,11 @@ def main():
                        check=True, stdout=subprocess.DEVNULL)
         return json.load(open(os.path.join(work, tag, "score.json")))
 
+    # The search's own neighbours (mode one_at_a_time): (path, sign) -> value.
+    searched = {}
+    for k, r in enumerate(best.get("robust_runs", [])):
+        if "moved" in r:
+            searched[(r["moved"]["path"], -1 if k % 2 == 0 else 1)] = r["moved"]["value"]
     rows = []
     for i, p in enumerate(params):
         lo, hi = p["bounds"]
@@ -58,6 +66,11 @@ def main():
         step = (a.relative * abs(x) if x != 0 else a.relative * (hi - lo)) if a.relative > 0 else 0.1 * (hi - lo)
         for sign, name in ((-1, "minus"), (1, "plus")):
             v = x + sign * step if a.relative > 0 else min(hi, max(lo, x + sign * step))
+            if a.relative > 0 and (p["path"], sign) in searched:
+                rel = spec.get("robustness", {}).get("relative")
+                if rel != a.relative:
+                    sys.exit("--relative %r differs from the spec's robustness.relative %r" % (a.relative, rel))
+                v = searched[(p["path"], sign)]
             s = score(p["path"], v, "%02d_%s" % (i, name))
             moved[name] = {"value": v, "J": s["J"], "terms": s["terms"], "at_ref": s["at_ref"],
                            "robust": bool(s["at_ref"].get("period1")) and s["terms"]["failed"] == 0}
