@@ -224,6 +224,7 @@ TEST(JointCost, CommittedSpecsKeepTheirHash) {
   EXPECT_EQ(v3.robustness.mode, sprawl::identify::Robustness::Mode::OneAtATime);
   EXPECT_EQ(v3.robustness.count(v3.params.size()), 26);
   EXPECT_NE(v3.hash, v2.hash);
+  EXPECT_EQ(v3.hash, "7270e1598e93c9f3");  // the journal of the 2026-12-20 search (docs/calibration.md, v3) resumes
 }
 
 // The analytic "robot": one parameter x = tether.c in [0, 1], speed peaking at 130 ms and rising
