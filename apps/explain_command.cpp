@@ -460,7 +460,10 @@ void register_explain_commands(CLI::App& app) {
       ->capture_default_str();
   g_ex_cmd->add_option("--scan", g_ex.scan, "coarse-scan points of each candidate's magnitude")->capture_default_str();
   g_ex_cmd->add_option("--max-evaluations", g_ex.max_evals, "cost evaluations of one fit")->capture_default_str();
-  g_ex_cmd->add_option("--fold-evaluations", g_ex.fold_evals, "cost evaluations of one fold's refit")
+  g_ex_cmd
+      ->add_option("--fold-evaluations", g_ex.fold_evals,
+                   "cost evaluations per free parameter and sweep of one fold's refit (coordinate golden section; < 3: "
+                   "no refit)")
       ->capture_default_str();
 }
 

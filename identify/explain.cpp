@@ -486,12 +486,72 @@ struct StartInfo {
   int evaluations = 0;
 };
 
+// One fold's refit (docs/explain.md "Held-out cost: fold refits"): the fold's training cost at the
+// full fit and after the refit, the held-out cost, whether the refit moved off the full fit.
+struct FoldRefit {
+  double train_start = 0, train = 0, holdout = 0;
+  bool moved = false;
+  int evaluations = 0, sweeps = 0;
+};
+
+// A fold's refit, the same rule for the baseline, every candidate and every shift, whatever the
+// number of free parameters n: from the full fit u0, sweeps of coordinate descent, each parameter
+// in turn by golden section on u +- 0.1 of its unit box (clipped) with at most `per_param`
+// evaluations (the baseline's one-parameter refit of before is one such sweep); sweeps repeat
+// while one lowers the fold's training cost by more than kFoldSweepTol, at most kFoldMaxSweeps.
+// A joint BOBYQA refit with the old budget never left its initial design for n >= 2 (its first
+// 2n + 1 evaluations are interpolation points 0.05 from u0): the candidate's held-out cost was
+// its training cost while the baseline's golden section really refitted.
+constexpr double kFoldStep = 0.1;
+constexpr double kFoldSweepTol = 0.1;  // chi-square units: 1/80 of the smallest held-out margin, 2 sqrt(2n) >= 8
+constexpr int kFoldMaxSweeps = 3;
+
+FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u0,
+                     const std::vector<std::size_t>& train, int per_param, FitResult* out) {
+  FoldRefit f;
+  std::vector<double> u = u0;
+  double cost = ev.cost(m.sets(u), train);
+  f.train_start = cost;
+  int evals = 1;
+  for (int sweep = 0; sweep < kFoldMaxSweeps && !m.params.empty(); ++sweep) {
+    const double before = cost;
+    for (std::size_t k = 0; k < m.params.size(); ++k) {
+      int e = 0;
+      u = fit_block(ev, m, u, {k}, train, per_param, kFoldStep, &e);
+      evals += e - 1;  // its first evaluation is the current point, already counted
+    }
+    cost = ev.cost(m.sets(u), train);  // memoized: the block searches' best point
+    ++f.sweeps;
+    if (before - cost <= kFoldSweepTol) break;
+  }
+  f.train = cost;
+  for (std::size_t k = 0; k < u.size(); ++k) f.moved = f.moved || u[k] != u0[k];
+  f.evaluations = evals;
+  out->u = u;
+  out->cost = cost;
+  out->evaluations = evals;
+  return f;
+}
+
+nlohmann::ordered_json fold_refits_json(const std::vector<FoldRefit>& v) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const FoldRefit& f : v)
+    a.push_back({{"train_cost_at_full_fit", f.train_start},
+                 {"train_cost", f.train},
+                 {"holdout_cost", f.holdout},
+                 {"moved", f.moved},
+                 {"evaluations", f.evaluations},
+                 {"sweeps", f.sweeps}});
+  return a;
+}
+
 struct Assessment {
   std::string id, description;
   Model model;
   FitResult full;
   double holdout = 0;
   std::vector<double> fold_costs;
+  std::vector<FoldRefit> fold_refits;
   int evaluations = 0;
   double bic = 0;
   std::vector<StartInfo> starts;
@@ -613,9 +673,12 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   a.starts = starts;
   PhaseScope fold_phase(label + "/folds");
   for (std::size_t k = 0; k < folds.train.size(); ++k) {
-    const FitResult fr = fit(ev, m, a.full.u, folds.train[k], st.fold_max_evaluations, 0.1);
+    FitResult fr;
+    FoldRefit f = refit_fold(ev, m, a.full.u, folds.train[k], st.fold_max_evaluations, &fr);
     evals += fr.evaluations;
     const double c = ev.cost(m.sets(fr.u), folds.test[k]);
+    f.holdout = c;
+    a.fold_refits.push_back(f);
     a.fold_costs.push_back(c);
     a.holdout += c;
   }
@@ -1406,6 +1469,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   b["experiments"] = n_exp;
   b["calibrated"] = base.values(baseline.full.u);
   b["holdout_cost"] = baseline.holdout;
+  b["fold_holdout_costs"] = baseline.fold_costs;
+  b["fold_refits"] = fold_refits_json(baseline.fold_refits);
   b["bic"] = baseline.bic;
   b["parameters"] = st.uncertain.size();
   b["residuals_as_given"] = residual_table(ev, data, {});
@@ -1456,6 +1521,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     c["train_cost"] = a.full.cost;
     c["holdout_cost"] = a.holdout;
     c["fold_holdout_costs"] = a.fold_costs;
+    c["fold_refits"] = fold_refits_json(a.fold_refits);
     c["bic"] = a.bic;
     c["delta_bic"] = baseline.bic - a.bic;
     c["holdout_gain"] = baseline.holdout - a.holdout;

@@ -80,8 +80,12 @@ struct ExplainSettings {
   // its no-effect value FitParam::start (the design's). A shift that fits best answers `none` with
   // `nuisance_shift`; one that fits like a candidate makes the answer `ambiguous`.
   std::vector<FitParam> nuisance_shifts;
-  int max_evaluations = 20;      // cost evaluations of one fit (on all experiments)
-  int fold_max_evaluations = 6;  // of one fold's refit (warm-started from the full fit)
+  int max_evaluations = 20;  // cost evaluations of one fit (on all experiments)
+  // A fold's refit (docs/explain.md "Fold refits"), from the full fit, the same rule for every
+  // model whatever its number of free parameters: sweeps of coordinate descent, each parameter by
+  // golden section with at most this many cost evaluations (per parameter per sweep; below 3 a
+  // parameter is not moved), up to 3 sweeps while one lowers the fold's training cost by > 0.1.
+  int fold_max_evaluations = 6;
   // Threads simulating at once: candidates are fitted in parallel, and a cost evaluation shares its
   // experiments with the threads left idle (docs/explain.md "Speed").
   int jobs = 1;

@@ -191,6 +191,71 @@ TEST(Explain, RunsByPhaseAddUpToTheRuns) {
     EXPECT_TRUE(r["runs_by_phase"].contains(phase)) << phase << " in " << r["runs_by_phase"].dump();
 }
 
+// The report's speed fields measure something (docs/explain.md "Speed"): with a model of at least
+// 1 ms a run, the seconds by phase sum to at least 1 ms a run, every phase's at least 1 ms a run of
+// it; runs_if_memo_by_order (the distinct points in the order asked) is never below `runs`, and
+// above it here: the block fits ask for the uncertain parameter before the candidate's own, the
+// joint fit after, and the two orders are one run.
+TEST(Explain, TheSpeedFieldsCountSecondsAndReorderedPoints) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}});
+  ExplainSettings st = settings();
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  const SummaryFn slow = [](const Sets& sets) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return analytic(sets);
+  };
+  const auto r = explain(data, library(), st, slow);
+  const long runs = r["runs"].get<long>();
+  double seconds = 0;
+  for (const auto& [phase, sec] : r["run_seconds_by_phase"].items()) {
+    seconds += sec.get<double>();
+    EXPECT_GE(sec.get<double>(), 1e-3 * r["runs_by_phase"][phase].get<double>()) << phase;
+  }
+  EXPECT_GE(seconds, 1e-3 * static_cast<double>(runs));
+  EXPECT_LE(seconds, 2.0 * r["elapsed_s"].get<double>());  // one job: the runs fit in the wall time
+  EXPECT_GT(r["runs_if_memo_by_order"].get<long>(), runs);
+}
+
+// Every fold's refit is a real refit, for a candidate with two free parameters (its magnitude and
+// the uncertain p) as for the one-parameter baseline, with the default budget (docs/explain.md
+// "Fold refits"). Before, BOBYQA's first 2n + 1 evaluations were its initial design 0.05 from the
+// full fit and the default 6 ended there: the candidate's refits never moved and its held-out cost
+// equalled its training cost, while the baseline's golden section moved (a bias of the held-out
+// rule toward every candidate with two or more parameters).
+TEST(ExplainFolds, EveryModelsFoldRefitMovesWithTheDefaultBudget) {
+  const MeasuredData data = measure({{"p", 1.05}, {"x.delay.enabled", true}, {"x.delay.b", 0.3}});
+  ExplainSettings st;  // the default budgets
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  const auto r = explain(data, library(), st, analytic);
+  std::vector<nlohmann::ordered_json> models{r["baseline"]};
+  for (const auto& c : r["candidates"]) models.push_back(c);
+  for (const auto& m : models) {
+    const double train = m.contains("train_cost") ? m["train_cost"].get<double>() : m["cost"].get<double>();
+    const double holdout = m["holdout_cost"].get<double>();
+    const std::string id = m.contains("id") ? m["id"].get<std::string>() : "baseline";
+    // Every observation is held out once: at the full fit the held-out costs add up to its training
+    // cost; a refit without the held-out experiment predicts it worse.
+    EXPECT_GT(holdout, train + 1e-3) << id << " " << m.dump();
+    ASSERT_EQ(m["fold_refits"].size(), 3u) << id;
+    double sum = 0;
+    int moved = 0;
+    for (const auto& f : m["fold_refits"]) {
+      EXPECT_LE(f["train_cost"].get<double>(), f["train_cost_at_full_fit"].get<double>()) << id;
+      moved += f["moved"].get<bool>() ? 1 : 0;
+      sum += f["holdout_cost"].get<double>();
+    }
+    EXPECT_GE(moved, 2) << id << " " << m["fold_refits"].dump();
+    EXPECT_NEAR(sum, holdout, 1e-9 * std::max(1.0, holdout)) << id;
+  }
+  // The named delay's refits move both of its parameters' fold optima: the fold training cost drops.
+  ASSERT_EQ(r["cause"], "delay") << r.dump(1);
+  for (const auto& c : r["candidates"]) {
+    if (c["id"] != "delay") continue;
+    for (const auto& f : c["fold_refits"])
+      EXPECT_LT(f["train_cost"].get<double>(), f["train_cost_at_full_fit"].get<double>() - 1e-3) << f.dump();
+  }
+}
+
 // The same point asked for with its sets in another order is simulated once (the memo key sorts
 // the sets by path): the model is called with each distinct set of (path, value) once.
 TEST(Explain, APointInAnotherOrderIsSimulatedOnce) {
@@ -447,12 +512,16 @@ TEST(ExplainStarts, TheDesignsOwnValuesFindTheEffectTheCalibrationAbsorbed) {
 
 // Nothing hidden, p = 1.15 while the baseline's calibration (one golden-section bracket of a fifth
 // of the range around the design's 1.0) stops at 1.08: every candidate's joint fit moves p on to
-// 1.15 with its own magnitude near no effect, and beats the baseline by BIC and held-out cost. Its
-// profile shows it: at no effect, with p refitted, the cost is as low, so none is named.
+// 1.15 with its own magnitude near no effect, and beats the baseline by BIC. Its profile shows it:
+// at no effect, with p refitted, the cost is as low, so none is named. The fold refits here are
+// off (a budget below 3: every fold at the full fit, the held-out drop is the training drop), so
+// that the profile is the only rule left to stop it; with real refits the baseline's folds move p
+// to 1.15 too and the held-out rule stops it as well (checked at the end).
 TEST(ExplainProfile, AnIntervalContainingTheNoEffectValueIsNotNamed) {
   const MeasuredData data = measure({{"p", 1.15}});
   ExplainSettings st = settings();
   st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  st.fold_max_evaluations = 1;
   const auto r = explain(data, library(), st, analytic);
   EXPECT_EQ(r["cause"], "none") << r.dump(1);
   EXPECT_LT(r["baseline"]["calibrated"]["p"].get<double>(), 1.1);
@@ -467,7 +536,17 @@ TEST(ExplainProfile, AnIntervalContainingTheNoEffectValueIsNotNamed) {
               c["profile"]["level"].get<double>());
     EXPECT_NEAR(c["profile"]["level"].get<double>(), 10.0 + std::log(9.0), 1e-9);
   }
-  EXPECT_GE(beat, 1) << "the case must be one the old rules got wrong";
+  EXPECT_GE(beat, 1) << "the case must be one the BIC and held-out rules get wrong without fold refits";
+  for (const auto& c : r["candidates"])
+    for (const auto& f : c["fold_refits"]) EXPECT_FALSE(f["moved"].get<bool>()) << c["id"];
+  // With the fold refits on (the test settings' budget), the held-out rule alone stops every one.
+  st.fold_max_evaluations = settings().fold_max_evaluations;
+  const auto refit = explain(data, library(), st, analytic);
+  EXPECT_EQ(refit["cause"], "none");
+  for (const auto& c : refit["candidates"]) {
+    EXPECT_GT(c["delta_bic"].get<double>(), 10.0) << c["id"];  // the BIC rule alone would pass it
+    EXPECT_FALSE(c["beats_baseline"].get<bool>()) << c.dump(1);
+  }
 }
 
 TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
