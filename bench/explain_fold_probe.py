@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Do explain's fold refits refit? (docs/explain.md "Fold refits", issue 19)
 
-A small simulated case: the shipped design with a tether drag of 0.15 N*s/m hidden, stride
-periods 100, 130 and 160 ms, speed, delta pitch, mean pitch and delta COM z at 2 % noise (seed 3),
-1 s runs (0.4 s transient); explain with the default calibration (pneumatics.p_max) and shift
-(pneumatics.tau), candidates tether_drag and valve_delay, --scan 5 --starts 1, and
---fold-evaluations B for each B given. Prints, per model (baseline, candidates, shift), the
+A small simulated case, the simulator's hidden-effect test of the tether drag
+(tests/apps/explain_test.cpp) with the calibration on: the Table 2 fit design with a tether drag
+of 0.15 N*s/m hidden, stride periods 100, 130 and 160 ms, the seven Table 2 observables at 2 %
+noise (seed 3), 1.6 s runs (0.6 s transient); explain with the default calibration
+(pneumatics.p_max), so the candidate has 2 free parameters and the baseline 1, candidate
+tether_drag only, no nuisance shift, --scan 5 --starts 1, and --fold-evaluations B for each B given. Prints, per model (baseline, candidates, shift), the
 training cost, the held-out cost and per fold the fold's training cost at the full fit and after
 the refit, its held-out cost and whether the refit moved (reports without `fold_refits`, made by
 a binary before it, show only held-out against training cost).
@@ -24,9 +25,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
 EXPERIMENTS = {
-    "name": "explain_fold_probe (docs/explain.md 'Fold refits'): three stride periods, 1 s runs",
-    "observables": ["speed", "delta_pitch", "mean_pitch", "delta_com_z"],
-    "simulation": {"duration": 1.0, "transient": 0.4},
+    "name": "explain_fold_probe (docs/explain.md 'Fold refits'): three stride periods, 1.6 s runs",
+    "observables": ["speed", "delta_com_z", "delta_theta_front", "delta_theta_middle", "delta_theta_rear",
+                    "delta_pitch", "mean_pitch"],
+    "simulation": {"duration": 1.6, "transient": 0.6},
     "experiments": [{"id": "T%03d" % int(round(1000 * t)), "conditions": {"gait.stride_period": t}}
                     for t in (0.10, 0.13, 0.16)],
 }
@@ -58,7 +60,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    design = os.path.join(ROOT, "data", "designs", "sprawlita.json")
+    design = os.path.join(ROOT, "data", "designs", "sprawlita_table2_fit.json")
     exp = os.path.join(a.out, "experiments.json")
     with open(exp, "w") as f:
         json.dump(EXPERIMENTS, f, indent=1)
@@ -69,7 +71,7 @@ def main():
     for b in a.evals.split(","):
         report = os.path.join(a.out, "report_B%s.json" % b)
         t0 = time.time()
-        subprocess.run([a.sprawl, "explain", design, "--measured", measured, "--candidates", "tether_drag,valve_delay",
+        subprocess.run([a.sprawl, "explain", design, "--measured", measured, "--candidates", "tether_drag", "--nuisance", "none",
                         "--scan", "5", "--starts", "1", "--fold-evaluations", b, "--jobs", str(a.jobs),
                         "--out", report], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         with open(report) as f:
