@@ -206,8 +206,9 @@ nlohmann::ordered_json explain(const ExplainOptions& o) {
     throw InputError("--max-time", std::to_string(st.max_time_s),
                      "expected a finite number of seconds >= 0 (0 = no limit)");
   if (st.jobs < 1) throw InputError("--jobs", std::to_string(st.jobs), "expected at least 1");
-  if (st.max_evaluations < 1 || st.scan_points < 0)
-    throw InputError("--max-evaluations", "", "evaluation budgets must be positive");
+  if (st.max_evaluations < 1)
+    throw InputError("--max-evaluations", std::to_string(st.max_evaluations), "expected at least 1");
+  if (st.scan_points < 0) throw InputError("--scan", std::to_string(st.scan_points), "expected at least 0");
   if (st.fold_max_evaluations < 1)
     throw InputError("--fold-evaluations", std::to_string(st.fold_max_evaluations),
                      "expected at least 1 (evaluations per free parameter and sweep of a fold's refit; < 3: no refit)");

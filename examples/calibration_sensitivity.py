@@ -66,6 +66,8 @@ def main():
         step = (a.relative * abs(x) if x != 0 else a.relative * (hi - lo)) if a.relative > 0 else 0.1 * (hi - lo)
         for sign, name in ((-1, "minus"), (1, "plus")):
             v = x + sign * step if a.relative > 0 else min(hi, max(lo, x + sign * step))
+            if a.relative > 0 and lo >= 0:
+                v = max(v, 0.0)  # as identify/calibrate.cpp perturbed(): no negative drag or length
             if a.relative > 0 and (p["path"], sign) in searched:
                 rel = spec.get("robustness", {}).get("relative")
                 if rel != a.relative:

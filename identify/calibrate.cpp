@@ -711,6 +711,10 @@ std::vector<double> perturbed(const Robustness& r, const std::vector<CalParam>& 
     const std::size_t i = static_cast<std::size_t>(k) / 2;
     const double scale = x[i] != 0 ? std::fabs(x[i]) : params[i].hi - params[i].lo;
     out[i] = x[i] + (k % 2 == 0 ? -1.0 : 1.0) * r.relative * scale;
+    // A value at a lower bound of 0 (a drag, a length: the scenario refuses a negative one) has no
+    // minus neighbour: the move stops at 0, i.e. that neighbour is the point itself. A nonzero
+    // value never crosses 0 (relative < 1).
+    if (params[i].lo >= 0) out[i] = std::max(out[i], 0.0);
     return out;
   }
   const std::vector<double> u = r.offsets(k, params.size());

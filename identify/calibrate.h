@@ -56,7 +56,8 @@
 //                  With robustness.mode "one_at_a_time" (docs/calibration.md "Paper damping, v3")
 //                  the K = 2P copies are instead the one-at-a-time neighbours themselves:
 //                  copy k = 2i + s moves parameter i alone, by -relative (s = 0) or +relative
-//                  (s = 1) x |x_i| (x range where x_i = 0), not clamped to the bounds (they are the
+//                  (s = 1) x |x_i| (x range where x_i = 0; never below 0 when the lower bound is >= 0:
+//                  the scenario refuses a negative drag), not clamped to the bounds (they are the
 //                  search's, not the robot's); examples/calibration_sensitivity.py counts the same
 //                  neighbours (it reads them from result.json's robust_runs). Mode "random" (the
 //                  default) is the K seeded perturbations above.
@@ -150,7 +151,8 @@ struct Robustness {
 
 // A point of the search moved by perturbation k: random, each value by relative * u_ki * |x_i|
 // (or of the range where x_i = 0), clamped to the bounds; one at a time, parameter k / 2 alone by
-// (k odd ? + : -) relative * |x_i| (or of the range where x_i = 0), not clamped.
+// (k odd ? + : -) relative * |x_i| (or of the range where x_i = 0), not clamped to the bounds
+// but never below 0 where the lower bound is >= 0.
 std::vector<double> perturbed(const Robustness& r, const std::vector<CalParam>& params, const std::vector<double>& x,
                               int k);
 

@@ -513,7 +513,8 @@ FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u
   double cost = ev.cost(m.sets(u), train);
   f.train_start = cost;
   int evals = 1;
-  for (int sweep = 0; sweep < kFoldMaxSweeps && !m.params.empty(); ++sweep) {
+  // Below 3 evaluations a golden section cannot move a parameter (ExplainSettings): no sweep.
+  for (int sweep = 0; sweep < kFoldMaxSweeps && !m.params.empty() && per_param >= 3; ++sweep) {
     const double before = cost;
     for (std::size_t k = 0; k < m.params.size(); ++k) {
       int e = 0;

@@ -156,6 +156,9 @@ TEST(ExplainCli, BadInputIsAClearError) {
   r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() + " --starts 0 2>&1");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--starts"), std::string::npos) << r.out;
+  r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() + " --scan -1 2>&1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--scan"), std::string::npos) << r.out;
   r = run_cli("explain " + kDesign + " --measured " + (d / "one.json").string() + " --fold-evaluations 0 2>&1");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--fold-evaluations"), std::string::npos) << r.out;

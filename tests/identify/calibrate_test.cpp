@@ -192,6 +192,10 @@ TEST(JointCost, OneAtATimeNeighbours) {
     }
   }
   EXPECT_NEAR(sprawl::identify::perturbed(r, ps, x, 5)[2], 2.1, 1e-15);  // beyond the bound: not clamped
+  // At 0 with a lower bound of 0 (a drag, a length) the minus neighbour stops at 0; with a
+  // negative lower bound it moves by the range (b above: -0.1).
+  EXPECT_EQ(sprawl::identify::perturbed(r, ps, {0.0, 0.0, 1.0}, 0)[0], 0.0);
+  EXPECT_NEAR(sprawl::identify::perturbed(r, ps, {0.0, 0.0, 1.0}, 1)[0], 0.05, 1e-15);
   // A negative value moves by its magnitude: minus is more negative.
   EXPECT_NEAR(sprawl::identify::perturbed(r, ps, {0.5, -0.4, 1.0}, 2)[1], -0.42, 1e-15);
   // Random mode keeps its K.
@@ -433,11 +437,13 @@ TEST_F(CalibrateSearch, OneAtATimeRobustness) {
     const double x = e["x"]["tether.c"].get<double>();
     ASSERT_EQ(e["robust_runs"].size(), 2u);
     EXPECT_EQ(e["robust_runs"][0]["moved"]["path"], "tether.c");
-    EXPECT_NEAR(e["robust_runs"][0]["moved"]["value"].get<double>(), x != 0 ? 0.95 * x : -0.05, 1e-12);
-    EXPECT_NEAR(e["robust_runs"][1]["moved"]["value"].get<double>(), x != 0 ? 1.05 * x : 0.05, 1e-12);
+    // The step is 5 % of |x|, of the range [0, 1] at x = 0, where the minus neighbour stops at 0.
+    const double minus = x != 0 ? 0.95 * x : 0.0, plus = x != 0 ? 1.05 * x : 0.05;
+    EXPECT_NEAR(e["robust_runs"][0]["moved"]["value"].get<double>(), minus, 1e-12);
+    EXPECT_NEAR(e["robust_runs"][1]["moved"]["value"].get<double>(), plus, 1e-12);
     // The analytic robot's residual at the two neighbours, by hand (failed above 0.7 at 130 ms).
     double c = 0;
-    for (double xn : {x - 0.05 * std::fabs(x), x + 0.05 * std::fabs(x)}) {
+    for (double xn : {minus, plus}) {
       const double r = 0.01 + 0.2 * (xn - 0.6) * (xn - 0.6);
       c += xn > 0.7 ? std::log(100.0) : std::max(0.0, std::log(std::min(r, 2.5) / 0.025));
     }
