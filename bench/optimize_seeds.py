@@ -64,20 +64,12 @@ for n in (20, 30, 40, 60):
                     for k in (1, 2, 3):
                         STRATEGIES[name + "_" + frm + "_c%d" % k] = dict(STRATEGIES[name], refine_from=frm,
                                                                           surrogate_clusters=k)
-                        # _p<P>: the global proposals polished from the P best candidates (surrogate_polish)
-                        for pol in (1, 3, 5, 10):
-                            STRATEGIES[name + "_" + frm + "_c%d_p%d" % (k, pol)] = dict(
-                                STRATEGIES[name], refine_from=frm, surrogate_clusters=k, surrogate_polish=pol)
-                        # _b<B>: cubes around the B fastest points that ran ok among the global candidates
-                        for b in (1, 2, 3):
-                            STRATEGIES[name + "_" + frm + "_c%d_b%d" % (k, b)] = dict(
-                                STRATEGIES[name], refine_from=frm, surrogate_clusters=k, surrogate_boundary=b)
                         # _w<W>: a local point is proposed globally when the last W points did not improve
                         for w in (5, 10, 20):
                             STRATEGIES[name + "_" + frm + "_c%d_w%d" % (k, w)] = dict(
                                 STRATEGIES[name], refine_from=frm, surrogate_clusters=k, surrogate_stall=w)
 STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refine_from", "surrogate",
-                 "surrogate_clusters", "surrogate_polish", "surrogate_boundary", "surrogate_stall", "constraints"]
+                 "surrogate_clusters", "surrogate_stall", "constraints"]
 
 
 def grid_best(sprawl, design, out, jobs):
@@ -141,7 +133,7 @@ def main():
     p.add_argument("--strategy", nargs="+", default=["screen30_gp120_r1_residual_mixed_c2"], metavar="NAME",
                    help="the shipped spec's strategy unless given: multistart6, multistart6_residual, "
                         "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] or "
-                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>[_p<P>|_b<B>|_w<W>]] (docs/optimize.md)")
+                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>[_w<W>]] (docs/optimize.md)")
     p.add_argument("--grid", action="store_true", help="run the grid studies for the reference speeds")
     a = p.parse_args()
     for name in a.strategy:

@@ -831,8 +831,7 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
                             ? static_cast<int>(model.seen.size() % static_cast<std::size_t>(spec.surrogate_clusters))
                             : -1;
     const Proposal p = propose(points, static_cast<int>(d), doe::run_seed(spec.seed ^ 0x6D6F64656CULL, attempts),
-                               local_only, cluster, spec.surrogate_polish,
-                               spec.surrogate_boundary);  // "model"
+                               local_only, cluster);  // "model"
     std::vector<double> x(d);
     for (std::size_t j = 0; j < d; ++j) {
       const Variable& v = spec.variables[j];

@@ -110,7 +110,7 @@
 //    around cluster n mod k (n = the phase's points so far; optimize/surrogate.h propose).
 //    With surrogate_stall = W > 0, a point of that local third, after its first W, is proposed as
 //    a global one (cluster ignored) when the best feasible score did not rise over the last W
-//    points. surrogate_polish and surrogate_boundary shape the global proposals (optimize/surrogate.h).
+//    points.
 //    Rows of start -2, after the screen's, step = position.
 //    A proposal that lands on a point already seen (integer rounding) costs nothing and the loop
 //    tries again (at most 3 M + 10 proposals). h per constraint is asinh((c - tolerance) /

@@ -397,18 +397,6 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
       if (s.surrogate == 0 && s.surrogate_clusters > 0)
         in.fail("surrogate_clusters", "applies only with \"surrogate\" > 0 (it splits the surrogate's local points)");
     }
-    if (spec.contains("surrogate_polish")) {
-      s.surrogate_polish = static_cast<int>(in.integer(spec["surrogate_polish"], "surrogate_polish", 0, kMaxPolish));
-      if (s.surrogate == 0 && s.surrogate_polish > 0)
-        in.fail("surrogate_polish", "applies only with \"surrogate\" > 0 (it polishes the surrogate's proposals)");
-    }
-    if (spec.contains("surrogate_boundary")) {
-      s.surrogate_boundary =
-          static_cast<int>(in.integer(spec["surrogate_boundary"], "surrogate_boundary", 0, kMaxBoundary));
-      if (s.surrogate == 0 && s.surrogate_boundary > 0)
-        in.fail("surrogate_boundary",
-                "applies only with \"surrogate\" > 0 (it adds candidates to the surrogate's proposals)");
-    }
     if (spec.contains("surrogate_stall")) {
       s.surrogate_stall = static_cast<int>(in.integer(spec["surrogate_stall"], "surrogate_stall", 0, 1000));
       if (s.surrogate == 0 && s.surrogate_stall > 0)
@@ -441,8 +429,8 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
     if (spec.contains("starts")) in.fail("starts", "applies only to a \"MULTISTART:<local algorithm>\" algorithm");
   }
   if (!s.screened)
-    for (const char* k : {"screen", "refine", "refine_step", "refine_from", "surrogate", "surrogate_clusters",
-                          "surrogate_polish", "surrogate_boundary", "surrogate_stall"})
+    for (const char* k :
+         {"screen", "refine", "refine_step", "refine_from", "surrogate", "surrogate_clusters", "surrogate_stall"})
       if (spec.contains(k)) in.fail(k, "applies only to a \"SCREEN+<local algorithm>\" algorithm");
   if (s.nlopt_algorithm == "LN_BOBYQA" && s.variables.size() < 2)
     in.fail("algorithm", "LN_BOBYQA needs at least 2 variables (NLopt refuses 1); use LN_SBPLX or LN_COBYLA");
@@ -498,8 +486,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
                {"name",     "description", "base",   "variables",   "objective",   "constraints",     "algorithm",
                 "starts",   "screen",      "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s",
                 "ftol_rel", "xtol_rel",    "seed",   "simulation",  "uncertainty", "compare",         "surrogate",
-                "surrogate_clusters", "surrogate_polish", "surrogate_boundary",
-                "surrogate_stall"});
+                "surrogate_clusters", "surrogate_stall"});
   // clang-format on
   in.require(spec, "", "variables");
   Spec s;
@@ -529,9 +516,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
     canonical["refine_from"] = s.refine_from;
     if (s.surrogate > 0) canonical["surrogate"] = s.surrogate;  // absent when 0: older hashes hold
     if (s.surrogate_clusters > 0) canonical["surrogate_clusters"] = s.surrogate_clusters;  // likewise
-    if (s.surrogate_boundary > 0) canonical["surrogate_boundary"] = s.surrogate_boundary;  // likewise
     if (s.surrogate_stall > 0) canonical["surrogate_stall"] = s.surrogate_stall;           // likewise
-    if (s.surrogate_polish > 0) canonical["surrogate_polish"] = s.surrogate_polish;        // likewise
   }
   canonical["max_evaluations"] = s.max_evaluations;
   canonical["max_time_s"] = s.max_time_s;

@@ -23,8 +23,6 @@
 //    "refine_from": "mixed",                            [60, 3, 0.05, "mixed"]
 //    "surrogate": 90,                                   SCREEN+ only: model-proposed points [0]
 //    "surrogate_clusters": 2,                           with surrogate: local points' clusters [0]
-//    "surrogate_polish": 5,                             with surrogate: acquisition polished from [0]
-//    "surrogate_boundary": 2,                           with surrogate: cubes around fastest ok runs [0]
 //    "surrogate_stall": 10,                             with surrogate: local turns given back when stalled [0]
 //    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
 //    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
@@ -79,13 +77,6 @@
 // point proposed when n points of the surrogate phase exist looks only around centre n mod k
 // (0: the best feasible point's); 0 (the default, absent from the canonical spec) looks around
 // every centre at once, so that one cluster's unexplored spread can take the whole local budget.
-// "surrogate_polish": P in 0..20 (optimize/surrogate.h kMaxPolish): each global proposal (the
-// surrogate's first two thirds) maximizes the acquisition by compass searches from its P best
-// candidates instead of taking the best candidate (optimize/surrogate.h "Polish"); 0 (the
-// default, absent from the canonical spec) takes the best candidate.
-// "surrogate_boundary": B in 0..5 (optimize/surrogate.h kMaxBoundary): the global proposals'
-// candidates add cubes around the B fastest points that ran ok, feasible or not (optimize/surrogate.h
-// "Boundary"); 0 (the default, absent from the canonical spec) adds none.
 // "surrogate_stall": W in 0..1000: in the surrogate's local third, a point whose last W points
 // (of the screen and the surrogate) did not raise the best feasible score is proposed as in the
 // global phase instead (every candidate, the latent EI); 0 (the default, absent from the
@@ -199,8 +190,6 @@ struct Spec {
   int refine = kDefaultRefine;  // local searches, from the best screen points
   int surrogate = 0;            // points proposed by the surrogate after the screen (optimize/surrogate.h; 0: none)
   int surrogate_clusters = 0;   // its local points cycle over this many clusters, one per point (0: all at once)
-  int surrogate_polish = 0;     // its global proposals polish this many best candidates (optimize/surrogate.h; 0: none)
-  int surrogate_boundary = 0;   // its global candidates add cubes around this many fastest ok points (0: none)
   int surrogate_stall = 0;      // a local proposal is global when the last this many points did not improve (0: off)
   double refine_step = kDefaultRefineStep;       // their initial step, fraction of each range (0: NLopt's)
   std::string refine_from = kDefaultRefineFrom;  // which screen points: "feasible", "objective", "mixed"

@@ -154,8 +154,8 @@ void GaussianProcess::predict(const std::vector<double>& u, double& mean, double
   sd = s[0];
 }
 
-Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only, int cluster,
-                 int polish, int boundary) {
+Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only,
+                 int cluster) {
   if (points.empty() || dims < 1) throw std::invalid_argument("propose: no points");
   const std::size_t d = static_cast<std::size_t>(dims);
   // The models.
@@ -224,42 +224,17 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
     centres = {centres[static_cast<std::size_t>(cluster) % centres.size()]};
     per_centre = kLocalPerCentre * kLocalCentres;
   }
-  // Boundary centres (global phase, boundary > 0): the fastest points that ran ok, feasible or
-  // not, each at least kCentreSeparation from the centres before them (feasible ones included).
-  const bool global = !(local_only && !feasible.empty());
-  std::vector<std::size_t> boundary_centres;
-  if (global && boundary > 0) {
-    std::vector<std::size_t> ran_ok;
-    for (std::size_t i = 0; i < points.size(); ++i)
-      if (points[i].ran && points[i].h < kFailedH) ran_ok.push_back(i);
-    std::stable_sort(ran_ok.begin(), ran_ok.end(),
-                     [&](std::size_t a, std::size_t b) { return points[a].score > points[b].score; });
-    for (std::size_t f : ran_ok) {
-      if (boundary_centres.size() >= static_cast<std::size_t>(boundary)) break;
-      bool apart = true;
-      for (const auto* list : {&centres, &boundary_centres})
-        for (std::size_t c : *list) {
-          double d2 = 0;
-          for (std::size_t j = 0; j < d; ++j)
-            d2 += (points[f].u[j] - points[c].u[j]) * (points[f].u[j] - points[c].u[j]);
-          apart = apart && d2 >= kCentreSeparation * kCentreSeparation;
-        }
-      if (apart) boundary_centres.push_back(f);
-    }
-  }
   doe::SplitMix64 rng(doe::splitmix64_mix(seed ^ 0x6C6F63616C2B2B2BULL));  // "local+++"
   const double widths[] = {0.01, 0.03, 0.1};
-  for (const auto* list : {&centres, &boundary_centres})
-    for (std::size_t c : *list) {
-      const std::vector<double>& centre = points[c].u;
-      for (int k = 0; k < per_centre; ++k) {
-        const double w = widths[k % 3];
-        std::vector<double> u(d);
-        for (std::size_t j = 0; j < d; ++j)
-          u[j] = std::min(1.0, std::max(0.0, centre[j] + w * (2 * rng.uniform() - 1)));
-        cand.push_back(std::move(u));
-      }
+  for (std::size_t c : centres) {
+    const std::vector<double>& centre = points[c].u;
+    for (int k = 0; k < per_centre; ++k) {
+      const double w = widths[k % 3];
+      std::vector<double> u(d);
+      for (std::size_t j = 0; j < d; ++j) u[j] = std::min(1.0, std::max(0.0, centre[j] + w * (2 * rng.uniform() - 1)));
+      cand.push_back(std::move(u));
     }
+  }
   // Drop candidates on top of an evaluated point.
   std::vector<std::vector<double>> kept;
   kept.reserve(cand.size());
@@ -308,59 +283,12 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
       p.objective_sd = have_objective ? so[i] : 0;
     }
   };
-  const auto too_near = [&](const std::vector<double>& u) {
-    for (const auto& p : points) {
-      double d2 = 0;
-      for (std::size_t j = 0; j < d; ++j) d2 += (u[j] - p.u[j]) * (u[j] - p.u[j]);
-      if (d2 < kMinSeparation * kMinSeparation) return true;
-    }
-    return false;
-  };
   std::vector<Proposal> scored;
   acquire(kept, scored);
   Proposal out;
   out.acquisition = -1;
   for (const Proposal& p : scored)
     if (p.acquisition > out.acquisition) out = p;
-  // Polish (global phase only): compass search on a(u) from the `polish` best candidates. Each
-  // step tries +-step along every coordinate, clamped to the unit cube (so a face is reached
-  // exactly when a(u) rises towards it), moves to the best strict improvement, and halves the
-  // step when there is none. Deterministic: the start order is by acquisition, the earlier
-  // candidate on ties, and the first best move wins.
-  if (polish > 0 && global) {
-    std::vector<std::size_t> order(scored.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return scored[a].acquisition > scored[b].acquisition; });
-    const double step0 = kPolishStep / std::pow(static_cast<double>(kCandidates), 1.0 / static_cast<double>(d));
-    for (std::size_t s = 0; s < order.size() && s < static_cast<std::size_t>(polish); ++s) {
-      Proposal at = scored[order[s]];
-      double step = step0;
-      for (int it = 0; it < kPolishIterations && step >= kPolishMinStep; ++it) {
-        std::vector<std::vector<double>> moves;
-        for (std::size_t j = 0; j < d; ++j)
-          for (double sign : {-1.0, 1.0}) {
-            std::vector<double> u = at.u;
-            u[j] = std::min(1.0, std::max(0.0, u[j] + sign * step));
-            if (u[j] != at.u[j] && !too_near(u)) moves.push_back(std::move(u));
-          }
-        bool moved = false;
-        if (!moves.empty()) {
-          std::vector<Proposal> m;
-          acquire(moves, m);
-          std::size_t bi = 0;
-          for (std::size_t i = 1; i < m.size(); ++i)
-            if (m[i].acquisition > m[bi].acquisition) bi = i;
-          if (m[bi].acquisition > at.acquisition) {
-            at = m[bi];
-            moved = true;
-          }
-        }
-        if (!moved) step *= 0.5;
-      }
-      if (at.acquisition > out.acquisition) out = at;
-    }
-  }
   return out;
 }
 

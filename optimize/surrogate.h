@@ -38,23 +38,6 @@
 // cubes are candidates: the budget's end goes to the neighbourhood of the best points.
 // Candidates within kMinSeparation of a point already evaluated are skipped (a repeat would
 // teach the model nothing). The first candidate of largest a(u) wins (candidate order is fixed).
-// Boundary (boundary = B > 0, the spec's surrogate_boundary; global phase only): cubes as above
-// (kLocalPerCentre points, half-widths 0.01, 0.03, 0.1) also around the B fastest points that ran
-// ok, feasible or not, each at least kCentreSeparation from the feasible centres and from each
-// other. The optimum of a constrained search lies on the boundary of the feasible set, and the
-// fastest points that ran are on its fast, infeasible side: the candidates there resolve the
-// boundary at the scale of a strip a hundredth of the box wide, where the Latin hypercube has
-// none, and the acquisition (EI x PoF) decides whether to go there.
-// Polish (polish = P > 0, the spec's surrogate_polish; global phase only): a fixed set of 2000
-// candidates in 3 variables is spaced about 0.08 of the box, much coarser than a stable strip
-// one or two hundredths wide, and a Latin hypercube candidate sits on a face only when drawn
-// there. So the P candidates of largest a(u) each start a compass search on a(u): steps of
-// +-s along each coordinate, clamped to the unit cube, the best strict improvement taken, s
-// halved when none, from s = kPolishStep x kCandidates^(-1/dims) down to kPolishMinStep (at most
-// kPolishIterations steps); moves within kMinSeparation of an evaluated point are not taken.
-// The proposal is the best of the candidates and the polished points. The acquisition is then
-// maximized over the box rather than sampled: where a(u) rises towards a bound the polished
-// point lands on the face, at the model's estimate of the edge of the feasible set.
 // Everything depends only on the points, their values and `seed`: the same history gives the
 // same proposal on every machine that runs the same binary (no threads, no clocks).
 #pragma once
@@ -81,12 +64,6 @@ inline constexpr int kLocalPerCentre = 150;
 inline constexpr double kMinSeparation = 1e-4;
 inline constexpr double kLocalFraction = 1.0 / 3;  // of the surrogate's points, at its end: local candidates only
 inline constexpr double kCentreSeparation = 0.1;   // between the centres of the local cubes (normalized)
-// Polish: first step kPolishStep x the candidates' spacing kCandidates^(-1/dims), halved to kPolishMinStep.
-inline constexpr double kPolishStep = 0.5;
-inline constexpr double kPolishMinStep = 1e-3;
-inline constexpr int kPolishIterations = 60;
-inline constexpr int kMaxPolish = 20;   // the spec's surrogate_polish at most
-inline constexpr int kMaxBoundary = 5;  // the spec's surrogate_boundary at most
 
 struct Proposal {
   std::vector<double> u;  // the point, normalized
@@ -99,12 +76,8 @@ struct Proposal {
 // cluster >= 0 (with local_only): only around centre `cluster` mod the number of centres (0 = the
 // best feasible point's cluster, 1 = the best one kCentreSeparation away from it, ...);
 // -1: around every centre at once.
-// boundary > 0 (global phase only): cubes also around that many fastest points that ran ok, feasible
-// or not (see "Boundary" above).
-// polish > 0 (global phase only): the best candidate is then the best of the candidates and of
-// compass searches on a(u) started from the `polish` best of them (see "Polish" above).
 Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only = false,
-                 int cluster = -1, int polish = 0, int boundary = 0);
+                 int cluster = -1);
 
 // A Gaussian process as above, exposed for the tests: fit on rows of X (normalized) and y.
 class GaussianProcess {

@@ -126,12 +126,6 @@ class BadInput : public ::testing::TestWithParam<Row> {
       std::string lone = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate_clusters": 2, )");
       lone.replace(lone.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
       write("opt_surrogate_clusters_lone.json", lone);
-      std::string polish = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": 5, "surrogate_polish": 21, )");
-      polish.replace(polish.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
-      write("opt_surrogate_polish.json", polish);
-      std::string boundary = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": 5, "surrogate_boundary": 6, )");
-      boundary.replace(boundary.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
-      write("opt_surrogate_boundary.json", boundary);
       std::string stall = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate_stall": 10, )");
       stall.replace(stall.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
       write("opt_surrogate_stall_lone.json", stall);
@@ -302,10 +296,6 @@ INSTANTIATE_TEST_SUITE_P(
             "'surrogate_clusters'"},
         Row{"9 optimize surrogate_clusters without surrogate",
             "optimize $T/opt_surrogate_clusters_lone.json --out $T/osl", 2, "'surrogate_clusters'"},
-        Row{"9 optimize surrogate_polish > 20", "optimize $T/opt_surrogate_polish.json --out $T/osp", 2,
-            "'surrogate_polish'"},
-        Row{"9 optimize surrogate_boundary > 5", "optimize $T/opt_surrogate_boundary.json --out $T/osbd", 2,
-            "'surrogate_boundary'"},
         Row{"9 optimize surrogate_stall without surrogate", "optimize $T/opt_surrogate_stall_lone.json --out $T/osst",
             2, "'surrogate_stall'"},
         // 10. output folders

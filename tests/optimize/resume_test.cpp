@@ -60,7 +60,6 @@ struct ResumeCase {
   int jobs;
   int surrogate = 0;  // SCREEN+ only: points proposed by the surrogate (optimize/surrogate.h)
   int clusters = 0;   // its surrogate_clusters
-  int polish = 0;     // its surrogate_polish
   int stall = 0;      // its surrogate_stall
 };
 
@@ -79,7 +78,6 @@ json resume_spec(const ResumeCase& c) {
     spec["refine"] = 3;
     if (c.surrogate > 0) spec["surrogate"] = c.surrogate;
     if (c.clusters > 0) spec["surrogate_clusters"] = c.clusters;
-    if (c.polish > 0) spec["surrogate_polish"] = c.polish;
     if (c.stall > 0) spec["surrogate_stall"] = c.stall;
   }
   return spec;
@@ -137,12 +135,10 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 40, 1, 30},     // in the surrogate phase
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 70, 2, 30},     // after it
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 55, 1, 30, 2},  // in its local third
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 42, 2, 30, 2, 3},      // polished, global
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 0, 3}),  // stall, local
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 3}),  // stall, local
                          [](const ::testing::TestParamInfo<ResumeCase>& p) {
                            std::string s = p.param.algorithm + (p.param.surrogate ? "_gp" : "") +
                                            (p.param.clusters ? "_c" + std::to_string(p.param.clusters) : "") +
-                                           (p.param.polish ? "_p" + std::to_string(p.param.polish) : "") +
                                            (p.param.stall ? "_w" + std::to_string(p.param.stall) : "") + "_jobs" +
                                            std::to_string(p.param.jobs);
                            for (char& ch : s)

@@ -120,50 +120,6 @@ TEST(SurrogateProposal, OneClusterLooksOnlyAroundItsCentre) {
   EXPECT_EQ(g.u, propose(pts, 2, 11, false, -1).u);
 }
 
-TEST(SurrogateProposal, PolishMaximizesTheAcquisitionOntoTheFace) {
-  // Score rises steeply with u0 and everything is feasible; the points fill [0.1, 0.7]^2. The
-  // acquisition rises towards u0 = 1, so the polished proposal lies exactly on that face, with an
-  // acquisition at least that of the best candidate; the candidates alone reach the face only
-  // by drawing a face candidate.
-  std::vector<SurrogatePoint> pts;
-  for (int i = 0; i <= 6; ++i)
-    for (int j = 0; j <= 6; ++j) {
-      SurrogatePoint p;
-      p.u = {0.1 + 0.1 * i, 0.1 + 0.1 * j};
-      p.ran = true;
-      p.score = 3 * p.u[0] + 0.2 * std::sin(5 * p.u[1]);
-      p.h = -1;
-      p.feasible = true;
-      pts.push_back(p);
-    }
-  const Proposal plain = propose(pts, 2, 5);
-  const Proposal polished = propose(pts, 2, 5, false, -1, 5);
-  EXPECT_EQ(polished.u[0], 1.0) << polished.u[0] << ", " << polished.u[1];
-  EXPECT_GE(polished.acquisition, plain.acquisition);
-  // An interior maximum (score rises with u0, feasible below u0 = 0.63): the compass search
-  // climbs above every candidate.
-  std::vector<SurrogatePoint> edge;
-  for (int i = 0; i <= 10; ++i)
-    for (int j = 0; j <= 4; ++j) {
-      SurrogatePoint p;
-      p.u = {i / 10.0, j / 4.0};
-      p.ran = true;
-      p.score = p.u[0] + 0.1 * p.u[1];
-      p.h = 10 * (p.u[0] - 0.63);
-      p.feasible = p.h <= 0;
-      edge.push_back(p);
-    }
-  const Proposal edge_plain = propose(edge, 2, 5);
-  const Proposal edge_polished = propose(edge, 2, 5, false, -1, 5);
-  EXPECT_GT(edge_polished.acquisition, edge_plain.acquisition * (1 + 1e-6));
-  EXPECT_GT(edge_polished.u[0], 0.6);
-  EXPECT_LT(edge_polished.u[0], 0.7);
-  const Proposal again = propose(pts, 2, 5, false, -1, 5);  // deterministic
-  EXPECT_EQ(again.u, polished.u);
-  // The local phase (a feasible point exists) ignores polish: its cubes are fine already.
-  EXPECT_EQ(propose(pts, 2, 5, true, 0, 5).u, propose(pts, 2, 5, true, 0, 0).u);
-}
-
 // maximize s = x + y on [-1, 1]^2, feasible only in a disc of radius 0.12 around (-0.5, 0.4)
 // ("g" = distance <= 0.12; 1.1 % of the box), and nothing runs for x > 0.6 (status unstable, a
 // speed-like s still reported). The optimum is the disc's point in the direction (1, 1):
@@ -265,35 +221,6 @@ TEST(Surrogate, ClustersChangeOnlyTheLocalPointsAndStillFindThePocket) {
   EXPECT_GE(changed, 2);
 }
 
-TEST(Surrogate, PolishAndBoundaryChangeOnlyTheSurrogatePointsAndStillFindThePocket) {
-  // surrogate_polish 3, or surrogate_boundary 2, against neither: the screen is the same, the
-  // surrogate's points are not, and the pocket's optimum is still found (resume: resume_test.cpp's
-  // _p3 case).
-  for (const char* key : {"surrogate_polish", "surrogate_boundary"}) {
-    int changed = 0;
-    for (int seed : {1, 2, 3}) {
-      ScratchDir plain_dir, other_dir;
-      json j = pocket_spec(15, 36, 60);
-      j["seed"] = seed;
-      j["surrogate_clusters"] = 2;
-      const Result plain = optimize(parse_spec(j, plain_dir / "opt.json", nullptr), pocket, quiet_in(plain_dir.str()));
-      j[key] = std::string(key) == "surrogate_polish" ? 3 : 2;
-      const Result other = optimize(parse_spec(j, other_dir / "opt.json", nullptr), pocket, quiet_in(other_dir.str()));
-      ASSERT_TRUE(other.found) << key << " seed " << seed;
-      EXPECT_GT(other.best_objective, kPocketBest - 0.01) << key << " seed " << seed;
-      EXPECT_EQ(other.surrogate_points, 36);
-      const auto& a = plain.history["rows"];
-      const auto& b = other.history["rows"];
-      ASSERT_GE(b.size(), 51u);
-      for (std::size_t i = 0; i < 15; ++i) EXPECT_EQ(a[i], b[i]) << key << " seed " << seed << " row " << i;
-      bool differ = false;
-      for (std::size_t i = 15; i < 51; ++i) differ = differ || a[i] != b[i];
-      changed += differ;
-    }
-    EXPECT_GE(changed, 1) << key;  // the key is wired: it changes some search
-  }
-}
-
 TEST(Surrogate, StallHandsStalledLocalPointsBackToTheGlobalSearch) {
   // surrogate_stall 4 against 0 (clusters 2 both): the screen, the global points and the local
   // third's first 4 points are the same; a later local point differs only after 4 points that
@@ -372,24 +299,8 @@ TEST(Surrogate, SpecKeyIsCheckedAndOnlyInTheHashWhenUsed) {
   json n = j;  // no surrogate
   n["surrogate_clusters"] = 2;
   EXPECT_THROW(parse_spec(n, "opt.json", nullptr), InputError);
-  // surrogate_polish: likewise, in 0..kMaxPolish.
-  json q = j;
-  q["surrogate"] = 20;
-  q["surrogate_polish"] = 0;
-  EXPECT_EQ(parse_spec(q, "opt.json", nullptr).hash, with.hash);
-  q["surrogate_polish"] = 5;
-  const Spec polished = parse_spec(q, "opt.json", nullptr);
-  EXPECT_EQ(polished.surrogate_polish, 5);
-  EXPECT_NE(polished.hash, with.hash);
-  q["surrogate_polish"] = kMaxPolish + 1;
-  EXPECT_THROW(parse_spec(q, "opt.json", nullptr), InputError);
-  q["surrogate_polish"] = -1;
-  EXPECT_THROW(parse_spec(q, "opt.json", nullptr), InputError);
-  json r = j;  // no surrogate
-  r["surrogate_polish"] = 2;
-  EXPECT_THROW(parse_spec(r, "opt.json", nullptr), InputError);
-  // surrogate_boundary and surrogate_stall: likewise.
-  for (const char* key : {"surrogate_boundary", "surrogate_stall"}) {
+  // surrogate_stall: likewise.
+  for (const char* key : {"surrogate_stall"}) {
     json t = j;
     t["surrogate"] = 20;
     t[key] = 0;
