@@ -33,6 +33,13 @@ double matern52(const double* a, const double* b, const std::vector<double>& ls)
   return (1 + kSqrt5 * r + 5.0 / 3.0 * r2) * std::exp(-kSqrt5 * r);
 }
 
+// The squared Euclidean distance of two points of the same dimension (normalized coordinates).
+double squared_distance(const std::vector<double>& a, const std::vector<double>& b) {
+  double d2 = 0;
+  for (std::size_t j = 0; j < a.size(); ++j) d2 += (a[j] - b[j]) * (a[j] - b[j]);
+  return d2;
+}
+
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 RowMatrix to_matrix(const std::vector<std::vector<double>>& x) {
@@ -210,11 +217,8 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
   for (std::size_t f : feasible) {
     if (centres.size() >= static_cast<std::size_t>(kLocalCentres)) break;
     bool apart = true;
-    for (std::size_t c : centres) {
-      double d2 = 0;
-      for (std::size_t j = 0; j < d; ++j) d2 += (points[f].u[j] - points[c].u[j]) * (points[f].u[j] - points[c].u[j]);
-      apart = apart && d2 >= kCentreSeparation * kCentreSeparation;
-    }
+    for (std::size_t c : centres)
+      apart = apart && squared_distance(points[f].u, points[c].u) >= kCentreSeparation * kCentreSeparation;
     if (apart) centres.push_back(f);
   }
   // One cluster only (local phase, cluster >= 0): the cubes of centre cluster mod (number of
@@ -240,14 +244,11 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
   kept.reserve(cand.size());
   for (auto& u : cand) {
     bool near = false;
-    for (const auto& p : points) {
-      double d2 = 0;
-      for (std::size_t j = 0; j < d; ++j) d2 += (u[j] - p.u[j]) * (u[j] - p.u[j]);
-      if (d2 < kMinSeparation * kMinSeparation) {
+    for (const auto& p : points)
+      if (squared_distance(u, p.u) < kMinSeparation * kMinSeparation) {
         near = true;
         break;
       }
-    }
     if (!near) kept.push_back(std::move(u));
   }
   if (kept.empty()) throw std::runtime_error("propose: every candidate is an evaluated point");
