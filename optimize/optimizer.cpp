@@ -813,8 +813,7 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
   int attempts = 0;
   int local_start = -1;  // the phase's points when its local third began
   while (static_cast<int>(model.seen.size()) < spec.surrogate && attempts++ < 3 * spec.surrogate + 10) {
-    bool local_only =
-        static_cast<double>(model.seen.size()) >= (1 - kLocalFraction) * static_cast<double>(spec.surrogate);
+    bool local_only = static_cast<int>(model.seen.size()) >= local_third_start(spec.surrogate);
     // surrogate_stall = W > 0: after the local third's first W points, a local point whose last W
     // points did not raise the best feasible score is proposed globally instead (a stalled
     // neighbourhood hands its turn back to exploration until a point improves again).

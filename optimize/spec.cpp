@@ -398,9 +398,17 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
         in.fail("surrogate_clusters", "applies only with \"surrogate\" > 0 (it splits the surrogate's local points)");
     }
     if (spec.contains("surrogate_stall")) {
-      s.surrogate_stall = static_cast<int>(in.integer(spec["surrogate_stall"], "surrogate_stall", 0, 1000));
+      s.surrogate_stall = static_cast<int>(in.integer(spec["surrogate_stall"], "surrogate_stall", 0, kMaxStall));
       if (s.surrogate == 0 && s.surrogate_stall > 0)
         in.fail("surrogate_stall", "applies only with \"surrogate\" > 0 (it hands the surrogate's local points back)");
+      // The rule can act only after the local third's first W points, so W must be shorter than
+      // that third; a longer wait would never fire yet would change the spec's hash.
+      const int local = s.surrogate - local_third_start(s.surrogate);
+      if (s.surrogate_stall >= local && s.surrogate_stall > 0)
+        in.fail("surrogate_stall", std::to_string(s.surrogate_stall) + " must be less than the " +
+                                       std::to_string(local) +
+                                       " points of the surrogate's local third (\"surrogate\" " +
+                                       std::to_string(s.surrogate) + "): a longer wait never hands a point back");
     }
     if (spec.contains("refine_from")) {
       s.refine_from = in.string(spec["refine_from"], "refine_from");

@@ -77,7 +77,12 @@
 // point proposed when n points of the surrogate phase exist looks only around centre n mod k
 // (0: the best feasible point's); 0 (the default, absent from the canonical spec) looks around
 // every centre at once, so that one cluster's unexplored spread can take the whole local budget.
-// "surrogate_stall": W in 0..1000: in the surrogate's local third, a point whose last W points
+// "surrogate_stall": W in 0..L-1 (and at most optimize/surrogate.h kMaxStall), L = M -
+// local_third_start(M) the length of the surrogate's local third for "surrogate" M (the least n
+// with n >= (1 - 1/3) M in double arithmetic: 1 - 1/3 rounds above 2/3, so for many multiples
+// of 3, e.g. M = 30 or 120, that is 2 M / 3 + 1; M = 120 gives L = 39). A W >= L is rejected: the rule acts only
+// after the third's first W points, so it would never fire, yet W would change the spec's hash.
+// In the surrogate's local third, a point whose last W points
 // (of the screen and the surrogate) did not raise the best feasible score is proposed as in the
 // global phase instead (every candidate, the latent EI); 0 (the default, absent from the
 // canonical spec) keeps every local point local.

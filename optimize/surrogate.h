@@ -42,6 +42,7 @@
 // same proposal on every machine that runs the same binary (no threads, no clocks).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -64,6 +65,15 @@ inline constexpr int kLocalPerCentre = 150;
 inline constexpr double kMinSeparation = 1e-4;
 inline constexpr double kLocalFraction = 1.0 / 3;  // of the surrogate's points, at its end: local candidates only
 inline constexpr double kCentreSeparation = 0.1;   // between the centres of the local cubes (normalized)
+// The spec's surrogate_stall at most: a bound on the integer read, checked before the real bound
+// (less than the local third's length, optimize/spec.h); chosen, not measured (10 is shipped).
+inline constexpr int kMaxStall = 1000;
+
+// The surrogate phase's points before its local third, for `surrogate` = M points: the least n
+// with n >= (1 - kLocalFraction) M. Points n = this .. M - 1 are the local third (optimizer.cpp).
+inline int local_third_start(int surrogate) {
+  return static_cast<int>(std::ceil((1 - kLocalFraction) * static_cast<double>(surrogate)));
+}
 
 struct Proposal {
   std::vector<double> u;  // the point, normalized

@@ -129,6 +129,10 @@ class BadInput : public ::testing::TestWithParam<Row> {
       std::string stall = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate_stall": 10, )");
       stall.replace(stall.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
       write("opt_surrogate_stall_lone.json", stall);
+      // 30 surrogate points: the local third is points 21..29 (9), so a wait of 9 never fires.
+      std::string wait = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": 30, "surrogate_stall": 9, )");
+      wait.replace(wait.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
+      write("opt_surrogate_stall_long.json", wait);
     }
     write("opt_infeasible.json",
           spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
@@ -298,6 +302,9 @@ INSTANTIATE_TEST_SUITE_P(
             "optimize $T/opt_surrogate_clusters_lone.json --out $T/osl", 2, "'surrogate_clusters'"},
         Row{"9 optimize surrogate_stall without surrogate", "optimize $T/opt_surrogate_stall_lone.json --out $T/osst",
             2, "'surrogate_stall'"},
+        Row{"9 optimize surrogate_stall as long as the local third",
+            "optimize $T/opt_surrogate_stall_long.json --out $T/osstl", 2,
+            "'surrogate_stall': 9 must be less than the 9 points of the surrogate's local third"},
         // 10. output folders
         Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"10 plot folder", "plot $T/results_rows.json --figure stride_period --out $T/nowhere/x.png", 2, "nowhere"},

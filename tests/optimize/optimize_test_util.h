@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -64,6 +66,22 @@ inline doe::RunRecord failing(const doe::RunRequest& r) {
     rec.responses = nlohmann::ordered_json::object();
   }
   return rec;
+}
+
+// The first history row r in [from, to) at which the surrogate's stall rule (surrogate_stall = w,
+// optimize/optimizer.cpp run_surrogate) holds for a maximized objective: the best objective of
+// the feasible rows before r is not above that of the feasible rows before r - w. `to` if none.
+// (The rule also needs r at least w rows into the local third: the caller's `from`.)
+inline std::size_t first_stalled_row(const nlohmann::json& rows, std::size_t from, std::size_t to, std::size_t w) {
+  std::vector<double> best{-INFINITY};  // best[i]: over rows [0, i)
+  for (std::size_t i = 0; i < to && i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    const bool counts = r["feasible"].get<bool>() && r["objective"].is_number();
+    best.push_back(counts ? std::max(best.back(), r["objective"].get<double>()) : best.back());
+  }
+  for (std::size_t r = std::max(from, w); r < to && r < best.size(); ++r)
+    if (!(best[r] > best[r - w])) return r;
+  return to;
 }
 
 // A spec on the two variables x, y in [-1, 1]^2 maximizing f.

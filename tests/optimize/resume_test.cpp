@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "optimize/journal.h"
 #include "optimize/optimizer.h"
+#include "optimize/surrogate.h"
 #include "optimize_test_util.h"
 
 namespace sprawl::opt {
@@ -23,6 +24,7 @@ using testing::analytic;
 using testing::count_lines;
 using testing::CountingEvaluator;
 using testing::failing;
+using testing::first_stalled_row;
 using testing::quadratic_spec;
 using testing::quiet_in;
 using testing::read_file;
@@ -120,6 +122,27 @@ TEST_P(Resume, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(read_file(killed_dir / "history.csv"), read_file(whole_dir / "history.csv"));
   EXPECT_EQ(read_file(killed_dir / "best.json"), read_file(whole_dir / "best.json"));
   EXPECT_EQ(count_lines(killed_dir / "evaluations.jsonl"), 1 + whole.simulated);
+  if (c.stall > 0) {
+    // The stall branch fired: the same search without surrogate_stall parts from this one exactly
+    // at the first local row where the stall condition holds, inside the surrogate phase.
+    json plain_json = resume_spec(c);
+    plain_json.erase("surrogate_stall");
+    ScratchDir plain_dir;
+    const Result plain =
+        optimize(parse_spec(plain_json, plain_dir / "opt.json", nullptr), failing, quiet_in(plain_dir.str(), c.jobs));
+    const auto& a = plain.history["rows"];
+    const auto& b = whole.history["rows"];
+    const std::size_t screen = 30, end = screen + static_cast<std::size_t>(c.surrogate);
+    const std::size_t w = static_cast<std::size_t>(c.stall);
+    const std::size_t from = screen + static_cast<std::size_t>(local_third_start(c.surrogate)) + w;
+    ASSERT_GE(a.size(), end);
+    ASSERT_GE(b.size(), end);
+    std::size_t first = end;
+    for (std::size_t i = 0; i < end && first == end; ++i)
+      if (a[i] != b[i]) first = i;
+    EXPECT_LT(first, end) << "the stall rule never fired";
+    EXPECT_EQ(first, first_stalled_row(b, from, end, w));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,

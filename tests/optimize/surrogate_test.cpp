@@ -18,6 +18,7 @@ namespace {
 
 using nlohmann::json;
 using testing::CountingEvaluator;
+using testing::first_stalled_row;
 using testing::quadratic_spec;
 using testing::quiet_in;
 using testing::read_file;
@@ -222,41 +223,38 @@ TEST(Surrogate, ClustersChangeOnlyTheLocalPointsAndStillFindThePocket) {
 }
 
 TEST(Surrogate, StallHandsStalledLocalPointsBackToTheGlobalSearch) {
-  // surrogate_stall 4 against 0 (clusters 2 both): the screen, the global points and the local
-  // third's first 4 points are the same; a later local point differs only after 4 points that
-  // did not raise the best feasible score, and the pocket's optimum is still found.
+  // surrogate_stall 4 against 0 (clusters 2 both): the two histories agree up to the first local
+  // row at which the stall condition holds in the stall run (first_stalled_row: the best feasible
+  // speed did not rise over the last 4 points), and differ there. So the rule is false at every
+  // row before it (else the histories would part earlier) and acts at once when it holds (a rule
+  // that waited one point more would part later); the pocket's optimum is still found.
+  const std::size_t screen = 15, surrogate = 36, w = 4;
+  const std::size_t local = screen + static_cast<std::size_t>(local_third_start(static_cast<int>(surrogate)));
+  const std::size_t end = screen + surrogate;
+  ASSERT_EQ(local, 15u + 25u);  // 36 * (1 - 1/3) is just above 24 in double arithmetic
   int changed = 0;
   for (int seed : {1, 2, 3}) {
     ScratchDir plain_dir, stall_dir;
-    json j = pocket_spec(15, 36, 60);
+    json j = pocket_spec(static_cast<int>(screen), static_cast<int>(surrogate), 60);
     j["seed"] = seed;
     j["surrogate_clusters"] = 2;
     const Result plain = optimize(parse_spec(j, plain_dir / "opt.json", nullptr), pocket, quiet_in(plain_dir.str()));
-    j["surrogate_stall"] = 4;
+    j["surrogate_stall"] = static_cast<int>(w);
     const Result st = optimize(parse_spec(j, stall_dir / "opt.json", nullptr), pocket, quiet_in(stall_dir.str()));
     ASSERT_TRUE(st.found) << "seed " << seed;
     EXPECT_GT(st.best_objective, kPocketBest - 0.01) << "seed " << seed;
     const auto& a = plain.history["rows"];
     const auto& b = st.history["rows"];
-    ASSERT_GE(a.size(), 51u);
-    ASSERT_GE(b.size(), 51u);
-    std::size_t first = 51;  // the first row that differs
-    for (std::size_t i = 0; i < 51 && first == 51; ++i)
+    ASSERT_GE(a.size(), end);
+    ASSERT_GE(b.size(), end);
+    std::size_t first = end;  // the first row that differs
+    for (std::size_t i = 0; i < end && first == end; ++i)
       if (a[i] != b[i]) first = i;
-    EXPECT_GE(first, 15u + 24u + 4u) << "seed " << seed;
-    if (first < 51) {
-      ++changed;
-      // It stalled: no feasible row among the 4 before it beat the best feasible one before them.
-      double before = -1e300, after = -1e300;
-      for (std::size_t i = 0; i < first; ++i) {
-        if (!b[i]["feasible"].get<bool>()) continue;
-        double& best = i + 4 < first ? before : after;
-        best = std::max(best, b[i]["objective"].get<double>());
-      }
-      EXPECT_LE(after, before) << "seed " << seed << " row " << first;
-    }
+    const std::size_t stalled = first_stalled_row(b, local + w, end, w);
+    EXPECT_EQ(first, stalled) << "seed " << seed;
+    changed += first < end;
   }
-  EXPECT_GE(changed, 1);
+  EXPECT_GE(changed, 1);  // the rule fired in some search
 }
 
 // Resume after a kill (in the screen, in the surrogate phase, in the refinement): resume_test.cpp's
@@ -315,10 +313,28 @@ TEST(Surrogate, SpecKeyIsCheckedAndOnlyInTheHashWhenUsed) {
     u[key] = 2;
     EXPECT_THROW(parse_spec(u, "opt.json", nullptr), InputError) << key;
   }
+  // W must be shorter than the local third (the rule acts only after its first W points): 20
+  // surrogate points have a local third of 6 (points 14..19), 120 (the shipped spec) one of 39
+  // (points 81..119), 2 none.
+  EXPECT_EQ(local_third_start(20), 14);
+  EXPECT_EQ(local_third_start(120), 81);
+  for (const auto& [m, longest] : {std::pair{20, 5}, std::pair{120, 38}}) {
+    json t = j;
+    t["surrogate"] = m;
+    t["max_evaluations"] = 200;  // at least the screen's 10 and the surrogate's points
+    t["surrogate_stall"] = longest;
+    EXPECT_EQ(parse_spec(t, "opt.json", nullptr).surrogate_stall, longest) << m;
+    t["surrogate_stall"] = longest + 1;
+    EXPECT_THROW(parse_spec(t, "opt.json", nullptr), InputError) << m;
+  }
   json t = j;
-  t["surrogate"] = 20;
+  t["surrogate"] = 120;
+  t["max_evaluations"] = 200;
   t["surrogate_stall"] = 10;
   EXPECT_EQ(parse_spec(t, "opt.json", nullptr).surrogate_stall, 10);
+  t["surrogate"] = 2;
+  t["surrogate_stall"] = 1;
+  EXPECT_THROW(parse_spec(t, "opt.json", nullptr), InputError);
 }
 
 }  // namespace
