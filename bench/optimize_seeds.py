@@ -130,7 +130,7 @@ def main():
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     p.add_argument("--designs", nargs="+", default=DESIGNS, choices=DESIGNS)
-    p.add_argument("--strategy", nargs="+", default=["screen30_gp120_r1_residual_mixed_c2"], metavar="NAME",
+    p.add_argument("--strategy", nargs="+", default=["screen30_gp120_r1_residual_mixed_c2_w10"], metavar="NAME",
                    help="the shipped spec's strategy unless given: multistart6, multistart6_residual, "
                         "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] or "
                         "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>[_w<W>]] (docs/optimize.md)")
