@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "optimize/journal.h"
 #include "optimize/optimizer.h"
+#include "optimize/surrogate.h"
 #include "optimize_test_util.h"
 
 namespace sprawl::opt {
@@ -23,6 +24,7 @@ using testing::analytic;
 using testing::count_lines;
 using testing::CountingEvaluator;
 using testing::failing;
+using testing::first_stalled_row;
 using testing::quadratic_spec;
 using testing::quiet_in;
 using testing::read_file;
@@ -60,7 +62,6 @@ struct ResumeCase {
   int jobs;
   int surrogate = 0;  // SCREEN+ only: points proposed by the surrogate (optimize/surrogate.h)
   int clusters = 0;   // its surrogate_clusters
-  int polish = 0;     // its surrogate_polish
   int stall = 0;      // its surrogate_stall
 };
 
@@ -79,7 +80,6 @@ json resume_spec(const ResumeCase& c) {
     spec["refine"] = 3;
     if (c.surrogate > 0) spec["surrogate"] = c.surrogate;
     if (c.clusters > 0) spec["surrogate_clusters"] = c.clusters;
-    if (c.polish > 0) spec["surrogate_polish"] = c.polish;
     if (c.stall > 0) spec["surrogate_stall"] = c.stall;
   }
   return spec;
@@ -122,6 +122,27 @@ TEST_P(Resume, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(read_file(killed_dir / "history.csv"), read_file(whole_dir / "history.csv"));
   EXPECT_EQ(read_file(killed_dir / "best.json"), read_file(whole_dir / "best.json"));
   EXPECT_EQ(count_lines(killed_dir / "evaluations.jsonl"), 1 + whole.simulated);
+  if (c.stall > 0) {
+    // The stall branch fired: the same search without surrogate_stall parts from this one exactly
+    // at the first local row where the stall condition holds, inside the surrogate phase.
+    json plain_json = resume_spec(c);
+    plain_json.erase("surrogate_stall");
+    ScratchDir plain_dir;
+    const Result plain =
+        optimize(parse_spec(plain_json, plain_dir / "opt.json", nullptr), failing, quiet_in(plain_dir.str(), c.jobs));
+    const auto& a = plain.history["rows"];
+    const auto& b = whole.history["rows"];
+    const std::size_t screen = 30, end = screen + static_cast<std::size_t>(c.surrogate);
+    const std::size_t w = static_cast<std::size_t>(c.stall);
+    const std::size_t from = screen + static_cast<std::size_t>(local_third_start(c.surrogate)) + w;
+    ASSERT_GE(a.size(), end);
+    ASSERT_GE(b.size(), end);
+    std::size_t first = end;
+    for (std::size_t i = 0; i < end && first == end; ++i)
+      if (a[i] != b[i]) first = i;
+    EXPECT_LT(first, end) << "the stall rule never fired";
+    EXPECT_EQ(first, first_stalled_row(b, from, end, w));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
@@ -137,12 +158,10 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 40, 1, 30},     // in the surrogate phase
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 70, 2, 30},     // after it
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 55, 1, 30, 2},  // in its local third
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 42, 2, 30, 2, 3},      // polished, global
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 0, 3}),  // stall, local
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 3}),  // stall, local
                          [](const ::testing::TestParamInfo<ResumeCase>& p) {
                            std::string s = p.param.algorithm + (p.param.surrogate ? "_gp" : "") +
                                            (p.param.clusters ? "_c" + std::to_string(p.param.clusters) : "") +
-                                           (p.param.polish ? "_p" + std::to_string(p.param.polish) : "") +
                                            (p.param.stall ? "_w" + std::to_string(p.param.stall) : "") + "_jobs" +
                                            std::to_string(p.param.jobs);
                            for (char& ch : s)
