@@ -114,25 +114,18 @@ class BadInput : public ::testing::TestWithParam<Row> {
     // the surrogate phase of SCREEN+ (optimize/surrogate.h): only with SCREEN+, and within the budget
     write("opt_surrogate_algo.json", spec("[0.05, 0.25]", "speed", R"("surrogate": 2, )"));
     {
-      std::string screened = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": 5, )");
-      screened.replace(screened.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
-      write("opt_surrogate_budget.json", screened);
-      std::string negative = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": -1, )");
-      negative.replace(negative.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
-      write("opt_surrogate_negative.json", negative);
-      std::string clusters = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": 5, "surrogate_clusters": 9, )");
-      clusters.replace(clusters.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
-      write("opt_surrogate_clusters.json", clusters);
-      std::string lone = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate_clusters": 2, )");
-      lone.replace(lone.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
-      write("opt_surrogate_clusters_lone.json", lone);
-      std::string stall = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate_stall": 10, )");
-      stall.replace(stall.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
-      write("opt_surrogate_stall_lone.json", stall);
+      const auto screened = [&](const std::string& file, const std::string& keys) {
+        std::string j = spec("[0.05, 0.25]", "speed", keys);
+        j.replace(j.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
+        write(file, j);
+      };
+      screened("opt_surrogate_budget.json", R"("screen": 2, "surrogate": 5, )");
+      screened("opt_surrogate_negative.json", R"("screen": 2, "surrogate": -1, )");
+      screened("opt_surrogate_clusters.json", R"("screen": 2, "surrogate": 5, "surrogate_clusters": 9, )");
+      screened("opt_surrogate_clusters_lone.json", R"("screen": 2, "surrogate_clusters": 2, )");
+      screened("opt_surrogate_stall_lone.json", R"("screen": 2, "surrogate_stall": 10, )");
       // 30 surrogate points: the local third is points 21..29 (9), so a wait of 9 never fires.
-      std::string wait = spec("[0.05, 0.25]", "speed", R"("screen": 2, "surrogate": 30, "surrogate_stall": 9, )");
-      wait.replace(wait.find("LN_COBYLA"), 9, "SCREEN+LN_COBYLA");
-      write("opt_surrogate_stall_long.json", wait);
+      screened("opt_surrogate_stall_long.json", R"("screen": 2, "surrogate": 30, "surrogate_stall": 9, )");
     }
     write("opt_infeasible.json",
           spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
