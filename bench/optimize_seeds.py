@@ -68,16 +68,8 @@ for n in (20, 30, 40, 60):
                         for w in (5, 10, 20):
                             STRATEGIES[name + "_" + frm + "_c%d_w%d" % (k, w)] = dict(
                                 STRATEGIES[name], refine_from=frm, surrogate_clusters=k, surrogate_stall=w)
-                            base = name + "_" + frm + "_c%d_w%d" % (k, w)
-                            # _l6: the local part is the last sixth (surrogate_local_fraction);
-                            # _split: feasibility as P(ok) * P(residual | ok); _o1: the global
-                            # proposals' feasibility at mean - 1 sd (docs/optimize.md v13-v15)
-                            STRATEGIES[base + "_l6"] = dict(STRATEGIES[base], surrogate_local_fraction=1.0 / 6)
-                            STRATEGIES[base + "_split"] = dict(STRATEGIES[base], surrogate_split_feasibility=True)
-                            STRATEGIES[base + "_o1"] = dict(STRATEGIES[base], surrogate_feasibility_beta=1.0)
 STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refine_from", "surrogate",
-                 "surrogate_clusters", "surrogate_stall", "surrogate_local_fraction", "surrogate_split_feasibility",
-                 "surrogate_feasibility_beta", "constraints"]
+                 "surrogate_clusters", "surrogate_stall", "constraints"]
 
 
 def grid_best(sprawl, design, out, jobs):
@@ -141,7 +133,7 @@ def main():
     p.add_argument("--strategy", nargs="+", default=["screen30_gp120_r1_residual_mixed_c2_w10"], metavar="NAME",
                    help="the shipped spec's strategy unless given: multistart6, multistart6_residual, "
                         "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] or "
-                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>[_w<W>[_l6|_split|_o1]]] (docs/optimize.md)")
+                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>[_w<W>]] (docs/optimize.md)")
     p.add_argument("--grid", action="store_true", help="run the grid studies for the reference speeds")
     a = p.parse_args()
     for name in a.strategy:

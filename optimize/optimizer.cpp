@@ -801,7 +801,6 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
     }
     p.h = feasibility_measure(spec, o);
     p.feasible = o.feasible;
-    p.ok = o.has_objective;
     double best = best_after.empty() ? -std::numeric_limits<double>::infinity() : best_after.back();
     if (p.feasible && p.ran) best = std::max(best, p.score);
     best_after.push_back(best);
@@ -811,14 +810,10 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
   if (points.empty()) return;
   // Each proposal is a new point, except when rounding (integer variables) or clamping lands on
   // one already seen; a bounded number of such repeats keeps the loop finite.
-  SurrogateOptions options;
-  options.split_feasibility = spec.surrogate_split_feasibility;
-  options.feasibility_beta = spec.surrogate_feasibility_beta;
   int attempts = 0;
   int local_start = -1;  // the phase's points when its local third began
   while (static_cast<int>(model.seen.size()) < spec.surrogate && attempts++ < 3 * spec.surrogate + 10) {
-    bool local_only =
-        static_cast<int>(model.seen.size()) >= local_third_start(spec.surrogate, spec.surrogate_local_fraction);
+    bool local_only = static_cast<int>(model.seen.size()) >= local_third_start(spec.surrogate);
     // surrogate_stall = W > 0: after the local third's first W points, a local point whose last W
     // points did not raise the best feasible score is proposed globally instead (a stalled
     // neighbourhood hands its turn back to exploration until a point improves again).
@@ -835,7 +830,7 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
                             ? static_cast<int>(model.seen.size() % static_cast<std::size_t>(spec.surrogate_clusters))
                             : -1;
     const Proposal p = propose(points, static_cast<int>(d), doe::run_seed(spec.seed ^ 0x6D6F64656CULL, attempts),
-                               local_only, cluster, options);  // "model"
+                               local_only, cluster);  // "model"
     std::vector<double> x(d);
     for (std::size_t j = 0; j < d; ++j) {
       const Variable& v = spec.variables[j];

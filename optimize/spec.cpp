@@ -397,38 +397,13 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
       if (s.surrogate == 0 && s.surrogate_clusters > 0)
         in.fail("surrogate_clusters", "applies only with \"surrogate\" > 0 (it splits the surrogate's local points)");
     }
-    if (spec.contains("surrogate_local_fraction")) {
-      s.surrogate_local_fraction = in.number(spec["surrogate_local_fraction"], "surrogate_local_fraction");
-      if (!(s.surrogate_local_fraction > 0 && s.surrogate_local_fraction <= 1))
-        in.expected("surrogate_local_fraction", spec["surrogate_local_fraction"],
-                    "a fraction in (0, 1] of the surrogate's points (the default is a third)");
-      if (s.surrogate == 0)
-        in.fail("surrogate_local_fraction",
-                "applies only with \"surrogate\" > 0 (it sizes the surrogate's local part)");
-      if (s.surrogate - local_third_start(s.surrogate, s.surrogate_local_fraction) < 1)
-        in.fail("surrogate_local_fraction", "leaves no local point of the " + std::to_string(s.surrogate) +
-                                                " surrogate points (use a larger fraction)");
-    }
-    if (spec.contains("surrogate_split_feasibility")) {
-      s.surrogate_split_feasibility = in.boolean(spec["surrogate_split_feasibility"], "surrogate_split_feasibility");
-      if (s.surrogate == 0 && s.surrogate_split_feasibility)
-        in.fail("surrogate_split_feasibility", "applies only with \"surrogate\" > 0 (it is the surrogate's model)");
-    }
-    if (spec.contains("surrogate_feasibility_beta")) {
-      s.surrogate_feasibility_beta = in.number(spec["surrogate_feasibility_beta"], "surrogate_feasibility_beta");
-      if (!(s.surrogate_feasibility_beta >= 0 && s.surrogate_feasibility_beta <= 5))
-        in.expected("surrogate_feasibility_beta", spec["surrogate_feasibility_beta"],
-                    "a number of the feasibility model's standard deviations in [0, 5]");
-      if (s.surrogate == 0 && s.surrogate_feasibility_beta > 0)
-        in.fail("surrogate_feasibility_beta", "applies only with \"surrogate\" > 0 (it is the surrogate's model)");
-    }
     if (spec.contains("surrogate_stall")) {
       s.surrogate_stall = static_cast<int>(in.integer(spec["surrogate_stall"], "surrogate_stall", 0, kMaxStall));
       if (s.surrogate == 0 && s.surrogate_stall > 0)
         in.fail("surrogate_stall", "applies only with \"surrogate\" > 0 (it hands the surrogate's local points back)");
       // The rule can act only after the local third's first W points, so W must be shorter than
       // that third; a longer wait would never fire yet would change the spec's hash.
-      const int local = s.surrogate - local_third_start(s.surrogate, s.surrogate_local_fraction);
+      const int local = s.surrogate - local_third_start(s.surrogate);
       if (s.surrogate_stall >= local && s.surrogate_stall > 0)
         in.fail("surrogate_stall", std::to_string(s.surrogate_stall) + " must be less than the " +
                                        std::to_string(local) +
@@ -463,8 +438,7 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
   }
   if (!s.screened)
     for (const char* k :
-         {"screen", "refine", "refine_step", "refine_from", "surrogate", "surrogate_clusters", "surrogate_stall",
-          "surrogate_local_fraction", "surrogate_split_feasibility", "surrogate_feasibility_beta"})
+         {"screen", "refine", "refine_step", "refine_from", "surrogate", "surrogate_clusters", "surrogate_stall"})
       if (spec.contains(k)) in.fail(k, "applies only to a \"SCREEN+<local algorithm>\" algorithm");
   if (s.nlopt_algorithm == "LN_BOBYQA" && s.variables.size() < 2)
     in.fail("algorithm", "LN_BOBYQA needs at least 2 variables (NLopt refuses 1); use LN_SBPLX or LN_COBYLA");
@@ -520,8 +494,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
                {"name",     "description", "base",   "variables",   "objective",   "constraints",     "algorithm",
                 "starts",   "screen",      "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s",
                 "ftol_rel", "xtol_rel",    "seed",   "simulation",  "uncertainty", "compare",         "surrogate",
-                "surrogate_clusters", "surrogate_stall", "surrogate_local_fraction", "surrogate_split_feasibility",
-                "surrogate_feasibility_beta"});
+                "surrogate_clusters", "surrogate_stall"});
   // clang-format on
   in.require(spec, "", "variables");
   Spec s;
@@ -552,10 +525,6 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
     if (s.surrogate > 0) canonical["surrogate"] = s.surrogate;  // absent when 0: older hashes hold
     if (s.surrogate_clusters > 0) canonical["surrogate_clusters"] = s.surrogate_clusters;  // likewise
     if (s.surrogate_stall > 0) canonical["surrogate_stall"] = s.surrogate_stall;           // likewise
-    if (s.surrogate_local_fraction != kLocalFraction)
-      canonical["surrogate_local_fraction"] = s.surrogate_local_fraction;
-    if (s.surrogate_split_feasibility) canonical["surrogate_split_feasibility"] = true;
-    if (s.surrogate_feasibility_beta > 0) canonical["surrogate_feasibility_beta"] = s.surrogate_feasibility_beta;
   }
   canonical["max_evaluations"] = s.max_evaluations;
   canonical["max_time_s"] = s.max_time_s;

@@ -24,9 +24,6 @@
 //    "surrogate": 90,                                   SCREEN+ only: model-proposed points [0]
 //    "surrogate_clusters": 2,                           with surrogate: local points' clusters [0]
 //    "surrogate_stall": 10,                             with surrogate: local turns given back when stalled [0]
-//    "surrogate_local_fraction": 0.1667,                with surrogate: its local part, (0, 1] [1/3]
-//    "surrogate_split_feasibility": true,               with surrogate: P(ok) * P(residual) [false]
-//    "surrogate_feasibility_beta": 1,                   with surrogate: optimistic global PoF, 0..5 [0]
 //    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
 //    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
 //    "ftol_rel": 0, "xtol_rel": 1e-4,                   NLopt stopping tolerances, 0 = off [0, 1e-4]
@@ -89,14 +86,6 @@
 // (of the screen and the surrogate) did not raise the best feasible score is proposed as in the
 // global phase instead (every candidate, the latent EI); 0 (the default, absent from the
 // canonical spec) keeps every local point local.
-// "surrogate_local_fraction": f in (0, 1] replaces the third (kLocalFraction) by f: the local part
-// is points local_third_start(M, f) .. M - 1 (at least one point; surrogate_stall must still be
-// shorter than it). "surrogate_split_feasibility": true models feasibility as two factors, the
-// probability that the run ends ok and that its residual holds given it ran ok
-// (optimize/surrogate.h SurrogateOptions). "surrogate_feasibility_beta": b in [0, 5] takes the
-// global proposals' probability of feasibility at its optimistic bound, mean - b sd. Each is absent
-// from the canonical spec at its default (1/3, false, 0), so older specs hash as before
-// (docs/optimize.md v13-v15).
 // Why: the stable period-1 region of the outdoor robot is patchy, and a local method started in
 // one pocket stays there; the screen looks everywhere first. The defaults (screen, refine,
 // refine_step, refine_from) are those measured best without a surrogate on the two outdoor
@@ -137,7 +126,6 @@
 #include <nlohmann/json.hpp>
 
 #include "doe/study.h"
-#include "optimize/surrogate.h"
 #include "optimize/uncertainty.h"
 
 namespace sprawl::opt {
@@ -208,9 +196,6 @@ struct Spec {
   int surrogate = 0;            // points proposed by the surrogate after the screen (optimize/surrogate.h; 0: none)
   int surrogate_clusters = 0;   // its local points cycle over this many clusters, one per point (0: all at once)
   int surrogate_stall = 0;      // a local proposal is global when the last this many points did not improve (0: off)
-  double surrogate_local_fraction = kLocalFraction;  // the surrogate's local part, a fraction of its points
-  bool surrogate_split_feasibility = false;      // PoF = P(ok) * P(residual | ok), two models (false: one model of h)
-  double surrogate_feasibility_beta = 0;         // global PoF at the optimistic bound mean - beta sd (0: the mean)
   double refine_step = kDefaultRefineStep;       // their initial step, fraction of each range (0: NLopt's)
   std::string refine_from = kDefaultRefineFrom;  // which screen points: "feasible", "objective", "mixed"
   int max_evaluations = 100;

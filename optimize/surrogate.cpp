@@ -161,8 +161,8 @@ void GaussianProcess::predict(const std::vector<double>& u, double& mean, double
   sd = s[0];
 }
 
-Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only, int cluster,
-                 const SurrogateOptions& options) {
+Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only,
+                 int cluster) {
   if (points.empty() || dims < 1) throw std::invalid_argument("propose: no points");
   const std::size_t d = static_cast<std::size_t>(dims);
   // The models.
@@ -196,33 +196,10 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
         yo.push_back(worst);
       }
   }
-  GaussianProcess objective, feasibility, status;
+  GaussianProcess objective, feasibility;
   const bool have_objective = !xo.empty();
   if (have_objective) objective.fit(xo, yo);
-  // split_feasibility: a model of the status (+1 failed, -1 ok) over every point, and the model of
-  // h over the points that ended ok only (none: that factor is 1).
-  bool have_residual = true;
-  if (options.split_feasibility) {
-    std::vector<std::vector<double>> xr;
-    std::vector<double> yr, ys;
-    for (const SurrogatePoint& p : points) {
-      ys.push_back(p.ok ? -1.0 : 1.0);
-      if (p.ok) {
-        xr.push_back(p.u);
-        yr.push_back(p.h);
-      }
-    }
-    status.fit(xh, ys);
-    have_residual = !xr.empty();
-    if (have_residual) feasibility.fit(xr, yr);
-  } else {
-    feasibility.fit(xh, yh);
-  }
-  const double beta = local_only ? 0.0 : options.feasibility_beta;
-  // The probability that a model's latent value is <= 0, at its optimistic bound m - beta s.
-  const auto probability = [beta](double m, double s) {
-    return s > 0 ? normal_cdf(-m / s + beta) : (m <= 0 ? 1.0 : 0.0);
-  };
+  feasibility.fit(xh, yh);
 
   // The candidates: a seeded Latin hypercube, then cubes around the best feasible points.
   std::vector<std::vector<double>> cand;
@@ -278,14 +255,12 @@ Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint6
 
   // The acquisition of each row of u, into `scored` (one Proposal per row).
   const auto acquire = [&](const std::vector<std::vector<double>>& u, std::vector<Proposal>& scored) {
-    std::vector<double> mo, so, mh, sh, ms, ss;
+    std::vector<double> mo, so, mh, sh;
     if (have_objective) objective.predict(u, mo, so);
-    if (have_residual) feasibility.predict(u, mh, sh);
-    if (options.split_feasibility) status.predict(u, ms, ss);
+    feasibility.predict(u, mh, sh);
     scored.assign(u.size(), Proposal());
     for (std::size_t i = 0; i < u.size(); ++i) {
-      double pof = have_residual ? probability(mh[i], sh[i]) : 1.0;
-      if (options.split_feasibility) pof *= probability(ms[i], ss[i]);
+      const double pof = sh[i] > 0 ? normal_cdf(-mh[i] / sh[i]) : (mh[i] <= 0 ? 1.0 : 0.0);
       double ei = 1;
       if (any_feasible && have_objective) {
         // Local phase: the spread of an observation, not only of the latent mean (what is compared is

@@ -38,13 +38,6 @@
 // cubes are candidates: the budget's end goes to the neighbourhood of the best points.
 // Candidates within kMinSeparation of a point already evaluated are skipped (a repeat would
 // teach the model nothing). The first candidate of largest a(u) wins (candidate order is fixed).
-// ---- Options (spec keys, each off by default; docs/optimize.md v13-v15) ----
-// split_feasibility: PoF = P(ok) * P(residual), two models instead of one: P(ok) = Phi(-m/s) of a
-//   model of +1 (the run did not end ok) / -1 (ok) over every point, P(residual) the model of h
-//   over the points that ended ok only (1 when none did). The nose dive is a cliff in h (its cap),
-//   the period-1 boundary is not: one stationary model of both smears the cliff.
-// feasibility_beta = b >= 0: outside local_only, each probability of feasibility is taken at the
-//   optimistic bound of its model, Phi(-(m - b s) / s) = Phi(-m / s + b) (b = 0: the mean).
 // Everything depends only on the points, their values and `seed`: the same history gives the
 // same proposal on every machine that runs the same binary (no threads, no clocks).
 #pragma once
@@ -63,12 +56,6 @@ struct SurrogatePoint {
   double score = 0;       // objective when maximizing, -objective when minimizing
   double h = 0;           // feasibility measure: <= 0 feasible (optimizer.cpp: feasibility_measure)
   bool feasible = false;  // the optimizer's verdict (h <= 0 agrees with it)
-  bool ok = false;        // the run's status was ok (only split_feasibility reads it)
-};
-
-struct SurrogateOptions {
-  bool split_feasibility = false;
-  double feasibility_beta = 0;
 };
 
 inline constexpr double kFailedH = 2.0;  // h of a run that failed (the cap of h)
@@ -82,12 +69,10 @@ inline constexpr double kCentreSeparation = 0.1;   // between the centres of the
 // (less than the local third's length, optimize/spec.h); chosen, not measured (10 is shipped).
 inline constexpr int kMaxStall = 1000;
 
-// The surrogate phase's points before its local part, for `surrogate` = M points: the least n
-// with n >= (1 - f) M, f the local fraction (kLocalFraction, a third, unless the spec's
-// surrogate_local_fraction says otherwise). Points n = this .. M - 1 are the local part
-// (optimizer.cpp); with the default f the expression is the one used before the key existed.
-inline int local_third_start(int surrogate, double local_fraction = kLocalFraction) {
-  return static_cast<int>(std::ceil((1 - local_fraction) * static_cast<double>(surrogate)));
+// The surrogate phase's points before its local third, for `surrogate` = M points: the least n
+// with n >= (1 - kLocalFraction) M. Points n = this .. M - 1 are the local third (optimizer.cpp).
+inline int local_third_start(int surrogate) {
+  return static_cast<int>(std::ceil((1 - kLocalFraction) * static_cast<double>(surrogate)));
 }
 
 struct Proposal {
@@ -102,7 +87,7 @@ struct Proposal {
 // best feasible point's cluster, 1 = the best one kCentreSeparation away from it, ...);
 // -1: around every centre at once.
 Proposal propose(const std::vector<SurrogatePoint>& points, int dims, std::uint64_t seed, bool local_only = false,
-                 int cluster = -1, const SurrogateOptions& options = {});
+                 int cluster = -1);
 
 // A Gaussian process as above, exposed for the tests: fit on rows of X (normalized) and y.
 class GaussianProcess {

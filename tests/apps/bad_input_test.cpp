@@ -126,10 +126,6 @@ class BadInput : public ::testing::TestWithParam<Row> {
       screened("opt_surrogate_stall_lone.json", R"("screen": 2, "surrogate_stall": 10, )");
       // 30 surrogate points: the local third is points 21..29 (9), so a wait of 9 never fires.
       screened("opt_surrogate_stall_long.json", R"("screen": 2, "surrogate": 30, "surrogate_stall": 9, )");
-      // the exploration options (docs/optimize.md v13-v15)
-      screened("opt_surrogate_fraction.json", R"("screen": 2, "surrogate": 5, "surrogate_local_fraction": 1.5, )");
-      screened("opt_surrogate_split.json", R"("screen": 2, "surrogate": 5, "surrogate_split_feasibility": "yes", )");
-      screened("opt_surrogate_beta.json", R"("screen": 2, "surrogate": 5, "surrogate_feasibility_beta": -1, )");
     }
     write("opt_infeasible.json",
           spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
@@ -304,12 +300,6 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"9 optimize surrogate_stall as long as the local third",
             "optimize $T/opt_surrogate_stall_long.json --out $T/osstl", 2,
             "'surrogate_stall': 9 must be less than the 9 points of the surrogate's local third"},
-        Row{"9 optimize surrogate_local_fraction > 1", "optimize $T/opt_surrogate_fraction.json --out $T/oslf", 2,
-            "'surrogate_local_fraction'"},
-        Row{"9 optimize surrogate_split_feasibility not a bool", "optimize $T/opt_surrogate_split.json --out $T/ossf",
-            2, "'surrogate_split_feasibility'"},
-        Row{"9 optimize surrogate_feasibility_beta < 0", "optimize $T/opt_surrogate_beta.json --out $T/osfb", 2,
-            "'surrogate_feasibility_beta'"},
         // 10. output folders
         Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"10 plot folder", "plot $T/results_rows.json --figure stride_period --out $T/nowhere/x.png", 2, "nowhere"},

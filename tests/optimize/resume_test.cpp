@@ -60,10 +60,9 @@ struct ResumeCase {
   int max_evaluations;
   int kill_after;
   int jobs;
-  int surrogate = 0;   // SCREEN+ only: points proposed by the surrogate (optimize/surrogate.h)
-  int clusters = 0;    // its surrogate_clusters
-  int stall = 0;       // its surrogate_stall
-  std::string option = "";  // one exploration option set (docs/optimize.md v13-v15), "" none
+  int surrogate = 0;  // SCREEN+ only: points proposed by the surrogate (optimize/surrogate.h)
+  int clusters = 0;   // its surrogate_clusters
+  int stall = 0;      // its surrogate_stall
 };
 
 void PrintTo(const ResumeCase& c, std::ostream* os) {
@@ -82,9 +81,6 @@ json resume_spec(const ResumeCase& c) {
     if (c.surrogate > 0) spec["surrogate"] = c.surrogate;
     if (c.clusters > 0) spec["surrogate_clusters"] = c.clusters;
     if (c.stall > 0) spec["surrogate_stall"] = c.stall;
-    if (c.option == "l6") spec["surrogate_local_fraction"] = 1.0 / 6;
-    if (c.option == "split") spec["surrogate_split_feasibility"] = true;
-    if (c.option == "o1") spec["surrogate_feasibility_beta"] = 1.0;
   }
   return spec;
 }
@@ -126,7 +122,7 @@ TEST_P(Resume, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(read_file(killed_dir / "history.csv"), read_file(whole_dir / "history.csv"));
   EXPECT_EQ(read_file(killed_dir / "best.json"), read_file(whole_dir / "best.json"));
   EXPECT_EQ(count_lines(killed_dir / "evaluations.jsonl"), 1 + whole.simulated);
-  if (c.stall > 0 && c.option.empty()) {
+  if (c.stall > 0) {
     // The stall branch fired: the same search without surrogate_stall parts from this one exactly
     // at the first local row where the stall condition holds, inside the surrogate phase.
     json plain_json = resume_spec(c);
@@ -162,15 +158,11 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 40, 1, 30},     // in the surrogate phase
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 70, 2, 30},     // after it
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 55, 1, 30, 2},  // in its local third
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 3},  // stall, local
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 3, "l6"},
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 50, 1, 30, 2, 3, "split"},
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 45, 1, 30, 2, 3, "o1"}),
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 3}),  // stall, local
                          [](const ::testing::TestParamInfo<ResumeCase>& p) {
                            std::string s = p.param.algorithm + (p.param.surrogate ? "_gp" : "") +
                                            (p.param.clusters ? "_c" + std::to_string(p.param.clusters) : "") +
-                                           (p.param.stall ? "_w" + std::to_string(p.param.stall) : "") +
-                                           (p.param.option.empty() ? "" : "_" + p.param.option) + "_jobs" +
+                                           (p.param.stall ? "_w" + std::to_string(p.param.stall) : "") + "_jobs" +
                                            std::to_string(p.param.jobs);
                            for (char& ch : s)
                              if (ch == ':' || ch == '+') ch = '_';

@@ -121,78 +121,6 @@ TEST(SurrogateProposal, OneClusterLooksOnlyAroundItsCentre) {
   EXPECT_EQ(g.u, propose(pts, 2, 11, false, -1).u);
 }
 
-TEST(SurrogateProposal, SplitFeasibilityModelsTheStatusAndTheResidualApart) {
-  // Score rises with u0. Runs ending ok have h = u0 - 0.55 (feasible below 0.55); above u0 = 0.6
-  // nothing runs ok (h = kFailedH, a cliff). With the two models apart the residual model sees only
-  // the continuous part, so the proposal is still a feasible-looking point beyond the best feasible
-  // one (0.5) and not past the status cliff; the reported pof is the product of the two factors,
-  // so it is at most the status factor's value there, and it differs from the single model's.
-  std::vector<SurrogatePoint> pts;
-  for (int i = 0; i <= 10; ++i)
-    for (int j = 0; j <= 4; ++j) {
-      SurrogatePoint p;
-      p.u = {i / 10.0, j / 4.0};
-      p.ran = true;
-      p.score = p.u[0];
-      p.ok = p.u[0] <= 0.6;
-      p.h = p.ok ? p.u[0] - 0.55 : kFailedH;
-      p.feasible = p.h <= 0;
-      pts.push_back(p);
-    }
-  SurrogateOptions split;
-  split.split_feasibility = true;
-  const Proposal a = propose(pts, 2, 7, false, -1, split);
-  ASSERT_EQ(a.u.size(), 2u);
-  EXPECT_GT(a.u[0], 0.5);
-  EXPECT_LT(a.u[0], 0.62);
-  EXPECT_GT(a.pof, 0.05);
-  EXPECT_LE(a.pof, 1.0);
-  const Proposal one = propose(pts, 2, 7);
-  EXPECT_TRUE(a.u != one.u || a.pof != one.pof);            // the option changes the model
-  const Proposal b = propose(pts, 2, 7, false, -1, split);  // deterministic
-  EXPECT_EQ(a.u, b.u);
-  EXPECT_EQ(a.acquisition, b.acquisition);
-  // No point ran ok: the residual factor is 1 and the status model alone decides (no throw).
-  for (auto& p : pts) {
-    p.ok = false;
-    p.h = kFailedH;
-    p.feasible = false;
-  }
-  const Proposal none = propose(pts, 2, 7, false, -1, split);
-  EXPECT_EQ(none.u.size(), 2u);
-  EXPECT_LT(none.pof, 0.5);
-}
-
-TEST(SurrogateProposal, OptimisticFeasibilityActsOnlyOnGlobalProposals) {
-  // The same landscape as above with one model. beta = 1 takes the probability of feasibility at
-  // mean - 1 sd: the global proposal's pof is then at least the mean's at the same point, it is a
-  // point no nearer the known feasible region (u0 no smaller), and it is still beyond the best
-  // feasible one. A local proposal ignores beta (the same proposal, bit for bit).
-  std::vector<SurrogatePoint> pts;
-  for (int i = 0; i <= 10; ++i)
-    for (int j = 0; j <= 4; ++j) {
-      SurrogatePoint p;
-      p.u = {i / 10.0, j / 4.0};
-      p.ran = true;
-      p.ok = true;
-      p.score = p.u[0];
-      p.h = p.u[0] - 0.55;
-      p.feasible = p.h <= 0;
-      pts.push_back(p);
-    }
-  SurrogateOptions optimistic;
-  optimistic.feasibility_beta = 1;
-  const Proposal mean = propose(pts, 2, 7);
-  const Proposal opt = propose(pts, 2, 7, false, -1, optimistic);
-  EXPECT_GT(opt.u[0], 0.5);
-  EXPECT_GE(opt.u[0], mean.u[0]);
-  EXPECT_GT(opt.pof, mean.pof);
-  const Proposal local_mean = propose(pts, 2, 7, true, 0);
-  const Proposal local_opt = propose(pts, 2, 7, true, 0, optimistic);
-  EXPECT_EQ(local_mean.u, local_opt.u);
-  EXPECT_EQ(local_mean.pof, local_opt.pof);
-}
-
 // maximize s = x + y on [-1, 1]^2, feasible only in a disc of radius 0.12 around (-0.5, 0.4)
 // ("g" = distance <= 0.12; 1.1 % of the box), and nothing runs for x > 0.6 (status unstable, a
 // speed-like s still reported). The optimum is the disc's point in the direction (1, 1):
@@ -329,45 +257,6 @@ TEST(Surrogate, StallHandsStalledLocalPointsBackToTheGlobalSearch) {
   EXPECT_GE(changed, 1);  // the rule fired in some search
 }
 
-TEST(Surrogate, EachExplorationOptionStillFindsThePocketAndLeavesWhatItMustAlone) {
-  // On the pocket (clusters 2, stall 4, as the shipped spec): each of surrogate_local_fraction 1/6,
-  // surrogate_split_feasibility and surrogate_feasibility_beta 1 still finds the optimum on seeds
-  // 1-3. The local fraction changes nothing before the default's local third (rows before
-  // screen + local_third_start(36)) and something after it; the two feasibility options may change
-  // every surrogate row but never the screen's.
-  const std::size_t screen = 15, surrogate = 36;
-  const std::size_t third = screen + static_cast<std::size_t>(local_third_start(static_cast<int>(surrogate)));
-  const std::size_t sixth = screen + static_cast<std::size_t>(local_third_start(static_cast<int>(surrogate), 1.0 / 6));
-  ASSERT_GT(sixth, third);
-  for (const char* key : {"surrogate_local_fraction", "surrogate_split_feasibility", "surrogate_feasibility_beta"}) {
-    int changed = 0;
-    for (int seed : {1, 2, 3}) {
-      ScratchDir plain_dir, rule_dir;
-      json j = pocket_spec(static_cast<int>(screen), static_cast<int>(surrogate), 60);
-      j["seed"] = seed;
-      j["surrogate_clusters"] = 2;
-      j["surrogate_stall"] = 4;
-      const Result plain = optimize(parse_spec(j, plain_dir / "opt.json", nullptr), pocket, quiet_in(plain_dir.str()));
-      if (std::string(key) == "surrogate_local_fraction") j[key] = 1.0 / 6;
-      if (std::string(key) == "surrogate_split_feasibility") j[key] = true;
-      if (std::string(key) == "surrogate_feasibility_beta") j[key] = 1.0;
-      const Result r = optimize(parse_spec(j, rule_dir / "opt.json", nullptr), pocket, quiet_in(rule_dir.str()));
-      ASSERT_TRUE(r.found) << key << " seed " << seed;
-      EXPECT_GT(r.best_objective, kPocketBest - 0.01) << key << " seed " << seed;
-      const auto& a = plain.history["rows"];
-      const auto& b = r.history["rows"];
-      ASSERT_GE(a.size(), screen + surrogate);
-      ASSERT_GE(b.size(), screen + surrogate);
-      const std::size_t same = std::string(key) == "surrogate_local_fraction" ? third : screen;
-      for (std::size_t i = 0; i < same; ++i) EXPECT_EQ(a[i], b[i]) << key << " seed " << seed << " row " << i;
-      bool differ = false;
-      for (std::size_t i = same; i < screen + surrogate; ++i) differ = differ || a[i] != b[i];
-      changed += differ;
-    }
-    EXPECT_GE(changed, 1) << key << " never changed the search";
-  }
-}
-
 // Resume after a kill (in the screen, in the surrogate phase, in the refinement): resume_test.cpp's
 // SCREEN_LN_COBYLA_gp cases.
 
@@ -437,59 +326,6 @@ TEST(Surrogate, SpecKeyIsCheckedAndOnlyInTheHashWhenUsed) {
     EXPECT_EQ(parse_spec(t, "opt.json", nullptr).surrogate_stall, longest) << m;
     t["surrogate_stall"] = longest + 1;
     EXPECT_THROW(parse_spec(t, "opt.json", nullptr), InputError) << m;
-  }
-  // The exploration options (docs/optimize.md v13-v15): absent from the hash at their defaults,
-  // range-checked, only with a surrogate; the local fraction also bounds surrogate_stall.
-  {
-    json o = j;
-    o["surrogate"] = 20;
-    o["surrogate_local_fraction"] = 1.0 / 3;
-    o["surrogate_split_feasibility"] = false;
-    o["surrogate_feasibility_beta"] = 0;
-    const Spec d = parse_spec(o, "opt.json", nullptr);
-    EXPECT_EQ(d.hash, with.hash);
-    EXPECT_FALSE(d.canonical.contains("surrogate_local_fraction"));
-    EXPECT_FALSE(d.canonical.contains("surrogate_split_feasibility"));
-    EXPECT_FALSE(d.canonical.contains("surrogate_feasibility_beta"));
-    for (const auto& [key, value] : {std::pair<const char*, json>{"surrogate_local_fraction", 0.5},
-                                     {"surrogate_split_feasibility", true},
-                                     {"surrogate_feasibility_beta", 1.0}}) {
-      json q = o;
-      q[key] = value;
-      const Spec v = parse_spec(q, "opt.json", nullptr);
-      EXPECT_NE(v.hash, with.hash) << key;
-      EXPECT_TRUE(v.canonical.contains(key)) << key;
-      json u = j;  // no surrogate
-      u[key] = value;
-      EXPECT_THROW(parse_spec(u, "opt.json", nullptr), InputError) << key;
-    }
-    for (const json& bad : {json(0.0), json(-0.1), json(1.5), json("half")}) {
-      json q = o;
-      q["surrogate_local_fraction"] = bad;
-      EXPECT_THROW(parse_spec(q, "opt.json", nullptr), InputError) << bad;
-    }
-    o["surrogate_local_fraction"] = 0.01;  // 20 points: no local point left
-    EXPECT_THROW(parse_spec(o, "opt.json", nullptr), InputError);
-    o["surrogate_local_fraction"] = 1.0;
-    EXPECT_EQ(parse_spec(o, "opt.json", nullptr).surrogate_local_fraction, 1.0);
-    o.erase("surrogate_local_fraction");
-    for (const json& bad : {json(-1.0), json(5.5), json("yes")}) {
-      json q = o;
-      q["surrogate_feasibility_beta"] = bad;
-      EXPECT_THROW(parse_spec(q, "opt.json", nullptr), InputError) << bad;
-    }
-    json q = o;
-    q["surrogate_split_feasibility"] = 1;
-    EXPECT_THROW(parse_spec(q, "opt.json", nullptr), InputError);
-    // 120 points with a sixth local: points 100..119 (20), so a wait of 19 is the longest.
-    json w = o;
-    w["surrogate"] = 120;
-    w["max_evaluations"] = 200;
-    w["surrogate_local_fraction"] = 1.0 / 6;
-    w["surrogate_stall"] = 19;
-    EXPECT_EQ(parse_spec(w, "opt.json", nullptr).surrogate_stall, 19);
-    w["surrogate_stall"] = 20;
-    EXPECT_THROW(parse_spec(w, "opt.json", nullptr), InputError);
   }
   json t = j;
   t["surrogate"] = 120;
