@@ -16,10 +16,12 @@ a binary before it, show only held-out against training cost).
 """
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -52,13 +54,121 @@ def rows(report):
     return "\n".join(out)
 
 
+def unit(v, lo, hi, log):
+    return (math.log(v) - math.log(lo)) / (math.log(hi) - math.log(lo)) if log else (v - lo) / (hi - lo)
+
+
+def value(u, lo, hi, log):
+    u = min(1.0, max(0.0, u))
+    return math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))) if log else lo + u * (hi - lo)
+
+
+def scan(a):
+    """Fine scans of one model's fold training costs around its full fit (docs/explain.md "Fold
+    refits", the diagnosis): each free parameter alone, and for two the diagonal and the
+    anti-diagonal, at +-offsets of the unit box; every point is one `sprawl simulate` per experiment
+    (all folds' training costs from the same runs)."""
+    with open(a.scan) as f:
+        report = json.load(f)
+    with open(a.measured) as f:
+        measured = json.load(f)
+    exps = measured["experiments"]
+    k = a.folds if a.folds > 0 else min(len(exps), 5)
+    if a.model == "baseline":
+        model, fixed = report["baseline"], []
+        values = dict(model["calibrated"])
+    else:
+        model = next(c for c in report["candidates"] + report.get("nuisance_shifts", []) if c["id"] == a.model)
+        fixed = [] if a.model.startswith("shift:") else ["extensions.%s.enabled=true" % a.model]
+        values = dict(model["params"])
+    bounds = {}
+    for b in a.bounds.split(","):
+        path, rng = b.split("=")
+        parts = rng.split(":")
+        bounds[path] = (float(parts[0]), float(parts[1]), len(parts) > 2 and parts[2] == "log")
+    free = [p for p in values if p in bounds]
+    coupled = {p: values[p] / values[a.couple_of[p]] for p in values if p in a.couple_of}
+    u0 = {p: unit(values[p], *bounds[p]) for p in free}
+
+    def sets_at(u):
+        s = list(fixed)
+        for p in values:
+            if p in free:
+                v = values[p] if u[p] == u0[p] else value(u[p], *bounds[p])
+            elif p in coupled:
+                src = a.couple_of[p]
+                v = coupled[p] * (values[src] if u[src] == u0[src] else value(u[src], *bounds[src]))
+            else:
+                v = values[p]
+            s.append("%s=%r" % (p, v))
+        return s
+
+    def exp_cost(args):
+        sets, e = args
+        cmd = [a.sprawl, "simulate", a.design] + sum([["--set", x] for x in a.set + sets], [])
+        cmd += sum([["--set", "%s=%r" % (p, v)] for p, v in e["conditions"].items()], [])
+        out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+        s = json.loads(out)
+        c = 0.0
+        for name, o in e["observations"].items():
+            x = s.get(name)
+            z = (x - o["value"]) / o["sigma"] if isinstance(x, (int, float)) and math.isfinite(x) else 100.0
+            c += z * z
+        return c
+
+    dirs = [{p: 1.0} for p in free]
+    if len(free) == 2:
+        dirs += [{free[0]: 1.0, free[1]: 1.0}, {free[0]: 1.0, free[1]: -1.0}]
+    offs = [float(x) for x in a.offsets.split(",")]
+    points = [("full fit", dict(u0))]
+    for d in dirs:
+        name = " ".join(("+" if s > 0 else "-") + p.split(".")[-1] for p, s in d.items())
+        for o in offs:
+            for sg in (-1, 1):
+                u = dict(u0)
+                for p, s in d.items():
+                    u[p] = u0[p] + sg * s * o
+                points.append(("%s %+g" % (name, sg * o), u))
+    jobs = [(sets_at(u), e) for _, u in points for e in exps]
+    with ThreadPoolExecutor(a.jobs) as pool:
+        costs = list(pool.map(exp_cost, jobs))
+    n = len(exps)
+    per = [costs[i * n:(i + 1) * n] for i in range(len(points))]
+    folds = [[i for i in range(n) if i % k != j] for j in range(k)]
+    print("## %s, free %s at u %s (%d runs)" % (a.model, free, ["%.4f" % u0[p] for p in free], len(jobs)))
+    refits = model.get("fold_refits", [])
+    base = [sum(per[0][i] for i in tr) for tr in folds]
+    print("fold training cost at the full fit (report: %s): %s" %
+          (", ".join("%.3f" % f["train_cost_at_full_fit"] for f in refits), ", ".join("%.3f" % b for b in base)))
+    print("refit (report): %s" % ", ".join("%.3f%s" % (f["train_cost"], "" if f["moved"] else " (not moved)") for f in refits))
+    print("%-28s %s   %s" % ("point", "  ".join("fold %d: dcost" % j for j in range(k)), "all"))
+    for (name, _), c in zip(points, per):
+        tr = [sum(c[i] for i in f) - b for f, b in zip(folds, base)]
+        print("%-28s %s   %+9.3f" % (name, "  ".join("%+13.3f" % t for t in tr), sum(c) - sum(per[0])))
+    sys.stdout.flush()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sprawl", default=os.path.join(ROOT, "build", "apps", "sprawl"))
     ap.add_argument("--evals", default="6", help="--fold-evaluations values, comma separated")
     ap.add_argument("--out", default="out/fold_probe")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--scan", metavar="REPORT", help="instead: fine scans of one model's fold training costs around "
+                    "its full fit in REPORT (an explain report of --measured)")
+    ap.add_argument("--measured", help="with --scan: the measured data of REPORT")
+    ap.add_argument("--design", default=os.path.join(ROOT, "data", "designs", "sprawlita_table2_fit.json"))
+    ap.add_argument("--model", default="baseline", help="with --scan: baseline, a candidate id or shift:PATH")
+    ap.add_argument("--bounds", default="", help="with --scan: PATH=LO:HI[:log],... of the model's free parameters")
+    ap.add_argument("--couple", default="", help="with --scan: PATH=OF,... (a coupled path moves with OF)")
+    ap.add_argument("--set", action="append", default=[], help="with --scan: PATH=VALUE of every run (as explain's)")
+    ap.add_argument("--offsets", default="0.002,0.005,0.01,0.02", help="with --scan: offsets in the unit box")
+    ap.add_argument("--folds", type=int, default=0)
     a = ap.parse_args()
+    if a.scan:
+        a.couple_of = dict(x.split("=") for x in a.couple.split(",") if x)
+        scan(a)
+        return
     os.makedirs(a.out, exist_ok=True)
     design = os.path.join(ROOT, "data", "designs", "sprawlita_table2_fit.json")
     exp = os.path.join(a.out, "experiments.json")

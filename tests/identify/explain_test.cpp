@@ -256,6 +256,99 @@ TEST(ExplainFolds, EveryModelsFoldRefitMovesWithTheDefaultBudget) {
   }
 }
 
+// The analytic model with the COM offset acting in whole steps of 0.1 (as the simulator's valve
+// delay acts in whole integration steps): d is rounded to the nearest step before it is applied.
+nlohmann::json stepped(const Sets& sets) {
+  Sets s = sets;
+  for (auto& [path, val] : s)
+    if (path == "x.offset.d") val = std::round(val.get<double>() * 10.0) / 10.0;
+  return analytic(s);
+}
+
+// The cost of the offset model `model` at d on the experiments `which` (all but `skip`, or only
+// `skip` when `only`).
+double offset_cost(const MeasuredData& data, const SummaryFn& model, double d, std::size_t skip, bool only = false) {
+  double sum = 0;
+  for (std::size_t i = 0; i < data.experiments.size(); ++i) {
+    if ((i == skip) != only) continue;
+    Sets s{{"x.offset.enabled", true}, {"x.offset.d", d}};
+    for (const auto& c : data.experiments[i].conditions) s.push_back(c);
+    for (double z : z_scores(model(s), data.experiments[i])) sum += z * z;
+  }
+  return sum;
+}
+
+nlohmann::ordered_json offset_of(const nlohmann::ordered_json& r) {
+  for (const auto& c : r["candidates"])
+    if (c["id"] == "offset") return c;
+  return {};
+}
+
+// The diagnosis of docs/explain.md "Fold refits" (2026-12-20), on the analytic model, leave-one-out
+// over 3 experiments, the default budgets, no uncertain parameter (the baseline refits nothing).
+// 1. Where the full fit is already every fold's optimum, as the simulator's named 4 ms valve delay
+// on the 8-experiment case is (every point within +-0.02 of the unit box costs more in each of its
+// 5 folds), a refit that reports `moved: false` is right, and its held-out cost (the full fit's
+// own cost on the held-out experiment) is the exact k-fold value, not a bias. Here the offset acts
+// in steps of 0.1 (as the valve delay acts in whole integration steps) and is hidden at -0.3; each
+// fold prefers the step -0.3 to its neighbours (checked), so every refit must keep the full fit.
+TEST(ExplainFolds, ARefitThatKeepsAFoldsOwnOptimumReportsNotMovedAndIsExact) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}}, stepped);
+  for (std::size_t k = 0; k < data.experiments.size(); ++k) {  // fold k holds out experiment k
+    const double at = offset_cost(data, stepped, -0.3, k);
+    EXPECT_LT(at, offset_cost(data, stepped, -0.2, k) - 1.0) << "fold " << k;
+    EXPECT_LT(at, offset_cost(data, stepped, -0.4, k) - 1.0) << "fold " << k;
+  }
+  const auto r = explain(data, library(), ExplainSettings{}, stepped);
+  ASSERT_EQ(r["cause"], "offset") << r.dump(1);
+  const auto c = offset_of(r);
+  EXPECT_NEAR(std::round(c["params"]["x.offset.d"].get<double>() * 10.0) / 10.0, -0.3, 1e-12);
+  ASSERT_EQ(c["fold_refits"].size(), 3u);
+  double exact = 0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& f = c["fold_refits"][k];
+    EXPECT_FALSE(f["moved"].get<bool>()) << f.dump();
+    EXPECT_EQ(f["train_cost"].get<double>(), f["train_cost_at_full_fit"].get<double>());
+    EXPECT_NEAR(f["train_cost"].get<double>(), offset_cost(data, stepped, -0.3, k), 1e-9);
+    exact += offset_cost(data, stepped, -0.3, k, true);
+  }
+  EXPECT_NEAR(c["holdout_cost"].get<double>(), exact, 1e-9);
+  EXPECT_NEAR(c["holdout_cost"].get<double>(), c["train_cost"].get<double>(), 1e-9);
+}
+
+// 2. The same data on the smooth model: each fold's optimum is a little off the full fit (the held-
+// out experiment's noise pulled it), here 0.0008 to 0.0022 of the unit box, nearer than the golden
+// section's probes with 6 evaluations, so the refit may keep the full fit and miss those lower
+// points. What that costs the held-out rule is bounded: the exact k-fold held-out cost (each fold
+// refitted to its optimum by a dense scan here) differs from the reported one by much less than the
+// held-out margin 2 sqrt(2n) (measured 2026-12-20: 3.30 exact, 2.84 reported, margin 8.49). On the
+// simulator the missed lower points are of another kind (the cost is rough down to 1e-4 of the unit
+// box; docs/explain.md "Fold refits"), which no refit rule's probes settle.
+TEST(ExplainFolds, AFoldOptimumNearerThanTheProbesCostsTheHeldOutRuleLittle) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}}, stepped);
+  const auto c = offset_of(explain(data, library(), ExplainSettings{}, analytic));
+  const double d0 = c["params"]["x.offset.d"].get<double>();
+  ASSERT_EQ(c["fold_refits"].size(), 3u);
+  double exact = 0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    double best = std::numeric_limits<double>::infinity(), at = d0;
+    for (int i = -2000; i <= 2000; ++i) {  // d0 +- 0.02 (+-0.01 of the unit box) in steps of 1e-5
+      const double d = d0 + 1e-5 * i, cost = offset_cost(data, analytic, d, k);
+      if (cost < best) best = cost, at = d;
+    }
+    EXPECT_GT(std::abs(at - d0), 1e-4) << "fold " << k << ": the fold's optimum must differ from the full fit";
+    EXPECT_LT(std::abs(at - d0) / 2.0, 0.005) << "fold " << k;  // in the unit box (d in [-1, 1])
+    const auto& f = c["fold_refits"][k];
+    EXPECT_LE(f["train_cost"].get<double>(), f["train_cost_at_full_fit"].get<double>());
+    EXPECT_GE(f["train_cost"].get<double>(), best - 1e-9) << "a refit cannot beat the fold's optimum";
+    exact += offset_cost(data, analytic, at, k, true);
+  }
+  const double margin = 2.0 * std::sqrt(2.0 * 9.0);
+  EXPECT_GT(exact, c["train_cost"].get<double>()) << "refitted folds predict their held-out experiment worse";
+  EXPECT_LT(std::abs(c["holdout_cost"].get<double>() - exact), 0.25 * margin)
+      << "reported " << c["holdout_cost"] << ", exact " << exact;
+}
+
 // The same point asked for with its sets in another order is simulated once (the memo key sorts
 // the sets by path): the model is called with each distinct set of (path, value) once.
 TEST(Explain, APointInAnotherOrderIsSimulatedOnce) {
