@@ -4,7 +4,8 @@
 A small simulated case, the simulator's hidden-effect test of the tether drag
 (tests/apps/explain_test.cpp) with the calibration on: the Table 2 fit design with a tether drag
 of 0.15 N*s/m hidden, stride periods 100, 130 and 160 ms, the seven Table 2 observables at 2 %
-noise (seed 3), 1.6 s runs (0.6 s transient); explain with the default calibration
+noise (seed 3), synthesized from 1.6 s runs (0.6 s transient) while explain runs the design's own
+5 s runs (3 s transient), so the fits never reach the truth's cost; explain with the default calibration
 (pneumatics.p_max), so the candidate has 2 free parameters and the baseline 1, candidate
 tether_drag only, no nuisance shift, --scan 5 --starts 1, and --fold-evaluations B for each B given. Prints, per model (baseline, candidates, shift), the
 training cost, the held-out cost and per fold the fold's training cost at the full fit and after
@@ -13,6 +14,16 @@ a binary before it, show only held-out against training cost).
 
     bench/explain_fold_probe.py --evals 6,24 --out out/fold_probe
     bench/explain_fold_probe.py --sprawl OLD_BINARY --evals 6,30 --out out/fold_probe_old
+
+With --scan REPORT (the diagnosis of docs/explain.md "Fold refits"): no explain; instead one
+model of an explain report (--model baseline, a candidate id or shift:PATH), its full fit moved by
++-offsets of the unit box (--offsets) along each free parameter and, for two, along the diagonal and
+the anti-diagonal, each point simulated under every experiment of --measured with `sprawl simulate`
+(the report's design and --set of explain); prints every fold's training cost against the full
+fit's (a negative entry is a lower point the refit could have found) and the report's refits:
+
+    bench/explain_fold_probe.py --scan out/fold_probe/report_B6.json --measured out/fold_probe/measured.json \
+        --model tether_drag --bounds extensions.tether_drag.c=0:1,pneumatics.p_max=309400:418600
 """
 import argparse
 import json
