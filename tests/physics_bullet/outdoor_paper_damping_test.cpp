@@ -1,10 +1,11 @@
 // The outdoor robot on the paper-damping calibration (data/designs/outdoor_sprawl_paper_damping.json,
 // docs/validation.md "Paper damping v2: the rerun"), pinned loosely with its own short run: the file
-// is the v2 Sprawlita with exactly the outdoor differences that make outdoor_sprawl.json from
-// sprawlita.json (100 g battery, 0.25 N*m/rad hips, damping in proportion), and the robot before
-// the redesign runs under the paper's 0.40 m/s (V2). Measured 2026-12-19 at the design's own
-// numerics (dt 1e-4 s, 6 s analysed after 4 s): 0.3692 m/s, stride speeds 0.369-0.369 m/s,
-// period-1 residual 0.094 (0.045 at dt 5e-5: on the edge of the criterion, not pinned).
+// is the paper-damping Sprawlita (v3 since 2026-12-20) with exactly the outdoor differences that
+// make outdoor_sprawl.json from sprawlita.json (100 g battery, 0.25 N*m/rad hips, damping in
+// proportion), and the robot before the redesign runs under the paper's 0.40 m/s (V2). Measured
+// 2026-12-20 at the design's own numerics (dt 1e-4 s, 6 s analysed after 4 s): 0.3584 m/s, stride
+// speeds 0.3584-0.3584 m/s, period-1 residual 0.0165. (v2, 2026-12-19: 0.3692 m/s, residual 0.094,
+// not period-1.)
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -34,7 +35,7 @@ TEST(OutdoorPaperDamping, IsItsSprawlitaWithExactlyTheOutdoorDifferences) {
   expected.battery.mass = shipped_outdoor.battery.mass;    // [kg] 0.100
   const Scenario outdoor = design("outdoor_sprawl_paper_damping");
   EXPECT_EQ(scenario_to_json(outdoor).dump(), scenario_to_json(expected).dump());
-  EXPECT_FALSE(outdoor.extensions.hip_tubing_drag.enabled);                      // v2 has none
+  EXPECT_FALSE(outdoor.extensions.hip_tubing_drag.enabled);                      // none (v2, v3)
   EXPECT_DOUBLE_EQ(outdoor.hip.damping / outdoor.hip.stiffness, 2.3e-4 / 0.05);  // [s] the paper's ratio
 }
 
@@ -44,16 +45,18 @@ TEST(OutdoorPaperDamping, RobotBeforeTheRedesignRunsUnderPointFourMetresPerSecon
               r.metrics.speed, r.metrics.speed_min, r.metrics.speed_max, r.metrics.period1_residual);
   ASSERT_EQ(r.metrics.status, "ok");
   EXPECT_LT(r.metrics.speed, 0.40);            // [m/s] paper, Results: "under 0.40 m/s"
-  EXPECT_NEAR(r.metrics.speed, 0.369, 0.015);  // [m/s] measured 2026-12-19, loose
-  // A settled gait: every analysed stride within 1 cm/s of the others (measured 0.0006 m/s).
+  EXPECT_NEAR(r.metrics.speed, 0.358, 0.015);  // [m/s] measured 0.3584 on 2026-12-20, loose
+  // A settled gait: every analysed stride within 1 cm/s of the others (measured 0.00002 m/s), and
+  // period-1 by the simulator's criterion (measured residual 0.0165; v2's was 0.094, not period-1).
   EXPECT_LT(r.metrics.speed_max - r.metrics.speed_min, 0.01);
+  EXPECT_TRUE(r.metrics.period1) << "residual " << r.metrics.period1_residual;
 }
 
 // Fig. 7's nose-dive region on this design (data/studies/paper_damping/leg_angles.json, measured
-// 2026-12-19): with the redesign's 0.094 N*m/rad hips the design's own legs, through (0.068, 0.1325)
-// m, nose-dive, while 2 cm further back, through (0.04, 0.12) m, the gait is stable (0.358 m/s,
-// period-1). The explain experiment "outdoor_after_redesign" (data/measured/paper_robot.json) keeps
-// the design's legs and so meets this nose dive.
+// 2026-12-19 on v2, rechecked 2026-12-20 on v3): with the redesign's 0.094 N*m/rad hips the design's
+// own legs, through (0.0686, 0.1301) m (v2: (0.068, 0.1325)), nose-dive, while 2 cm further back,
+// through (0.04, 0.12) m, the gait is stable (0.347 m/s, period-1; v2 0.358). The explain experiment
+// "outdoor_after_redesign" (data/measured/paper_robot.json) keeps the design's legs and so meets this nose dive.
 TEST(OutdoorPaperDamping, RedesignHipsNoseDiveAtTheDesignsLegsNotFurtherBack) {
   const Scenario base =
       test::scenario_with({"hip.stiffness=0.094", "hip.damping=4.324e-4"}, design("outdoor_sprawl_paper_damping"));
@@ -64,7 +67,7 @@ TEST(OutdoorPaperDamping, RedesignHipsNoseDiveAtTheDesignsLegsNotFurtherBack) {
               own.metrics.speed, back.metrics.status.c_str(), back.metrics.speed);
   EXPECT_EQ(own.metrics.status, "nose_dive");
   ASSERT_EQ(back.metrics.status, "ok");
-  EXPECT_GT(back.metrics.speed, 0.30);  // [m/s] measured 0.358, loose
+  EXPECT_GT(back.metrics.speed, 0.30);  // [m/s] measured 0.347 (v2 0.358), loose
 }
 
 }  // namespace

@@ -2,9 +2,10 @@
 // docs/calibration.md "Paper damping"), pinned loosely with its own short runs: the design keeps
 // the paper's flexure damping with no tubing drag, runs period-1 at 130 ms at its own step and at
 // half of it, near its calibrated speed, and Fig. 4's shape (100 and 160 ms both slower than 130 ms)
-// holds. Measured 2026-12-19 on the v2 calibration (data/calibration/paper_damping_v2.json):
-// 0.5391 m/s, residual 0.0044 (dt 1e-4) and 0.0042 (5e-5); 100 ms 0.4849 m/s (-10.1 %), 160 ms
-// 0.5057 m/s (-6.2 %). (The v1 design it replaced: 0.5502 m/s, 160 ms only 0.4 % slower.)
+// holds. Measured 2026-12-20 on the v3 calibration (data/calibration/paper_damping_v3.json,
+// evaluation 84, rounded to 4 digits): 0.5327 m/s, residual 0.0084 (dt 1e-4) and 0.0007 (5e-5,
+// 0.5307 m/s); 100 ms 0.4880 m/s (-8.4 %), 160 ms 0.5018 m/s (-5.8 %), neither period-1 (residual
+// 0.20, 0.08; not a target, not pinned). (v2, 2026-12-19: 0.5391 m/s, 100 / 160 ms -10.1 / -6.2 %.)
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -38,7 +39,7 @@ TEST(PaperDamping, PeriodOneAt130msAtItsStepAndHalfOfIt) {
                 r.metrics.period1_residual);
     ASSERT_EQ(r.metrics.status, "ok") << dt;
     EXPECT_TRUE(r.metrics.period1) << dt << ": residual " << r.metrics.period1_residual;
-    EXPECT_NEAR(r.metrics.speed, 0.539, 0.015) << dt;
+    EXPECT_NEAR(r.metrics.speed, 0.532, 0.015) << dt;  // [m/s] measured 0.5327 / 0.5307
   }
 }
 
