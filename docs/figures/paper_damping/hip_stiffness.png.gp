@@ -12,45 +12,44 @@ set output "hip_stiffness.png"
 # design points whose ok runs are not all period-1
 # columns: x mean_speed
 $not_period1 << EOD
-0.175 0.4040000517
-0.2 0.3527669473
-0.225 0.3885743498
-0.25 0.3692984177
+0.175 0.3853271043
+0.2 0.3776779158
+0.225 0.3749404477
 EOD
 
 # mean over the ok runs of each design point
 # columns: hip.stiffness[N*m/rad] mean_speed min_speed max_speed ok_runs runs all_period1(1/0/-1)
 $series0 << EOD
-0.175 0.4040000517 0.4026987339 0.4057507624 3 3 0
-0.2 0.3527669473 0.3526163125 0.3530666847 3 3 0
-0.225 0.3885743498 0.3883580658 0.3888671055 3 3 0
-0.25 0.3692984177 0.3692727897 0.3693113392 3 3 0
+0.175 0.3853271043 0.3767481458 0.3903543057 3 3 0
+0.2 0.3776779158 0.3758490664 0.3790015135 3 3 0
+0.225 0.3749404477 0.3747862223 0.3750365959 3 3 0
+0.25 0.3584010823 0.3584002075 0.3584018892 3 3 1
 EOD
 
 # runs with status 'unstable', at their speed (0 if none was recorded)
 # columns: x speed_shown speed_recorded series
 $unstable << EOD
-0.05 0.02911981626 0.02911981626 0 # unstable
-0.075 0.03755658652 0.03755658652 0 # unstable
-0.1 0.04218096969 0.04218096969 0 # unstable
-0.125 0.04207760798 0.04207760798 0 # unstable
-0.15 0.02851426606 0.02851426606 0 # unstable
-0.05 0.02437823364 0.02437823364 0 # unstable
-0.075 0.03755697835 0.03755697835 0 # unstable
-0.1 0.04237120622 0.04237120622 0 # unstable
-0.125 0.04261494007 0.04261494007 0 # unstable
-0.15 0.02851866779 0.02851866779 0 # unstable
-0.05 0.02914483487 0.02914483487 0 # unstable
-0.075 0.03755638204 0.03755638204 0 # unstable
-0.1 0.04233158474 0.04233158474 0 # unstable
-0.125 0.04192153161 0.04192153161 0 # unstable
-0.15 0.02851866778 0.02851866778 0 # unstable
+0.05 0.02471348669 0.02471348669 0 # unstable
+0.075 0.03605840982 0.03605840982 0 # unstable
+0.1 0.04222766471 0.04222766471 0 # unstable
+0.125 0.04452244518 0.04452244518 0 # unstable
+0.15 0.0300404445 0.0300404445 0 # unstable
+0.05 0.02471177519 0.02471177519 0 # unstable
+0.075 0.03605840982 0.03605840982 0 # unstable
+0.1 0.04208203252 0.04208203252 0 # unstable
+0.125 0.0446223807 0.0446223807 0 # unstable
+0.15 0.03004049699 0.03004049699 0 # unstable
+0.05 0.02471177519 0.02471177519 0 # unstable
+0.075 0.03605840982 0.03605840982 0 # unstable
+0.1 0.04199945231 0.04199945231 0 # unstable
+0.125 0.04459526502 0.04459526502 0 # unstable
+0.15 0.03004049713 0.03004049713 0 # unstable
 EOD
 
 # the design point with the highest mean speed over its ok runs
 # columns: x mean_speed
 $maximum << EOD
-0.175 0.4040000517
+0.175 0.3853271043
 EOD
 
 set title "Fig. 6: speed vs hip stiffness - study 'hip_stiffness_paper_damping' (27 runs, 15 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
@@ -59,7 +58,7 @@ set ylabel "speed [m/s]"
 set grid lc rgb '#dddddd' lw 1
 set offsets graph 0.04, graph 0.04, graph 0.08, graph 0.08
 set xzeroaxis lt -1 lc rgb '#999999'
-set label 2 "max 0.404 m/s at 0.175 N*m/rad" at first 0.175, first 0.4040000517 offset -2.2,1.4 right front font ',12'
+set label 2 "max 0.385 m/s at 0.175 N*m/rad" at first 0.175, first 0.3853271043 offset -2.2,1.4 right front font ',12'
 set key at screen 0.5, screen 0.015 center bottom horizontal maxcols 2 box opaque spacing 1.2 width 2
 set bmargin 7.5
 plot $series0 using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.2 lc rgb '#1f77b4' title "mean speed, ok runs", \

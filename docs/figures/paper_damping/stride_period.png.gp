@@ -1,4 +1,4 @@
-# sprawl-sim figure 'stride_period' of study 'stride_period_paper_damping' (results: out/pd_sp/results.json)
+# sprawl-sim figure 'stride_period' of study 'stride_period_paper_damping' (results: out/pd_stride_period/results.json)
 # Written by `sprawl plot`; restyle by editing this file and running `gnuplot <this file>` in its folder.
 # The data below is also in stride_period.png.dat (plain tables, one gnuplot index per block).
 set encoding utf8
@@ -12,60 +12,59 @@ set output "stride_period.png"
 # design points whose ok runs are not all period-1
 # columns: x mean_speed
 $not_period1 << EOD
-90 0.4640709429
-110 0.5047790164
-120 0.5250788487
-140 0.5412652136
-150 0.5510894353
-170 0.5099754723
+90 0.4669023169
+100 0.4879825415
+150 0.532648072
+160 0.5017189426
+170 0.4835761545
+180 0.4685995152
 EOD
 
 # mean over the ok runs of each design point
 # columns: gait.stride_period[ms] mean_speed min_speed max_speed ok_runs runs all_period1(1/0/-1)
 $series0 << EOD
-90 0.4640709429 0.4640708547 0.4640710648 3 3 0
-100 0.4848508814 0.4848508805 0.4848508834 3 3 1
-110 0.5047790164 0.5047614965 0.5047889351 3 3 0
-120 0.5250788487 0.5250559711 0.5251002466 3 3 0
-130 0.539061135 0.5390354478 0.5390870682 3 3 1
-140 0.5412652136 0.5410743846 0.541368977 3 3 0
-150 0.5510894353 0.5503106981 0.55173156 3 3 0
-160 0.5056968594 0.5056652941 0.505749853 3 3 1
-170 0.5099754723 0.5099754723 0.5099754723 1 3 0
+90 0.4669023169 0.4669021721 0.4669026038 3 3 0
+100 0.4879825415 0.4879816364 0.4879842671 3 3 0
+110 0.5048917286 0.5048917284 0.5048917289 3 3 1
+120 0.5205415728 0.520540632 0.5205434544 3 3 1
+130 0.5326896001 0.5326645386 0.5327393862 3 3 1
+140 0.5325143837 0.5295418428 0.5340173355 3 3 1
+150 0.532648072 0.5325987597 0.5327431949 3 3 0
+160 0.5017189426 0.5014386314 0.5019844186 3 3 0
+170 0.4835761545 0.4781897003 0.4889626087 2 3 0
+180 0.4685995152 0.4685995152 0.4685995152 1 3 0
 EOD
 
 # runs with status 'unstable', at their speed (0 if none was recorded)
 # columns: x speed_shown speed_recorded series
 $unstable << EOD
-80 0.07059262146 0.07059262146 0 # unstable
-170 0.233881586 0.233881586 0 # unstable
-180 0.05733647414 0.05733647414 0 # unstable
-190 0.0236414004 0.0236414004 0 # unstable
-200 0.02226717784 0.02226717784 0 # unstable
-80 0.07058256893 0.07058256893 0 # unstable
-180 0.1696906008 0.1696906008 0 # unstable
-190 0.02364140432 0.02364140432 0 # unstable
-200 0.02226717894 0.02226717894 0 # unstable
-80 0.07055757529 0.07055757529 0 # unstable
-170 0.2684269516 0.2684269516 0 # unstable
-180 0.02562940069 0.02562940069 0 # unstable
-190 0.02364140141 0.02364140141 0 # unstable
-200 0.02226717882 0.02226717882 0 # unstable
+80 0.0671307945 0.0671307945 0 # unstable
+180 0.0248496995 0.0248496995 0 # unstable
+190 0.02314020957 0.02314020957 0 # unstable
+200 0.02170910496 0.02170910496 0 # unstable
+80 0.06715799538 0.06715799538 0 # unstable
+190 0.0231402099 0.0231402099 0 # unstable
+200 0.02170910425 0.02170910425 0 # unstable
+80 0.06714827342 0.06714827342 0 # unstable
+170 0.3613014298 0.3613014298 0 # unstable
+180 0.02471863304 0.02471863304 0 # unstable
+190 0.02314021008 0.02314021008 0 # unstable
+200 0.02170910492 0.02170910492 0 # unstable
 EOD
 
 # the design point with the highest mean speed over its ok runs
 # columns: x mean_speed
 $maximum << EOD
-150 0.5510894353
+130 0.5326896001
 EOD
 
-set title "Fig. 4: speed vs stride period - study 'stride_period_paper_damping' (39 runs, 14 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
+set title "Fig. 4: speed vs stride period - study 'stride_period_paper_damping' (39 runs, 12 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
 set xlabel "stride period [ms]   (gait.stride_period)"
 set ylabel "speed [m/s]"
 set grid lc rgb '#dddddd' lw 1
 set offsets graph 0.04, graph 0.04, graph 0.08, graph 0.08
 set xzeroaxis lt -1 lc rgb '#999999'
-set label 2 "max 0.551 m/s at 150 ms" at first 150, first 0.5510894353 offset 2.2,1.4 left front font ',12'
+set label 2 "max 0.533 m/s at 130 ms" at first 130, first 0.5326896001 offset 2.2,1.4 left front font ',12'
 set key at screen 0.5, screen 0.015 center bottom horizontal maxcols 2 box opaque spacing 1.2 width 2
 set bmargin 7.5
 plot $series0 using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.2 lc rgb '#1f77b4' title "mean speed, ok runs", \
