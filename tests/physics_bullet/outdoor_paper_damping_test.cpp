@@ -1,5 +1,5 @@
 // The outdoor robot on the paper-damping calibration (data/designs/outdoor_sprawl_paper_damping.json,
-// docs/validation.md "Paper damping v2: the rerun"), pinned loosely with its own short run: the file
+// docs/validation.md "Paper damping v3: the rerun"), pinned loosely with its own short run: the file
 // is the paper-damping Sprawlita (v3 since 2026-12-20) with exactly the outdoor differences that
 // make outdoor_sprawl.json from sprawlita.json (100 g battery, 0.25 N*m/rad hips, damping in
 // proportion), and the robot before the redesign runs under the paper's 0.40 m/s (V2). Measured
