@@ -6,6 +6,9 @@
 // evaluation 84, rounded to 4 digits): 0.5327 m/s, residual 0.0084 (dt 1e-4) and 0.0007 (5e-5,
 // 0.5307 m/s); 100 ms 0.4880 m/s (-8.4 %), 160 ms 0.5018 m/s (-5.8 %), neither period-1 (residual
 // 0.20, 0.08; not a target, not pinned). (v2, 2026-12-19: 0.5391 m/s, 100 / 160 ms -10.1 / -6.2 %.)
+// Table 2 at 130 ms (docs/calibration.md "Paper damping, v3"): Delta Y 1.57 mm, rear swing 16.55 deg
+// and mean pitch 12.08 deg are inside the issue's 30 % of the model column (the three entries v3
+// meets, pinned to that band); the front swing, 17.75 deg against 40.4, is pinned below 25 deg.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -21,6 +24,12 @@ namespace {
 Scenario paper_damping(std::initializer_list<std::string> sets) {
   const Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita_paper_damping.json");
   return test::scenario_with(sets, s);
+}
+
+// The design's own 130 ms run (dt 1e-4 s, 6 s), made once and shared by the tests below.
+const RunResult& at_130ms() {
+  static const RunResult r = run_scenario(paper_damping({}));
+  return r;
 }
 
 TEST(PaperDamping, PaperHipDampingAndNoTubingDrag) {
@@ -44,14 +53,36 @@ TEST(PaperDamping, PeriodOneAt130msAtItsStepAndHalfOfIt) {
 }
 
 TEST(PaperDamping, ShorterAndLongerStridesAreSlower) {
-  const RunResult a = run_scenario(paper_damping({}));
+  const RunResult& a = at_130ms();
   for (const char* t : {"gait.stride_period=0.1", "gait.stride_period=0.16"}) {
     const RunResult b = run_scenario(paper_damping({t}));
     std::printf("[ measured ] %s: %s, %.4f m/s (130 ms: %.4f)\n", t, b.metrics.status.c_str(), b.metrics.speed,
                 a.metrics.speed);
     ASSERT_EQ(b.metrics.status, "ok") << t;
-    EXPECT_LT(b.metrics.speed, 0.97 * a.metrics.speed) << t;
+    // Fig. 4's shape target (issue 17): both band ends at least 5 % slower than 130 ms; measured
+    // -8.4 % / -5.8 %, so 160 ms passes by 0.8 % of the speed.
+    EXPECT_LT(b.metrics.speed, 0.95 * a.metrics.speed) << t;
   }
+}
+
+TEST(PaperDamping, Table2EntriesItMeetsStayWithinThirtyPercent) {
+  const Metrics& m = at_130ms().metrics;
+  ASSERT_EQ(m.status, "ok");
+  std::printf("[ measured ] dY %.4f mm, rear %.2f deg, mean pitch %.2f deg, front %.2f deg\n", 1e3 * m.delta_com_z,
+              m.delta_theta_rear, m.mean_pitch, m.delta_theta_front);
+  // Paper Table 2, model column (data/measured/paper_table2.json), +-30 %.
+  const struct {
+    const char* name;
+    double value, table2;
+  } in_band[] = {{"delta_com_z [m]", m.delta_com_z, 0.0019},            // measured 1.57e-3
+                 {"delta_theta_rear [deg]", m.delta_theta_rear, 15.5},  // measured 16.55
+                 {"mean_pitch [deg]", m.mean_pitch, 9.6}};              // measured 12.08 (the band ends at 12.48)
+  for (const auto& e : in_band) {
+    EXPECT_GE(e.value, 0.7 * e.table2) << e.name;
+    EXPECT_LE(e.value, 1.3 * e.table2) << e.name;
+  }
+  EXPECT_LT(m.delta_theta_front, 25.0);  // [deg] measured 17.75; Table 2 40.4 (missed, docs/validation.md)
+  EXPECT_GT(m.delta_theta_front, 10.0);  // [deg] the front legs do swing
 }
 
 }  // namespace
