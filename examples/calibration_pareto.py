@@ -29,7 +29,8 @@ candidates period-1 at 130 ms with no failed run at 130 ms or in the band:
     python3 examples/calibration_pareto.py out/cal_pd3/result.json docs/figures/calibration_pareto_v3.png \
         --robust --mark 84
 
---mark N (repeatable) rings evaluation N (0-based index into `evaluations`). Prints each group's
+--mark N (repeatable, --robust only) rings evaluation N (0-based index into `evaluations`); a
+marked evaluation without a numeric J, terms.misfit_t3 and terms.shape is refused by name. Prints each group's
 Pareto set among all its candidates and among those with Fig. 4's shape met (evaluation,
 neighbours, misfit, shape, J). The neighbour count here is J's (period-1 at
 130 ms); the issue's check also asks for no failed run at 100-160 ms
@@ -58,15 +59,29 @@ def main():
                     help="one-at-a-time neighbours kept against Table 2 misfit and Fig. 4 shape")
     ap.add_argument("--mark", type=int, action="append", default=[], help="ring evaluation N (0-based)")
     a = ap.parse_args()
+    if a.mark and not a.robust:
+        sys.exit("calibration_pareto: --mark needs --robust (only the --robust figure rings evaluations)")
     try:
         with open(a.result) as f:
             r = json.load(f)
-        ev = r["evaluations"]
-    except (OSError, ValueError, KeyError) as e:
+    except (OSError, ValueError) as e:
         sys.exit("calibration_pareto: %s: not a sprawl calibrate result.json (%s)" % (a.result, e))
+    if not isinstance(r, dict) or not isinstance(r.get("evaluations"), list):
+        sys.exit("calibration_pareto: %s: not a sprawl calibrate result.json (no 'evaluations' list in a JSON "
+                 "object)" % a.result)
+    ev = r["evaluations"]
     for m in a.mark:
         if not 0 <= m < len(ev):
             sys.exit("calibration_pareto: --mark %d: %s has evaluations 0-%d" % (m, a.result, len(ev) - 1))
+        e = ev[m]
+        t = e.get("terms") if isinstance(e, dict) else None
+        missing = [k for k in ("misfit_t3", "shape")
+                   if not isinstance(t, dict) or not isinstance(t.get(k), (int, float))]
+        if not isinstance(e, dict) or not isinstance(e.get("J"), (int, float)):
+            missing.append("J")
+        if missing:
+            sys.exit("calibration_pareto: --mark %d: %s: evaluations[%d] has no numeric %s" % (
+                m, a.result, m, ", ".join(("terms." + k) if k != "J" else k for k in missing)))
     if a.robust:
         robust_figure(r, ev, a)
         return
