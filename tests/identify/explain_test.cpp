@@ -287,11 +287,12 @@ nlohmann::ordered_json offset_of(const nlohmann::ordered_json& r) {
 // The diagnosis of docs/explain.md "Fold refits" (2026-12-20), on the analytic model, leave-one-out
 // over 3 experiments, the default budgets, no uncertain parameter (the baseline refits nothing).
 // 1. Where the full fit is already every fold's optimum, as the simulator's named 4 ms valve delay
-// on the 8-experiment case is (every point within +-0.02 of the unit box costs more in each of its
-// 5 folds), a refit that reports `moved: false` is right, and its held-out cost (the full fit's
-// own cost on the held-out experiment) is the exact k-fold value, not a bias. Here the offset acts
-// in steps of 0.1 (as the valve delay acts in whole integration steps) and is hidden at -0.3; each
-// fold prefers the step -0.3 to its neighbours (checked), so every refit must keep the full fit.
+// on the 8-experiment case is (of the 32 points scanned within +-0.02 of the unit box, every one
+// costs more in each of its 5 folds but one, 0.05 ms shorter and in the same integration step,
+// which costs the same; points off the scan's lines were not tried), a refit that reports `moved: false` is right, and
+// its held-out cost (the full fit's own cost on the held-out experiment) is the exact k-fold value, not a bias. Here
+// the offset acts in steps of 0.1 (as the valve delay acts in whole integration steps) and is hidden at -0.3; each fold
+// prefers the step -0.3 to its neighbours (checked), so every refit must keep the full fit.
 TEST(ExplainFolds, ARefitThatKeepsAFoldsOwnOptimumReportsNotMovedAndIsExact) {
   const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}}, stepped);
   for (std::size_t k = 0; k < data.experiments.size(); ++k) {  // fold k holds out experiment k
@@ -316,37 +317,77 @@ TEST(ExplainFolds, ARefitThatKeepsAFoldsOwnOptimumReportsNotMovedAndIsExact) {
   EXPECT_NEAR(c["holdout_cost"].get<double>(), c["train_cost"].get<double>(), 1e-9);
 }
 
+// The fold optimum of the offset model on the smooth analytic model, in closed form: every
+// observable is linear in d with a fixed sigma, so a fold's training cost is a parabola in d, and
+// three evaluations (d = -1, 0, 1) give its minimum exactly (to rounding).
+double offset_fold_optimum(const MeasuredData& data, std::size_t skip) {
+  const double qm = offset_cost(data, analytic, -1.0, skip), q0 = offset_cost(data, analytic, 0.0, skip),
+               qp = offset_cost(data, analytic, 1.0, skip);
+  return -0.5 * (qp - qm) / (qp + qm - 2.0 * q0);
+}
+
 // 2. The same data on the smooth model: each fold's optimum is a little off the full fit (the held-
-// out experiment's noise pulled it), here 0.0008 to 0.0022 of the unit box, nearer than the golden
-// section's probes with 6 evaluations, so the refit may keep the full fit and miss those lower
-// points. What that costs the held-out rule is bounded: the exact k-fold held-out cost (each fold
-// refitted to its optimum by a dense scan here) differs from the reported one by much less than the
-// held-out margin 2 sqrt(2n) (measured 2026-12-20: 3.30 exact, 2.84 reported, margin 8.49). On the
-// simulator the missed lower points are of another kind (the cost is rough down to 1e-4 of the unit
-// box; docs/explain.md "Fold refits"), which no refit rule's probes settle.
+// out experiment's noise pulled it), here 0.0008 to 0.0022 of the unit box, nearer than the 0.0028
+// below which the golden section's probes at B = 6 (+-0.0236, 0.0528, +-0.0056 of the unit box)
+// cannot beat the full fit on a parabola, so every refit keeps the full fit: held-out == train,
+// the lowest it can be. What that miss costs the held-out rule: the exact k-fold held-out cost
+// (each fold at its closed-form optimum) is higher than the reported one (measured 2026-12-20:
+// 3.30 exact, 2.84 reported, margin 8.49), never lower. On the simulator the missed lower points
+// are of another kind (the cost is rough down to 1e-4 of the unit box; docs/explain.md "Fold
+// refits").
 TEST(ExplainFolds, AFoldOptimumNearerThanTheProbesCostsTheHeldOutRuleLittle) {
   const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}}, stepped);
-  const auto c = offset_of(explain(data, library(), ExplainSettings{}, analytic));
+  const auto r = explain(data, library(), ExplainSettings{}, analytic);
+  const auto c = offset_of(r);
   const double d0 = c["params"]["x.offset.d"].get<double>();
+  EXPECT_NEAR(d0, offset_fold_optimum(data, data.experiments.size()), 1e-6) << "the full fit is converged";
   ASSERT_EQ(c["fold_refits"].size(), 3u);
-  double exact = 0;
+  double exact = 0, at_full_fit = 0;
   for (std::size_t k = 0; k < 3; ++k) {
-    double best = std::numeric_limits<double>::infinity(), at = d0;
-    for (int i = -2000; i <= 2000; ++i) {  // d0 +- 0.02 (+-0.01 of the unit box) in steps of 1e-5
-      const double d = d0 + 1e-5 * i, cost = offset_cost(data, analytic, d, k);
-      if (cost < best) best = cost, at = d;
-    }
-    EXPECT_GT(std::abs(at - d0), 1e-4) << "fold " << k << ": the fold's optimum must differ from the full fit";
-    EXPECT_LT(std::abs(at - d0) / 2.0, 0.005) << "fold " << k;  // in the unit box (d in [-1, 1])
+    const double at = offset_fold_optimum(data, k);
+    EXPECT_GT(std::abs(at - d0) / 2.0, 5e-4) << "fold " << k << ": its optimum must differ from the full fit";
+    EXPECT_LT(std::abs(at - d0) / 2.0, 0.0028) << "fold " << k << ": nearer than the probes can resolve";
+    // The premise: the refit keeps the full fit, and its held-out cost is the full fit's.
     const auto& f = c["fold_refits"][k];
-    EXPECT_LE(f["train_cost"].get<double>(), f["train_cost_at_full_fit"].get<double>());
-    EXPECT_GE(f["train_cost"].get<double>(), best - 1e-9) << "a refit cannot beat the fold's optimum";
+    EXPECT_FALSE(f["moved"].get<bool>()) << "fold " << k << ": " << f.dump();
+    EXPECT_EQ(f["train_cost"].get<double>(), f["train_cost_at_full_fit"].get<double>()) << "fold " << k;
+    EXPECT_NEAR(f["holdout_cost"].get<double>(), offset_cost(data, analytic, d0, k, true), 1e-9) << "fold " << k;
+    EXPECT_GE(f["train_cost"].get<double>(), offset_cost(data, analytic, at, k) - 1e-6)
+        << "fold " << k << ": a refit cannot beat the fold's optimum";
     exact += offset_cost(data, analytic, at, k, true);
+    at_full_fit += offset_cost(data, analytic, d0, k, true);
   }
-  const double margin = 2.0 * std::sqrt(2.0 * 9.0);
-  EXPECT_GT(exact, c["train_cost"].get<double>()) << "refitted folds predict their held-out experiment worse";
-  EXPECT_LT(std::abs(c["holdout_cost"].get<double>() - exact), 0.25 * margin)
-      << "reported " << c["holdout_cost"] << ", exact " << exact;
+  const double margin = r["criteria"]["holdout_noise"].get<double>();
+  EXPECT_NEAR(c["holdout_cost"].get<double>(), c["train_cost"].get<double>(), 1e-9) << "held-out == train";
+  EXPECT_NEAR(c["holdout_cost"].get<double>(), at_full_fit, 1e-9);
+  // The bias is one-sided and, on this smooth cost, small: 0 < exact - reported < 0.1 margin.
+  EXPECT_GT(exact - c["holdout_cost"].get<double>(), 0.1) << "refitted folds predict their held-out experiment worse";
+  EXPECT_LT(exact - c["holdout_cost"].get<double>(), 0.1 * margin)
+      << "reported " << c["holdout_cost"] << ", exact " << exact << ", margin " << margin;
+}
+
+// 3. The converse: the third experiment's pitch 8 sigma off pulls its fold's optimum (the fold
+// that holds it out) beyond 0.0118 of the unit box from the full fit, where the golden section's
+// first probe pair beats the full fit, so that refit must move, lower its fold's training cost
+// (not below the closed-form optimum) and predict its held-out experiment worse than the full fit.
+TEST(ExplainFolds, AFoldOptimumBeyondTheProbesMovesTheRefit) {
+  MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}}, analytic);
+  for (auto& o : data.experiments[2].observations)
+    if (o.name == "pitch") o.value += 8.0 * o.sigma;
+  const auto r = explain(data, library(), ExplainSettings{}, analytic);
+  const auto c = offset_of(r);
+  const double d0 = c["params"]["x.offset.d"].get<double>();
+  EXPECT_NEAR(d0, offset_fold_optimum(data, data.experiments.size()), 1e-4)
+      << "the full fit is converged (measured 2.3e-5 off: the golden section stops there)";
+  ASSERT_EQ(c["fold_refits"].size(), 3u);
+  const double at = offset_fold_optimum(data, 2);
+  EXPECT_GT(std::abs(at - d0) / 2.0, 0.0118) << "the fold's optimum must lie beyond the first probes' reach";
+  const auto& f = c["fold_refits"][2];
+  EXPECT_TRUE(f["moved"].get<bool>()) << f.dump();
+  EXPECT_LT(f["train_cost"].get<double>(), f["train_cost_at_full_fit"].get<double>() - 1.0) << f.dump();
+  EXPECT_GE(f["train_cost"].get<double>(), offset_cost(data, analytic, at, 2) - 1e-6) << f.dump();
+  EXPECT_GT(f["holdout_cost"].get<double>(), offset_cost(data, analytic, d0, 2, true) + 1.0) << f.dump();
+  EXPECT_GT(c["holdout_cost"].get<double>(), c["train_cost"].get<double>() + 1.0) << "held-out > train";
 }
 
 // The same point asked for with its sets in another order is simulated once (the memo key sorts
