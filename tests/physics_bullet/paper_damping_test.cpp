@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/robot_model.h"
@@ -70,16 +72,24 @@ TEST(PaperDamping, Table2EntriesItMeetsStayWithinThirtyPercent) {
   ASSERT_EQ(m.status, "ok");
   std::printf("[ measured ] dY %.4f mm, rear %.2f deg, mean pitch %.2f deg, front %.2f deg\n", 1e3 * m.delta_com_z,
               m.delta_theta_rear, m.mean_pitch, m.delta_theta_front);
-  // Paper Table 2, model column (data/measured/paper_table2.json), +-30 %.
+  // Paper Table 2, model column, read from the project's one copy (data/measured/paper_table2.json,
+  // experiment table2_model: ΔY 1.9 mm, rear 15.5 deg, mean pitch 9.6 deg), +-30 %.
+  std::ifstream in(std::string(SPRAWL_SOURCE_DIR) + "/data/measured/paper_table2.json");
+  const nlohmann::json table2 = nlohmann::json::parse(in);
+  const nlohmann::json* model = nullptr;
+  for (const auto& e : table2.at("experiments"))
+    if (e.at("id") == "table2_model") model = &e.at("observations");
+  ASSERT_NE(model, nullptr);
   const struct {
     const char* name;
-    double value, table2;
-  } in_band[] = {{"delta_com_z [m]", m.delta_com_z, 0.0019},            // measured 1.57e-3
-                 {"delta_theta_rear [deg]", m.delta_theta_rear, 15.5},  // measured 16.55
-                 {"mean_pitch [deg]", m.mean_pitch, 9.6}};              // measured 12.08 (the band ends at 12.48)
+    double value;
+  } in_band[] = {{"delta_com_z", m.delta_com_z},            // [m] measured 1.57e-3
+                 {"delta_theta_rear", m.delta_theta_rear},  // [deg] measured 16.55
+                 {"mean_pitch", m.mean_pitch}};             // [deg] measured 12.08 (the band ends at 12.48)
   for (const auto& e : in_band) {
-    EXPECT_GE(e.value, 0.7 * e.table2) << e.name;
-    EXPECT_LE(e.value, 1.3 * e.table2) << e.name;
+    const double table = model->at(e.name).at("value").get<double>();
+    EXPECT_GE(e.value, 0.7 * table) << e.name;
+    EXPECT_LE(e.value, 1.3 * table) << e.name;
   }
   EXPECT_LT(m.delta_theta_front, 25.0);  // [deg] measured 17.75; Table 2 40.4 (missed, docs/validation.md)
   EXPECT_GT(m.delta_theta_front, 10.0);  // [deg] the front legs do swing
