@@ -17,7 +17,7 @@ trap 'rm -rf "$tmp"' EXIT
 cat > "$tmp/study.json" <<JSON
 {
   "name": "mpi_scaling",
-  "base": {"design": "$PWD/data/designs/sprawlita.json"},
+  "base": {"design": "$PWD/data/designs/sprawlita_tubing_drag.json"},
   "factors": [{"path": "gait.stride_period", "unit": "s", "range": [0.08, 0.2], "count": 8},
               {"path": "legs.intersection.z", "unit": "m", "range": [0.0, 0.2], "count": 5}],
   "design": {"type": "full_factorial"},

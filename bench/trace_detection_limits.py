@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """What phase-averaged traces add to explain's detection limits (docs/explain.md, "Phase-averaged traces").
 
-`sprawl synth` data with nothing hidden from DESIGN (default: the shipped design), one experiment
-per stride period of --periods, short runs, --noise relative noise, recorded twice from the same
+`sprawl synth` data with nothing hidden from DESIGN (default: the tubing-drag design,
+data/designs/sprawlita_tubing_drag.json, on which the documented limits were measured; the default
+design until 2026-12-20), one experiment per stride period of --periods, short runs, --noise relative noise, recorded twice from the same
 runs: (a) the Table 2 scalars only, (b) the same scalars plus the phase-averaged traces of
 --traces at --bins bins (simulation.phase_bins). `sprawl explain --no-calibrate` on each gives the
 detection limit of every candidate of --candidates; the fits are cut short (--scan 2,
@@ -11,7 +12,7 @@ baseline, the experiments and the sigmas. Prints one row per candidate and write
 OUT/trace_detection_limits.json. Usage:
 
   bench/trace_detection_limits.py [--sprawl build/apps/sprawl] [--out out/trace_limits]
-      [--design data/designs/sprawlita.json] [--periods 0.12,0.14] [--duration 1.6] [--transient 0.6]
+      [--design data/designs/sprawlita_tubing_drag.json] [--periods 0.12,0.14] [--duration 1.6] [--transient 0.6]
       [--bins 8] [--traces pitch,com_z,hip_front,hip_middle,hip_rear,fz_front,fz_middle,fz_rear]
       [--candidates valve_delay,tether_drag,com_offset] [--noise 0.02] [--seed 1] [--jobs 1]
       [--hide valve_delay.delay=0.0002,...] [--seeds 1,2]
@@ -79,7 +80,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sprawl", default=os.path.join(ROOT, "build", "apps", "sprawl"))
     ap.add_argument("--out", default=os.path.join("out", "trace_limits"))
-    ap.add_argument("--design", default=os.path.join(ROOT, "data", "designs", "sprawlita.json"))
+    ap.add_argument("--design", default=os.path.join(ROOT, "data", "designs", "sprawlita_tubing_drag.json"))
     ap.add_argument("--periods", default="0.12,0.14")
     ap.add_argument("--duration", type=float, default=1.6)
     ap.add_argument("--transient", type=float, default=0.6)

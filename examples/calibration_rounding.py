@@ -8,7 +8,7 @@ significant digits give the same verdicts and a speed within 0.5 %): the best po
         [--periods 0.1 0.115 0.13 0.145 0.16] [--sprawl build/apps/sprawl]
 
 Writes the rounded design to --out (`sprawl design DIR/best_design.json --set PATH=VALUE ...`,
-the step that made data/designs/sprawlita_paper_damping.json) and DIR/rounding.json; prints one
+the step that made data/designs/sprawlita.json, the default design since 2026-12-20) and DIR/rounding.json; prints one
 line per period: status, period-1 verdict and residual, speed of both, and the speed change.
 The verdicts are `sprawl simulate`'s (core/metrics.h), unchanged. Standard library only.
 """

@@ -12,48 +12,53 @@ set output "hip_stiffness.png"
 # design points whose ok runs are not all period-1
 # columns: x mean_speed
 $not_period1 << EOD
-0.15 0.2120286638
-0.225 0.1689354722
+0.175 0.3853271043
+0.2 0.3776779158
+0.225 0.3749404477
 EOD
 
 # mean over the ok runs of each design point
 # columns: hip.stiffness[N*m/rad] mean_speed min_speed max_speed ok_runs runs all_period1(1/0/-1)
 $series0 << EOD
-0.125 0.2328126327 0.2328126168 0.232812651 3 3 1
-0.15 0.2120286638 0.2120286414 0.2120286973 3 3 0
-0.175 0.1966494431 0.1966487602 0.196649848 3 3 1
-0.2 0.1831690888 0.1830231761 0.1832756486 3 3 1
-0.225 0.1689354722 0.1688577765 0.1690781012 3 3 0
-0.25 0.1605133992 0.1604146904 0.1605868537 3 3 1
+0.175 0.3853271043 0.3767481458 0.3903543057 3 3 0
+0.2 0.3776779158 0.3758490664 0.3790015135 3 3 0
+0.225 0.3749404477 0.3747862223 0.3750365959 3 3 0
+0.25 0.3584010823 0.3584002075 0.3584018892 3 3 1
 EOD
 
 # runs with status 'unstable', at their speed (0 if none was recorded)
 # columns: x speed_shown speed_recorded series
 $unstable << EOD
-0.05 0.08699340929 0.08699340929 0 # unstable
-0.075 0.1096784127 0.1096784127 0 # unstable
-0.1 0.09032918803 0.09032918803 0 # unstable
-0.05 0.0869797102 0.0869797102 0 # unstable
-0.075 0.1096784396 0.1096784396 0 # unstable
-0.1 0.09033121774 0.09033121774 0 # unstable
-0.05 0.08707714135 0.08707714135 0 # unstable
-0.075 0.1096784159 0.1096784159 0 # unstable
-0.1 0.09033137513 0.09033137513 0 # unstable
+0.05 0.02471348669 0.02471348669 0 # unstable
+0.075 0.03605840982 0.03605840982 0 # unstable
+0.1 0.04222766471 0.04222766471 0 # unstable
+0.125 0.04452244518 0.04452244518 0 # unstable
+0.15 0.0300404445 0.0300404445 0 # unstable
+0.05 0.02471177519 0.02471177519 0 # unstable
+0.075 0.03605840982 0.03605840982 0 # unstable
+0.1 0.04208203252 0.04208203252 0 # unstable
+0.125 0.0446223807 0.0446223807 0 # unstable
+0.15 0.03004049699 0.03004049699 0 # unstable
+0.05 0.02471177519 0.02471177519 0 # unstable
+0.075 0.03605840982 0.03605840982 0 # unstable
+0.1 0.04199945231 0.04199945231 0 # unstable
+0.125 0.04459526502 0.04459526502 0 # unstable
+0.15 0.03004049713 0.03004049713 0 # unstable
 EOD
 
 # the design point with the highest mean speed over its ok runs
 # columns: x mean_speed
 $maximum << EOD
-0.125 0.2328126327
+0.175 0.3853271043
 EOD
 
-set title "Fig. 6: speed vs hip stiffness - study 'hip_stiffness' (27 runs, 9 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
+set title "Fig. 6: speed vs hip stiffness - study 'hip_stiffness' (27 runs, 15 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
 set xlabel "hip stiffness [N*m/rad]   (hip.stiffness)"
 set ylabel "speed [m/s]"
 set grid lc rgb '#dddddd' lw 1
 set offsets graph 0.04, graph 0.04, graph 0.08, graph 0.08
 set xzeroaxis lt -1 lc rgb '#999999'
-set label 2 "max 0.233 m/s at 0.125 N*m/rad" at first 0.125, first 0.2328126327 offset 2.2,1.4 left front font ',12'
+set label 2 "max 0.385 m/s at 0.175 N*m/rad" at first 0.175, first 0.3853271043 offset -2.2,1.4 right front font ',12'
 set key at screen 0.5, screen 0.015 center bottom horizontal maxcols 2 box opaque spacing 1.2 width 2
 set bmargin 7.5
 plot $series0 using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.2 lc rgb '#1f77b4' title "mean speed, ok runs", \

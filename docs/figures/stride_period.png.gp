@@ -12,53 +12,59 @@ set output "stride_period.png"
 # design points whose ok runs are not all period-1
 # columns: x mean_speed
 $not_period1 << EOD
-120 0.5420113737
-160 0.476256967
-170 0.4655665058
-190 0.4409977795
-200 0.426091827
+90 0.4669023169
+100 0.4879825415
+150 0.532648072
+160 0.5017189426
+170 0.4835761545
+180 0.4685995152
 EOD
 
 # mean over the ok runs of each design point
 # columns: gait.stride_period[ms] mean_speed min_speed max_speed ok_runs runs all_period1(1/0/-1)
 $series0 << EOD
-100 0.481053625 0.4810533914 0.4810537466 3 3 1
-110 0.5173808856 0.517379775 0.5173817082 3 3 1
-120 0.5420113737 0.5419283602 0.5420691174 3 3 0
-130 0.508124539 0.5077988211 0.5087172019 3 3 1
-140 0.4966444921 0.496591697 0.4967099386 3 3 1
-150 0.4855494727 0.4854985824 0.4855758345 3 3 1
-160 0.476256967 0.476133802 0.4764640671 3 3 0
-170 0.4655665058 0.4655035549 0.4656434111 3 3 0
-180 0.4550681929 0.455017399 0.4551005931 3 3 1
-190 0.4409977795 0.4409309292 0.4411036937 3 3 0
-200 0.426091827 0.4260245097 0.4261900097 3 3 0
+90 0.4669023169 0.4669021721 0.4669026038 3 3 0
+100 0.4879825415 0.4879816364 0.4879842671 3 3 0
+110 0.5048917286 0.5048917284 0.5048917289 3 3 1
+120 0.5205415728 0.520540632 0.5205434544 3 3 1
+130 0.5326896001 0.5326645386 0.5327393862 3 3 1
+140 0.5325143837 0.5295418428 0.5340173355 3 3 1
+150 0.532648072 0.5325987597 0.5327431949 3 3 0
+160 0.5017189426 0.5014386314 0.5019844186 3 3 0
+170 0.4835761545 0.4781897003 0.4889626087 2 3 0
+180 0.4685995152 0.4685995152 0.4685995152 1 3 0
 EOD
 
 # runs with status 'unstable', at their speed (0 if none was recorded)
 # columns: x speed_shown speed_recorded series
 $unstable << EOD
-80 0.1530964467 0.1530964467 0 # unstable
-90 0.1504219094 0.1504219094 0 # unstable
-80 0.1514865663 0.1514865663 0 # unstable
-90 0.1504212187 0.1504212187 0 # unstable
-80 0.1514941015 0.1514941015 0 # unstable
-90 0.1504428983 0.1504428983 0 # unstable
+80 0.0671307945 0.0671307945 0 # unstable
+180 0.0248496995 0.0248496995 0 # unstable
+190 0.02314020957 0.02314020957 0 # unstable
+200 0.02170910496 0.02170910496 0 # unstable
+80 0.06715799538 0.06715799538 0 # unstable
+190 0.0231402099 0.0231402099 0 # unstable
+200 0.02170910425 0.02170910425 0 # unstable
+80 0.06714827342 0.06714827342 0 # unstable
+170 0.3613014298 0.3613014298 0 # unstable
+180 0.02471863304 0.02471863304 0 # unstable
+190 0.02314021008 0.02314021008 0 # unstable
+200 0.02170910492 0.02170910492 0 # unstable
 EOD
 
 # the design point with the highest mean speed over its ok runs
 # columns: x mean_speed
 $maximum << EOD
-120 0.5420113737
+130 0.5326896001
 EOD
 
-set title "Fig. 4: speed vs stride period - study 'stride_period' (39 runs, 6 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
+set title "Fig. 4: speed vs stride period - study 'stride_period' (39 runs, 12 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
 set xlabel "stride period [ms]   (gait.stride_period)"
 set ylabel "speed [m/s]"
 set grid lc rgb '#dddddd' lw 1
 set offsets graph 0.04, graph 0.04, graph 0.08, graph 0.08
 set xzeroaxis lt -1 lc rgb '#999999'
-set label 2 "max 0.542 m/s at 120 ms" at first 120, first 0.5420113737 offset 2.2,1.4 left front font ',12'
+set label 2 "max 0.533 m/s at 130 ms" at first 130, first 0.5326896001 offset 2.2,1.4 left front font ',12'
 set key at screen 0.5, screen 0.015 center bottom horizontal maxcols 2 box opaque spacing 1.2 width 2
 set bmargin 7.5
 plot $series0 using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.2 lc rgb '#1f77b4' title "mean speed, ok runs", \

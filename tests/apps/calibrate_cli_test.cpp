@@ -30,12 +30,13 @@ TEST(CalibrateCli, TinySpecWritesARunnableBestDesignAndScores) {
   const std::string dir = mkdtemp(tmpl.data());
   const std::string src = SPRAWL_SOURCE_DIR;
   const std::string spec = dir + "/tiny.json";
-  std::ofstream(spec) << R"({"name": "tiny", "base": {"design": ")" << src
-                      << R"(/data/designs/sprawlita.json", "set": {"simulation.transient": 0.1}, "duration": 0.5},
+  std::ofstream(spec)
+      << R"({"name": "tiny", "base": {"design": ")" << src
+      << R"(/data/designs/sprawlita_tubing_drag.json", "set": {"simulation.transient": 0.1}, "duration": 0.5},
     "variants": [{"name": "tubing_drag", "set": {"extensions.hip_tubing_drag.enabled": true}}],
     "parameters": [{"path": "tether.c", "unit": "N*s/m", "bounds": [0.1, 0.5]}],
     "table2": {"measured": ")"
-                      << src << R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
+      << src << R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
     "shape_periods": {"in_band": [0.1, 0.16], "out_of_band": [0.09]},
     "weights": {"speed_scale": 0.01, "speed_min": 0.42, "period1": 3.0, "period1_margin": 0.025, "band_drop": 0.05},
     "lhs": {"samples": 2, "seed": 3}, "refine": {"starts": 1, "max_evaluations": 1, "initial_step": 0.1}})";
@@ -85,7 +86,7 @@ TEST(CalibrateCli, JointSpecKeepsItsHashAndJ) {
   const std::string dir = mkdtemp(tmpl.data());
   const std::string src = SPRAWL_SOURCE_DIR;
   const auto r = sprawl::test::run_cli_timed("calibrate " + src + "/data/calibration/joint.json --score " + src +
-                                                 "/data/designs/sprawlita.json --out " + dir + " --quiet",
+                                                 "/data/designs/sprawlita_tubing_drag.json --out " + dir + " --quiet",
                                              120);
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json s = nlohmann::json::parse(slurp(dir + "/score.json"));

@@ -18,7 +18,9 @@ nlohmann::json simulate(const std::string& design, const std::string& sets = "")
                                    .out);
 }
 
-// The shipped Sprawlita (the joint calibration, stage 4 of docs/calibration.md): stable period-1
+// The tubing-drag Sprawlita (data/designs/sprawlita_tubing_drag.json: the joint calibration, stage 4
+// of docs/calibration.md, the default design until 2026-12-20; the default since is pinned by
+// tests/physics_bullet/default_design_test.cpp): stable period-1
 // running at 130 ms, and Fig. 4's shape, a speed optimum inside 100-160 ms that beats both
 // ends of the sweep (100 and 180 ms) by more than 3 % (the calibration found it at 120 ms, 0.542 m/s; 0.481 at 100 ms,
 // 0.455 at 180 ms). Table 2's model column with its 30 % sigmas (data/measured/paper_table2.json).
@@ -31,13 +33,13 @@ const sprawl::identify::Experiment* table2_model() {
 // The speed at one stride period; the run must be stable (a nose dive at the sweep's ends would
 // make the shape checks below pass for the wrong reason).
 double speed_at(double period) {
-  const nlohmann::json j = simulate("sprawlita.json", "--set gait.stride_period=" + std::to_string(period));
+  const nlohmann::json j = simulate("sprawlita_tubing_drag.json", "--set gait.stride_period=" + std::to_string(period));
   EXPECT_EQ(j["status"], "ok") << "at " << period << " s";
   return j["status"] == "ok" ? j["speed"].get<double>() : NAN;
 }
 
-TEST(Calibration, ShippedSprawlitaRunsPeriodOneWithAnInteriorStridePeriodOptimum) {
-  const nlohmann::json j = simulate("sprawlita.json");
+TEST(Calibration, TubingDragSprawlitaRunsPeriodOneWithAnInteriorStridePeriodOptimum) {
+  const nlohmann::json j = simulate("sprawlita_tubing_drag.json");
   ASSERT_EQ(j["status"], "ok");
   EXPECT_TRUE(j["period1"].get<bool>()) << "residual " << j["period1_residual"];
   const double v130 = j["speed"].get<double>();
@@ -48,11 +50,11 @@ TEST(Calibration, ShippedSprawlitaRunsPeriodOneWithAnInteriorStridePeriodOptimum
   EXPECT_LT(v130, 0.85);
 }
 
-// The shipped Sprawlita against Table 2's model column: the body's bounce and pitch and the rear
+// The tubing-drag Sprawlita against Table 2's model column: the body's bounce and pitch and the rear
 // legs' swing inside 1.5 sigma (30 % sigmas), the middle legs' inside 2 sigma (33 % short); the
 // front legs' swing is the known gap (about half of the paper's 40 deg, docs/calibration.md).
-TEST(Calibration, ShippedSprawlitaMatchesTable2ButTheFrontSwing) {
-  const nlohmann::json j = simulate("sprawlita.json");
+TEST(Calibration, TubingDragSprawlitaMatchesTable2ButTheFrontSwing) {
+  const nlohmann::json j = simulate("sprawlita_tubing_drag.json");
   ASSERT_EQ(j["status"], "ok");
   const sprawl::identify::Experiment* e = table2_model();
   ASSERT_NE(e, nullptr);

@@ -113,8 +113,8 @@ TEST(Cli, StepResponseReportsOvershootTime) {
 }
 
 TEST(Cli, StepResponseOscillatorIncludesTheTubingDrag) {
-  // With the tubing's drag on (as in the shipped design) the leg is more damped, and the
-  // comparison oscillator's damping is the sum of both dampers.
+  // With the tubing's drag on (as in the tubing-drag design, sprawlita_tubing_drag.json) the leg is more damped, and
+  // the comparison oscillator's damping is the sum of both dampers.
   const Result r =
       run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
           "--set extensions.hip_tubing_drag.enabled=true "

@@ -272,16 +272,17 @@ class CalibrateSearch : public ::testing::Test {
 
   std::string write_spec(const std::string& name, int seed, const std::string& extra = "") {
     const std::string src = SPRAWL_SOURCE_DIR;
-    const std::string text = R"({"name": "tiny", )" + extra + R"("base": {"design": ")" + src +
-                             R"(/data/designs/sprawlita.json", "set": {"simulation.transient": 0.1}, "duration": 0.5},
+    const std::string text =
+        R"({"name": "tiny", )" + extra + R"("base": {"design": ")" + src +
+        R"(/data/designs/sprawlita_tubing_drag.json", "set": {"simulation.transient": 0.1}, "duration": 0.5},
       "variants": [{"name": "a"}, {"name": "b", "set": {"hip.damping": 1e-4}}],
       "parameters": [{"path": "tether.c", "unit": "N*s/m", "bounds": [0.0, 1.0]}],
       "table2": {"measured": ")" +
-                             src + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
+        src + R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
       "shape_periods": {"in_band": [0.1, 0.16], "out_of_band": [0.09]},
       "weights": {"speed_scale": 0.01, "speed_min": 0.42, "period1": 3.0, "period1_margin": 0.025, "band_drop": 0.05},
       "lhs": {"samples": 4, "seed": )" +
-                             std::to_string(seed) + R"(},
+        std::to_string(seed) + R"(},
       "refine": {"starts": 1, "max_evaluations": 6, "initial_step": 0.1}})";
     const std::string path = dir_ + "/" + name;
     std::ofstream(path) << text;

@@ -15,16 +15,16 @@
 namespace sprawl {
 namespace {
 
-Scenario shipped(double record_rate) {
-  Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita.json");
+Scenario tubing_drag(double record_rate) {
+  Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita_tubing_drag.json");
   return test::scenario_with({"simulation.duration=2.0", "simulation.transient=1.0", "simulation.dt=1e-4",
                               "simulation.record_rate=" + std::to_string(record_rate)},
                              s);
 }
 
 TEST(GrfPerStep, IndependentOfRecordRate) {
-  const RunResult a = run_scenario(shipped(1000.0));
-  const RunResult b = run_scenario(shipped(250.0));
+  const RunResult a = run_scenario(tubing_drag(1000.0));
+  const RunResult b = run_scenario(tubing_drag(250.0));
   ASSERT_EQ(a.metrics.status, "ok");
   ASSERT_GE(a.metrics.strides, 3);
   for (int p = 0; p < 3; ++p) {
@@ -41,8 +41,8 @@ TEST(GrfPerStep, IndependentOfRecordRate) {
   // steps, and 1 kHz or 250 Hz samples miss most of it.
   Trajectory ta = a.trajectory, tb = b.trajectory;
   ta.grf_per_step = tb.grf_per_step = false;
-  const Metrics oa = compute_metrics(ta, metrics_options(shipped(1000.0)));
-  const Metrics ob = compute_metrics(tb, metrics_options(shipped(250.0)));
+  const Metrics oa = compute_metrics(ta, metrics_options(tubing_drag(1000.0)));
+  const Metrics ob = compute_metrics(tb, metrics_options(tubing_drag(250.0)));
   std::printf("front peak_z: per step %.3f N, 1 kHz samples %.3f N, 250 Hz samples %.3f N\n", a.metrics.grf[0].peak_z,
               oa.grf[0].peak_z, ob.grf[0].peak_z);
   std::printf("front braking impulse: per step %.3f mN*s, 1 kHz samples %.3f, 250 Hz samples %.3f\n",
@@ -52,11 +52,11 @@ TEST(GrfPerStep, IndependentOfRecordRate) {
 }
 
 // The nose-dive test's front-corner impulse is accumulated the same way: a nose-diving run (the
-// shipped Sprawlita at an 80 ms stride) gives the same impulse and verdict at any record rate, and
-// the impulse is the hand sum of |F_z| * dt of spheres 6 and 7 over the analysis window.
+// tubing-drag Sprawlita, the default design until 2026-12-20, at an 80 ms stride) gives the same impulse and verdict at
+// any record rate, and the impulse is the hand sum of |F_z| * dt of spheres 6 and 7 over the analysis window.
 TEST(GrfPerStep, NoseDiveImpulseIndependentOfRecordRate) {
   auto at = [](double rate) {
-    Scenario s = shipped(rate);
+    Scenario s = tubing_drag(rate);
     s.gait.stride_period = 0.08;
     return s;
   };
@@ -84,12 +84,12 @@ TEST(GrfPerStep, NoseDiveImpulseIndependentOfRecordRate) {
 
 // The period-1 residual (core/metrics.h "Period-1") scales each state's stride-to-stride change by
 // its range over the stride, taken from the recorded samples, not from every step. Measured
-// (2026-12-18, 4 s runs, dt 2e-4): shipped Sprawlita 0.013606 / 0.013552 / 0.013544 at 250 / 1000 /
+// (2026-12-18, 4 s runs, dt 2e-4): tubing-drag Sprawlita 0.013606 / 0.013552 / 0.013544 at 250 / 1000 /
 // 5000 Hz, the outdoor Fig. 8 optimum 0.016177 / 0.016083 / 0.016082: below 0.7 % of the value.
 // Pinned here: 1 kHz and 4 kHz give the same verdict and residuals within 1 %.
 TEST(GrfPerStep, Period1ResidualNearlyIndependentOfRecordRate) {
-  const RunResult a = run_scenario(shipped(1000.0));
-  const RunResult b = run_scenario(shipped(4000.0));
+  const RunResult a = run_scenario(tubing_drag(1000.0));
+  const RunResult b = run_scenario(tubing_drag(4000.0));
   ASSERT_EQ(a.metrics.status, "ok");
   ASSERT_TRUE(std::isfinite(a.metrics.period1_residual));
   EXPECT_EQ(a.metrics.period1, b.metrics.period1);
@@ -100,7 +100,7 @@ TEST(GrfPerStep, Period1ResidualNearlyIndependentOfRecordRate) {
 // Recomputes the front-left foot's impulses over the analysed strides by stepping a RobotSim by
 // hand and summing F_n * dt, n over the steps with t_start <= t_n < t_end.
 TEST(GrfPerStep, ImpulseIsSumOfStepForces) {
-  const Scenario s = shipped(1000.0);
+  const Scenario s = tubing_drag(1000.0);
   const RunResult r = run_scenario(s);
   ASSERT_EQ(r.metrics.status, "ok");
   const double dt = s.simulation.dt, T = s.gait.stride_period;

@@ -18,12 +18,13 @@ namespace {
 
 using test::model_with;
 
-// The shipped design's speed from `sprawl simulate data/designs/sprawlita.json`, recorded with the
-// build before per-pair geometry existed (commit 0f9609b): the defaults must leave it unchanged.
-TEST(PairGeometry, ShippedDesignRunsAsBeforeTheOffsetsExisted) {
-  const Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita.json");
+// The tubing-drag design's speed (data/designs/sprawlita_tubing_drag.json, then the default design
+// sprawlita.json, which has no per-pair offsets), recorded with the build before per-pair geometry
+// existed (commit 0f9609b): offsets left at 0 must leave it unchanged.
+TEST(PairGeometry, DesignWithoutOffsetsRunsAsBeforeTheOffsetsExisted) {
+  const Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita_tubing_drag.json");
   const RunResult r = run_scenario(s);
-  std::printf("[ measured ] shipped design speed %.17g m/s\n", r.metrics.speed);
+  std::printf("[ measured ] tubing-drag design speed %.17g m/s\n", r.metrics.speed);
   EXPECT_NEAR(r.metrics.speed, 0.5080703672354647, 1e-12);
   EXPECT_TRUE(r.metrics.period1);
 }

@@ -1,14 +1,16 @@
-// The recalibration at the paper's own hip damping (data/designs/sprawlita_paper_damping.json,
-// docs/calibration.md "Paper damping"), pinned loosely with its own short runs: the design keeps
-// the paper's flexure damping with no tubing drag, runs period-1 at 130 ms at its own step and at
-// half of it, near its calibrated speed, and Fig. 4's shape (100 and 160 ms both slower than 130 ms)
-// holds. Measured 2026-12-20 on the v3 calibration (data/calibration/paper_damping_v3.json,
-// evaluation 84, rounded to 4 digits): 0.5327 m/s, residual 0.0084 (dt 1e-4) and 0.0007 (5e-5,
-// 0.5307 m/s); 100 ms 0.4880 m/s (-8.4 %), 160 ms 0.5018 m/s (-5.8 %), neither period-1 (residual
-// 0.20, 0.08; not a target, not pinned). (v2, 2026-12-19: 0.5391 m/s, 100 / 160 ms -10.1 / -6.2 %.)
-// Table 2 at 130 ms (docs/calibration.md "Paper damping, v3"): Delta Y 1.57 mm, rear swing 16.55 deg
-// and mean pitch 12.08 deg are inside the issue's 30 % of the model column (the three entries v3
-// meets, pinned to that band); the front swing, 17.75 deg against 40.4, is pinned below 25 deg.
+// The default design (data/designs/sprawlita.json since 2026-12-20: the recalibration at the paper's
+// own hip damping, docs/calibration.md "Paper damping, v3"), pinned loosely with its own short runs:
+// the design keeps the paper's flexure damping with no tubing drag, runs period-1 at 130 ms at its
+// own step and at half of it, near its calibrated speed, and Fig. 4's shape (100 and 160 ms both
+// slower than 130 ms) holds. Measured 2026-12-20 on the v3 calibration
+// (data/calibration/paper_damping_v3.json, evaluation 84, rounded to 4 digits): 0.5327 m/s, residual
+// 0.0084 (dt 1e-4) and 0.0007 (5e-5, 0.5307 m/s); 100 ms 0.4880 m/s (-8.4 %), 160 ms 0.5018 m/s
+// (-5.8 %), neither period-1 (residual 0.20, 0.08; not a target, not pinned). (v2, 2026-12-19:
+// 0.5391 m/s, 100 / 160 ms -10.1 / -6.2 %.) Table 2 at 130 ms (docs/validation.md, "Calibration
+// targets"): Delta Y 1.57 mm, rear swing 16.55 deg and mean pitch 12.08 deg are inside the issue's
+// 30 % of the model column (the three entries v3 meets, pinned to that band); the front swing,
+// 17.75 deg against 40.4, is pinned below 25 deg. The default until 2026-12-20, the stage-4
+// tubing-drag calibration, is pinned by tests/apps/calibration_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -23,19 +25,19 @@
 namespace sprawl {
 namespace {
 
-Scenario paper_damping(std::initializer_list<std::string> sets) {
-  const Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita_paper_damping.json");
+Scenario default_design(std::initializer_list<std::string> sets) {
+  const Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita.json");
   return test::scenario_with(sets, s);
 }
 
 // The design's own 130 ms run (dt 1e-4 s, 6 s), made once and shared by the tests below.
 const RunResult& at_130ms() {
-  static const RunResult r = run_scenario(paper_damping({}));
+  static const RunResult r = run_scenario(default_design({}));
   return r;
 }
 
-TEST(PaperDamping, PaperHipDampingAndNoTubingDrag) {
-  const Scenario s = paper_damping({});
+TEST(DefaultDesign, PaperHipDampingAndNoTubingDrag) {
+  const Scenario s = default_design({});
   EXPECT_DOUBLE_EQ(s.hip.damping, 2.3e-4);  // paper, Fig. 2b's flexure
   EXPECT_FALSE(s.extensions.hip_tubing_drag.enabled);
   EXPECT_FALSE(s.extensions.lateral_hip_flexure.enabled);
@@ -43,9 +45,9 @@ TEST(PaperDamping, PaperHipDampingAndNoTubingDrag) {
   EXPECT_DOUBLE_EQ(s.contact.friction.v_t, 1.0);
 }
 
-TEST(PaperDamping, PeriodOneAt130msAtItsStepAndHalfOfIt) {
+TEST(DefaultDesign, PeriodOneAt130msAtItsStepAndHalfOfIt) {
   for (const char* dt : {"simulation.dt=1e-4", "simulation.dt=5e-5"}) {
-    const RunResult r = run_scenario(paper_damping({dt}));
+    const RunResult r = run_scenario(default_design({dt}));
     std::printf("[ measured ] %s: %s, %.4f m/s, residual %.4f\n", dt, r.metrics.status.c_str(), r.metrics.speed,
                 r.metrics.period1_residual);
     ASSERT_EQ(r.metrics.status, "ok") << dt;
@@ -54,10 +56,10 @@ TEST(PaperDamping, PeriodOneAt130msAtItsStepAndHalfOfIt) {
   }
 }
 
-TEST(PaperDamping, ShorterAndLongerStridesAreSlower) {
+TEST(DefaultDesign, ShorterAndLongerStridesAreSlower) {
   const RunResult& a = at_130ms();
   for (const char* t : {"gait.stride_period=0.1", "gait.stride_period=0.16"}) {
-    const RunResult b = run_scenario(paper_damping({t}));
+    const RunResult b = run_scenario(default_design({t}));
     std::printf("[ measured ] %s: %s, %.4f m/s (130 ms: %.4f)\n", t, b.metrics.status.c_str(), b.metrics.speed,
                 a.metrics.speed);
     ASSERT_EQ(b.metrics.status, "ok") << t;
@@ -67,7 +69,7 @@ TEST(PaperDamping, ShorterAndLongerStridesAreSlower) {
   }
 }
 
-TEST(PaperDamping, Table2EntriesItMeetsStayWithinThirtyPercent) {
+TEST(DefaultDesign, Table2EntriesItMeetsStayWithinThirtyPercent) {
   const Metrics& m = at_130ms().metrics;
   ASSERT_EQ(m.status, "ok");
   std::printf("[ measured ] dY %.4f mm, rear %.2f deg, mean pitch %.2f deg, front %.2f deg\n", 1e3 * m.delta_com_z,
