@@ -39,10 +39,11 @@ extension at phases 0, 0.05 .. 0.5 of its stride, grouped by whether the other f
 at 0.5, then skips its touchdown or plants; and the mean touchdown phase and piston extension.
 
 Bad input (a missing or unreadable design, a period outside (0, 1] s, a duty outside (0, 1), a
-malformed --set, a CSV without the columns it needs) exits 2 with a message; a failed sprawl run
-exits 1 with its stderr.
+malformed --set, a CSV without the columns it needs, a key sprawl rejects) exits 2 with a message;
+a failed sprawl run exits 1 with its stderr. Needs numpy (run it with /usr/bin/python3 on Debian).
 """
 import argparse
+import importlib.util
 import json
 import math
 import os
@@ -329,9 +330,7 @@ def main():
     ap.add_argument("--profile", action="store_true",
                     help="with --reduce: the front leg's pitch and piston over the first half of its planted strides")
     args = ap.parse_args()
-    try:
-        import numpy  # noqa: F401
-    except ImportError:
+    if importlib.util.find_spec("numpy") is None:
         die_bad("needs numpy (Debian python3-numpy; scripts/install_deps.sh installs it for /usr/bin/python3)")
     try:
         if not (math.isfinite(args.from_t) and args.from_t >= 0):
