@@ -314,7 +314,7 @@ def print_strides(strides):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--design", default=os.path.join(ROOT, "data/designs/sprawlita_paper_damping.json"))
+    ap.add_argument("--design", default=os.path.join(ROOT, "data/designs/sprawlita.json"))
     ap.add_argument("--sprawl", default=os.path.join(ROOT, "build/apps/sprawl"))
     ap.add_argument("--periods", default="0.13,0.16,0.17,0.18,0.19,0.2", help="stride periods [s], comma-separated")
     ap.add_argument("--duty-mode", choices=("design", "vent", "open"), default="design")
