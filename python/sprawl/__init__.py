@@ -1,7 +1,7 @@
 """sprawl-sim from Python: the same code path as the `sprawl` CLI (apps/api.h).
 
     import sprawl
-    summary = sprawl.simulate(None, set={"gait.stride_period": 0.12}, duration=2.0)
+    summary = sprawl.simulate(None, set={"gait.stride_period": 0.12}, duration=6.0)
     print(summary["speed"])
 
 Every function releases the GIL while the simulator runs, so threads simulate in parallel.
