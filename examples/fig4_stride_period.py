@@ -3,8 +3,9 @@
 
     PYTHONPATH=build/python /usr/bin/python3 examples/fig4_stride_period.py [--out fig4.png]
 
-Each stride period runs three replicates whose initial forward velocity is perturbed by
-N(0, 1 mm/s) (as data/studies/stride_period.json does); the simulations run on a thread pool,
+Each stride period runs three replicates of 6 s, analysed after 4 s, whose initial forward
+velocity is perturbed by N(0, 1 mm/s) (as data/studies/stride_period.json does, on the default
+design data/designs/sprawlita.json; the replicates' seeds are 1, 2, 3, not the study's); the simulations run on a thread pool,
 in parallel because sprawl.simulate releases the GIL. Writes a PNG (matplotlib, Agg backend).
 """
 import argparse
@@ -21,9 +22,9 @@ import sprawl
 
 
 def run(period_s, replicate):
-    s = sprawl.simulate(None, duration=4.0, set={
+    s = sprawl.simulate(None, duration=6.0, set={
         "gait.stride_period": period_s,
-        "simulation.transient": 2.0,
+        "simulation.transient": 4.0,
         "simulation.perturbation": 0.001,
         "simulation.seed": 1 + replicate,
     })

@@ -6,7 +6,7 @@
 
 Default: a reduced data/studies/stiffness_x_angle.json (paper Fig. 8: hip stiffness x the leg
 intersection point on the outdoor Sprawl), 3 stiffness levels x 5 intersection heights
-(intersection.x at the design's value), 15 runs of 3 s; --full runs the study file as it is.
+(intersection.x at the design's value), 15 runs of 6 s (the study's own duration); --full runs the study file as it is.
 A directory holding a results.json (e.g. written by `sprawl doe`) is only loaded. The study
 resumes from DIR/runs.jsonl, so a second call reruns nothing. Writes DIR/interaction.png.
 """
