@@ -79,8 +79,9 @@ TEST(CalibrateCli, TinySpecWritesARunnableBestDesignAndScores) {
 }
 
 // The optional terms of identify/calibrate.h are off unless a spec names them: the committed
-// stage-4 spec keeps its hash and the shipped design its J (6.2549 on 2026-12-17, before they
-// existed; docs/calibration.md "Stage 4"), with the same five terms.
+// stage-4 spec keeps its hash and the tubing-drag design (data/designs/sprawlita_tubing_drag.json,
+// the default until 2026-12-20) its J (6.2549 on 2026-12-17, before they existed;
+// docs/calibration.md "Stage 4"), with the same five terms.
 TEST(CalibrateCli, JointSpecKeepsItsHashAndJ) {
   std::string tmpl = ::testing::TempDir() + "sprawl_calibrate_joint_XXXXXX";
   const std::string dir = mkdtemp(tmpl.data());
