@@ -86,6 +86,7 @@ struct ExplainOptions {
   int starts = 2;       // starts of each candidate's joint fit (docs/explain.md "Several starts")
   double max_time = 0;  // [s], 0 = none
   bool quiet = false;   // no progress on stderr
+  std::string journal;  // the run journal (docs/explain.md "Journal and resume"; "" = none)
 };
 // `sprawl explain`: the report of docs/architecture.md "Explain report" (with design, measured,
 // measured_name and the extended design); writes out / extended / figure when given.

@@ -1,19 +1,28 @@
-// sprawl explain DESIGN [--set PATH=VALUE]... --measured FILE [--out FILE]: from measured data to
+// sprawl explain DESIGN [--set PATH=VALUE]... --measured FILE [--out FILE] [--journal FILE]: from measured data to
 // the missing physics (docs/explain.md). The workflow is identify/explain.h; this file wires the
 // simulator in, builds the candidate list from core/extensions.h's registry, writes the report,
 // the extended design and the residual figure, and prints a readable summary.
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "apps/api.h"
 #include "apps/commands.h"
 #include "core/extensions.h"
+#include "doe/jsonl_journal.h"
+#include "doe/seed.h"
 #include "identify/measured.h"
 #include "core/metrics.h"
 #include "identify/explain.h"
@@ -166,6 +175,91 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
   }
 }
 
+// The run journal of --journal FILE (docs/explain.md "Journal and resume"), on doe::JsonlJournal:
+// line 1 {"journal": "sprawl-explain", "version": 1, "design": SOURCE, "hash": HASH}, HASH the
+// FNV-1a of the design's JSON after the --set overrides (its simulation settings included: a run's
+// summary depends on nothing else but the run's own sets, which are in its key); every further
+// line one finished simulation {"key": the memo key of its sets, "refused": bool, "summary": {...}}.
+// Not in the hash, as they change no run: --jobs, --max-time, the measured data, the candidates
+// and the search settings (a journal serves any explain of the same design).
+class ExplainJournal {
+ public:
+  static constexpr int kVersion = 1;
+
+  ExplainJournal(const std::string& path, const Scenario& design, const std::string& source, bool quiet)
+      : path_(path), records_(std::make_shared<std::map<std::string, nlohmann::json>>()) {
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx",
+                  static_cast<unsigned long long>(doe::fnv1a64(scenario_to_json(design).dump())));
+    hash_ = hex;
+    const std::string header = nlohmann::ordered_json{
+        {"journal", "sprawl-explain"},
+        {"version", kVersion},
+        {"design", source},
+        {"hash", hash_}}.dump();
+    jsonl_ = std::make_unique<doe::JsonlJournal>(
+        path,
+        doe::JsonlJournalMessages{"explain",
+                                  "another process is using this journal (it is locked): one explain per journal",
+                                  "its run will be simulated again", "--journal"},
+        doe::JsonlJournalHooks{
+            [this, &source](const std::string& line) { check_header(line, source); },
+            [this](const std::string& line, std::size_t line_no, bool last) { return accept(line, line_no, last); },
+            [header] { return header; }},
+        quiet);
+    // For tests: SPRAWL_EXPLAIN_TEST_DIE_AFTER=N kills this process (SIGKILL, as kill -9 would)
+    // right after its N-th journal line, so a test can stop an explain at a known point.
+    if (const char* die = std::getenv("SPRAWL_EXPLAIN_TEST_DIE_AFTER")) die_after_ = std::atol(die);
+  }
+
+  std::shared_ptr<const std::map<std::string, nlohmann::json>> records() const { return records_; }
+
+  // Appends one finished simulation, durable (fsync) before it returns. Thread-safe.
+  void append(const std::string& key, const nlohmann::json& summary, bool refused) {
+    const std::string line = nlohmann::ordered_json{{"key", key}, {"refused", refused}, {"summary", summary}}.dump();
+    std::lock_guard<std::mutex> lock(mutex_);
+    jsonl_->append(line);
+    if (++appended_ == die_after_) ::kill(::getpid(), SIGKILL);
+  }
+
+ private:
+  void check_header(const std::string& line, const std::string& source) const {
+    const nlohmann::json h = nlohmann::json::parse(line, nullptr, false);
+    if (!h.is_object() || h.value("journal", "") != "sprawl-explain" || h.value("version", 0) != kVersion ||
+        !h.contains("hash") || !h["hash"].is_string())
+      throw InputError(path_, "line 1",
+                       "not a sprawl explain journal (version " + std::to_string(kVersion) +
+                           "): give --journal a new file or an explain journal");
+    if (h["hash"] != hash_)
+      throw InputError(path_, "hash",
+                       "this journal was written for another design (journal hash " + h["hash"].get<std::string>() +
+                           ", design '" + h.value("design", std::string("?")) + "'; now '" + source + "' hash " +
+                           hash_ +
+                           "): the design or its --set overrides changed. Use another journal file, or delete "
+                           "this one to start over");
+  }
+
+  bool accept(const std::string& line, std::size_t line_no, bool last) {
+    const nlohmann::json r = nlohmann::json::parse(line, nullptr, false);
+    const bool shaped = r.is_object() && r.contains("key") && r["key"].is_string() && r.contains("refused") &&
+                        r["refused"].is_boolean() && r.contains("summary") && r["summary"].is_object();
+    if (!shaped) {
+      if (last) return false;  // torn: dropped, its run simulated again
+      throw InputError(path_, "line " + std::to_string(line_no),
+                       "not an explain run record, and not the last line: the journal is damaged");
+    }
+    if (!records_->emplace(r["key"].get<std::string>(), r["summary"]).second)
+      throw InputError(path_, "line " + std::to_string(line_no), "a run appears twice: the journal is damaged");
+    return true;
+  }
+
+  std::string path_, hash_;
+  std::shared_ptr<std::map<std::string, nlohmann::json>> records_;
+  std::unique_ptr<doe::JsonlJournal> jsonl_;
+  std::mutex mutex_;
+  long appended_ = 0, die_after_ = -1;
+};
+
 }  // namespace
 }  // namespace sprawl::cli
 
@@ -242,6 +336,22 @@ nlohmann::ordered_json explain(const ExplainOptions& o) {
   const auto progress = [quiet = o.quiet](const std::string& line) {
     if (!quiet) std::cerr << "sprawl explain: " << line << "\n";
   };
+  // The run journal: opened (and locked) by the rank that runs the workflow only.
+  std::unique_ptr<ExplainJournal> journal;
+  bool root_rank = true;
+#ifdef SPRAWL_WITH_MPI
+  root_rank = !mpi::is_worker();
+#endif
+  if (!o.journal.empty() && root_rank) {
+    journal = std::make_unique<ExplainJournal>(o.journal, design, source, o.quiet);
+    st.journaled = journal->records();
+    st.on_run = [j = journal.get()](const std::string& key, const nlohmann::json& summary, bool refused) {
+      j->append(key, summary, refused);
+    };
+    progress(st.journaled->empty()
+                 ? "journal " + o.journal + ": new, every run is recorded"
+                 : "resumed " + std::to_string(st.journaled->size()) + " runs from the journal " + o.journal);
+  }
   nlohmann::ordered_json report;
 #ifdef SPRAWL_WITH_MPI
   if (mpi::size() > 1) {
@@ -315,8 +425,12 @@ int run_explain() {
   std::printf("explain %s against %s (%d observations, %d experiments)\n", source.c_str(), measured_name.c_str(),
               b["observations"].get<int>(), b["experiments"].get<int>());
   const auto runs_line = [&report] {
-    std::printf("%ld simulations in %.1f s%s\n", report["runs"].get<long>(), report["elapsed_s"].get<double>(),
+    std::printf("%ld simulations in %.1f s%s", report["runs"].get<long>(), report["elapsed_s"].get<double>(),
                 report["time_limit_reached"] == true ? " (time limit reached)" : "");
+    if (!g_ex.journal.empty())
+      std::printf(" (%ld read back from the journal %s, %ld simulated now)", report["runs_journaled"].get<long>(),
+                  g_ex.journal.c_str(), report["runs_simulated"].get<long>());
+    std::printf("\n");
   };
   if (!b.contains("cost")) {  // the time limit stopped the baseline's calibration
     std::printf(
@@ -435,6 +549,9 @@ void register_explain_commands(CLI::App& app) {
                        "the report (JSON); also writes <out>_extended_design.json and "
                        "<out>_residuals.png beside it");
   g_ex_cmd->add_option("--extended", g_ex.extended, "where to write the extended design");
+  g_ex_cmd->add_option("--journal", g_ex.journal,
+                       "run journal (JSONL): every finished simulation is recorded; rerun with the same file to "
+                       "resume after a crash or --max-time (only for the same design and --set overrides)");
   g_ex_cmd->add_option("--figure", g_ex.figure, "where to write the residual figure (.png)");
   g_ex_cmd->add_option("--candidates", g_ex.candidates, "candidate ids to try, comma-separated (default: all)")
       ->delimiter(',');

@@ -28,9 +28,10 @@ JsonlJournal::JsonlJournal(const std::string& path, const JsonlJournalMessages& 
   if (fd_ < 0 &&
       (errno == EACCES || errno == EPERM || errno == EROFS || errno == EISDIR || errno == ENOTDIR || errno == ENOENT))
     // The output folder is the user's: read-only, or the journal's name taken by a folder.
-    throw InputError(
-        path, "--out",
-        std::string("cannot create the journal: ") + std::strerror(errno) + " (expected a writable output folder)");
+    throw InputError(path, messages.option,
+                     std::string("cannot create the journal: ") + std::strerror(errno) +
+                         (messages.option == "--out" ? " (expected a writable output folder)"
+                                                     : " (expected a writable file that is not a folder)"));
   if (fd_ < 0) system_failure("cannot open journal", path);
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     ::close(fd_);

@@ -25,9 +25,10 @@ struct JsonlJournalHooks {
 };
 
 struct JsonlJournalMessages {
-  std::string prefix;        // of the torn-line note, e.g. "doe"
-  std::string lock_message;  // the InputError when the journal is locked by another process
-  std::string redone;        // what the torn-line note says happens, e.g. "its run will be redone"
+  std::string prefix;            // of the torn-line note, e.g. "doe"
+  std::string lock_message;      // the InputError when the journal is locked by another process
+  std::string redone;            // what the torn-line note says happens, e.g. "its run will be redone"
+  std::string option = "--out";  // the option an unwritable path is blamed on (the output folder's)
 };
 
 class JsonlJournal {

@@ -106,8 +106,15 @@ std::string memo_key(const Sets& all) {
 
 class Evaluator {
  public:
-  Evaluator(const MeasuredData& d, const SummaryFn& f, double max_time_s, int jobs = 1)
-      : data_(d), run_(f), start_(Clock::now()), idle_(std::max(1, jobs) - 1) {
+  Evaluator(const MeasuredData& d, const SummaryFn& f, double max_time_s, int jobs = 1,
+            std::shared_ptr<const std::map<std::string, nlohmann::json>> journaled = nullptr,
+            std::function<void(const std::string&, const nlohmann::json&, bool)> on_run = {})
+      : data_(d),
+        run_(f),
+        start_(Clock::now()),
+        journaled_(std::move(journaled)),
+        on_run_(std::move(on_run)),
+        idle_(std::max(1, jobs) - 1) {
     if (max_time_s > 0) {
       limited_ = has_deadline_ = true;
       deadline_ = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(max_time_s));
@@ -155,7 +162,8 @@ class Evaluator {
       for (const auto& [s, c] : points) {
         Sets all = *s;
         all.insert(all.end(), c->begin(), c->end());
-        if (cache_.find(memo_key(all)) == cache_.end()) ++fresh;
+        const std::string k = memo_key(all);
+        if (cache_.find(k) == cache_.end() && !(journaled_ && journaled_->count(k))) ++fresh;
       }
     }
     int helpers = 0;
@@ -224,6 +232,17 @@ class Evaluator {
       std::lock_guard<std::mutex> lock(mu_);
       auto it = cache_.find(k);
       if (it != cache_.end()) return it->second;
+      if (journaled_) {
+        // Read back from the journal: counted here, where it is first used, as the run it replaces
+        // would have been (no seconds: none were spent).
+        const auto j = journaled_->find(k);
+        if (j != journaled_->end()) {
+          const bool was_refused = j->second.is_object() && j->second.value("status", "") == "refused";
+          count_run(was_refused, was_refused ? j->second.value("failure_reason", "") : std::string(), 0.0);
+          ++journaled_runs_;
+          return cache_.emplace(k, j->second).first->second;
+        }
+      }
       auto f = in_flight_.find(k);
       if (f != in_flight_.end())
         other = f->second;
@@ -241,10 +260,13 @@ class Evaluator {
     bool refused = false;
     const Clock::time_point t0 = Clock::now();
     try {
-      s = run_(all);
-    } catch (const InputError& refusal) {
-      s = {{"status", "refused"}, {"failure_reason", refusal.what()}};
-      refused = true;
+      try {
+        s = run_(all);
+      } catch (const InputError& refusal) {
+        s = {{"status", "refused"}, {"failure_reason", refusal.what()}};
+        refused = true;
+      }
+      if (on_run_) on_run_(k, s, refused);  // journaled before it is served
     } catch (...) {
       {
         std::lock_guard<std::mutex> lock(mu_);
@@ -255,14 +277,8 @@ class Evaluator {
     }
     {
       std::lock_guard<std::mutex> lock(mu_);
-      ++runs_;
-      auto& ph = by_phase_[t_phase];
-      ++ph.first;
-      ph.second += std::chrono::duration<double>(Clock::now() - t0).count();
-      if (refused) {
-        ++refused_;
-        if (first_refusal_.empty()) first_refusal_ = s["failure_reason"].get<std::string>();
-      }
+      count_run(refused, refused ? s["failure_reason"].get<std::string>() : std::string(),
+                std::chrono::duration<double>(Clock::now() - t0).count());
       cache_.emplace(k, s);
       in_flight_.erase(k);
     }
@@ -298,6 +314,11 @@ class Evaluator {
     std::lock_guard<std::mutex> lock(mu_);
     return runs_;
   }
+  // Of runs(), the points read back from the journal.
+  long journaled_runs() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return journaled_runs_;
+  }
   // Distinct points counted by their sets in the order asked (>= runs()).
   long ordered_points() {
     std::lock_guard<std::mutex> lock(mu_);
@@ -305,9 +326,23 @@ class Evaluator {
   }
 
  private:
+  // One run used (simulated, or read back from the journal), under mu_.
+  void count_run(bool refused, const std::string& reason, double seconds) {
+    ++runs_;
+    auto& ph = by_phase_[t_phase];
+    ++ph.first;
+    ph.second += seconds;
+    if (refused) {
+      ++refused_;
+      if (first_refusal_.empty()) first_refusal_ = reason;
+    }
+  }
+
   const MeasuredData& data_;
   const SummaryFn& run_;
   const Clock::time_point start_;
+  const std::shared_ptr<const std::map<std::string, nlohmann::json>> journaled_;
+  const std::function<void(const std::string&, const nlohmann::json&, bool)> on_run_;
   bool limited_ = false;  // summary() refuses new simulations after the deadline
   bool has_deadline_ = false;
   Clock::time_point deadline_{};
@@ -319,6 +354,7 @@ class Evaluator {
   std::set<std::string> ordered_keys_;
   std::atomic<int> idle_;  // free worker slots
   long runs_ = 0;
+  long journaled_runs_ = 0;
   long refused_ = 0;
   std::string first_refusal_;
 };
@@ -1139,7 +1175,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   auto say = [&](const std::string& s) {
     if (progress) progress(s);
   };
-  Evaluator ev(data, run, st.max_time_s, st.jobs);
+  Evaluator ev(data, run, st.max_time_s, st.jobs, st.journaled, st.on_run);
   // parallel_for whose workers hold the evaluator's worker slots (the calling thread gives its own
   // back while it waits), so that a cost evaluation can use a slot a finished worker left free.
   const auto parallel = [&](std::size_t count, const std::function<void(std::size_t)>& body) {
@@ -1162,6 +1198,10 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // The counts every report ends with (wall time, time limit, runs).
   auto finish = [&](const std::vector<std::string>& unfinished) {
     report["runs"] = ev.runs();
+    // Of them, read back from the run journal and simulated by this invocation (docs/explain.md
+    // "Journal and resume"); `runs` and everything else is the same for a fresh and a resumed run.
+    report["runs_journaled"] = ev.journaled_runs();
+    report["runs_simulated"] = ev.runs() - ev.journaled_runs();
     // Where the runs went (docs/explain.md "Speed"): simulations by phase, and the seconds spent in
     // them summed over threads (those differ from run to run; the counts do not).
     nlohmann::ordered_json by_phase = nlohmann::ordered_json::object(), seconds = nlohmann::ordered_json::object();

@@ -19,6 +19,8 @@
 
 #include <functional>
 #include <limits>
+#include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -119,6 +121,16 @@ struct ExplainSettings {
   // range away from its baseline_value (of the decades for a log-scale parameter; the stiffest
   // bound for a baseline at infinity); an uncertain parameter's probe is half of it.
   double probe_fraction = 0.1;
+  // The run journal (docs/explain.md "Journal and resume"), owned by the caller: the memo starts
+  // with `journaled` (memo key -> summary, a refused point as {"status": "refused",
+  // "failure_reason"}), and every point simulated here goes to `on_run` (its memo key, the
+  // summary, refused or not) before it is served. A journaled point is served like a memoized one
+  // (also after the time limit) and counted in `runs` and `runs_by_phase` where it is first used,
+  // as if it had been simulated there, so that a resumed explain reports what an uninterrupted one
+  // does; `runs_journaled` counts them. on_run is called from worker threads (it must be
+  // thread-safe); what it throws ends the explain.
+  std::shared_ptr<const std::map<std::string, nlohmann::json>> journaled;
+  std::function<void(const std::string& key, const nlohmann::json& summary, bool refused)> on_run;
 };
 
 using ExplainProgress = std::function<void(const std::string& line)>;
@@ -126,20 +138,19 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
 // bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
 // separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction},
-// runs, runs_by_phase (phase -> simulations; they add up to runs), run_seconds_by_phase (phase -> seconds
-// spent in its simulations, summed over threads: not reproducible), refused_runs, first_refusal, complete,
-// time_limit_s, time_limit_reached, incomplete_candidates, elapsed_s.
-// Every candidate also has `detection_limit` (the smallest magnitude the experiments and sigmas
-// would detect by the rules above, linearized; or null with `detection_limit_reason`) and, when it
-// is neither the cause nor ambiguous, `next_experiment` (the proposal that lowers that limit most);
-// `detection_limits` sums up their rule and runs. Every fitted candidate has `starts` (label,
-// start, train_cost, evaluations, best) and, when it beats the baseline, `profile` (points,
-// interval at the naming level, interval_95, contains_null) and `named_eligible`; the nuisance
-// shifts are in `nuisance_shifts` (same fields, no limits), the best one in `nuisance_shift` when
-// it alone explains the data; `multi_start` has the starts setting and the fit and profile runs.
-// When the time limit stops the baseline's own calibration, the report has only the baseline's
-// counts, `cause: "incomplete"`, every candidate in `incomplete_candidates`, empty `extended_sets`
-// and a null `gain`.
+// runs, runs_by_phase (phase -> simulations; they add up to runs), runs_journaled (of runs, the
+// points read back from ExplainSettings::journaled), runs_simulated (runs - runs_journaled), run_seconds_by_phase
+// (phase -> seconds spent in its simulations, summed over threads: not reproducible), refused_runs, first_refusal,
+// complete, time_limit_s, time_limit_reached, incomplete_candidates, elapsed_s. Every candidate also has
+// `detection_limit` (the smallest magnitude the experiments and sigmas would detect by the rules above, linearized; or
+// null with `detection_limit_reason`) and, when it is neither the cause nor ambiguous, `next_experiment` (the proposal
+// that lowers that limit most); `detection_limits` sums up their rule and runs. Every fitted candidate has `starts`
+// (label, start, train_cost, evaluations, best) and, when it beats the baseline, `profile` (points, interval at the
+// naming level, interval_95, contains_null) and `named_eligible`; the nuisance shifts are in `nuisance_shifts` (same
+// fields, no limits), the best one in `nuisance_shift` when it alone explains the data; `multi_start` has the starts
+// setting and the fit and profile runs. When the time limit stops the baseline's own calibration, the report has only
+// the baseline's counts, `cause: "incomplete"`, every candidate in `incomplete_candidates`, empty `extended_sets` and a
+// null `gain`.
 nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candidate>& candidates,
                                const ExplainSettings& settings, const SummaryFn& run,
                                const ExplainProgress& progress = {});
