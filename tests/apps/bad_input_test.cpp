@@ -71,6 +71,8 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("M.json", R"({"experiments": [
       {"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}},
       {"id": "b", "conditions": {"gait.stride_period": 0.15}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
+    // explain's run journal: a first line that is not an explain journal's header
+    write("J_garbage.jsonl", "garbage, not a journal header\n");
     // 9. unknown names
     write("M_speeed.json", R"({"experiments": [{"id": "a", "observations": {"speeed": {"value": 0.3, "sigma": 0.05}}},
       {"id": "b", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
@@ -226,6 +228,11 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"3 explain --max-time -1", kExplain + " --max-time -1", 2, "--max-time"},
         Row{"3 explain --max-time nan", kExplain + " --max-time nan", 2, "--max-time"},
         Row{"3 explain --max-time abc", kExplain + " --max-time abc", 2, "max-time"},
+        // 10. explain's run journal (docs/explain.md "Journal and resume"): refused before any run
+        Row{"10 explain --journal folder", kExplain + " --journal $T", 2, "key '--journal': cannot create the journal"},
+        Row{"10 explain --journal unwritable", kExplain + " --journal $T/nowhere/j.jsonl", 2, "nowhere/j.jsonl"},
+        Row{"10 explain --journal garbage header", kExplain + " --journal $T/J_garbage.jsonl", 2,
+            "not a sprawl explain journal"},
         // 3. extreme bounds
         Row{"3 bounds +-1e308", "optimize $T/opt_huge.json --out $T/o1 --quiet", 2, "range of hip.stiffness"},
         Row{"3 bounds [0.05, 1e308]", "optimize $T/opt_half.json --out $T/o2 --quiet", 2, "range of hip.stiffness"},

@@ -3,11 +3,18 @@
 // plus one candidate at a realistic magnitude with 2 % noise; explain from that design must name
 // the candidate, fit its parameter within 25 % and at least halve the held-out cost. Short runs
 // (1.6 s, three stride periods) keep each case near half a minute on two cores.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +24,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using sprawl::test::run_cli;
+
+// run_cli with environment assignments (NAME=VALUE ...) before the command.
+sprawl::test::CliResult run_cli_env(const std::string& env, const std::string& args) {
+  return sprawl::test::run_shell((env.empty() ? "" : "env " + env + " ") + std::string(SPRAWL_CLI) + " " + args);
+}
 
 const std::string kDesign = std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita_table2_fit.json";
 const std::string kShort = " --set simulation.duration=1.6 --set simulation.transient=0.6";
@@ -134,6 +146,115 @@ TEST(ExplainHidden, NuisancePressureErrorStillFindsTheEffect) {
       "--set pneumatics.p_max=3.8e5 --set extensions.com_offset.enabled=true --set extensions.com_offset.dx=-0.003",
       "");
   expect_found(r, "com_offset", "dx", -0.003);
+}
+
+// `--journal FILE` (docs/explain.md "Journal and resume") on a tiny physical case: two experiments,
+// two candidates, 0.6 s runs. The reports compared are the report files minus what depends on the
+// invocation (wall times; the runs read back or simulated now).
+std::string invocation_free(const fs::path& report) {
+  std::ifstream in(report);
+  nlohmann::ordered_json r = nlohmann::ordered_json::parse(in);
+  for (const char* k : {"elapsed_s", "run_seconds_by_phase", "runs_journaled", "runs_simulated"}) r.erase(k);
+  return r.dump(1);
+}
+
+nlohmann::json report_of(const fs::path& report) {
+  std::ifstream in(report);
+  return nlohmann::json::parse(in);
+}
+
+std::string text_of(const fs::path& file) {
+  std::ifstream in(file);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+long lines_of(const fs::path& file) {
+  const std::string t = text_of(file);
+  return static_cast<long>(std::count(t.begin(), t.end(), '\n'));
+}
+
+TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
+  const fs::path d = scratch("journal");
+  std::ofstream(d / "M.json") << R"({"name": "tiny", "experiments": [
+      {"id": "a", "conditions": {"gait.stride_period": 0.13}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}},
+      {"id": "b", "conditions": {"gait.stride_period": 0.15}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})";
+  const std::string base = "explain " + kDesign +
+                           " --set simulation.duration=0.6 --set simulation.transient=0.1 --measured " +
+                           (d / "M.json").string() +
+                           " --scan 2 --fold-evaluations 1 --max-evaluations 3 --candidates com_offset,valve_delay "
+                           "--propose gait.stride_period=0.13 --figure " +
+                           (d / "f.png").string();
+  const auto explain = [&](const std::string& name, const std::string& args, const std::string& env = "") {
+    return run_cli_env(
+        env, base + " --out " + (d / (name + ".json")).string() + " " + args + " 2>" + (d / (name + ".err")).string());
+  };
+  // The uninterrupted run without a journal.
+  auto r = explain("plain", "--jobs 2");
+  ASSERT_EQ(r.code, 0) << text_of(d / "plain.err");
+  const std::string plain = invocation_free(d / "plain.json");
+  const long runs = report_of(d / "plain.json")["runs"].get<long>();
+  ASSERT_GT(runs, 20);
+  // (a) with a new journal: the same report, every run recorded once (+ the header line).
+  const fs::path j1 = d / "j1.jsonl";
+  r = explain("fresh", "--jobs 2 --journal " + j1.string());
+  ASSERT_EQ(r.code, 0) << text_of(d / "fresh.err");
+  EXPECT_EQ(invocation_free(d / "fresh.json"), plain);
+  EXPECT_EQ(report_of(d / "fresh.json")["runs_journaled"], 0);
+  EXPECT_EQ(lines_of(j1), runs + 1);
+  EXPECT_NE(r.out.find("0 read back from the journal"), std::string::npos) << r.out;
+  // (e) --jobs 1 with its own journal: the same report.
+  r = explain("one_job", "--jobs 1 --journal " + (d / "j1b.jsonl").string());
+  ASSERT_EQ(r.code, 0) << text_of(d / "one_job.err");
+  EXPECT_EQ(invocation_free(d / "one_job.json"), plain);
+  // (b) killed (SIGKILL) right after its 25th journal line, then rerun on the same journal: the
+  // same report, 25 runs read back and only the others simulated.
+  const fs::path j2 = d / "j2.jsonl";
+  r = explain("killed", "--jobs 2 --journal " + j2.string(), "SPRAWL_EXPLAIN_TEST_DIE_AFTER=25");
+  EXPECT_NE(r.code, 0);
+  EXPECT_FALSE(fs::exists(d / "killed.json"));
+  ASSERT_EQ(lines_of(j2), 26);
+  r = explain("resumed", "--jobs 2 --journal " + j2.string());
+  ASSERT_EQ(r.code, 0) << text_of(d / "resumed.err");
+  EXPECT_EQ(invocation_free(d / "resumed.json"), plain);
+  EXPECT_EQ(report_of(d / "resumed.json")["runs_journaled"], 25);
+  EXPECT_EQ(report_of(d / "resumed.json")["runs_simulated"], runs - 25);
+  EXPECT_NE(text_of(d / "resumed.err").find("resumed 25 runs"), std::string::npos) << text_of(d / "resumed.err");
+  EXPECT_EQ(lines_of(j2), runs + 1);
+  // (b) stopped by --max-time, then resumed without it: the same report (how far the first got
+  // depends on the machine; the resumed report does not).
+  const fs::path j3 = d / "j3.jsonl";
+  r = explain("stopped", "--jobs 2 --max-time 0.5 --journal " + j3.string());
+  ASSERT_EQ(r.code, 0) << text_of(d / "stopped.err");
+  r = explain("stopped_resumed", "--jobs 2 --journal " + j3.string());
+  ASSERT_EQ(r.code, 0) << text_of(d / "stopped_resumed.err");
+  EXPECT_EQ(invocation_free(d / "stopped_resumed.json"), plain);
+  const auto sr = report_of(d / "stopped_resumed.json");
+  EXPECT_EQ(sr["runs_journaled"].get<long>() + sr["runs_simulated"].get<long>(), runs);
+  // (c) a torn last line (a kill mid-write): dropped with a note, that one run simulated again.
+  const std::string whole = text_of(j1);
+  std::ofstream(d / "j4.jsonl", std::ios::binary) << whole.substr(0, whole.size() - 30);
+  r = explain("torn", "--jobs 2 --journal " + (d / "j4.jsonl").string());
+  ASSERT_EQ(r.code, 0) << text_of(d / "torn.err");
+  EXPECT_NE(text_of(d / "torn.err").find("incomplete (interrupted write)"), std::string::npos);
+  EXPECT_EQ(invocation_free(d / "torn.json"), plain);
+  EXPECT_EQ(report_of(d / "torn.json")["runs_simulated"], 1);
+  EXPECT_EQ(lines_of(d / "j4.jsonl"), runs + 1) << "the run redone is recorded again";
+  // (d) the journal of another design (here: another --set) is refused, naming the file.
+  r = explain("foreign", "--set hip.stiffness=0.2 --journal " + j1.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(text_of(d / "foreign.err").find(j1.string() + ": key 'hash'"), std::string::npos)
+      << text_of(d / "foreign.err");
+  EXPECT_NE(text_of(d / "foreign.err").find("another design"), std::string::npos);
+  // A second process on a journal in use is refused (the test holds its lock).
+  const int fd = ::open(j1.c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  r = explain("locked", "--journal " + j1.string());
+  ::close(fd);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(text_of(d / "locked.err").find("locked"), std::string::npos) << text_of(d / "locked.err");
+  EXPECT_EQ(text_of(j1), whole) << "a refused journal is left as it was";
+  fs::remove_all(d);
 }
 
 TEST(ExplainCli, BadInputIsAClearError) {

@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -745,6 +748,132 @@ TEST(Explain, RefusesASingleExperiment) {
   MeasuredData data = measure({});
   data.experiments.resize(1);
   EXPECT_THROW(explain(data, library(), settings(), analytic), InputError);
+}
+
+// The run journal's hooks (docs/explain.md "Journal and resume"): a report minus what depends on
+// the invocation (wall times; how many runs were read back or simulated).
+nlohmann::ordered_json invocation_free(nlohmann::ordered_json r) {
+  for (const char* k : {"elapsed_s", "run_seconds_by_phase", "runs_journaled", "runs_simulated"}) r.erase(k);
+  return r;
+}
+
+// The analytic model, refusing (as the simulator refuses a point it cannot run) every drag above
+// 0.9: the journal must carry refusals too.
+nlohmann::json refusing(const Sets& sets) {
+  for (const auto& [p, v] : sets)
+    if (p == "x.drag.a" && v.get<double>() > 0.9) throw InputError("model", p, "refused above 0.9");
+  return analytic(sets);
+}
+
+struct Recorder {  // an in-memory journal: what on_run was given
+  std::mutex mu;
+  std::map<std::string, nlohmann::json> runs;
+  int duplicates = 0;
+  void hook(ExplainSettings& st) {
+    st.on_run = [this](const std::string& key, const nlohmann::json& s, bool refused) {
+      std::lock_guard<std::mutex> lock(mu);
+      EXPECT_EQ(refused, s.value("status", "") == "refused");
+      if (!runs.emplace(key, s).second) ++duplicates;
+    };
+  }
+};
+
+ExplainSettings journal_settings() {
+  ExplainSettings st = settings();
+  st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
+  for (double c : {1.0, 4.0}) st.proposals.push_back({{"c", c}});
+  st.jobs = 2;
+  return st;
+}
+
+// Every simulated point reaches on_run once; given all of them back, an explain simulates nothing
+// and reports the same, its runs (and runs_by_phase, refused_runs) counted as if simulated.
+TEST(ExplainJournal, EveryRunIsRecordedOnceAndAFullJournalSimulatesNothing) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}});
+  ExplainSettings st = journal_settings();
+  Recorder rec;
+  rec.hook(st);
+  const auto a = explain(data, library(), st, refusing);
+  ASSERT_GT(a["refused_runs"].get<long>(), 0) << "the premise: some points are refused";
+  EXPECT_EQ(rec.duplicates, 0);
+  EXPECT_EQ(static_cast<long>(rec.runs.size()), a["runs"].get<long>());
+  EXPECT_EQ(a["runs_journaled"], 0);
+  EXPECT_EQ(a["runs_simulated"], a["runs"]);
+  ExplainSettings again = journal_settings();
+  again.journaled = std::make_shared<const std::map<std::string, nlohmann::json>>(rec.runs);
+  std::atomic<int> calls{0};
+  const SummaryFn counted = [&](const Sets& s) {
+    ++calls;
+    return refusing(s);
+  };
+  const auto b = explain(data, library(), again, counted);
+  EXPECT_EQ(calls.load(), 0);
+  EXPECT_EQ(b["runs_journaled"], a["runs"]);
+  EXPECT_EQ(b["runs_simulated"], 0);
+  EXPECT_EQ(invocation_free(a).dump(), invocation_free(b).dump());
+  EXPECT_EQ(a["cause"], "offset");
+}
+
+// An explain that dies after K simulations (the model throws: nothing after it is recorded) and is
+// rerun with what it recorded reports what an uninterrupted one does, simulating only the rest; so
+// does one stopped by its time limit. Neither resumed run simulates a recorded point again.
+TEST(ExplainJournal, AnInterruptedRunResumedReportsWhatAnUninterruptedOneDoes) {
+  const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}});
+  const auto full = explain(data, library(), journal_settings(), refusing);
+  const long runs = full["runs"].get<long>();
+  ASSERT_GT(runs, 100);
+  const auto resume = [&](const std::map<std::string, nlohmann::json>& recorded) {
+    ExplainSettings st = journal_settings();
+    st.journaled = std::make_shared<const std::map<std::string, nlohmann::json>>(recorded);
+    std::mutex mu;
+    int again = 0, calls = 0;
+    const SummaryFn counted = [&](const Sets& s) {
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        ++calls;
+      }
+      return refusing(s);
+    };
+    st.on_run = [&](const std::string& key, const nlohmann::json&, bool) {
+      std::lock_guard<std::mutex> lock(mu);
+      again += static_cast<int>(recorded.count(key));
+    };
+    const auto r = explain(data, library(), st, counted);
+    EXPECT_EQ(again, 0) << "a recorded point was simulated again";
+    EXPECT_EQ(r["runs_journaled"].get<long>(), static_cast<long>(recorded.size()));
+    EXPECT_EQ(r["runs_simulated"].get<long>(), runs - static_cast<long>(recorded.size()));
+    EXPECT_EQ(r["runs_simulated"].get<long>(), calls);
+    EXPECT_EQ(invocation_free(r).dump(), invocation_free(full).dump());
+  };
+  {  // a crash after 40 simulations
+    ExplainSettings st = journal_settings();
+    Recorder rec;
+    rec.hook(st);
+    std::atomic<int> calls{0};
+    const SummaryFn dies = [&](const Sets& s) {
+      if (++calls > 40) throw std::runtime_error("killed");
+      return refusing(s);
+    };
+    EXPECT_THROW(explain(data, library(), st, dies), std::runtime_error);
+    ASSERT_GE(rec.runs.size(), 39u);
+    ASSERT_LE(rec.runs.size(), 40u);
+    resume(rec.runs);
+  }
+  {  // the time limit, at 2 ms a run
+    ExplainSettings st = journal_settings();
+    st.max_time_s = 0.1;
+    Recorder rec;
+    rec.hook(st);
+    const SummaryFn slow = [](const Sets& s) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      return refusing(s);
+    };
+    const auto stopped = explain(data, library(), st, slow);
+    ASSERT_EQ(stopped["cause"], "incomplete");
+    ASSERT_GT(rec.runs.size(), 0u);
+    ASSERT_LT(static_cast<long>(rec.runs.size()), runs);
+    resume(rec.runs);
+  }
 }
 
 }  // namespace
