@@ -19,17 +19,30 @@ the end of the screen marked). The table goes to stdout and to OUT/table.md, the
 OUT/table.json. A directory that already holds a run resumes it (nothing is simulated twice).
 """
 import argparse
+import concurrent.futures
 import copy
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DESIGNS = ["outdoor_sprawl", "outdoor_sprawl_first_estimate"]
-# Fastest period-1 (status ok) point of the 605-run grid at duration 3 s (docs/optimize.md).
-GRID_BEST = {"outdoor_sprawl": 0.24337555972320543, "outdoor_sprawl_first_estimate": 0.44190415574067254}
+DESIGNS = ["outdoor_sprawl_paper_damping", "outdoor_sprawl", "outdoor_sprawl_first_estimate"]
+# Each design's run settings (the spec's "simulation" section) and its grid study, so that the grid
+# and the search judge a point alike: the paper-damping (v3) design settles slowly and is run as its
+# studies run it (6 s, the first 4 s a transient, the design's dt 1e-4 s); the two older designs as
+# their records were measured (3 s, the design's own transient and dt).
+SIMULATION = {"outdoor_sprawl_paper_damping": {"duration": 6.0, "transient": 4.0},
+              "outdoor_sprawl": {"duration": 3.0}, "outdoor_sprawl_first_estimate": {"duration": 3.0}}
+GRID_STUDY = {"outdoor_sprawl_paper_damping": "data/studies/paper_damping/stiffness_x_angle.json",
+              "outdoor_sprawl": "data/studies/stiffness_x_angle.json",
+              "outdoor_sprawl_first_estimate": "data/studies/stiffness_x_angle.json"}
+# Fastest period-1 (status ok, period1_residual <= 0.05) point of each design's 605-run grid
+# (docs/optimize.md; rerun with --grid).
+GRID_BEST = {"outdoor_sprawl_paper_damping": 0.4581830747270307,
+             "outdoor_sprawl": 0.24337555972320543, "outdoor_sprawl_first_estimate": 0.44190415574067254}
 
 RESIDUAL = [{"response": "period1_residual", "max": 0.05}]  # core/metrics.h: period1_tol, not looser
 STRATEGIES = {
@@ -73,7 +86,7 @@ STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refi
 
 
 def grid_best(sprawl, design, out, jobs):
-    study = json.load(open(os.path.join(ROOT, "data/studies/stiffness_x_angle.json")))
+    study = json.load(open(os.path.join(ROOT, GRID_STUDY[design])))
     study["name"] = "grid_" + design
     study["base"]["design"] = os.path.join(ROOT, "data/designs", design + ".json")
     path = os.path.join(out, "grid_%s.json" % design)
@@ -88,7 +101,7 @@ def grid_best(sprawl, design, out, jobs):
     return best
 
 
-def run(sprawl, design, name, seed, out, jobs):
+def run(sprawl, design, name, seed, out, jobs, max_evaluations=150):
     spec = json.load(open(os.path.join(ROOT, "data/optimize/outdoor_fastest_stable.json")))
     for k in STRATEGY_KEYS:
         spec.pop(k, None)
@@ -97,9 +110,17 @@ def run(sprawl, design, name, seed, out, jobs):
     spec["name"] = "%s_%s_seed%d" % (design, name, seed)
     spec["base"]["design"] = os.path.join(ROOT, "data/designs", design + ".json")
     spec["seed"] = seed
-    spec["max_evaluations"] = 150
-    run_dir = os.path.join(out, design, name, "seed%d" % seed)
+    spec["max_evaluations"] = max_evaluations
+    spec["simulation"] = copy.deepcopy(SIMULATION[design])
+    run_dir = os.path.join(out, design, name + ("" if max_evaluations == 150 else "_e%d" % max_evaluations),
+                           "seed%d" % seed)
     os.makedirs(run_dir, exist_ok=True)
+    # A larger budget continues the 150-point search from its journal (max_evaluations is not in the
+    # spec's hash): its first 150 points are the same, and none is simulated again.
+    journal = os.path.join(run_dir, "evaluations.jsonl")
+    base_journal = os.path.join(out, design, name, "seed%d" % seed, "evaluations.jsonl")
+    if max_evaluations != 150 and not os.path.exists(journal) and os.path.exists(base_journal):
+        shutil.copyfile(base_journal, journal)
     spec_file = os.path.join(run_dir, "spec.json")
     json.dump(spec, open(spec_file, "w"), indent=1)
     subprocess.run([sprawl, "optimize", spec_file, "--out", run_dir, "--jobs", str(jobs), "--quiet"], check=True,
@@ -135,6 +156,11 @@ def main():
                         "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] or "
                         "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>[_w<W>]] (docs/optimize.md)")
     p.add_argument("--grid", action="store_true", help="run the grid studies for the reference speeds")
+    p.add_argument("--max-evaluations", type=int, default=150,
+                   help="the budget (150 unless given; a larger one resumes the 150-point run's journal)")
+    p.add_argument("--parallel", type=int, default=1,
+                   help="searches run at once, each with --jobs JOBS/PARALLEL (at least 1); the surrogate "
+                        "phase is sequential, so 2 searches keep 2 cores busy where one search cannot")
     a = p.parse_args()
     for name in a.strategy:
         if name not in STRATEGIES:
@@ -144,21 +170,27 @@ def main():
     if a.grid:
         for d in a.designs:
             reference[d] = grid_best(a.sprawl, d, a.out, a.jobs)
+    for d in a.designs:
+        if reference[d] is None:
+            p.error("no grid reference recorded for %s: run with --grid" % d)
     table, lines = [], ["| design | strategy | seed | best speed (m/s) | grid best | simulations to beat the grid | "
                         "points | nearest infeasible (normalized) |", "|---|---|---|---|---|---|---|---|"]
-    for d in a.designs:
-        for name in a.strategy:
-            for seed in a.seeds:
-                result, history = run(a.sprawl, d, name, seed, a.out, a.jobs)
-                s = summarize(result, history, reference[d])
-                s.update({"design": d, "strategy": name, "seed": seed, "grid_best": reference[d]})
-                table.append(s)
-                line = "| %s | %s | %d | %s | %.4f | %s | %d | %s |" % (
-                    d, name, seed, "%.4f" % s["best"] if s["best"] is not None else "none", reference[d],
-                    s["beat_at"] if s["beat_at"] is not None else "**not beaten**", s["points"],
-                    "%.3f" % s["nearest_infeasible"] if s["nearest_infeasible"] is not None else "-")
-                lines.append(line)
-                print(line, flush=True)
+    tasks = [(d, name, seed) for d in a.designs for name in a.strategy for seed in a.seeds]
+    jobs_each = max(1, a.jobs // max(1, a.parallel))
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.parallel)) as pool:
+        futures = [pool.submit(run, a.sprawl, d, name, seed, a.out, jobs_each, a.max_evaluations)
+                   for d, name, seed in tasks]
+        for (d, name, seed), future in zip(tasks, futures):
+            result, history = future.result()
+            s = summarize(result, history, reference[d])
+            s.update({"design": d, "strategy": name, "seed": seed, "grid_best": reference[d]})
+            table.append(s)
+            line = "| %s | %s | %d | %s | %.4f | %s | %d | %s |" % (
+                d, name, seed, "%.4f" % s["best"] if s["best"] is not None else "none", reference[d],
+                s["beat_at"] if s["beat_at"] is not None else "**not beaten**", s["points"],
+                "%.3f" % s["nearest_infeasible"] if s["nearest_infeasible"] is not None else "-")
+            lines.append(line)
+            print(line, flush=True)
     open(os.path.join(a.out, "table.md"), "w").write("\n".join(lines) + "\n")
     json.dump(table, open(os.path.join(a.out, "table.json"), "w"), indent=1)
     beaten = sum(1 for s in table if s["beat_at"] is not None)
