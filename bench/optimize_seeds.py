@@ -7,12 +7,14 @@ settings; base.design, seed and the strategy's keys replaced), runs `sprawl opti
 reads back the best period-1 speed and after how many distinct simulated points (in history order,
 which is the same for every --jobs) a point beat the grid's best period-1 speed.
 
-The grid reference is the 605-run Fig. 8 grid (data/studies/stiffness_x_angle.json) on the same
-design and simulation settings. With --grid the grids are run here (about 605 x 0.17 s per
+The grid reference is the 605-run Fig. 8 grid (GRID_STUDY: data/studies/paper_damping/stiffness_x_angle.json
+for the paper-damping design, data/studies/stiffness_x_angle.json for the two older ones) on the same
+design and simulation settings (SIMULATION). With --grid the grids are run here (about 605 x 0.17 s per
 design); without it the numbers measured that way and recorded in docs/optimize.md are used.
 
     python3 bench/optimize_seeds.py --sprawl build/apps/sprawl --out opt_seeds --jobs 2
     python3 bench/optimize_seeds.py --strategy multistart6 screen60_r3 --seeds 1 2 --designs outdoor_sprawl
+    python3 bench/optimize_seeds.py --designs outdoor_sprawl_paper_damping --seeds 1 2 3 4 --jobs 2 --parallel 2 --max-evaluations 300
 
 Each run's directory holds its history, result.json and convergence.png (the CLI's figure, with
 the end of the screen marked). The table goes to stdout and to OUT/table.md, the numbers to
