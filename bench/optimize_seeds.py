@@ -7,14 +7,14 @@ settings; base.design, seed and the strategy's keys replaced), runs `sprawl opti
 reads back the best period-1 speed and after how many distinct simulated points (in history order,
 which is the same for every --jobs) a point beat the grid's best period-1 speed.
 
-The grid reference is the 605-run Fig. 8 grid (GRID_STUDY: data/studies/paper_damping/stiffness_x_angle.json
-for the paper-damping design, data/studies/stiffness_x_angle.json for the two older ones) on the same
-design and simulation settings (SIMULATION). With --grid the grids are run here (about 605 x 0.17 s per
+The grid reference is the 605-run Fig. 8 grid (data/studies/stiffness_x_angle.json) on the same
+design and simulation settings (SIMULATION: the study's own for the default, the 3 s runs the older
+designs' records were measured with). With --grid the grids are run here (about 605 x 0.17 s per
 design); without it the numbers measured that way and recorded in docs/optimize.md are used.
 
     python3 bench/optimize_seeds.py --sprawl build/apps/sprawl --out opt_seeds --jobs 2
-    python3 bench/optimize_seeds.py --strategy multistart6 screen60_r3 --seeds 1 2 --designs outdoor_sprawl
-    python3 bench/optimize_seeds.py --designs outdoor_sprawl_paper_damping --seeds 1 2 3 4 --jobs 2 --parallel 2 --max-evaluations 300
+    python3 bench/optimize_seeds.py --strategy multistart6 screen60_r3 --seeds 1 2 --designs outdoor_sprawl_tubing_drag
+    python3 bench/optimize_seeds.py --designs outdoor_sprawl --seeds 1 2 3 4 --jobs 2 --parallel 2 --max-evaluations 300
 
 Each run's directory holds its history, result.json and convergence.png (the CLI's figure, with
 the end of the screen marked). The table goes to stdout and to OUT/table.md, the numbers to
@@ -31,20 +31,18 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DESIGNS = ["outdoor_sprawl_paper_damping", "outdoor_sprawl", "outdoor_sprawl_first_estimate"]
+DESIGNS = ["outdoor_sprawl", "outdoor_sprawl_tubing_drag", "outdoor_sprawl_first_estimate"]
 # Each design's run settings (the spec's "simulation" section) and its grid study, so that the grid
 # and the search judge a point alike: the paper-damping (v3) design settles slowly and is run as its
 # studies run it (6 s, the first 4 s a transient, the design's dt 1e-4 s); the two older designs as
 # their records were measured (3 s, the design's own transient and dt).
-SIMULATION = {"outdoor_sprawl_paper_damping": {"duration": 6.0, "transient": 4.0},
-              "outdoor_sprawl": {"duration": 3.0}, "outdoor_sprawl_first_estimate": {"duration": 3.0}}
-GRID_STUDY = {"outdoor_sprawl_paper_damping": "data/studies/paper_damping/stiffness_x_angle.json",
-              "outdoor_sprawl": "data/studies/stiffness_x_angle.json",
-              "outdoor_sprawl_first_estimate": "data/studies/stiffness_x_angle.json"}
+SIMULATION = {"outdoor_sprawl": {"duration": 6.0, "transient": 4.0},
+              "outdoor_sprawl_tubing_drag": {"duration": 3.0}, "outdoor_sprawl_first_estimate": {"duration": 3.0}}
+GRID_STUDY = "data/studies/stiffness_x_angle.json"
 # Fastest period-1 (status ok, period1_residual <= 0.05) point of each design's 605-run grid
 # (docs/optimize.md; rerun with --grid).
-GRID_BEST = {"outdoor_sprawl_paper_damping": 0.4581830747270307,
-             "outdoor_sprawl": 0.24337555972320543, "outdoor_sprawl_first_estimate": 0.44190415574067254}
+GRID_BEST = {"outdoor_sprawl": 0.4581830747270307,
+             "outdoor_sprawl_tubing_drag": 0.24337555972320543, "outdoor_sprawl_first_estimate": 0.44190415574067254}
 
 RESIDUAL = [{"response": "period1_residual", "max": 0.05}]  # core/metrics.h: period1_tol, not looser
 STRATEGIES = {
@@ -88,8 +86,9 @@ STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refi
 
 
 def grid_best(sprawl, design, out, jobs):
-    study = json.load(open(os.path.join(ROOT, GRID_STUDY[design])))
+    study = json.load(open(os.path.join(ROOT, GRID_STUDY)))
     study["name"] = "grid_" + design
+    study["simulation"] = copy.deepcopy(SIMULATION[design])
     study["base"]["design"] = os.path.join(ROOT, "data/designs", design + ".json")
     path = os.path.join(out, "grid_%s.json" % design)
     json.dump(study, open(path, "w"), indent=1)
