@@ -62,6 +62,12 @@ std::size_t JsonlJournal::read_existing(const JsonlJournalMessages& messages, co
   for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
     const bool terminated = !in.eof();  // getline stops at EOF only when the '\n' is missing
     const bool last = in.peek() == std::char_traits<char>::eof();
+    if (line_no == 1 && !terminated && hooks.header_line().rfind(line, 0) != 0) {
+      // An unterminated line 1 that is no prefix of our header is not a torn header: it is
+      // someone's file (say '{"my":"precious"}' without a '\n'). check_header refuses it; if it
+      // passes (the owner's header, complete but for its '\n'), it is rewritten whole below.
+      hooks.check_header(line);
+    }
     if (line_no == 1 && terminated) {
       hooks.check_header(line);
     } else if (line_no == 1 || !(terminated && hooks.accept_record(line, line_no, last))) {

@@ -73,6 +73,8 @@ class BadInput : public ::testing::TestWithParam<Row> {
       {"id": "b", "conditions": {"gait.stride_period": 0.15}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
     // explain's run journal: a first line that is not an explain journal's header
     write("J_garbage.jsonl", "garbage, not a journal header\n");
+    // ... and a user's file whose one line has no final '\n' (no torn header: refused, kept)
+    write("J_precious.json", R"({"my":"precious"})");
     // 9. unknown names
     write("M_speeed.json", R"({"experiments": [{"id": "a", "observations": {"speeed": {"value": 0.3, "sigma": 0.05}}},
       {"id": "b", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
@@ -232,6 +234,8 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"10 explain --journal folder", kExplain + " --journal $T", 2, "key '--journal': cannot create the journal"},
         Row{"10 explain --journal unwritable", kExplain + " --journal $T/nowhere/j.jsonl", 2, "nowhere/j.jsonl"},
         Row{"10 explain --journal garbage header", kExplain + " --journal $T/J_garbage.jsonl", 2,
+            "not a sprawl explain journal"},
+        Row{"10 explain --journal unterminated user file", kExplain + " --journal $T/J_precious.json", 2,
             "not a sprawl explain journal"},
         // 3. extreme bounds
         Row{"3 bounds +-1e308", "optimize $T/opt_huge.json --out $T/o1 --quiet", 2, "range of hip.stiffness"},

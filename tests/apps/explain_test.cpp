@@ -245,6 +245,15 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   EXPECT_NE(text_of(d / "foreign.err").find(j1.string() + ": key 'hash'"), std::string::npos)
       << text_of(d / "foreign.err");
   EXPECT_NE(text_of(d / "foreign.err").find("another design"), std::string::npos);
+  // A file of the user's whose only line lacks its '\n' is no torn journal header (it is no
+  // prefix of the header): refused, naming the file, and left as it was.
+  const fs::path precious = d / "precious.json";
+  std::ofstream(precious, std::ios::binary) << R"({"my":"precious"})";
+  r = explain("precious", "--journal " + precious.string());
+  EXPECT_EQ(r.code, 2) << text_of(d / "precious.err");
+  EXPECT_NE(text_of(d / "precious.err").find(precious.string() + ": key 'line 1'"), std::string::npos)
+      << text_of(d / "precious.err");
+  EXPECT_EQ(text_of(precious), R"({"my":"precious"})");
   // A second process on a journal in use is refused (the test holds its lock).
   const int fd = ::open(j1.c_str(), O_RDONLY);
   ASSERT_GE(fd, 0);
