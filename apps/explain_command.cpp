@@ -225,24 +225,32 @@ class ExplainJournal {
  private:
   void check_header(const std::string& line, const std::string& source) const {
     const nlohmann::json h = nlohmann::json::parse(line, nullptr, false);
-    if (!h.is_object() || h.value("journal", "") != "sprawl-explain" || h.value("version", 0) != kVersion ||
-        !h.contains("hash") || !h["hash"].is_string())
+    // == on a json value is false for another JSON type (value() would throw type_error: exit 1).
+    if (!h.is_object() || !h.contains("journal") || h["journal"] != "sprawl-explain" || !h.contains("version") ||
+        h["version"] != kVersion || !h.contains("hash") || !h["hash"].is_string())
       throw InputError(path_, "line 1",
                        "not a sprawl explain journal (version " + std::to_string(kVersion) +
                            "): give --journal a new file or an explain journal");
     if (h["hash"] != hash_)
       throw InputError(path_, "hash",
                        "this journal was written for another design (journal hash " + h["hash"].get<std::string>() +
-                           ", design '" + h.value("design", std::string("?")) + "'; now '" + source + "' hash " +
-                           hash_ +
+                           ", design '" +
+                           (h.contains("design") && h["design"].is_string() ? h["design"].get<std::string>() : "?") +
+                           "'; now '" + source + "' hash " + hash_ +
                            "): the design or its --set overrides changed. Use another journal file, or delete "
                            "this one to start over");
   }
 
   bool accept(const std::string& line, std::size_t line_no, bool last) {
     const nlohmann::json r = nlohmann::json::parse(line, nullptr, false);
+    // What identify::Explainer reads back from a summary must have its type, or the file is
+    // damaged: a string status, and a string failure_reason when there is one.
+    const auto string_or_absent = [](const nlohmann::json& s, const char* k) {
+      return !s.contains(k) || s[k].is_string();
+    };
     const bool shaped = r.is_object() && r.contains("key") && r["key"].is_string() && r.contains("refused") &&
-                        r["refused"].is_boolean() && r.contains("summary") && r["summary"].is_object();
+                        r["refused"].is_boolean() && r.contains("summary") && r["summary"].is_object() &&
+                        string_or_absent(r["summary"], "status") && string_or_absent(r["summary"], "failure_reason");
     if (!shaped) {
       if (last) return false;  // torn: dropped, its run simulated again
       throw InputError(path_, "line " + std::to_string(line_no),

@@ -137,8 +137,10 @@ class RunStore {
         doe::JsonlJournalHooks{
             [&](const std::string& line) {
               const json h = json::parse(line, nullptr, false);
-              if (!h.is_object() || h.value("journal", "") != "sprawl-calibrate" ||
-                  h.value("version", 0) != kJournalVersion || !h.contains("hash") || !h["hash"].is_string())
+              // == on a json value is false for another JSON type (value() would throw type_error).
+              if (!h.is_object() || !h.contains("journal") || h["journal"] != "sprawl-calibrate" ||
+                  !h.contains("version") || h["version"] != kJournalVersion || !h.contains("hash") ||
+                  !h["hash"].is_string())
                 throw InputError(path_, "line 1",
                                  "not a sprawl calibrate journal (version " + std::to_string(kJournalVersion) + ")");
               if (h["hash"] != spec.hash)

@@ -237,8 +237,11 @@ class Evaluator {
         // would have been (no seconds: none were spent).
         const auto j = journaled_->find(k);
         if (j != journaled_->end()) {
-          const bool was_refused = j->second.is_object() && j->second.value("status", "") == "refused";
-          count_run(was_refused, was_refused ? j->second.value("failure_reason", "") : std::string(), 0.0);
+          // Compared with == and type-checked: a journal's wrong type is no type_error here.
+          const nlohmann::json& js = j->second;
+          const bool was_refused = js.is_object() && js.contains("status") && js["status"] == "refused";
+          const bool has_reason = was_refused && js.contains("failure_reason") && js["failure_reason"].is_string();
+          count_run(was_refused, has_reason ? js["failure_reason"].get<std::string>() : std::string(), 0.0);
           ++journaled_runs_;
           return cache_.emplace(k, j->second).first->second;
         }

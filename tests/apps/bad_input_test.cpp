@@ -75,6 +75,13 @@ class BadInput : public ::testing::TestWithParam<Row> {
     write("J_garbage.jsonl", "garbage, not a journal header\n");
     // ... and a user's file whose one line has no final '\n' (no torn header: refused, kept)
     write("J_precious.json", R"({"my":"precious"})");
+    // ... and headers with a wrong JSON type (no type_error: exit 2 naming the file)
+    write("J_type.jsonl", "{\"journal\": 5}\n");
+    write("J_version.jsonl", R"({"journal": "sprawl-explain", "version": "1", "design": 3, "hash": "0"})"
+                             "\n");
+    fs::create_directories(g_dir + "/calt");
+    write("calt/runs.jsonl", R"({"journal": "sprawl-calibrate", "version": "1", "hash": "0"})"
+                             "\n");
     // 9. unknown names
     write("M_speeed.json", R"({"experiments": [{"id": "a", "observations": {"speeed": {"value": 0.3, "sigma": 0.05}}},
       {"id": "b", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})");
@@ -235,6 +242,9 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"10 explain --journal unwritable", kExplain + " --journal $T/nowhere/j.jsonl", 2, "nowhere/j.jsonl"},
         Row{"10 explain --journal garbage header", kExplain + " --journal $T/J_garbage.jsonl", 2,
             "not a sprawl explain journal"},
+        Row{"10 explain --journal header type", kExplain + " --journal $T/J_type.jsonl", 2, "J_type.jsonl"},
+        Row{"10 explain --journal version type", kExplain + " --journal $T/J_version.jsonl", 2, "J_version.jsonl"},
+        Row{"10 calibrate journal version type", "calibrate $T/cal_ok.json --out $T/calt", 2, "calt/runs.jsonl"},
         Row{"10 explain --journal unterminated user file", kExplain + " --journal $T/J_precious.json", 2,
             "not a sprawl explain journal"},
         // 3. extreme bounds

@@ -15,6 +15,8 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -254,6 +256,28 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   EXPECT_NE(text_of(d / "precious.err").find(precious.string() + ": key 'line 1'"), std::string::npos)
       << text_of(d / "precious.err");
   EXPECT_EQ(text_of(precious), R"({"my":"precious"})");
+  // Damaged lines inside the journal (not its last line) are refused, naming the file and the
+  // line, before any run: a record of the wrong JSON type (a number as its status), a line that
+  // is no record, and a run recorded twice (the first copy is not silently preferred).
+  const std::string header = whole.substr(0, whole.find('\n') + 1);
+  const std::string rec2 = whole.substr(header.size(), whole.find('\n', header.size()) + 1 - header.size());
+  const std::string rec3 = whole.substr(
+      header.size() + rec2.size(), whole.find('\n', header.size() + rec2.size()) + 1 - header.size() - rec2.size());
+  nlohmann::ordered_json bad = nlohmann::ordered_json::parse(rec2);  // a real run's key: it would be read back
+  bad["summary"]["status"] = 5;
+  const std::string typed = bad.dump();
+  for (const auto& [name, body, word] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"typed", typed + "\n" + rec3, "line 2"},
+           {"middle", "garbage\n" + rec3, "line 2"},
+           {"twice", rec2 + rec2 + rec3, "line 3': a run appears twice"}}) {
+    const fs::path jd = d / ("j_" + name + ".jsonl");
+    std::ofstream(jd, std::ios::binary) << header + body;
+    r = explain(name, "--journal " + jd.string());
+    EXPECT_EQ(r.code, 2) << name << ": " << text_of(d / (name + ".err"));
+    EXPECT_NE(text_of(d / (name + ".err")).find(jd.string() + ": key '" + word), std::string::npos)
+        << text_of(d / (name + ".err"));
+    EXPECT_EQ(text_of(jd), header + body) << name << ": a refused journal is left as it was";
+  }
   // A second process on a journal in use is refused (the test holds its lock).
   const int fd = ::open(j1.c_str(), O_RDONLY);
   ASSERT_GE(fd, 0);
