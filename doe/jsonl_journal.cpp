@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -40,19 +41,15 @@ JsonlJournal::JsonlJournal(const std::string& path, const JsonlJournalMessages& 
   try {
     const std::size_t valid = read_existing(messages, hooks, quiet);
     if (::ftruncate(fd_, static_cast<off_t>(valid)) != 0) system_failure("cannot truncate journal", path);
-    file_ = ::fdopen(fd_, "a");
-    if (!file_) system_failure("cannot open journal", path);
+    good_size_ = valid;
     if (valid == 0) append(hooks.header_line());
   } catch (...) {
-    if (file_)
-      std::fclose(file_);
-    else
-      ::close(fd_);
+    ::close(fd_);
     throw;
   }
 }
 
-JsonlJournal::~JsonlJournal() { std::fclose(file_); }  // releases the flock
+JsonlJournal::~JsonlJournal() { ::close(fd_); }  // releases the flock
 
 std::size_t JsonlJournal::read_existing(const JsonlJournalMessages& messages, const JsonlJournalHooks& hooks,
                                         bool quiet) {
@@ -83,9 +80,34 @@ std::size_t JsonlJournal::read_existing(const JsonlJournalMessages& messages, co
 }
 
 void JsonlJournal::append(const std::string& line) {
+  if (broken_)
+    throw std::runtime_error("journal '" + path_ + "' is broken: an earlier write failed (" + broken_reason_ +
+                             ") and was undone; nothing more is written to it");
   const std::string text = line + "\n";
-  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0 || ::fsync(fd_) != 0)
-    system_failure("cannot write journal", path_);
+  // write(2) straight to the O_APPEND descriptor (no stdio buffer that could flush a partial
+  // line later), looping over short writes.
+  std::size_t done = 0;
+  errno = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  if (done == text.size() && ::fsync(fd_) == 0) {
+    good_size_ += text.size();
+    return;
+  }
+  // A failed write (disk full, a file size limit, an I/O error) may have left part of the line:
+  // cut the file back to its last whole line, so that no later line is joined to a fragment
+  // mid-file, and refuse every later append.
+  const int err = errno != 0 ? errno : EIO;
+  broken_ = true;
+  broken_reason_ = std::strerror(err);
+  if (::ftruncate(fd_, static_cast<off_t>(good_size_)) != 0)
+    broken_reason_ += "; cutting it back to its last whole line failed too: " + std::string(std::strerror(errno));
+  errno = err;
+  system_failure("cannot write journal", path_);
 }
 
 }  // namespace sprawl::doe

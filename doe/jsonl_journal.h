@@ -7,8 +7,11 @@
 // every further line to accept_record (which stores it, throws, or returns false for a torn last
 // line). A torn line — no '\n', or not accepted — is dropped with a note on stderr unless quiet,
 // and the file is truncated after the last whole line. A new (or emptied) file gets header_line().
-// append() writes one line with one fwrite, then fflush and fsync. The destructor closes the
-// file, which releases the lock.
+// append() writes one line with write(2) (looping over short writes), then fsync. A failed
+// write or fsync cuts the file back to its size after the last whole line (ftruncate) and marks
+// the journal broken: that append throws std::runtime_error naming the file and the errno, and
+// every later append throws without writing. The destructor closes the file, which releases
+// the lock.
 #pragma once
 
 #include <cstddef>
@@ -48,7 +51,9 @@ class JsonlJournal {
 
   std::string path_;
   int fd_ = -1;
-  std::FILE* file_ = nullptr;
+  std::size_t good_size_ = 0;  // bytes up to the end of the last whole line written or read
+  bool broken_ = false;        // a write failed: no more appends
+  std::string broken_reason_;
 };
 
 }  // namespace sprawl::doe
