@@ -227,11 +227,14 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   const fs::path j3 = d / "j3.jsonl";
   r = explain("stopped", "--jobs 2 --max-time 0.5 --journal " + j3.string());
   ASSERT_EQ(r.code, 0) << text_of(d / "stopped.err");
+  EXPECT_EQ(report_of(d / "stopped.json")["time_limit_reached"], true) << "the premise: --max-time stopped it";
   r = explain("stopped_resumed", "--jobs 2 --journal " + j3.string());
   ASSERT_EQ(r.code, 0) << text_of(d / "stopped_resumed.err");
   EXPECT_EQ(invocation_free(d / "stopped_resumed.json"), plain);
   const auto sr = report_of(d / "stopped_resumed.json");
   EXPECT_EQ(sr["runs_journaled"].get<long>() + sr["runs_simulated"].get<long>(), runs);
+  EXPECT_GT(sr["runs_journaled"].get<long>(), 0) << "the stopped explain journaled some runs";
+  EXPECT_LT(sr["runs_journaled"].get<long>(), runs) << "and not all of them";
   // (c) a torn last line (a kill mid-write): dropped with a note, that one run simulated again.
   const std::string whole = text_of(j1);
   std::ofstream(d / "j4.jsonl", std::ios::binary) << whole.substr(0, whole.size() - 30);

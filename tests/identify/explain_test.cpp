@@ -859,13 +859,15 @@ TEST(ExplainJournal, AnInterruptedRunResumedReportsWhatAnUninterruptedOneDoes) {
     ASSERT_LE(rec.runs.size(), 40u);
     resume(rec.runs);
   }
-  {  // the time limit, at 2 ms a run
+  {  // the time limit, at 10 ms a run: the whole explain sleeps runs * 10 ms / 2 threads, at least
+     // twice the limit (the premise below), so no machine is fast enough to finish before it
     ExplainSettings st = journal_settings();
     st.max_time_s = 0.1;
+    ASSERT_GT(runs * 0.010 / st.jobs, 2 * st.max_time_s) << "the premise: the limit stops the explain";
     Recorder rec;
     rec.hook(st);
     const SummaryFn slow = [](const Sets& s) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
       return refusing(s);
     };
     const auto stopped = explain(data, library(), st, slow);
