@@ -286,6 +286,20 @@ std::pair<std::string, std::string> explain_output_paths(const ExplainOptions& o
 
 nlohmann::ordered_json explain(const ExplainOptions& o) {
   using namespace cli;
+  if (!o.journal.empty()) {
+    // The report and the files beside it are written over at the end: never onto the journal.
+    const auto [extended_path, figure] = explain_output_paths(o);
+    const auto same = [&o](const std::string& p) {
+      std::error_code a, b;
+      return !p.empty() && p != "-" &&
+             std::filesystem::weakly_canonical(p, a) == std::filesystem::weakly_canonical(o.journal, b) && !a && !b;
+    };
+    for (const auto& [option, p] :
+         {std::pair<std::string, std::string>{"--out", o.out}, {"--extended", extended_path}, {"--figure", figure}})
+      if (same(p))
+        throw InputError(o.journal, "--journal",
+                         "is also the " + option + " file, which would be written over it: give them different files");
+  }
   std::string source;
   const Scenario design = cli::resolve_design(o.design, o.sets, &source);
   const identify::MeasuredData data = identify::load_measured(o.measured, {});
@@ -335,10 +349,12 @@ nlohmann::ordered_json explain(const ExplainOptions& o) {
   }
   const std::vector<identify::Candidate> cands = candidate_list(design, o);
   // Every condition path must be a parameter path (identify::load_measured checks them too).
-  const identify::SummaryFn run = [&design, &source](const identify::Sets& sets) -> nlohmann::json {
+  const identify::SummaryFn run = [&design](const identify::Sets& sets) -> nlohmann::json {
     std::vector<std::pair<std::string, Json>> s;
     for (const auto& [p, v] : sets) s.emplace_back(p, Json::parse(v.dump()));
-    const Scenario sc = apply_overrides(design, s, source);
+    // A fixed label, not the design's path: a refusal reason is journaled and read back by any
+    // explain of the same hash, which ignores where the design file is.
+    const Scenario sc = apply_overrides(design, s, "design");
     return nlohmann::json::parse(run_summary(run_scenario(sc), sc).dump());
   };
   const auto progress = [quiet = o.quiet](const std::string& line) {

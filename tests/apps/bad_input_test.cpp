@@ -242,6 +242,8 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"10 explain --journal unwritable", kExplain + " --journal $T/nowhere/j.jsonl", 2, "nowhere/j.jsonl"},
         Row{"10 explain --journal garbage header", kExplain + " --journal $T/J_garbage.jsonl", 2,
             "not a sprawl explain journal"},
+        Row{"10 explain --journal = --out", kExplain + " --journal $T/J_out.json --out $T/./J_out.json", 2,
+            "also the --out file"},
         Row{"10 explain --journal header type", kExplain + " --journal $T/J_type.jsonl", 2, "J_type.jsonl"},
         Row{"10 explain --journal version type", kExplain + " --journal $T/J_version.jsonl", 2, "J_version.jsonl"},
         Row{"10 calibrate journal version type", "calibrate $T/cal_ok.json --out $T/calt", 2, "calt/runs.jsonl"},

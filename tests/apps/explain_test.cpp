@@ -293,6 +293,32 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   fs::remove_all(d);
 }
 
+// A refused run's reason is journaled with a fixed label for the design, not its path: the hash
+// ignores where the design file is, so a journal read back from another path must not carry
+// (or report) the old one.
+TEST(ExplainCli, AJournaledRefusalNamesNoDesignPath) {
+  const fs::path d = scratch("journal_label");
+  std::ofstream(d / "M.json") << R"({"experiments": [
+      {"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}},
+      {"id": "b", "conditions": {"gait.stride_period": 0.15}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})";
+  const fs::path j = d / "j.jsonl";
+  const auto r =
+      run_cli("explain " + kDesign + " --set simulation.duration=0.35 --set simulation.transient=0.05 --measured " +
+              (d / "M.json").string() +
+              " --scan 2 --fold-evaluations 1 --max-evaluations 3 --candidates com_offset,valve_delay "
+              "--propose gait.stride_period=0.13 --calibrate piston.stop_stiffness=1e4:1e9 --jobs 2 "
+              "--figure " +
+              (d / "f.png").string() + " --journal " + j.string() + " --out " + (d / "r.json").string() + " 2>" +
+              (d / "err").string());
+  ASSERT_EQ(r.code, 0) << text_of(d / "err");
+  const std::string journal = text_of(j);
+  const std::string body = journal.substr(journal.find('\n') + 1);  // the header names the design
+  EXPECT_NE(body.find(R"("failure_reason":"design: key 'simulation.dt')"), std::string::npos)
+      << "the premise: a stiff piston stop refuses some runs";
+  EXPECT_EQ(body.find(kDesign), std::string::npos) << "a record names the design's path";
+  fs::remove_all(d);
+}
+
 TEST(ExplainCli, BadInputIsAClearError) {
   const fs::path d = scratch("bad");
   auto r = run_cli("explain " + kDesign + " --measured " + (d / "nope.json").string() + " 2>&1");
