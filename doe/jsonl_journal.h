@@ -1,11 +1,14 @@
-// The durable-JSONL mechanics shared by the DOE run journal (doe/journal.h) and the optimizer's
-// evaluation journal (optimize/journal.h); each owner supplies what its lines mean.
+// The durable-JSONL mechanics shared by the DOE run journal (doe/journal.h), the optimizer's
+// evaluation journal (optimize/journal.h), the calibrate run journal (identify/calibrate.cpp) and
+// the explain run journal (apps/explain_command.cpp); each owner supplies what its lines mean.
 //
 // Opening: the file is opened with O_APPEND|O_CREAT|O_CLOEXEC and held under a non-blocking
 // exclusive flock() (InputError with the owner's message when another process holds it). The
 // existing lines are read: line 1 goes to check_header (which throws if it is not the owner's),
 // every further line to accept_record (which stores it, throws, or returns false for a torn last
-// line). A torn line — no '\n', or not accepted — is dropped with a note on stderr unless quiet,
+// line). An unterminated line 1 goes to check_header too unless it is a prefix of header_line()
+// (a torn header), so that a stranger's file is refused, never truncated. A torn line — no '\n',
+// or not accepted — is dropped with a note on stderr unless quiet,
 // and the file is truncated after the last whole line. A new (or emptied) file gets header_line().
 // append() writes one line with write(2) (looping over short writes), then fsync. A failed
 // write or fsync cuts the file back to its size after the last whole line (ftruncate) and marks
