@@ -252,7 +252,7 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   EXPECT_NE(text_of(d / "foreign.err").find("another design"), std::string::npos);
   // A file of the user's whose only line lacks its '\n' is no torn journal header (it is no
   // prefix of the header): refused, naming the file, and left as it was.
-  const fs::path precious = d / "precious.json";
+  const fs::path precious = d / "precious.txt";  // not precious.json: that is the --out
   std::ofstream(precious, std::ios::binary) << R"({"my":"precious"})";
   r = explain("precious", "--journal " + precious.string());
   EXPECT_EQ(r.code, 2) << text_of(d / "precious.err");
