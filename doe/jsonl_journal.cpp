@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -40,19 +41,15 @@ JsonlJournal::JsonlJournal(const std::string& path, const JsonlJournalMessages& 
   try {
     const std::size_t valid = read_existing(messages, hooks, quiet);
     if (::ftruncate(fd_, static_cast<off_t>(valid)) != 0) system_failure("cannot truncate journal", path);
-    file_ = ::fdopen(fd_, "a");
-    if (!file_) system_failure("cannot open journal", path);
+    good_size_ = valid;
     if (valid == 0) append(hooks.header_line());
   } catch (...) {
-    if (file_)
-      std::fclose(file_);
-    else
-      ::close(fd_);
+    ::close(fd_);
     throw;
   }
 }
 
-JsonlJournal::~JsonlJournal() { std::fclose(file_); }  // releases the flock
+JsonlJournal::~JsonlJournal() { ::close(fd_); }  // releases the flock
 
 std::size_t JsonlJournal::read_existing(const JsonlJournalMessages& messages, const JsonlJournalHooks& hooks,
                                         bool quiet) {
@@ -62,6 +59,12 @@ std::size_t JsonlJournal::read_existing(const JsonlJournalMessages& messages, co
   for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
     const bool terminated = !in.eof();  // getline stops at EOF only when the '\n' is missing
     const bool last = in.peek() == std::char_traits<char>::eof();
+    if (line_no == 1 && !terminated && hooks.header_line().rfind(line, 0) != 0) {
+      // An unterminated line 1 that is no prefix of our header is not a torn header: it is
+      // someone's file (say '{"my":"precious"}' without a '\n'). check_header refuses it; if it
+      // passes (the owner's header, complete but for its '\n'), it is rewritten whole below.
+      hooks.check_header(line);
+    }
     if (line_no == 1 && terminated) {
       hooks.check_header(line);
     } else if (line_no == 1 || !(terminated && hooks.accept_record(line, line_no, last))) {
@@ -77,9 +80,34 @@ std::size_t JsonlJournal::read_existing(const JsonlJournalMessages& messages, co
 }
 
 void JsonlJournal::append(const std::string& line) {
+  if (broken_)
+    throw std::runtime_error("journal '" + path_ + "' is broken: an earlier write failed (" + broken_reason_ +
+                             ") and was undone; nothing more is written to it");
   const std::string text = line + "\n";
-  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0 || ::fsync(fd_) != 0)
-    system_failure("cannot write journal", path_);
+  // write(2) straight to the O_APPEND descriptor (no stdio buffer that could flush a partial
+  // line later), looping over short writes.
+  std::size_t done = 0;
+  errno = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  if (done == text.size() && ::fsync(fd_) == 0) {
+    good_size_ += text.size();
+    return;
+  }
+  // A failed write (disk full, a file size limit, an I/O error) may have left part of the line:
+  // cut the file back to its last whole line, so that no later line is joined to a fragment
+  // mid-file, and refuse every later append.
+  const int err = errno != 0 ? errno : EIO;
+  broken_ = true;
+  broken_reason_ = std::strerror(err);
+  if (::ftruncate(fd_, static_cast<off_t>(good_size_)) != 0)
+    broken_reason_ += "; cutting it back to its last whole line failed too: " + std::string(std::strerror(errno));
+  errno = err;
+  system_failure("cannot write journal", path_);
 }
 
 }  // namespace sprawl::doe

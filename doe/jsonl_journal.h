@@ -1,14 +1,20 @@
-// The durable-JSONL mechanics shared by the DOE run journal (doe/journal.h) and the optimizer's
-// evaluation journal (optimize/journal.h); each owner supplies what its lines mean.
+// The durable-JSONL mechanics shared by the DOE run journal (doe/journal.h), the optimizer's
+// evaluation journal (optimize/journal.h), the calibrate run journal (identify/calibrate.cpp) and
+// the explain run journal (apps/explain_command.cpp); each owner supplies what its lines mean.
 //
 // Opening: the file is opened with O_APPEND|O_CREAT|O_CLOEXEC and held under a non-blocking
 // exclusive flock() (InputError with the owner's message when another process holds it). The
 // existing lines are read: line 1 goes to check_header (which throws if it is not the owner's),
 // every further line to accept_record (which stores it, throws, or returns false for a torn last
-// line). A torn line — no '\n', or not accepted — is dropped with a note on stderr unless quiet,
+// line). An unterminated line 1 goes to check_header too unless it is a prefix of header_line()
+// (a torn header), so that a stranger's file is refused, never truncated. A torn line — no '\n',
+// or not accepted — is dropped with a note on stderr unless quiet,
 // and the file is truncated after the last whole line. A new (or emptied) file gets header_line().
-// append() writes one line with one fwrite, then fflush and fsync. The destructor closes the
-// file, which releases the lock.
+// append() writes one line with write(2) (looping over short writes), then fsync. A failed
+// write or fsync cuts the file back to its size after the last whole line (ftruncate) and marks
+// the journal broken: that append throws std::runtime_error naming the file and the errno, and
+// every later append throws without writing. The destructor closes the file, which releases
+// the lock.
 #pragma once
 
 #include <cstddef>
@@ -48,7 +54,9 @@ class JsonlJournal {
 
   std::string path_;
   int fd_ = -1;
-  std::FILE* file_ = nullptr;
+  std::size_t good_size_ = 0;  // bytes up to the end of the last whole line written or read
+  bool broken_ = false;        // a write failed: no more appends
+  std::string broken_reason_;
 };
 
 }  // namespace sprawl::doe

@@ -15,6 +15,8 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -225,11 +227,14 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   const fs::path j3 = d / "j3.jsonl";
   r = explain("stopped", "--jobs 2 --max-time 0.5 --journal " + j3.string());
   ASSERT_EQ(r.code, 0) << text_of(d / "stopped.err");
+  EXPECT_EQ(report_of(d / "stopped.json")["time_limit_reached"], true) << "the premise: --max-time stopped it";
   r = explain("stopped_resumed", "--jobs 2 --journal " + j3.string());
   ASSERT_EQ(r.code, 0) << text_of(d / "stopped_resumed.err");
   EXPECT_EQ(invocation_free(d / "stopped_resumed.json"), plain);
   const auto sr = report_of(d / "stopped_resumed.json");
   EXPECT_EQ(sr["runs_journaled"].get<long>() + sr["runs_simulated"].get<long>(), runs);
+  EXPECT_GT(sr["runs_journaled"].get<long>(), 0) << "the stopped explain journaled some runs";
+  EXPECT_LT(sr["runs_journaled"].get<long>(), runs) << "and not all of them";
   // (c) a torn last line (a kill mid-write): dropped with a note, that one run simulated again.
   const std::string whole = text_of(j1);
   std::ofstream(d / "j4.jsonl", std::ios::binary) << whole.substr(0, whole.size() - 30);
@@ -245,6 +250,37 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   EXPECT_NE(text_of(d / "foreign.err").find(j1.string() + ": key 'hash'"), std::string::npos)
       << text_of(d / "foreign.err");
   EXPECT_NE(text_of(d / "foreign.err").find("another design"), std::string::npos);
+  // A file of the user's whose only line lacks its '\n' is no torn journal header (it is no
+  // prefix of the header): refused, naming the file, and left as it was.
+  const fs::path precious = d / "precious.txt";  // not precious.json: that is the --out
+  std::ofstream(precious, std::ios::binary) << R"({"my":"precious"})";
+  r = explain("precious", "--journal " + precious.string());
+  EXPECT_EQ(r.code, 2) << text_of(d / "precious.err");
+  EXPECT_NE(text_of(d / "precious.err").find(precious.string() + ": key 'line 1'"), std::string::npos)
+      << text_of(d / "precious.err");
+  EXPECT_EQ(text_of(precious), R"({"my":"precious"})");
+  // Damaged lines inside the journal (not its last line) are refused, naming the file and the
+  // line, before any run: a record of the wrong JSON type (a number as its status), a line that
+  // is no record, and a run recorded twice (the first copy is not silently preferred).
+  const std::string header = whole.substr(0, whole.find('\n') + 1);
+  const std::string rec2 = whole.substr(header.size(), whole.find('\n', header.size()) + 1 - header.size());
+  const std::string rec3 = whole.substr(
+      header.size() + rec2.size(), whole.find('\n', header.size() + rec2.size()) + 1 - header.size() - rec2.size());
+  nlohmann::ordered_json bad = nlohmann::ordered_json::parse(rec2);  // a real run's key: it would be read back
+  bad["summary"]["status"] = 5;
+  const std::string typed = bad.dump();
+  for (const auto& [name, body, word] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"typed", typed + "\n" + rec3, "line 2"},
+           {"middle", "garbage\n" + rec3, "line 2"},
+           {"twice", rec2 + rec2 + rec3, "line 3': a run appears twice"}}) {
+    const fs::path jd = d / ("j_" + name + ".jsonl");
+    std::ofstream(jd, std::ios::binary) << header + body;
+    r = explain(name, "--journal " + jd.string());
+    EXPECT_EQ(r.code, 2) << name << ": " << text_of(d / (name + ".err"));
+    EXPECT_NE(text_of(d / (name + ".err")).find(jd.string() + ": key '" + word), std::string::npos)
+        << text_of(d / (name + ".err"));
+    EXPECT_EQ(text_of(jd), header + body) << name << ": a refused journal is left as it was";
+  }
   // A second process on a journal in use is refused (the test holds its lock).
   const int fd = ::open(j1.c_str(), O_RDONLY);
   ASSERT_GE(fd, 0);
@@ -254,6 +290,32 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(text_of(d / "locked.err").find("locked"), std::string::npos) << text_of(d / "locked.err");
   EXPECT_EQ(text_of(j1), whole) << "a refused journal is left as it was";
+  fs::remove_all(d);
+}
+
+// A refused run's reason is journaled with a fixed label for the design, not its path: the hash
+// ignores where the design file is, so a journal read back from another path must not carry
+// (or report) the old one.
+TEST(ExplainCli, AJournaledRefusalNamesNoDesignPath) {
+  const fs::path d = scratch("journal_label");
+  std::ofstream(d / "M.json") << R"({"experiments": [
+      {"id": "a", "observations": {"speed": {"value": 0.3, "sigma": 0.05}}},
+      {"id": "b", "conditions": {"gait.stride_period": 0.15}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})";
+  const fs::path j = d / "j.jsonl";
+  const auto r =
+      run_cli("explain " + kDesign + " --set simulation.duration=0.35 --set simulation.transient=0.05 --measured " +
+              (d / "M.json").string() +
+              " --scan 2 --fold-evaluations 1 --max-evaluations 3 --candidates com_offset,valve_delay "
+              "--propose gait.stride_period=0.13 --calibrate piston.stop_stiffness=1e4:1e9 --jobs 2 "
+              "--figure " +
+              (d / "f.png").string() + " --journal " + j.string() + " --out " + (d / "r.json").string() + " 2>" +
+              (d / "err").string());
+  ASSERT_EQ(r.code, 0) << text_of(d / "err");
+  const std::string journal = text_of(j);
+  const std::string body = journal.substr(journal.find('\n') + 1);  // the header names the design
+  EXPECT_NE(body.find(R"("failure_reason":"design: key 'simulation.dt')"), std::string::npos)
+      << "the premise: a stiff piston stop refuses some runs";
+  EXPECT_EQ(body.find(kDesign), std::string::npos) << "a record names the design's path";
   fs::remove_all(d);
 }
 
