@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """What pitches the nose up before a skipped front touchdown? (issue 17 item 4; docs/validation.md,
-"Paper damping v3: the misses, measured", bullet "Nose dives at 180 and 200 ms")
+"The default's misses", bullet "Nose dives at 180 and 200 ms")
 
 Runs `sprawl simulate DESIGN --trajectory` at each stride period of --periods, with the valve duty
 set one of three ways (one factor at a time):
@@ -13,14 +13,22 @@ of a leg starting at its own valve opening (L1 with tripod A at k T, R1 half a p
   pitch0, z0  body pitch [deg, > 0 nose up] and body COM height [m] at the valve opening
   contact     fraction of the stride the foot carries a normal force
   td          touchdown after the opening, fraction of the stride (none: never)
-  skipped     the piston reaches its extended stop (>= piston.stroke) while the foot has not
-              touched the ground since the opening: the stroke is used up in the air
+  stop_air    the piston reaches its extended stop (>= piston.stroke) while the foot has not
+              touched the ground since the opening: the stroke is used up before touchdown
+              (the foot may still land later and stay down)
+  skipped     stop_air and a contact fraction <= SKIP_CONTACT (0.16): the touchdown is missed,
+              not only late (at 130 ms a normal stride's contact is 0.365)
+  planted     a contact fraction > SKIP_CONTACT; a stride neither skipped nor planted (short
+              contact without the stop, or none) is counted in neither group
   L_<src>     nose-up angular impulse about the body COM over the half stride before the opening
               [mN*m*s], of the ground forces on the front, middle, rear feet and the body corners:
               the integral of -(r x F) . lateral, r from the body COM to the contact point,
               lateral = (-sin yaw, cos yaw, 0) (a rotation about +lateral lowers the nose). Gravity
               acts at the robot's COM and the tether at the box's rear centre; neither is in the CSV,
-              both are left out, so the sum is the ground's share only.
+              both are left out, so the sum is the ground's share only. The sums are over the
+              CSV's samples (simulation.record_rate, 1 kHz in the shipped designs), each sample's
+              force held for the time to the next sample, not over every 0.1 ms step, so a
+              touchdown spike shorter than a sample is under- or over-weighted.
   ext_<pair>  over the same half stride, the piston extension [mm] of the other tripod's leg of each
               pair (the tripod that opened half a stride before) while its foot is on the ground:
               the integral of max(piston_xd, 0) over the planted samples; dpitch_prev the pitch
@@ -32,7 +40,10 @@ Criteria (status, period1) are the summary's, core/metrics.h's, unchanged.
 
     bench/nose_dive_probe.py --periods 0.13,0.16,0.17,0.18,0.19,0.2 --duty-mode design --out out/nose/design
     bench/nose_dive_probe.py --periods 0.17,0.18,0.19,0.2 --duty-mode vent --hold 0.073151 --out out/nose/vent
-    bench/nose_dive_probe.py --reduce out/nose/design/T0.180.csv --period 0.18 --strides --profile
+    bench/nose_dive_probe.py --reduce out/nose/design/T0.180.csv --period 0.18 --strides --profile --stats
+
+--stats: per run, the regression the docs quote (stride_stats: the simple and the partial slopes
+of the pitch change on the pistons' extensions, the lag-1 correlation of pitch0, the means and sds).
 
 --profile (with --reduce): over the planted front strides, the mean pitch and the leg's piston
 extension at phases 0, 0.05 .. 0.5 of its stride, grouped by whether the other front leg, opening
@@ -58,6 +69,10 @@ PAIRS = {"front": ("L1", "R1"), "middle": ("L2", "R2"), "rear": ("L3", "R3")}
 CORNERS = {"corner_front": ("FL", "FR"), "corner_rear": ("RL", "RR")}
 OTHER_TRIPOD = {"L1": ("R1", "L2", "R3"), "R1": ("L1", "R2", "L3")}  # docs/trajectory.md: A = L1 R2 L3
 STROKE_TOL = 1e-5  # [m] the extended stop counts as reached within 0.01 mm of the stroke (estimated)
+# [-] a stride with at most this contact fraction has missed its touchdown: the bound the trace
+# reading at 180 ms used (docs/validation.md, "Nose dives at 180 and 200 ms"; estimated, between
+# the skipped strides' 0-0.14 and the planted ones' >= 0.24)
+SKIP_CONTACT = 0.16
 
 
 class BadInput(Exception):
@@ -195,15 +210,18 @@ def reduce(cols, period, stroke, t_from):
             i_td = int(touch[0]) if touch.size else None
             before = px[: i_td] if i_td is not None else px
             on_stop = bool(before.size and np.max(before) >= stroke - STROKE_TOL)
+            contact = float(np.sum(dt[sel][fz > 0]) / period)
             rec = {
                 "leg": leg,
                 "t0": round(t0, 6),
                 "pitch0": float(np.interp(t0, t, pitch)),
                 "z0": float(np.interp(t0, t, cols["z"])),
-                "contact": float(np.sum(dt[sel][fz > 0]) / period),
+                "contact": contact,
                 "td": (float((ts[i_td] - t0) / period) if i_td is not None else None),
                 "piston_max_before_td": float(np.max(before)) if before.size else None,
-                "skipped": on_stop,
+                "stop_air": on_stop,
+                "skipped": on_stop and contact <= SKIP_CONTACT,
+                "planted": contact > SKIP_CONTACT,
             }
             for src, m in moments.items():
                 rec["L_" + src] = 1e3 * angular_impulse(m, t0 - 0.5 * period, t0)
@@ -222,13 +240,14 @@ def reduce(cols, period, stroke, t_from):
 
 def summarize(strides, t_dive):
     import numpy as np
-    out = {"t_dive": t_dive, "front_strides": len(strides), "n_skipped": sum(r["skipped"] for r in strides)}
+    out = {"t_dive": t_dive, "front_strides": len(strides), "n_skipped": sum(r["skipped"] for r in strides),
+           "n_stop_air": sum(r["stop_air"] for r in strides), "n_planted": sum(r["planted"] for r in strides)}
     if strides:
         p = np.array([r["pitch0"] for r in strides])
         out.update(pitch0_median=float(np.median(p)), pitch0_min=float(p.min()), pitch0_max=float(p.max()))
         first = [r["t0"] for r in strides if r["skipped"]]
         out["first_skip"] = first[0] if first else None
-        for group, sel in (("planted_mean", [r for r in strides if not r["skipped"]]),
+        for group, sel in (("planted_mean", [r for r in strides if r["planted"]]),
                            ("skipped_mean", [r for r in strides if r["skipped"]])):
             if not sel:
                 continue
@@ -240,6 +259,54 @@ def summarize(strides, t_dive):
                 g[key] = float(np.mean([r[key] for r in sel]))
             out[group] = g
     return out
+
+
+def stride_stats(strides):
+    """The regression the docs quote (--stats), over all front strides counted: dpitch_prev [deg]
+    against the other tripod's planted piston extensions ext_front, ext_middle, ext_rear [mm].
+      simple      slope [deg/mm] and correlation r of dpitch_prev on ext_front alone;
+      partial     the slopes [deg/mm] of the least-squares fit on all three with an intercept
+                  (each with the other two held), and that fit's R^2;
+      lag_r       the correlation of pitch0 at consecutive front openings (L1, R1 alternating,
+                  in time order): < 0 is the period-2 alternation;
+      ext_<pair>  mean and sample sd [mm] of the extension."""
+    import numpy as np
+    n = len(strides)
+    out = {"n": n}
+    if n < 5:
+        return out
+    y = np.array([r["dpitch_prev"] for r in strides])
+    x = {p: np.array([r["ext_" + p] for r in strides]) for p in PAIRS}
+    for p in PAIRS:
+        out["ext_%s_mean" % p] = float(np.mean(x[p]))
+        out["ext_%s_sd" % p] = float(np.std(x[p], ddof=1))
+    if np.std(x["front"]) > 0 and np.std(y) > 0:
+        out["simple_slope_front"] = float(np.polyfit(x["front"], y, 1)[0])
+        out["simple_r_front"] = float(np.corrcoef(x["front"], y)[0, 1])
+    a = np.column_stack([np.ones(n)] + [x[p] for p in PAIRS])
+    coef, _, rank, _ = np.linalg.lstsq(a, y, rcond=None)
+    if rank == a.shape[1]:
+        res = y - a @ coef
+        ss = float(np.sum((y - np.mean(y)) ** 2))
+        for i, p in enumerate(PAIRS):
+            out["partial_slope_" + p] = float(coef[i + 1])
+        out["partial_r2"] = float(1.0 - np.sum(res ** 2) / ss) if ss > 0 else None
+    p0 = np.array([r["pitch0"] for r in sorted(strides, key=lambda r: r["t0"])])
+    if p0.size >= 3 and np.std(p0[:-1]) > 0 and np.std(p0[1:]) > 0:
+        out["lag_r"] = float(np.corrcoef(p0[:-1], p0[1:])[0, 1])
+    return out
+
+
+def print_stats(st):
+    def g(k, f="%.2f"):
+        return fmt(st.get(k), f)
+    print("stats over %d front strides: dpitch_prev on ext_front alone: slope %s deg/mm, r %s; "
+          "partial slopes (3-regressor fit) front %s, middle %s, rear %s deg/mm, R^2 %s; "
+          "lag-1 r of pitch0 %s; ext (mm) front %s +- %s, middle %s +- %s, rear %s +- %s" % (
+              st["n"], g("simple_slope_front", "%.3f"), g("simple_r_front"), g("partial_slope_front"),
+              g("partial_slope_middle"), g("partial_slope_rear"), g("partial_r2"), g("lag_r"),
+              g("ext_front_mean", "%.1f"), g("ext_front_sd", "%.1f"), g("ext_middle_mean", "%.1f"),
+              g("ext_middle_sd", "%.1f"), g("ext_rear_mean", "%.1f"), g("ext_rear_sd", "%.1f")))
 
 
 def run_one(args, period, duty, stroke):
@@ -272,7 +339,7 @@ def phase_profile(cols, strides, period, bins=10):
     groups = {"before_skip": [], "before_plant": []}
     for r in strides:
         nxt = by_t0.get(round(r["t0"] + 0.5 * period, 6))
-        if nxt is None or r["skipped"] or r["td"] is None:
+        if nxt is None or not r["planted"] or r["td"] is None:
             continue
         ts = r["t0"] + phases * period
         x = 1e3 * cols["piston_x_" + r["leg"]]
@@ -303,11 +370,11 @@ def fmt(v, f="%.2f"):
 
 
 def print_strides(strides):
-    print("leg   t0(s)  pitch0  contact    td  skipped  L_front L_middle  L_rear L_crnF L_crnR (mN*m*s)"
+    print("leg   t0(s)  pitch0  contact    td stop_air skipped  L_front L_middle  L_rear L_crnF L_crnR (mN*m*s)"
           "  dpitch_prev ext_front ext_mid ext_rear (mm)")
     for r in strides:
-        print("%-3s %7.3f %7.2f %8.3f %5s %8s %8.2f %8.2f %7.2f %6.2f %6.2f %13.2f %9.2f %7.2f %8.2f" % (
-            r["leg"], r["t0"], r["pitch0"], r["contact"], fmt(r["td"]), "yes" if r["skipped"] else "no",
+        print("%-3s %7.3f %7.2f %8.3f %5s %8s %7s %8.2f %8.2f %7.2f %6.2f %6.2f %13.2f %9.2f %7.2f %8.2f" % (
+            r["leg"], r["t0"], r["pitch0"], r["contact"], fmt(r["td"]), "yes" if r["stop_air"] else "no", "yes" if r["skipped"] else "no",
             r["L_front"], r["L_middle"], r["L_rear"], r["L_corner_front"], r["L_corner_rear"],
             r["dpitch_prev"], r["ext_front"], r["ext_middle"], r["ext_rear"]))
 
@@ -327,6 +394,8 @@ def main():
     ap.add_argument("--period", type=float, help="the stride period of --reduce's run [s]")
     ap.add_argument("--stroke", type=float, default=0.02, help="piston stroke for --reduce [m] (Table 1)")
     ap.add_argument("--strides", action="store_true", help="print every front-leg stride")
+    ap.add_argument("--stats", action="store_true",
+                    help="the regression of the pitch change on the pistons' extensions (stride_stats)")
     ap.add_argument("--profile", action="store_true",
                     help="with --reduce: the front leg's pitch and piston over the first half of its planted strides")
     args = ap.parse_args()
@@ -346,7 +415,11 @@ def main():
                 print_strides(strides)
             if args.profile:
                 print_profile(phase_profile(cols, strides, args.period))
-            print(json.dumps(summarize(strides, t_dive), indent=1))
+            out = summarize(strides, t_dive)
+            if args.stats:
+                out["stats"] = stride_stats(strides)
+                print_stats(out["stats"])
+            print(json.dumps(out, indent=1))
             return 0
         periods = parse_periods(args.periods)
         args.set = parse_sets(args.set)
@@ -368,7 +441,7 @@ def main():
     if bad:
         die_bad("sprawl rejected the input (exit 2): %s" % bad[0][4])
     table = []
-    print("T(ms)  duty  open(ms) vent(ms) status     speed  p1res  strides skipped first_skip t_dive "
+    print("T(ms)  duty  open(ms) vent(ms) status     speed  p1res  strides stop_air skipped first_skip t_dive "
           "pitch0 med/max  skipped: L_front L_mid L_rear | planted: L_front L_mid L_rear")
     for period, duty, cmd, res, err, _ in results:
         if res is None:
@@ -386,13 +459,16 @@ def main():
 
         def grp(g):
             return "%7s %5s %6s" % ((fmt(g["L_front"]), fmt(g["L_middle"]), fmt(g["L_rear"])) if g else ("-", "-", "-"))
-        print("%5.0f %5.3f %8.1f %8.1f %-10s %5s %6s %8d %7d %10s %6s %6s/%4s   %s | %s" % (
+        print("%5.0f %5.3f %8.1f %8.1f %-10s %5s %6s %8d %8d %7d %10s %6s %6s/%4s   %s | %s" % (
             1e3 * period, duty, 1e3 * duty * period, 1e3 * (1 - duty) * period, summary["status"],
             fmt(summary.get("speed"), "%.3f"), fmt(summary.get("period1_residual")), s["front_strides"],
-            s["n_skipped"], fmt(s.get("first_skip")), fmt(t_dive), fmt(s.get("pitch0_median"), "%.1f"),
+            s["n_stop_air"], s["n_skipped"], fmt(s.get("first_skip")), fmt(t_dive), fmt(s.get("pitch0_median"), "%.1f"),
             fmt(s.get("pitch0_max"), "%.1f"), grp(sk), grp(pl)))
         if args.strides:
             print_strides(strides)
+        if args.stats:
+            s["stats"] = stride_stats(strides)
+            print_stats(s["stats"])
     with open(os.path.join(args.out, "probe.json"), "w") as f:
         json.dump(table, f, indent=1)
     return 1 if failed else 0
