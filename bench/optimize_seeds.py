@@ -9,8 +9,8 @@ which is the same for every --jobs) a point beat the grid's best period-1 speed.
 
 The grid reference is the 605-run Fig. 8 grid (data/studies/stiffness_x_angle.json) on the same
 design and simulation settings (SIMULATION: the study's own for the default, the 3 s runs the older
-designs' records were measured with). With --grid the grids are run here (about 605 x 0.17 s per
-design); without it the numbers measured that way and recorded in docs/optimize.md are used.
+designs' records were measured with). With --grid the grids are run here (605 runs per design, about
+0.4 s each for the v3 default's 6 s runs, 0.17 s for the older designs' 3 s runs); without it the numbers measured that way and recorded in docs/optimize.md are used.
 
     python3 bench/optimize_seeds.py --sprawl build/apps/sprawl --out opt_seeds --jobs 2
     python3 bench/optimize_seeds.py --strategy multistart6 screen60_r3 --seeds 1 2 --designs outdoor_sprawl_tubing_drag
@@ -19,6 +19,9 @@ design); without it the numbers measured that way and recorded in docs/optimize.
 Each run's directory holds its history, result.json and convergence.png (the CLI's figure, with
 the end of the screen marked). The table goes to stdout and to OUT/table.md, the numbers to
 OUT/table.json. A directory that already holds a run resumes it (nothing is simulated twice).
+
+Bad options (--jobs, --parallel below 1 or --parallel above --jobs, a negative or repeated seed,
+--max-evaluations below 1, an unknown strategy) exit 2 with a message.
 """
 import argparse
 import concurrent.futures
@@ -120,7 +123,7 @@ def run(sprawl, design, name, seed, out, jobs, max_evaluations=150):
     # spec's hash): its first 150 points are the same, and none is simulated again.
     journal = os.path.join(run_dir, "evaluations.jsonl")
     base_journal = os.path.join(out, design, name, "seed%d" % seed, "evaluations.jsonl")
-    if max_evaluations != 150 and not os.path.exists(journal) and os.path.exists(base_journal):
+    if max_evaluations > 150 and not os.path.exists(journal) and os.path.exists(base_journal):
         shutil.copyfile(base_journal, journal)
     spec_file = os.path.join(run_dir, "spec.json")
     json.dump(spec, open(spec_file, "w"), indent=1)
@@ -163,6 +166,14 @@ def main():
                    help="searches run at once, each with --jobs JOBS/PARALLEL (at least 1); the surrogate "
                         "phase is sequential, so 2 searches keep 2 cores busy where one search cannot")
     a = p.parse_args()
+    if a.jobs < 1:
+        p.error("--jobs %d: at least 1" % a.jobs)
+    if a.parallel < 1 or a.parallel > a.jobs:
+        p.error("--parallel %d: between 1 and --jobs (%d); each search gets --jobs / --parallel" % (a.parallel, a.jobs))
+    if any(seed < 0 for seed in a.seeds) or len(set(a.seeds)) != len(a.seeds):
+        p.error("--seeds %s: seeds are distinct integers >= 0" % " ".join(str(x) for x in a.seeds))
+    if a.max_evaluations < 1:
+        p.error("--max-evaluations %d: at least 1" % a.max_evaluations)
     for name in a.strategy:
         if name not in STRATEGIES:
             p.error("unknown strategy '%s'" % name)
