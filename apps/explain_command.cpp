@@ -224,21 +224,17 @@ class ExplainJournal {
 
  private:
   void check_header(const std::string& line, const std::string& source) const {
-    const nlohmann::json h = nlohmann::json::parse(line, nullptr, false);
-    // == on a json value is false for another JSON type (value() would throw type_error: exit 1).
-    if (!h.is_object() || !h.contains("journal") || h["journal"] != "sprawl-explain" || !h.contains("version") ||
-        h["version"] != kVersion || !h.contains("hash") || !h["hash"].is_string())
-      throw InputError(path_, "line 1",
-                       "not a sprawl explain journal (version " + std::to_string(kVersion) +
-                           "): give --journal a new file or an explain journal");
-    if (h["hash"] != hash_)
+    const std::string hash =
+        doe::journal_header_hash(path_, line, "explain", kVersion, ": give --journal a new file or an explain journal");
+    if (hash != hash_) {
+      const nlohmann::json h = nlohmann::json::parse(line);  // an object: journal_header_hash checked it
       throw InputError(path_, "hash",
-                       "this journal was written for another design (journal hash " + h["hash"].get<std::string>() +
-                           ", design '" +
+                       "this journal was written for another design (journal hash " + hash + ", design '" +
                            (h.contains("design") && h["design"].is_string() ? h["design"].get<std::string>() : "?") +
                            "'; now '" + source + "' hash " + hash_ +
                            "): the design or its --set overrides changed. Use another journal file, or delete "
                            "this one to start over");
+    }
   }
 
   bool accept(const std::string& line, std::size_t line_no, bool last) {

@@ -21,10 +21,7 @@ std::string header_line(const Study& study) {
 
 // The header of an existing journal; InputError if it is not ours or belongs to another study.
 void check_header(const std::string& path, const std::string& line, const Study& study) {
-  json h = json::parse(line, nullptr, false);  // non-const: [] on a missing key gives null
-  if (!h.is_object() || h["journal"] != "sprawl-doe" || h["version"] != kJournalVersion || !h["hash"].is_string())
-    throw InputError(path, "line 1", "not a sprawl doe journal (version " + std::to_string(kJournalVersion) + ")");
-  const std::string hash = h["hash"].get<std::string>();
+  const std::string hash = journal_header_hash(path, line, "doe", kJournalVersion);
   if (hash != study.hash)
     throw InputError(path, "hash",
                      "this journal was written by a different study (journal hash " + hash + ", study '" + study.file +

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "core/error.h"
 
 namespace sprawl::doe {
@@ -108,6 +110,17 @@ void JsonlJournal::append(const std::string& line) {
     broken_reason_ += "; cutting it back to its last whole line failed too: " + std::string(std::strerror(errno));
   errno = err;
   system_failure("cannot write journal", path_);
+}
+
+std::string journal_header_hash(const std::string& path, const std::string& line, const std::string& kind, int version,
+                                const std::string& hint) {
+  const nlohmann::json h = nlohmann::json::parse(line, nullptr, false);
+  // == on a json value is false for another JSON type (value() would throw type_error: exit 1).
+  if (!h.is_object() || !h.contains("journal") || h["journal"] != "sprawl-" + kind || !h.contains("version") ||
+      h["version"] != version || !h.contains("hash") || !h["hash"].is_string())
+    throw InputError(path, "line 1",
+                     "not a sprawl " + kind + " journal (version " + std::to_string(version) + ")" + hint);
+  return h["hash"].get<std::string>();
 }
 
 }  // namespace sprawl::doe

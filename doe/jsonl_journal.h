@@ -59,4 +59,11 @@ class JsonlJournal {
   std::string broken_reason_;
 };
 
+// The check every owner makes of its line 1, {"journal": "sprawl-<kind>", "version": version, ...,
+// "hash": "..."}: returns the journal's hash; InputError(path, "line 1", "not a sprawl <kind>
+// journal (version <version>)" + hint) when the line is not that (not JSON, another journal, another
+// version, a field of another JSON type). The owner compares the hash with its own and says what changed.
+std::string journal_header_hash(const std::string& path, const std::string& line, const std::string& kind, int version,
+                                const std::string& hint = "");
+
 }  // namespace sprawl::doe

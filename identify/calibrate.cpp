@@ -136,17 +136,11 @@ class RunStore {
                                   "its run will be simulated again"},
         doe::JsonlJournalHooks{
             [&](const std::string& line) {
-              const json h = json::parse(line, nullptr, false);
-              // == on a json value is false for another JSON type (value() would throw type_error).
-              if (!h.is_object() || !h.contains("journal") || h["journal"] != "sprawl-calibrate" ||
-                  !h.contains("version") || h["version"] != kJournalVersion || !h.contains("hash") ||
-                  !h["hash"].is_string())
-                throw InputError(path_, "line 1",
-                                 "not a sprawl calibrate journal (version " + std::to_string(kJournalVersion) + ")");
-              if (h["hash"] != spec.hash)
+              const std::string hash = doe::journal_header_hash(path_, line, "calibrate", kJournalVersion);
+              if (hash != spec.hash)
                 throw InputError(path_, "hash",
-                                 "this journal was written by a different calibration spec (journal hash " +
-                                     h["hash"].get<std::string>() + ", spec '" + spec.file + "' hash " + spec.hash +
+                                 "this journal was written by a different calibration spec (journal hash " + hash +
+                                     ", spec '" + spec.file + "' hash " + spec.hash +
                                      "): the spec, its base design or its measured data changed. Use another output "
                                      "directory, or delete the journal to start over");
             },

@@ -17,10 +17,7 @@ std::string header_line(const Spec& spec) {
 }
 
 void check_header(const std::string& path, const std::string& line, const Spec& spec) {
-  json h = json::parse(line, nullptr, false);
-  if (!h.is_object() || h["journal"] != "sprawl-optimize" || h["version"] != kJournalVersion || !h["hash"].is_string())
-    throw InputError(path, "line 1", "not a sprawl optimize journal (version " + std::to_string(kJournalVersion) + ")");
-  const std::string hash = h["hash"].get<std::string>();
+  const std::string hash = doe::journal_header_hash(path, line, "optimize", kJournalVersion);
   if (hash != spec.hash)
     throw InputError(path, "hash",
                      "this journal was written by a different optimize spec (journal hash " + hash + ", spec '" +
