@@ -40,7 +40,7 @@ doe::Evaluator make_simulation_evaluator(const std::string& base_design) {
     const std::string& st = r.metrics.status;
     if (st == "ok") {
       rec.status = "ok";
-    } else if (st == "nose_dive" || st == "flip" || st == "stall") {
+    } else if (st == "nose_dive" || st == "flip" || st == "backward" || st == "stall") {
       rec.status = "unstable";
     } else if (st == "nonfinite") {
       rec.status = "nonfinite";

@@ -11,7 +11,7 @@ namespace sprawl::cli {
 
 // `base_design` is a design file ("" = the shipped Sprawlita design). The request's seed is
 // reduced to simulation.seed (which only matters when simulation.perturbation > 0). Status:
-// ok -> ok; nose_dive, flip, stall -> unstable; nonfinite -> nonfinite; timeout (over
+// ok -> ok; nose_dive, flip, backward, stall -> unstable; nonfinite -> nonfinite; timeout (over
 // simulation.max_wall_s) -> timeout; anything else -> failed;
 // the metrics status leads failure_reason ("nose_dive: ...").
 doe::Evaluator make_simulation_evaluator(const std::string& base_design);

@@ -122,9 +122,7 @@ double mean_over_strides(const std::vector<Stride>& strides, F&& per_stride) {
 
 // ---- Speed and heading ------------------------------------------------------------------------
 
-double stride_speed(const Stride& s) {
-  return std::hypot(s.end->pos[0] - s.start->pos[0], s.end->pos[1] - s.start->pos[1]) / s.duration();
-}
+double stride_speed(const Stride& s) { return heading_speed(*s.start, *s.end); }
 
 void fill_speed(const std::vector<Stride>& strides, Metrics& m) {
   std::vector<double> v;
@@ -140,7 +138,7 @@ void fill_speed(const std::vector<Stride>& strides, Metrics& m) {
     m.speed_min = *std::min_element(v.begin(), v.end());
     m.speed_max = *std::max_element(v.begin(), v.end());
   }
-  m.speed_cv = std::sqrt(var) / m.speed;
+  m.speed_cv = std::sqrt(var) / std::abs(m.speed);
 
   const Sample& a = *strides.front().start;
   const Sample& b = *strides.back().end;
@@ -414,6 +412,9 @@ void classify(const Trajectory& tr, const MetricsOptions& opt, Metrics& m) {
     fail("nose_dive", "front body-corner normal impulse " + num(m.front_body_contact_impulse) + " N*s over " +
                           num(window) + " s exceeds " + num(opt.nose_impulse_frac) + " x weight " +
                           num(tr.body_weight) + " N x window time = " + num(nose_limit) + " N*s");
+  } else if (m.speed <= -opt.stall_speed) {
+    fail("backward", "speed " + num(m.speed) + " m/s: the body runs backward along its own heading (at or past -" +
+                         num(opt.stall_speed) + " m/s, the stall speed)");
   } else if (m.speed < opt.stall_speed) {
     fail("stall", "speed " + num(m.speed) + " m/s is below the stall speed " + num(opt.stall_speed) + " m/s");
   }
@@ -479,6 +480,16 @@ double settling_time(const std::vector<double>& t, const std::vector<double>& q)
 }
 
 }  // namespace
+
+double heading_speed(const Sample& a, const Sample& b) {
+  const double dt = b.t - a.t;
+  if (!(dt > 0)) return kNaN;
+  // Mean heading of the two samples as a direction (so a wrap of yaw through +-pi averages right).
+  const double hx = std::cos(a.yaw) + std::cos(b.yaw), hy = std::sin(a.yaw) + std::sin(b.yaw);
+  const double n = std::hypot(hx, hy);
+  if (!(n > 1e-12)) return kNaN;  // headings half a turn apart: no forward direction to project on
+  return ((b.pos[0] - a.pos[0]) * hx + (b.pos[1] - a.pos[1]) * hy) / n / dt;
+}
 
 Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt) {
   Metrics m;

@@ -38,7 +38,9 @@
 //   "nonfinite": speed or period1_residual is not finite (non-finite recorded state);
 //   "nose_dive": front body-corner normal impulse over the window > nose_impulse_frac * body_weight *
 //                window duration (paper, Figs. 7 and 8: the "nose dived" configurations);
-//   "stall": speed < stall_speed.
+//   "backward": speed <= -stall_speed (the body runs tail first: a hexapod's legs can drive it
+//               backward, and a gait's speed without its sign counted such runs as fast and stable);
+//   "stall": |speed| < stall_speed.
 // failure_reason says why, with the numbers; it is empty when status is "ok".
 // Every metric is computed whatever the status; one that cannot be computed is NaN (JSON null).
 #pragma once
@@ -125,12 +127,14 @@ struct Metrics {
   double analysis_start = kNaN;      // [s]
   double analysis_end = kNaN;        // [s]
 
-  // Per-stride speed = horizontal displacement of the body COM between the stride's two strobe
-  // samples / stride time (paper, Fig. 7: min and max speed at steady state, equal for period-1).
+  // Per-stride speed = heading_speed (below) of the stride's two strobe samples: the horizontal
+  // displacement of the body COM along the body's heading / stride time, signed, > 0 nose first
+  // (paper, Fig. 7: min and max speed at steady state, equal for period-1; the paper's speeds are
+  // forward speeds). A backward runner has speed < 0 and status "backward".
   double speed = kNaN;          // mean per-stride speed [m/s]
   double speed_min = kNaN;      // [m/s]
   double speed_max = kNaN;      // [m/s]
-  double speed_cv = kNaN;       // population std / mean of the per-stride speed [-]
+  double speed_cv = kNaN;       // population std / |mean| of the per-stride speed [-]
   double speed_forward = kNaN;  // net world-x displacement over the window / window time [m/s]
   double yaw_rate = kNaN;       // mean heading rate [deg/s]
 
@@ -156,6 +160,12 @@ struct Metrics {
   // bins; empty when phase_bins is 0 (the summary then holds no trace_* key).
   std::vector<std::vector<double>> traces;
 };
+
+// Speed from sample a to sample b along the body's heading [m/s]: the horizontal COM displacement
+// projected on the mean of the two headings (cos yaw, sin yaw), over b.t - a.t; > 0 nose first.
+// NaN when b.t <= a.t or the two headings are half a turn apart. The one definition of a stride's
+// speed: compute_metrics and the disturbance trials (physics_bullet/disturbance.h) both use it.
+double heading_speed(const Sample& a, const Sample& b);
 
 Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt);
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/metrics.h"
 #include "physics_bullet/stride_map.h"
 
 namespace sprawl {
@@ -41,8 +42,9 @@ std::string run_strides(const RobotModel& model, const SimState& start, int stri
   const double weight = model.total_mass * s.environment.gravity;
   const double dt = s.simulation.dt, T = s.gait.stride_period;
   const double flip = s.simulation.flip_deg * M_PI / 180.0;
+  const MetricsOptions criteria;  // the run summary's nose-dive and stall criteria (core/metrics.h)
   for (int k = 0; k < strides; ++k) {
-    const SimState a = rs.state();
+    const Sample a = rs.sample();
     double front_impulse = 0;
     for (long n = 0; n < steps; ++n) {
       rs.step();
@@ -53,9 +55,8 @@ std::string run_strides(const RobotModel& model, const SimState& start, int stri
         if (std::abs(smp.roll) > flip || std::abs(smp.pitch) > flip) return "flip";
       }
     }
-    const SimState b = rs.state();
-    const double dx = b.pos[0] - a.pos[0], dy = b.pos[1] - a.pos[1];
-    out->push_back({std::hypot(dx, dy) / T, front_impulse > 0.01 * weight * T});
+    const Sample b = rs.sample();
+    out->push_back({heading_speed(a, b), front_impulse > criteria.nose_impulse_frac * weight * T});
   }
   return "ok";
 }
@@ -116,9 +117,12 @@ DisturbanceResult disturbance_rejection(const RobotModel& model, const Disturban
         tail += after[k].speed;
       }
       tail /= std::max<std::size_t>(1, after.size() - after.size() / 2);
+      const MetricsOptions criteria;
       if (hit)
         trial.status = "nose_dive";
-      else if (tail < 0.05)
+      else if (tail <= -criteria.stall_speed)
+        trial.status = "backward";
+      else if (tail < criteria.stall_speed)
         trial.status = "stall";
     }
     trial.survived = trial.status == "ok";

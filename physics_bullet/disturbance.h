@@ -39,7 +39,7 @@ struct DisturbanceTrial {
   std::string kind;
   double magnitude = 0;  // [m/s] for pushes, [-] scale for state, [m] for steps
   bool survived = false;
-  std::string status;         // "ok" or the failure ("flip", "nonfinite", "nose_dive", "stall")
+  std::string status;         // "ok" or the failure ("flip", "nonfinite", "nose_dive", "backward", "stall")
   int recovery_strides = -1;  // strides after the disturbance until recovered; -1: never
 };
 

@@ -644,7 +644,7 @@ std::size_t index_of(const std::vector<double>& v, double x) {
 void grid_blocks(Builder& b, const Grid& g, const GridAxes& a, const std::string& s) {
   Block& pts =
       b.block("grid" + s, "every design point (intersection point of the legs' lines of action)", "x z runs ok_runs");
-  Block& un = b.block("unstable" + s, "grid cells with a run of status 'unstable' (nose dive, flip, stall)",
+  Block& un = b.block("unstable" + s, "grid cells with a run of status 'unstable' (nose dive, flip, backward, stall)",
                       "x z x_lo x_hi z_lo z_hi runs not_ok_runs");
   Block& fa = b.block("failed" + s, "grid cells with a non-ok run (failed, timeout, nonfinite) and no 'unstable' run",
                       "x z x_lo x_hi z_lo z_hi runs not_ok_runs");
@@ -709,7 +709,7 @@ std::string grid_plot(const Builder& b, const Grid& g, const GridAxes& a, const 
   auto t = [&](const std::string& title) { return key ? "title " + gp_str(title) : std::string("notitle"); };
   if (b.has("unstable" + s))
     p.push_back("$unstable" + s + " using 1:2:3:4:5:6 with boxxyerror fs solid 0.55 noborder lc rgb '" +
-                kUnstableColour + "' " + t("unstable (nose dive, flip, stall)"));
+                kUnstableColour + "' " + t("unstable (nose dive, flip, backward, stall)"));
   if (b.has("failed" + s))
     p.push_back("$failed" + s + " using 1:2:3:4:5:6 with boxxyerror fs pattern 4 lc rgb '" + kFailedColour + "' " +
                 t("failed run (error, timeout, non-finite)"));
@@ -933,7 +933,7 @@ Figure stiffness_x_angle_figure(const Table& t, const Output& o) {
   std::vector<std::string> entries;
   if (any_unstable)
     entries.push_back("$legend using 1:2:1:1:2:2 with boxxyerror fs solid 0.55 noborder lc rgb '" +
-                      std::string(kUnstableColour) + "' title 'unstable (nose dive, flip, stall)'");
+                      std::string(kUnstableColour) + "' title 'unstable (nose dive, flip, backward, stall)'");
   if (any_failed)
     entries.push_back("$legend using 1:2:1:1:2:2 with boxxyerror fs pattern 4 lc rgb '" + std::string(kFailedColour) +
                       "' title 'failed run (error, timeout, non-finite)'");

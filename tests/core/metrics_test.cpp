@@ -52,7 +52,7 @@ void set_body(const Synth& c, int i, Sample& s) {
   const double path_rate = stride_speed(c, k) + c.speed_wobble * std::cos(w * tau);
   const double yaw = c.yaw0 + c.yaw_rate * t;
   if (c.yaw_rate == 0) {
-    s.pos = {path, 0, 0};
+    s.pos = {path * std::cos(c.yaw0), path * std::sin(c.yaw0), 0};
   } else {
     const double R = c.speed / c.yaw_rate;
     s.pos = {R * (std::sin(yaw) - std::sin(c.yaw0)), R * (std::cos(c.yaw0) - std::cos(yaw)), 0};
@@ -304,6 +304,48 @@ TEST(Metrics, Stall) {
   EXPECT_NE(m.failure_reason.find("0.02 m/s"), std::string::npos) << m.failure_reason;
   c.speed = 0.06;
   EXPECT_EQ(run(c).status, "ok");
+}
+
+TEST(Metrics, BackwardRunIsItsOwnFailure) {
+  Synth c;
+  c.speed = -0.3;  // tail first along the heading (yaw 0: world -x)
+  const Metrics m = run(c);
+  EXPECT_EQ(m.status, "backward");
+  EXPECT_NEAR(m.speed, -0.3, 1e-9);
+  EXPECT_NEAR(m.speed_min, m.speed_max, 1e-12);
+  EXPECT_NEAR(m.speed_cv, 0.0, 1e-9);  // relative to |mean|, not negative
+  EXPECT_NEAR(m.speed_forward, -0.3, 1e-9);
+  EXPECT_TRUE(m.period1);  // a backward gait can be period-1: the status, not period1, fails it
+  EXPECT_NE(m.failure_reason.find("backward"), std::string::npos) << m.failure_reason;
+  c.speed = -0.03;  // slower than the stall speed either way: a stall, not a backward run
+  EXPECT_EQ(run(c).status, "stall");
+}
+
+TEST(Metrics, SpeedIsAlongTheHeadingNotWorldX) {
+  Synth c;
+  c.yaw0 = kPi;  // nose along world -x, running nose first
+  const Metrics m = run(c);
+  EXPECT_EQ(m.status, "ok");
+  EXPECT_NEAR(m.speed, 0.5, 1e-9);
+  EXPECT_NEAR(m.speed_forward, -0.5, 1e-9);  // world x rate keeps its own meaning
+}
+
+TEST(Metrics, HeadingSpeedClosedForms) {
+  Sample a, b;
+  b.t = 2.0;
+  b.pos = {0.0, 0.4, 0.0};  // sideways displacement of a body heading along +x: no forward speed
+  EXPECT_NEAR(heading_speed(a, b), 0.0, 1e-15);
+  b.pos = {-0.6, 0.0, 0.0};
+  EXPECT_NEAR(heading_speed(a, b), -0.3, 1e-15);
+  a.yaw = kPi - 0.01;  // yaw wraps through +-pi between the two samples: the mean heading is -x
+  b.yaw = -kPi + 0.01;
+  EXPECT_NEAR(heading_speed(a, b), 0.3, 1e-12);
+  a.yaw = 0.0;  // half a turn apart: no heading to project on
+  b.yaw = kPi;
+  EXPECT_TRUE(std::isnan(heading_speed(a, b)));
+  b.yaw = 0.0;
+  b.t = 0.0;  // no time elapsed
+  EXPECT_TRUE(std::isnan(heading_speed(a, b)));
 }
 
 TEST(Metrics, FlipIsCopiedAndOutranksTooShort) {
