@@ -122,11 +122,24 @@ double mean_over_strides(const std::vector<Stride>& strides, F&& per_stride) {
 
 // ---- Speed and heading ------------------------------------------------------------------------
 
-double stride_speed(const Stride& s) { return heading_speed(*s.start, *s.end); }
+// The stride's mean heading: the time mean (trapezoid rule) of the unit vector (cos yaw, sin yaw)
+// over its samples, or of its two strobe samples when the stride holds fewer than two samples.
+double stride_heading(const Trajectory& tr, const Stride& s) {
+  if (s.span.size() >= 2) {
+    const double cx = trapezoid(tr.samples, s.span, [](const Sample& x) { return std::cos(x.yaw); });
+    const double cy = trapezoid(tr.samples, s.span, [](const Sample& x) { return std::sin(x.yaw); });
+    return std::atan2(cy, cx);
+  }
+  return std::atan2(std::sin(s.start->yaw) + std::sin(s.end->yaw), std::cos(s.start->yaw) + std::cos(s.end->yaw));
+}
 
-void fill_speed(const std::vector<Stride>& strides, Metrics& m) {
+double stride_speed(const Trajectory& tr, const Stride& s) {
+  return heading_speed(s.start->pos, s.end->pos, s.duration(), stride_heading(tr, s));
+}
+
+void fill_speed(const Trajectory& tr, const std::vector<Stride>& strides, Metrics& m) {
   std::vector<double> v;
-  for (const Stride& s : strides) v.push_back(stride_speed(s));
+  for (const Stride& s : strides) v.push_back(stride_speed(tr, s));
   m.speed = mean(v);
   bool finite = true;
   double var = 0;
@@ -481,14 +494,9 @@ double settling_time(const std::vector<double>& t, const std::vector<double>& q)
 
 }  // namespace
 
-double heading_speed(const Sample& a, const Sample& b) {
-  const double dt = b.t - a.t;
-  if (!(dt > 0)) return kNaN;
-  // Mean heading of the two samples as a direction (so a wrap of yaw through +-pi averages right).
-  const double hx = std::cos(a.yaw) + std::cos(b.yaw), hy = std::sin(a.yaw) + std::sin(b.yaw);
-  const double n = std::hypot(hx, hy);
-  if (!(n > 1e-12)) return kNaN;  // headings half a turn apart: no forward direction to project on
-  return ((b.pos[0] - a.pos[0]) * hx + (b.pos[1] - a.pos[1]) * hy) / n / dt;
+double heading_speed(const Vec3& from, const Vec3& to, double duration, double heading) {
+  if (!(duration > 0)) return kNaN;
+  return ((to[0] - from[0]) * std::cos(heading) + (to[1] - from[1]) * std::sin(heading)) / duration;
 }
 
 Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt) {
@@ -499,7 +507,7 @@ Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt) {
     m.analysis_start = strides.front().start->t;
     m.analysis_end = strides.back().end->t;
     const Span window = sample_span(tr.samples, m.analysis_start, m.analysis_end);
-    fill_speed(strides, m);
+    fill_speed(tr, strides, m);
     m.period1_residual = period1_residual(tr, strides, &m.period1_worst);
     m.period1 = m.period1_residual <= opt.period1_tol;
     fill_kinematics(tr, strides, window, m);

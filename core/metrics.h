@@ -127,8 +127,8 @@ struct Metrics {
   double analysis_start = kNaN;      // [s]
   double analysis_end = kNaN;        // [s]
 
-  // Per-stride speed = heading_speed (below) of the stride's two strobe samples: the horizontal
-  // displacement of the body COM along the body's heading / stride time, signed, > 0 nose first
+  // Per-stride speed = heading_speed (below): the horizontal displacement of the body COM between
+  // the stride's two strobe samples along the stride's mean heading / stride time, signed, > 0 nose first
   // (paper, Fig. 7: min and max speed at steady state, equal for period-1; the paper's speeds are
   // forward speeds). A backward runner has speed < 0 and status "backward".
   double speed = kNaN;          // mean per-stride speed [m/s]
@@ -161,11 +161,15 @@ struct Metrics {
   std::vector<std::vector<double>> traces;
 };
 
-// Speed from sample a to sample b along the body's heading [m/s]: the horizontal COM displacement
-// projected on the mean of the two headings (cos yaw, sin yaw), over b.t - a.t; > 0 nose first.
-// NaN when b.t <= a.t or the two headings are half a turn apart. The one definition of a stride's
-// speed: compute_metrics and the disturbance trials (physics_bullet/disturbance.h) both use it.
-double heading_speed(const Sample& a, const Sample& b);
+// Speed along a heading [m/s]: the horizontal displacement from `from` to `to` (world, [m])
+// projected on (cos heading, sin heading), over `duration` [s]; > 0 nose first; NaN when
+// duration <= 0. The one definition of a stride's speed: compute_metrics passes the stride's mean
+// heading (the time mean of (cos yaw, sin yaw) over its samples: for a steady turn that is the
+// chord's direction, so a circle's stride speed is its chord over the stride time), and the
+// disturbance trials (physics_bullet/disturbance.h) the mean over their integration steps. The mean
+// over recorded samples moves with simulation.record_rate by about 1e-9 of the speed (1 vs 4 kHz,
+// tests/physics_bullet/grf_per_step_test.cpp).
+double heading_speed(const Vec3& from, const Vec3& to, double duration, double heading);
 
 Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt);
 

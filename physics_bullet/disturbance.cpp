@@ -45,18 +45,21 @@ std::string run_strides(const RobotModel& model, const SimState& start, int stri
   const MetricsOptions criteria;  // the run summary's nose-dive and stall criteria (core/metrics.h)
   for (int k = 0; k < strides; ++k) {
     const Sample a = rs.sample();
-    double front_impulse = 0;
+    double front_impulse = 0, heading_x = 0, heading_y = 0;  // sums of (cos yaw, sin yaw) over the steps
     for (long n = 0; n < steps; ++n) {
       rs.step();
       const Sample smp = rs.sample();
       front_impulse += (std::abs(smp.contact_force[6][2]) + std::abs(smp.contact_force[7][2])) * dt;
+      heading_x += std::cos(smp.yaw);
+      heading_y += std::sin(smp.yaw);
       if (n % 50 == 0) {
         if (!rs.finite()) return "nonfinite";
         if (std::abs(smp.roll) > flip || std::abs(smp.pitch) > flip) return "flip";
       }
     }
     const Sample b = rs.sample();
-    out->push_back({heading_speed(a, b), front_impulse > criteria.nose_impulse_frac * weight * T});
+    out->push_back({heading_speed(a.pos, b.pos, b.t - a.t, std::atan2(heading_y, heading_x)),
+                    front_impulse > criteria.nose_impulse_frac * weight * T});
   }
   return "ok";
 }

@@ -331,21 +331,30 @@ TEST(Metrics, SpeedIsAlongTheHeadingNotWorldX) {
 }
 
 TEST(Metrics, HeadingSpeedClosedForms) {
-  Sample a, b;
-  b.t = 2.0;
-  b.pos = {0.0, 0.4, 0.0};  // sideways displacement of a body heading along +x: no forward speed
-  EXPECT_NEAR(heading_speed(a, b), 0.0, 1e-15);
-  b.pos = {-0.6, 0.0, 0.0};
-  EXPECT_NEAR(heading_speed(a, b), -0.3, 1e-15);
-  a.yaw = kPi - 0.01;  // yaw wraps through +-pi between the two samples: the mean heading is -x
-  b.yaw = -kPi + 0.01;
-  EXPECT_NEAR(heading_speed(a, b), 0.3, 1e-12);
-  a.yaw = 0.0;  // half a turn apart: no heading to project on
-  b.yaw = kPi;
-  EXPECT_TRUE(std::isnan(heading_speed(a, b)));
-  b.yaw = 0.0;
-  b.t = 0.0;  // no time elapsed
-  EXPECT_TRUE(std::isnan(heading_speed(a, b)));
+  const Vec3 o{0.0, 0.0, 0.0};
+  EXPECT_NEAR(heading_speed(o, {0.0, 0.4, 0.0}, 2.0, 0.0), 0.0, 1e-15);  // sideways: no forward speed
+  EXPECT_NEAR(heading_speed(o, {-0.6, 0.0, 0.0}, 2.0, 0.0), -0.3, 1e-15);
+  EXPECT_NEAR(heading_speed(o, {-0.6, 0.0, 0.0}, 2.0, kPi), 0.3, 1e-15);
+  EXPECT_NEAR(heading_speed(o, {0.3, 0.3, 0.0}, 1.0, kPi / 4), 0.3 * std::sqrt(2.0), 1e-15);
+  EXPECT_NEAR(heading_speed(o, {0.3, 0.3, 0.5}, 1.0, kPi / 4), 0.3 * std::sqrt(2.0), 1e-15);  // z ignored
+  EXPECT_TRUE(std::isnan(heading_speed(o, {1.0, 0.0, 0.0}, 0.0, 0.0)));                       // no time elapsed
+}
+
+// A body that yaws back and forth within each stride while running straight along x: its heading
+// at the stride starts is off the travel direction, its mean over the stride is not, so the stride
+// speed is the travel speed, not the travel speed x cos(yaw at the strobe).
+TEST(Metrics, SpeedUsesTheStridesMeanHeading) {
+  Synth c;
+  const Trajectory straight = make_trajectory(c);
+  Trajectory wobble = straight;
+  const double amp = 0.5;  // [rad] yaw amplitude; sin phase: the strobe samples are at yaw = amp
+  const auto yaw_at = [&](double t) { return amp * std::cos(2 * kPi * t / c.T()); };
+  for (Sample& s : wobble.samples) s.yaw = yaw_at(s.t);
+  for (Sample& s : wobble.strobe) s.yaw = yaw_at(s.t);
+  const Metrics m0 = compute_metrics(straight, MetricsOptions{});
+  const Metrics m = compute_metrics(wobble, MetricsOptions{});
+  EXPECT_NEAR(m.speed, m0.speed, 1e-4 * m0.speed);
+  EXPECT_GT(std::abs(m0.speed * std::cos(amp) - m.speed), 0.1 * m0.speed);  // what the strobe heading gives
 }
 
 TEST(Metrics, FlipIsCopiedAndOutranksTooShort) {
