@@ -116,16 +116,41 @@ TEST(Cli, StepResponseOscillatorIncludesTheTubingDrag) {
   // With the tubing's drag on (as in the tubing-drag design, sprawlita_tubing_drag.json) the leg is more damped, and
   // the comparison oscillator's damping is the sum of both dampers.
   const Result r =
-      run("step-response --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
+      run("step-response --leg 2 --set hip.stiffness=0.094 --set hip.damping=4.324e-4 "
           "--set extensions.hip_tubing_drag.enabled=true "
           "--set extensions.hip_tubing_drag.damping=1.25e-3 2>/dev/null");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   const double zeta = j["oscillator"]["damping_ratio"].get<double>();
+  // A middle leg (--leg 2): no length offset, so its inertia about the hip is legs.inertia itself.
   EXPECT_NEAR(zeta, (4.324e-4 + 1.25e-3) / (2.0 * std::sqrt(0.094 * 2.8e-5)), 1e-9);
   const double t = j["simulated"]["t_max_overshoot"].get<double>();
   EXPECT_NEAR(t, j["oscillator"]["t_max_overshoot"].get<double>(), 0.03 * t);
   EXPECT_GT(t, 0.060);  // later than the flexure-only 55 ms
+}
+
+TEST(Cli, StepResponseOscillatorHasTheLegsOwnInertia) {
+  // The shipped design's front legs are 3.3 mm shorter than the middle ones (legs.front.length_offset),
+  // so less inertia about the hip: their oscillator must be their own, not legs.inertia's. Nearly
+  // undamped, gravity off (the default): the simulated leg is then the linear oscillator up to the
+  // rod resting slightly into its stop and the integrator (tests/physics_bullet/hip_vibration_test.cpp).
+  const std::string design = std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita.json";
+  std::array<double, 2> ideal{};
+  for (int i = 0; i < 2; ++i) {
+    const int leg = i == 0 ? 0 : 2;  // L1 (front), L2 (middle)
+    const Result r = run("step-response " + design + " --leg " + std::to_string(leg) +
+                         " --set hip.stiffness=0.094 --set hip.damping=1e-7 "
+                         "--set extensions.hip_tubing_drag.enabled=false 2>/dev/null");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    const double t = j["simulated"]["t_max_overshoot"].get<double>();
+    ideal[i] = j["oscillator"]["t_max_overshoot"].get<double>();
+    std::printf("[ measured ] leg %d: first overshoot %.5f s simulated, %.5f s oscillator (%+.3f %%)\n", leg, t,
+                ideal[i], 100 * (t / ideal[i] - 1));
+    EXPECT_NEAR(t, ideal[i], 0.01 * ideal[i]) << "leg " << leg;
+  }
+  // sqrt of the inertia ratio: 2.70e-5 / 2.8e-5 kg*m^2 gives 1.7 % sooner for the front leg.
+  EXPECT_LT(ideal[0], 0.99 * ideal[1]) << "the front leg's oscillator is the middle leg's: a common inertia";
 }
 
 TEST(Cli, DoeRunsAStudyAndAnalyzeReadsIt) {
