@@ -375,7 +375,7 @@ py::object explain(const std::string& design, const std::vector<std::string>& se
                    const std::string& out, const std::vector<std::string>& candidates,
                    const std::vector<std::string>& calibrate, bool no_calibrate,
                    const std::vector<std::string>& proposals, int folds, int jobs, int scan, int max_evaluations,
-                   int fold_evaluations, double max_time, bool quiet) {
+                   int fold_evaluations, double max_time, const std::string& journal, bool quiet) {
   sprawl::api::ExplainOptions o;
   o.design = design;
   o.sets = sets;
@@ -391,6 +391,7 @@ py::object explain(const std::string& design, const std::vector<std::string>& se
   o.max_evals = max_evaluations;
   o.fold_evals = fold_evaluations;
   o.max_time = max_time;
+  o.journal = journal;  // the CLI's --journal: the same sprawl::api::explain opens and checks it
   o.quiet = quiet;
   return released([&] { return sprawl::api::explain(o); });
 }
@@ -452,7 +453,7 @@ PYBIND11_MODULE(_sprawl, m) {
   m.def("explain", &explain, py::arg("design"), py::arg("sets"), py::arg("measured"), py::arg("out"),
         py::arg("candidates"), py::arg("calibrate"), py::arg("no_calibrate"), py::arg("proposals"), py::arg("folds"),
         py::arg("jobs"), py::arg("scan"), py::arg("max_evaluations"), py::arg("fold_evaluations"), py::arg("max_time"),
-        py::arg("quiet"));
+        py::arg("journal"), py::arg("quiet"));
   m.def("params", &params);
   m.def("trajectory_columns", &trajectory_columns);
   m.def("data_dir", &sprawl::cli::data_dir);

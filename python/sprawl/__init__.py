@@ -224,14 +224,17 @@ def calibration_score(spec, design, out_dir="calibrate_out", quiet=True):
 
 def explain(measured, design=None, set=None, out=None, candidates=None, calibrate=None, no_calibrate=False,
             propose=None, folds=0, jobs=2, scan=9, max_evaluations=20, fold_evaluations=6, max_time=0.0,
-            quiet=True):
+            journal=None, quiet=True):
     """`sprawl explain DESIGN --measured FILE`: from measured data to the missing physics (docs/explain.md).
 
     Returns the report as a dict (docs/architecture.md "Explain report"). design: None (the shipped
     Sprawlita) or a design file's path; set: {path: value} overrides; out: also write the report
     there, with <out>_extended_design.json and <out>_residuals.png beside it; candidates: ids to
     try (default all); calibrate: ["PATH=LO:HI[:log]", ...]; propose: ["PATH=V1,V2,...", ...];
-    max_time: wall-clock limit [s] (0 = none). The other arguments are the CLI's options.
+    max_time: wall-clock limit [s] (0 = none); journal: a run journal file (JSONL), the CLI's
+    --journal (docs/explain.md "Journal and resume"): every finished simulation is recorded, and a
+    rerun on the same file reads them back instead of simulating them again; a journal of another
+    design, a damaged one or one in use raises InputError. The other arguments are the CLI's options.
     """
     if isinstance(design, dict):
         raise _input_error("design", "", "explain takes a design file's path or None, not a dict")
@@ -240,7 +243,7 @@ def explain(measured, design=None, set=None, out=None, candidates=None, calibrat
     return _sprawl.explain(design, sets, _os.fspath(measured), "" if out is None else _os.fspath(out),
                            list(candidates or []), list(calibrate or []), bool(no_calibrate), list(propose or []),
                            int(folds), int(jobs), int(scan), int(max_evaluations), int(fold_evaluations),
-                           float(max_time), bool(quiet))
+                           float(max_time), "" if journal is None else _os.fspath(journal), bool(quiet))
 
 
 def design_matrix(study, name=None):

@@ -66,3 +66,33 @@ def test_synth_equals_cli(cli, tmp_path, sprawlita):
     assert obs["sigma"] > 0
     with pytest.raises(sprawl.InputError, match="noise"):
         sprawl.synth(f, noise=-1)
+
+
+def test_explain_journal_resumes_and_refuses_another_design(tmp_path, sprawlita):
+    # journal= is the CLI's --journal (docs/explain.md "Journal and resume"), through the same
+    # sprawl::api::explain: the rerun reads every run back and simulates none.
+    measured = tmp_path / "m.json"
+    measured.write_text(json.dumps(MEASURED))
+    journal = tmp_path / "run.jsonl"
+    kw = dict(design=sprawlita, candidates=["tether_drag"], no_calibrate=True, scan=2, max_evaluations=2,
+              fold_evaluations=1, jobs=1, propose=["gait.stride_period=0.13"], journal=journal)
+    first = sprawl.explain(measured, set=SETS, **kw)
+    assert first["runs"] > 0
+    assert first["runs_journaled"] == 0 and first["runs_simulated"] == first["runs"]
+    lines = journal.read_text().splitlines()
+    assert len(lines) == first["runs"] + 1  # the header and one line per simulation
+    second = sprawl.explain(measured, set=SETS, **kw)
+    assert second["runs_simulated"] == 0
+    assert second["runs_journaled"] == second["runs"] == first["runs"]
+    assert second["cause"] == first["cause"]
+    drop = ("runs_journaled", "runs_simulated")
+    assert {k: v for k, v in strip(second).items() if k not in drop} == \
+        {k: v for k, v in strip(first).items() if k not in drop}
+    assert journal.read_text().splitlines() == lines, "nothing new was appended"
+    # Another design's journal (other overrides): a clear InputError naming the file, not a crash,
+    # and the journal left as it was.
+    other = dict(SETS, **{"hip.stiffness": 0.2})
+    with pytest.raises(sprawl.InputError, match="another design") as err:
+        sprawl.explain(measured, set=other, **kw)
+    assert err.value.file == str(journal)
+    assert journal.read_text().splitlines() == lines
