@@ -151,8 +151,9 @@ TEST(ExplainHidden, NuisancePressureErrorStillFindsTheEffect) {
 }
 
 // `--journal FILE` (docs/explain.md "Journal and resume") on a tiny physical case: two experiments,
-// two candidates, 0.6 s runs. The reports compared are the report files minus what depends on the
-// invocation (wall times; the runs read back or simulated now).
+// two candidates, one start each and no nuisance shift (100 runs, not 170: the journal's contract
+// does not depend on how many phases the explain has), 0.45 s runs (the same 100 runs and cause as 0.6 s). The reports
+// compared are the report files minus what depends on the invocation (wall times; the runs read back or simulated now).
 std::string invocation_free(const fs::path& report) {
   std::ifstream in(report);
   nlohmann::ordered_json r = nlohmann::ordered_json::parse(in);
@@ -181,10 +182,10 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
       {"id": "a", "conditions": {"gait.stride_period": 0.13}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}},
       {"id": "b", "conditions": {"gait.stride_period": 0.15}, "observations": {"speed": {"value": 0.3, "sigma": 0.05}}}]})";
   const std::string base = "explain " + kDesign +
-                           " --set simulation.duration=0.6 --set simulation.transient=0.1 --measured " +
+                           " --set simulation.duration=0.45 --set simulation.transient=0.1 --measured " +
                            (d / "M.json").string() +
                            " --scan 2 --fold-evaluations 1 --max-evaluations 3 --candidates com_offset,valve_delay "
-                           "--propose gait.stride_period=0.13 --figure " +
+                           "--starts 1 --nuisance none --propose gait.stride_period=0.13 --figure " +
                            (d / "f.png").string();
   const auto explain = [&](const std::string& name, const std::string& args, const std::string& env = "") {
     return run_cli_env(
@@ -223,9 +224,10 @@ TEST(ExplainCli, AJournalResumesACrashedOrStoppedRunToTheSameReport) {
   EXPECT_NE(text_of(d / "resumed.err").find("resumed 25 runs"), std::string::npos) << text_of(d / "resumed.err");
   EXPECT_EQ(lines_of(j2), runs + 1);
   // (b) stopped by --max-time, then resumed without it: the same report (how far the first got
-  // depends on the machine; the resumed report does not).
+  // depends on the machine; the resumed report does not). 0.2 s: the whole explain takes 1.5 s at
+  // load 6 on 2 cores (0.6 s estimated idle), and the first runs start before any limit is checked.
   const fs::path j3 = d / "j3.jsonl";
-  r = explain("stopped", "--jobs 2 --max-time 0.5 --journal " + j3.string());
+  r = explain("stopped", "--jobs 2 --max-time 0.2 --journal " + j3.string());
   ASSERT_EQ(r.code, 0) << text_of(d / "stopped.err");
   EXPECT_EQ(report_of(d / "stopped.json")["time_limit_reached"], true) << "the premise: --max-time stopped it";
   r = explain("stopped_resumed", "--jobs 2 --journal " + j3.string());
