@@ -101,14 +101,10 @@ nlohmann::ordered_json step_response(Scenario s, const std::string& source, cons
 
   // The linear damped oscillator with this leg's inertia about its hip, for comparison; its
   // damping is everything acting on the hip: the flexure's and, when enabled, the tubing's drag.
-  // I is the compiled model's, the bodies the multibody is built of (physics_bullet/robot_sim.cpp):
-  // the hip link (its own moment about the bending axis, link y, plus link_mass at com_distance)
-  // and the rod with its foot at the leg's own length [kg*m^2]. A pair's length offset moves only
-  // the rod, so a front leg 3.3 mm shorter than legs.length has less than legs.inertia.
-  const LegModel& leg = model.legs[o.leg];
-  const double d = s.legs.com_distance;
-  const double I = model.link_inertia.y() + model.link_mass * d * d + model.rod_inertia.y() +
-                   model.rod_mass * leg.length * leg.length;
+  // I is the compiled model's leg inertia about its hip (LegModel::hip_inertia, pair_hip_inertia:
+  // the link and rod the multibody is built of) [kg*m^2]. A pair's length offset moves only the
+  // rod, so a front leg 3.3 mm shorter than legs.length has less than legs.inertia.
+  const double I = model.legs[o.leg].hip_inertia;
   const double K = s.hip.stiffness;
   const double c = s.hip.damping + (s.extensions.hip_tubing_drag.enabled ? s.extensions.hip_tubing_drag.damping : 0.0);
   const double wn = std::sqrt(K / I), zeta = c / (2.0 * std::sqrt(K * I));

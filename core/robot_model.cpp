@@ -49,6 +49,7 @@ RobotModel compile_model(const Scenario& s) {
     leg.theta = theta[pair];
     leg.tripod = leg_tripod(i);
     leg.length = pair_leg_length(s.legs, pair);
+    leg.hip_inertia = pair_hip_inertia(s.legs, s.piston.moving_mass, pair);
     leg.splay = pair_splay_deg(s.legs, pair) * kDeg;
     const double phi = leg.splay;
     leg.hip = {hip_x(s.hips, pair), side * s.hips.y, pair_hip_z(s.hips, pair)};

@@ -13,12 +13,13 @@
 namespace sprawl {
 
 struct LegModel {
-  Eigen::Vector3d hip;   // hip pivot [m]
-  Eigen::Vector3d dir;   // unit vector hip -> foot at the equilibrium angle, piston retracted
-  Eigen::Vector3d axis;  // unit hip bending axis; a positive rotation swings the foot backward
-  double theta = 0;      // sagittal leg angle from the body vertical, > 0 foot behind hip [rad]
-  double length = 0;     // hip to foot-sphere centre, piston retracted: legs.length + the pair's offset [m]
-  double splay = 0;      // lateral splay: legs.splay_deg + the pair's offset [rad]
+  Eigen::Vector3d hip;     // hip pivot [m]
+  Eigen::Vector3d dir;     // unit vector hip -> foot at the equilibrium angle, piston retracted
+  Eigen::Vector3d axis;    // unit hip bending axis; a positive rotation swings the foot backward
+  double theta = 0;        // sagittal leg angle from the body vertical, > 0 foot behind hip [rad]
+  double length = 0;       // hip to foot-sphere centre, piston retracted: legs.length + the pair's offset [m]
+  double splay = 0;        // lateral splay: legs.splay_deg + the pair's offset [rad]
+  double hip_inertia = 0;  // the whole leg about its hip bending axis, piston retracted: pair_hip_inertia [kg*m^2]
   int tripod = 0;
 };
 

@@ -193,6 +193,14 @@ inline const LegPair& leg_pair_offsets(const Legs& l, int pair) {
   return pair == 0 ? l.front : (pair == 1 ? l.middle : l.rear);
 }
 inline double pair_leg_length(const Legs& l, int pair) { return l.length + leg_pair_offsets(l, pair).length_offset; }
+// A pair's leg moment of inertia about its hip bending axis [kg*m^2]. legs.inertia is the whole leg's
+// at legs.length; a pair's length offset moves only the rod and foot (mass rod_mass =
+// piston.moving_mass [kg]) out along the leg, so the pair's is legs.inertia + rod_mass (L_pair^2 - L^2)
+// (core/robot_model.cpp builds the multibody's link and rod to match).
+inline double pair_hip_inertia(const Legs& l, double rod_mass, int pair) {
+  const double L = l.length, Lp = pair_leg_length(l, pair);
+  return l.inertia + rod_mass * (Lp * Lp - L * L);
+}
 inline double pair_splay_deg(const Legs& l, int pair) {
   return l.splay_deg + leg_pair_offsets(l, pair).splay_offset_deg;
 }

@@ -13,14 +13,12 @@ double explicit_step_limit(double m, double k, double b) {
 
 std::vector<StepLimit> step_limits(const Scenario& s) {
   const double rod = s.piston.moving_mass;
-  // The foot's tangential mass: the rod plus the leg's inertia about the hip over its length
-  // squared, the lightest of the three pairs (a pair's length offset moves the rod out, so its
-  // leg's inertia is legs.inertia + rod (L_pair^2 - L^2); all equal without offsets).
+  // The foot's tangential mass: the rod plus the leg's inertia about the hip (pair_hip_inertia,
+  // core/scenario.h) over its length squared, the lightest of the three pairs.
   double tangential = 1e300;
   for (int pair = 0; pair < 3; ++pair) {
-    const double L = s.legs.length, Lp = pair_leg_length(s.legs, pair);
-    const double inertia = s.legs.inertia + rod * (Lp * Lp - L * L);
-    tangential = std::min(tangential, rod + inertia / (Lp * Lp));
+    const double Lp = pair_leg_length(s.legs, pair);
+    tangential = std::min(tangential, rod + pair_hip_inertia(s.legs, rod, pair) / (Lp * Lp));
   }
   std::vector<StepLimit> out;
   // CVODE's BDF (simulation.integrator = "cvode_bdf") chooses its own steps by its error test, and
