@@ -12,44 +12,44 @@ set output "hip_stiffness.png"
 # design points whose ok runs are not all period-1
 # columns: x mean_speed
 $not_period1 << EOD
-0.175 0.3853271043
-0.2 0.3776779158
-0.225 0.3749404477
+0.175 0.3852598905
+0.2 0.3776528446
+0.225 0.3749383874
 EOD
 
 # mean over the ok runs of each design point
 # columns: hip.stiffness[N*m/rad] mean_speed min_speed max_speed ok_runs runs all_period1(1/0/-1)
 $series0 << EOD
-0.175 0.3853271043 0.3767481458 0.3903543057 3 3 0
-0.2 0.3776779158 0.3758490664 0.3790015135 3 3 0
-0.225 0.3749404477 0.3747862223 0.3750365959 3 3 0
-0.25 0.3584010823 0.3584002075 0.3584018892 3 3 1
+0.175 0.3852598905 0.3765872833 0.3903390324 3 3 0
+0.2 0.3776528446 0.375817097 0.3789717723 3 3 0
+0.225 0.3749383874 0.3747841954 0.3750342816 3 3 0
+0.25 0.3584010766 0.3584002003 0.3584018834 3 3 1
 EOD
 
 # runs with status 'unstable', at their speed (0 if none was recorded)
 # columns: x speed_shown speed_recorded series
 $unstable << EOD
-0.05 0.02471348669 0.02471348669 0 # unstable
+0.05 0.02471348308 0.02471348308 0 # unstable
 0.075 0.03605840982 0.03605840982 0 # unstable
-0.1 0.04222766471 0.04222766471 0 # unstable
-0.125 0.04452244518 0.04452244518 0 # unstable
-0.15 0.0300404445 0.0300404445 0 # unstable
-0.05 0.02471177519 0.02471177519 0 # unstable
+0.1 0.04221906368 0.04221906368 0 # unstable
+0.125 0.04443028342 0.04443028342 0 # unstable
+0.15 0.03004042935 0.03004042935 0 # unstable
+0.05 0.02471177109 0.02471177109 0 # unstable
 0.075 0.03605840982 0.03605840982 0 # unstable
-0.1 0.04208203252 0.04208203252 0 # unstable
-0.125 0.0446223807 0.0446223807 0 # unstable
-0.15 0.03004049699 0.03004049699 0 # unstable
-0.05 0.02471177519 0.02471177519 0 # unstable
+0.1 0.04207086289 0.04207086289 0 # unstable
+0.125 0.04456515896 0.04456515896 0 # unstable
+0.15 0.03004048188 0.03004048188 0 # unstable
+0.05 0.02471177109 0.02471177109 0 # unstable
 0.075 0.03605840982 0.03605840982 0 # unstable
-0.1 0.04199945231 0.04199945231 0 # unstable
-0.125 0.04459526502 0.04459526502 0 # unstable
-0.15 0.03004049713 0.03004049713 0 # unstable
+0.1 0.04198224951 0.04198224951 0 # unstable
+0.125 0.04450207117 0.04450207117 0 # unstable
+0.15 0.03004048202 0.03004048202 0 # unstable
 EOD
 
 # the design point with the highest mean speed over its ok runs
 # columns: x mean_speed
 $maximum << EOD
-0.175 0.3853271043
+0.175 0.3852598905
 EOD
 
 set title "Fig. 6: speed vs hip stiffness - study 'hip_stiffness' (27 runs, 15 not ok)\nup to 3 runs per point; line: mean of the ok runs, bars: their min to max"
@@ -58,7 +58,7 @@ set ylabel "speed [m/s]"
 set grid lc rgb '#dddddd' lw 1
 set offsets graph 0.04, graph 0.04, graph 0.08, graph 0.08
 set xzeroaxis lt -1 lc rgb '#999999'
-set label 2 "max 0.385 m/s at 0.175 N*m/rad" at first 0.175, first 0.3853271043 offset -2.2,1.4 right front font ',12'
+set label 2 "max 0.385 m/s at 0.175 N*m/rad" at first 0.175, first 0.3852598905 offset -2.2,1.4 right front font ',12'
 set key at screen 0.5, screen 0.015 center bottom horizontal maxcols 2 box opaque spacing 1.2 width 2
 set bmargin 7.5
 plot $series0 using 1:2:3:4 with yerrorlines lw 2 pt 7 ps 1.2 lc rgb '#1f77b4' title "mean speed, ok runs", \
