@@ -176,7 +176,7 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
 }
 
 // The run journal of --journal FILE (docs/explain.md "Journal and resume"), on doe::JsonlJournal:
-// line 1 {"journal": "sprawl-explain", "version": 1, "design": SOURCE, "hash": HASH}, HASH the
+// line 1 {"journal": "sprawl-explain", "version": 2, "design": SOURCE, "hash": HASH}, HASH the
 // FNV-1a of the design's JSON after the --set overrides (its simulation settings included: a run's
 // summary depends on nothing else but the run's own sets, which are in its key); every further
 // line one finished simulation {"key": the memo key of its sets, "refused": bool, "summary": {...}}.
@@ -184,7 +184,10 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
 // and the search settings (a journal serves any explain of the same design).
 class ExplainJournal {
  public:
-  static constexpr int kVersion = 1;
+  // 2: the signed speed (2026-12-24). Older journals are refused (kPredatesSignedSpeed, then kOlder).
+  static constexpr int kVersion = 2;
+  static constexpr const char* kOlder =  // after doe::kPredatesSignedSpeed
+      "give --journal a new file, or delete the journal to start over";
 
   ExplainJournal(const std::string& path, const Scenario& design, const std::string& source, bool quiet)
       : path_(path), records_(std::make_shared<std::map<std::string, nlohmann::json>>()) {
@@ -225,7 +228,8 @@ class ExplainJournal {
  private:
   void check_header(const std::string& line, const std::string& source) const {
     const std::string hash =
-        doe::journal_header_hash(path_, line, "explain", kVersion, ": give --journal a new file or an explain journal");
+        doe::journal_header_hash(path_, line, "explain", kVersion, ": give --journal a new file or an explain journal",
+                                 std::string(doe::kPredatesSignedSpeed) + ": " + kOlder);
     if (hash != hash_) {
       const nlohmann::json h = nlohmann::json::parse(line);  // an object: journal_header_hash checked it
       throw InputError(path_, "hash",

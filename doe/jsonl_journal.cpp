@@ -113,8 +113,13 @@ void JsonlJournal::append(const std::string& line) {
 }
 
 std::string journal_header_hash(const std::string& path, const std::string& line, const std::string& kind, int version,
-                                const std::string& hint) {
+                                const std::string& hint, const std::string& older) {
   const nlohmann::json h = nlohmann::json::parse(line, nullptr, false);
+  if (!older.empty() && h.is_object() && h.contains("journal") && h["journal"] == "sprawl-" + kind &&
+      h.contains("version") && h["version"].is_number_integer() && h["version"].get<long long>() < version)
+    throw InputError(path, "line 1",
+                     "a sprawl " + kind + " journal of version " + std::to_string(h["version"].get<long long>()) +
+                         ", older than this build's version " + std::to_string(version) + ": " + older);
   // == on a json value is false for another JSON type (value() would throw type_error: exit 1).
   if (!h.is_object() || !h.contains("journal") || h["journal"] != "sprawl-" + kind || !h.contains("version") ||
       h["version"] != version || !h.contains("hash") || !h["hash"].is_string())

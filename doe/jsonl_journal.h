@@ -62,8 +62,17 @@ class JsonlJournal {
 // The check every owner makes of its line 1, {"journal": "sprawl-<kind>", "version": version, ...,
 // "hash": "..."}: returns the journal's hash; InputError(path, "line 1", "not a sprawl <kind>
 // journal (version <version>)" + hint) when the line is not that (not JSON, another journal, another
-// version, a field of another JSON type). The owner compares the hash with its own and says what changed.
+// version, a field of another JSON type). A header of this kind with an older (integer) version gets
+// InputError(path, "line 1", "a sprawl <kind> journal of version <old>, older than this build's
+// version <version>: " + older) instead, when the owner gives `older` (what the older versions lack).
+// The owner compares the hash with its own and says what changed.
 std::string journal_header_hash(const std::string& path, const std::string& line, const std::string& kind, int version,
-                                const std::string& hint = "");
+                                const std::string& hint = "", const std::string& older = "");
+
+// What version 1 of the four journals lacks (each owner's `older`, followed by its advice): the
+// four bumped their version together when speed became signed.
+inline constexpr const char* kPredatesSignedSpeed =
+    "it predates the signed speed (2026-12-24: a stride's speed is along the body's heading, and a backward run is "
+    "status 'backward'), so its runs may hold unsigned speeds and backward runs marked ok; it must be rerun";
 
 }  // namespace sprawl::doe

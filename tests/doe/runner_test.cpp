@@ -228,6 +228,28 @@ TEST(Runner, ADamagedLineBeforeTheLastIsRefused) {
   }
 }
 
+// A journal of version 1 (before the signed speed, 2026-12-24) holds unsigned speeds and backward
+// runs marked ok: refused (InputError: exit 2 from the CLI), not resumed, and left as it is.
+TEST(Runner, RefusesAJournalThatPredatesTheSignedSpeed) {
+  ScratchDir dir;
+  const Study s = study_from(analytic_study(), dir);
+  run_study(s, analytic, quiet(dir.str()));
+  std::string journal = read_file(dir / "runs.jsonl");
+  const std::size_t at = journal.find("\"version\":2");
+  ASSERT_LT(at, journal.find('\n')) << "line 1 names this build's version 2";
+  journal.replace(at, 11, "\"version\":1");
+  write_file(dir / "runs.jsonl", journal);
+  try {
+    run_study(s, analytic, quiet(dir.str()));
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("runs.jsonl: key 'line 1': a sprawl doe journal of version 1, older than this "
+                                    "build's version 2: it predates the signed speed (2026-12-24"));
+    EXPECT_THAT(e.what(), HasSubstr("it must be rerun"));
+  }
+  EXPECT_EQ(read_file(dir / "runs.jsonl"), journal) << "the refused journal is left untouched";
+}
+
 TEST(Runner, RefusesTheJournalOfAChangedStudy) {
   ScratchDir dir;
   run_study(study_from(analytic_study(), dir), analytic, quiet(dir.str()));
