@@ -122,9 +122,12 @@ double mean_over_strides(const std::vector<Stride>& strides, F&& per_stride) {
 
 // ---- Speed and heading ------------------------------------------------------------------------
 
-// The stride's mean heading: the time mean (trapezoid rule) of the unit vector (cos yaw, sin yaw)
-// over its samples, or of its two strobe samples when the stride holds fewer than two samples.
+// The stride's mean heading (core/metrics.h heading_speed): a simulated trajectory's from the
+// per-step accumulators of its two strobe samples; measured ones' the time mean (trapezoid rule)
+// of the unit vector (cos yaw, sin yaw) over its samples, or of its two strobe samples when the
+// stride holds fewer than two samples.
 double stride_heading(const Trajectory& tr, const Stride& s) {
+  if (tr.grf_per_step) return accumulated_heading(*s.start, *s.end);
   if (s.span.size() >= 2) {
     const double cx = trapezoid(tr.samples, s.span, [](const Sample& x) { return std::cos(x.yaw); });
     const double cy = trapezoid(tr.samples, s.span, [](const Sample& x) { return std::sin(x.yaw); });
@@ -493,6 +496,10 @@ double settling_time(const std::vector<double>& t, const std::vector<double>& q)
 }
 
 }  // namespace
+
+double accumulated_heading(const Sample& from, const Sample& to) {
+  return std::atan2(to.heading_cum_sin - from.heading_cum_sin, to.heading_cum_cos - from.heading_cum_cos);
+}
 
 double heading_speed(const Vec3& from, const Vec3& to, double duration, double heading) {
   if (!(duration > 0)) return kNaN;

@@ -164,12 +164,18 @@ struct Metrics {
 // Speed along a heading [m/s]: the horizontal displacement from `from` to `to` (world, [m])
 // projected on (cos heading, sin heading), over `duration` [s]; > 0 nose first; NaN when
 // duration <= 0. The one definition of a stride's speed: compute_metrics passes the stride's mean
-// heading (the time mean of (cos yaw, sin yaw) over its samples: for a steady turn that is the
-// chord's direction, so a circle's stride speed is its chord over the stride time), and the
-// disturbance trials (physics_bullet/disturbance.h) the mean over their integration steps. The mean
-// over recorded samples moves with simulation.record_rate by about 1e-9 of the speed (1 vs 4 kHz,
-// tests/physics_bullet/grf_per_step_test.cpp).
+// heading, the direction of the time integral of (cos yaw, sin yaw) over the stride (for a steady
+// turn that is the chord's direction, so a circle's stride speed is its chord over the stride
+// time). A simulated trajectory (Trajectory::grf_per_step) integrates every integration step, the
+// step's yaw held over [t_n, t_n + dt), as the GRF accumulators do (accumulated_heading of the two
+// strobe samples), so the speed does not depend on simulation.record_rate; the disturbance trials
+// (physics_bullet/disturbance.h) use the same accumulators. Other trajectories (measured data):
+// trapezoid rule over the recorded samples.
 double heading_speed(const Vec3& from, const Vec3& to, double duration, double heading);
+
+// The mean heading [rad] over [from.t, to.t) from the samples' per-step accumulators
+// (Sample::heading_cum_cos, heading_cum_sin): atan2 of their differences.
+double accumulated_heading(const Sample& from, const Sample& to);
 
 Metrics compute_metrics(const Trajectory& tr, const MetricsOptions& opt);
 

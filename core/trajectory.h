@@ -57,6 +57,9 @@ struct Sample {
                                               // start (strobe) up to, not including, this sample [N]
   double front_corner_cum_z = 0;              // sum (|F_z| of sphere 6 + |F_z| of sphere 7) * dt: the front body
                                               // corners' normal impulse from t = 0 (the nose-dive test) [N*s]
+  double heading_cum_cos = 0;                 // sum cos(yaw_n) * dt, yaw_n the step's Sample::yaw at t_n [s]
+  double heading_cum_sin = 0;                 // sum sin(yaw_n) * dt [s]: with heading_cum_cos, the stride's
+                                              // mean heading (core/metrics.h accumulated_heading)
 };
 
 struct Trajectory {
@@ -73,9 +76,10 @@ struct Trajectory {
   long rhs_evals = 0;           // right-hand sides evaluated (cvode_bdf), 0 otherwise
   long jac_evals = 0;           // Jacobians (cvode_bdf; each costs one right-hand side per coupled state)
   long linear_setups = 0;       // factorizations of the Newton matrix (cvode_bdf)
-  bool grf_per_step = false;    // the samples' grf_* and front_corner_cum_z accumulators hold every
-                                // step's forces; if not (measured or synthetic data), the GRF and
-                                // body-contact impulses integrate the recorded samples
+  bool grf_per_step = false;    // the samples' grf_*, front_corner_cum_z and heading_cum_* accumulators
+                                // hold every step's forces and heading; if not (measured or synthetic
+                                // data), the GRF and body-contact impulses and the stride's mean
+                                // heading integrate the recorded samples
 };
 
 }  // namespace sprawl

@@ -44,21 +44,27 @@ std::string run_strides(const RobotModel& model, const SimState& start, int stri
   const double flip = s.simulation.flip_deg * M_PI / 180.0;
   const MetricsOptions criteria;  // the run summary's nose-dive and stall criteria (core/metrics.h)
   for (int k = 0; k < strides; ++k) {
-    const Sample a = rs.sample();
-    double front_impulse = 0, heading_x = 0, heading_y = 0;  // sums of (cos yaw, sin yaw) over the steps
+    const Sample a = rs.sample();  // its heading accumulators are 0: they sum from the stride's start
+    double front_impulse = 0;
+    // The stride's heading accumulators, as simulate() keeps them (Sample::heading_cum_*): step n's
+    // yaw, held over [t_n, t_n + dt) [s].
+    double cum_cos = 0, cum_sin = 0, yaw = a.yaw;
     for (long n = 0; n < steps; ++n) {
+      cum_cos += std::cos(yaw) * dt;
+      cum_sin += std::sin(yaw) * dt;
       rs.step();
       const Sample smp = rs.sample();
+      yaw = smp.yaw;
       front_impulse += (std::abs(smp.contact_force[6][2]) + std::abs(smp.contact_force[7][2])) * dt;
-      heading_x += std::cos(smp.yaw);
-      heading_y += std::sin(smp.yaw);
       if (n % 50 == 0) {
         if (!rs.finite()) return "nonfinite";
         if (std::abs(smp.roll) > flip || std::abs(smp.pitch) > flip) return "flip";
       }
     }
-    const Sample b = rs.sample();
-    out->push_back({heading_speed(a.pos, b.pos, b.t - a.t, std::atan2(heading_y, heading_x)),
+    Sample b = rs.sample();
+    b.heading_cum_cos = cum_cos;
+    b.heading_cum_sin = cum_sin;
+    out->push_back({heading_speed(a.pos, b.pos, b.t - a.t, accumulated_heading(a, b)),
                     front_impulse > criteria.nose_impulse_frac * weight * T});
   }
   return "ok";

@@ -596,12 +596,13 @@ struct RobotSim::Impl {
   //   m/s] (6); joint rates (links); piston pressures [Pa] (6); the tether's and
   //   extensions.tether_drag's velocity filters [m/s] (4) -- the `coupled` states f depends on --
   //   then quadratures, which f does not read: per foot sum fx dt, sum max(fx, 0) dt, sum min(fx,
-  //   0) dt, sum fx dt while the valve is shut [N*s] (4 x 6), and the front corners' |F_z| dt [N*s].
+  //   0) dt, sum fx dt while the valve is shut [N*s] (4 x 6), the front corners' |F_z| dt [N*s],
+  //   and cos yaw dt, sin yaw dt [s] (2).
   // The valve command is piecewise constant in time: CVODE stops at each of its edges and restarts
   // there (f jumps), with the command of the segment in between (seg_valve, seg_drive).
   struct OdeLayout {
     int q = 7, omega = 0, vel = 0, qd = 0, pressure = 0, filter = 0, coupled = 0;
-    int cum_x = 0, cum_prop = 0, cum_brake = 0, cum_swing = 0, front = 0, n = 0;
+    int cum_x = 0, cum_prop = 0, cum_brake = 0, cum_swing = 0, front = 0, heading = 0, n = 0;
   };
   OdeLayout lay;
   std::array<int, kLegs> seg_valve{}, seg_drive{};  // valve command; whether the supply drives the pressure
@@ -618,7 +619,8 @@ struct RobotSim::Impl {
     lay.cum_brake = lay.cum_prop + kLegs;
     lay.cum_swing = lay.cum_brake + kLegs;
     lay.front = lay.cum_swing + kLegs;
-    lay.n = lay.front + 1;
+    lay.heading = lay.front + 1;  // integrals of cos yaw, sin yaw (Sample::heading_cum_*)
+    lay.n = lay.heading + 2;
   }
 
   void get_ode_state(double* y) const {
@@ -712,6 +714,8 @@ struct RobotSim::Impl {
       ydot[lay.cum_swing + leg] = seg_valve[leg] == 0 ? fx : 0.0;
     }
     ydot[lay.front] = std::abs(contact_force[kFrontCorners[0]][2]) + std::abs(contact_force[kFrontCorners[1]][2]);
+    ydot[lay.heading] = cy;
+    ydot[lay.heading + 1] = sy;
     for (int i = 0; i < lay.n; ++i)
       if (!std::isfinite(ydot[i])) return false;
     return true;
@@ -917,6 +921,8 @@ void RobotSim::Impl::run_cvode(Trajectory& tr) {
     }
     smp.grf_peak_z = peak_z;
     smp.front_corner_cum_z = y[lay.front];
+    smp.heading_cum_cos = y[lay.heading];
+    smp.heading_cum_sin = y[lay.heading + 1];
     if (!file_sample(tr, cur, smp, record, strobe, finite(), s().environment.ground.incline_deg * kDeg, flip)) break;
     if (strobe) peak_z.fill(-HUGE_VAL);
     for (int leg = 0; leg < kLegs; ++leg) peak_z[leg] = std::max(peak_z[leg], contact_force[leg][2]);
@@ -1030,7 +1036,8 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
   // the largest F_z of the steps since the last strobe [N]. Independent of record_rate.
   tr.grf_per_step = true;
   std::array<double, kLegs> cum_x{}, cum_prop{}, cum_brake{}, cum_swing{};
-  double cum_front_corners = 0;  // the nose-dive impulse, the same way (Sample::front_corner_cum_z)
+  double cum_front_corners = 0;     // the nose-dive impulse, the same way (Sample::front_corner_cum_z)
+  double cum_cos = 0, cum_sin = 0;  // the heading's integrals, the same way (Sample::heading_cum_*) [s]
   std::array<double, kLegs> peak_z;
   peak_z.fill(-HUGE_VAL);
   const auto wall_start = std::chrono::steady_clock::now();
@@ -1053,6 +1060,8 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
       smp.grf_cum_swing = cum_swing;
       smp.grf_peak_z = peak_z;
       smp.front_corner_cum_z = cum_front_corners;
+      smp.heading_cum_cos = cum_cos;
+      smp.heading_cum_sin = cum_sin;
       if (!file_sample(tr, cur, smp, record, strobe, rs.finite(), s.environment.ground.incline_deg * kDeg, flip)) break;
     }
     if (strobe) peak_z.fill(-HUGE_VAL);
@@ -1078,6 +1087,8 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
     }
     cum_front_corners +=
         (std::abs(m.contact_force[kFrontCorners[0]][2]) + std::abs(m.contact_force[kFrontCorners[1]][2])) * sim.dt;
+    cum_cos += cy * sim.dt;
+    cum_sin += sy * sim.dt;
   }
   tr.end_time = rs.time();
   tr.steps = rs.steps();

@@ -94,9 +94,9 @@ TEST(GrfPerStep, Period1ResidualNearlyIndependentOfRecordRate) {
   ASSERT_TRUE(std::isfinite(a.metrics.period1_residual));
   EXPECT_EQ(a.metrics.period1, b.metrics.period1);
   EXPECT_NEAR(a.metrics.period1_residual, b.metrics.period1_residual, 0.01 * a.metrics.period1_residual);
-  // The speed's heading is the stride's mean over the recorded samples (core/metrics.h): measured
-  // 2026-12-24, 0.51219465310 / 0.51219465291 m/s at 1 / 4 kHz (4e-10 apart).
-  EXPECT_NEAR(a.metrics.speed, b.metrics.speed, 1e-8 * a.metrics.speed);
+  // The speed's heading is the stride's mean from the per-step accumulators (core/metrics.h
+  // heading_speed), not from the recorded samples.
+  EXPECT_DOUBLE_EQ(a.metrics.speed, b.metrics.speed);
 }
 
 // Recomputes the front-left foot's impulses over the analysed strides by stepping a RobotSim by
