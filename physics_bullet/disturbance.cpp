@@ -1,5 +1,6 @@
 #include "physics_bullet/disturbance.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -32,6 +33,27 @@ struct Stride {
   bool front_hit;
 };
 
+// The run summary's nose-dive, backward and stall criteria (core/metrics.h "Status"), for the
+// reference run and every trial.
+const MetricsOptions kCriteria;
+
+// The status of strides that ran without a flip or a non-finite state: of their second half,
+// "nose_dive" if a front body corner hit harder than the nose-dive threshold, "backward" if the
+// mean speed is <= -stall_speed, "stall" if |mean speed| < stall_speed, else "ok".
+std::string strides_status(const std::vector<Stride>& strides) {
+  bool hit = false;
+  double tail = 0;
+  for (std::size_t k = strides.size() / 2; k < strides.size(); ++k) {
+    hit = hit || strides[k].front_hit;
+    tail += strides[k].speed;
+  }
+  tail /= std::max<std::size_t>(1, strides.size() - strides.size() / 2);
+  if (hit) return "nose_dive";
+  if (tail <= -kCriteria.stall_speed) return "backward";
+  if (std::abs(tail) < kCriteria.stall_speed) return "stall";
+  return "ok";
+}
+
 // Runs `strides` strides from `start`, recording each stride's speed and whether a front body
 // corner hit the ground harder than the nose-dive threshold; stops early on a failure.
 std::string run_strides(const RobotModel& model, const SimState& start, int strides, long steps,
@@ -42,7 +64,6 @@ std::string run_strides(const RobotModel& model, const SimState& start, int stri
   const double weight = model.total_mass * s.environment.gravity;
   const double dt = s.simulation.dt, T = s.gait.stride_period;
   const double flip = s.simulation.flip_deg * M_PI / 180.0;
-  const MetricsOptions criteria;  // the run summary's nose-dive and stall criteria (core/metrics.h)
   for (int k = 0; k < strides; ++k) {
     const Sample a = rs.sample();  // its heading accumulators are 0: they sum from the stride's start
     double front_impulse = 0;
@@ -65,7 +86,7 @@ std::string run_strides(const RobotModel& model, const SimState& start, int stri
     b.heading_cum_cos = cum_cos;
     b.heading_cum_sin = cum_sin;
     out->push_back({heading_speed(a.pos, b.pos, b.t - a.t, accumulated_heading(a, b)),
-                    front_impulse > criteria.nose_impulse_frac * weight * T});
+                    front_impulse > kCriteria.nose_impulse_frac * weight * T});
   }
   return "ok";
 }
@@ -78,7 +99,8 @@ DisturbanceResult disturbance_rejection(const RobotModel& model, const Disturban
   const SimState settled = map.settle(o.settle_strides);
   DisturbanceResult result;
   std::vector<Stride> reference;
-  const std::string ref_status = run_strides(model, settled, o.strides_after, steps, &reference);
+  std::string ref_status = run_strides(model, settled, o.strides_after, steps, &reference);
+  if (ref_status == "ok") ref_status = strides_status(reference);
   double sum = 0;
   for (const Stride& s : reference) sum += s.speed;
   result.reference_speed = reference.empty() ? 0.0 : sum / reference.size();
@@ -118,26 +140,11 @@ DisturbanceResult disturbance_rejection(const RobotModel& model, const Disturban
     }
     std::vector<Stride> after;
     trial.status = run_strides(trial_model, st, o.strides_after, steps, &after);
-    if (trial.status == "ok") {
-      bool hit = false;
-      double tail = 0;
-      for (std::size_t k = after.size() / 2; k < after.size(); ++k) {
-        hit = hit || after[k].front_hit;
-        tail += after[k].speed;
-      }
-      tail /= std::max<std::size_t>(1, after.size() - after.size() / 2);
-      const MetricsOptions criteria;
-      if (hit)
-        trial.status = "nose_dive";
-      else if (tail <= -criteria.stall_speed)
-        trial.status = "backward";
-      else if (tail < criteria.stall_speed)
-        trial.status = "stall";
-    }
+    if (trial.status == "ok") trial.status = strides_status(after);
     trial.survived = trial.status == "ok";
     if (trial.survived) {
       ++result.survived;
-      const double band = o.recovery_tol * result.reference_speed;
+      const double band = o.recovery_tol * std::abs(result.reference_speed);  // [m/s], >= 0 either way
       int last_out = -1;
       for (std::size_t k = 0; k < after.size(); ++k)
         if (std::abs(after[k].speed - result.reference_speed) > band) last_out = static_cast<int>(k);

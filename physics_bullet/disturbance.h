@@ -9,10 +9,12 @@
 //       N(0, 1) times `state_scale` times 10 finite-difference steps (about 1 mm, 0.6 deg,
 //       1 cm/s, 0.1 rad/s, 0.1 mm, 1 kPa);
 // cycled in that order over the trials, with random signs and magnitudes U(0.5, 1) x nominal
-// drawn from the seed. A trial survives when the run neither flips nor goes non-finite, no front
-// body corner hits the ground harder than the metrics' nose-dive threshold, and the speed does
-// not stall. It has recovered at the first stride after which every stride's speed stays within
-// `recovery_tol` of the undisturbed gait's mean stride speed.
+// drawn from the seed. A trial survives when the run neither flips nor goes non-finite and, over
+// the second half of its strides, no front body corner hits the ground harder than the metrics'
+// nose-dive threshold and the mean speed neither runs backward (<= -stall_speed) nor stalls
+// (|speed| < stall_speed): the run summary's criteria (core/metrics.h "Status"). The undisturbed
+// reference run gets the same status. A trial has recovered at the first stride after which every
+// stride's speed stays within `recovery_tol` x |undisturbed mean stride speed| of that speed.
 #pragma once
 
 #include <cstdint>
@@ -32,7 +34,7 @@ struct DisturbanceOptions {
   double step_height = 0.005;  // [m], about a tenth of the hip height
   int settle_strides = 15;     // strides run before the first disturbance
   int strides_after = 12;      // strides run after it
-  double recovery_tol = 0.05;  // [-] relative to the undisturbed mean stride speed
+  double recovery_tol = 0.05;  // [-] relative to |undisturbed mean stride speed|
 };
 
 struct DisturbanceTrial {
@@ -48,7 +50,8 @@ struct DisturbanceResult {
   double survived_fraction = 0;      // [-]
   double mean_recovery_strides = 0;  // over recovered trials; NaN if none
   double reference_speed = 0;        // undisturbed mean stride speed [m/s]
-  std::string reference_status;      // how the undisturbed continuation ended ("ok" or its failure)
+  std::string reference_status;      // the undisturbed continuation's status, as a trial's ("ok" or
+                                     // "flip", "nonfinite", "nose_dive", "backward", "stall")
   std::vector<DisturbanceTrial> detail;
 };
 
