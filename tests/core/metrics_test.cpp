@@ -313,10 +313,19 @@ TEST(Metrics, BackwardRunIsItsOwnFailure) {
   EXPECT_EQ(m.status, "backward");
   EXPECT_NEAR(m.speed, -0.3, 1e-9);
   EXPECT_NEAR(m.speed_min, m.speed_max, 1e-12);
-  EXPECT_NEAR(m.speed_cv, 0.0, 1e-9);  // relative to |mean|, not negative
   EXPECT_NEAR(m.speed_forward, -0.3, 1e-9);
   EXPECT_TRUE(m.period1);  // a backward gait can be period-1: the status, not period1, fails it
   EXPECT_NE(m.failure_reason.find("backward"), std::string::npos) << m.failure_reason;
+  // speed_cv is relative to |mean|, so a backward runner's is positive: strides of -0.30 and
+  // -0.36 m/s (5 of each) have mean -0.33 m/s and population std 0.03 m/s.
+  Synth uneven = c;
+  uneven.odd_speed_factor = 1.2;
+  const Metrics u = run(uneven);
+  EXPECT_EQ(u.status, "backward");
+  EXPECT_NEAR(u.speed, -0.33, 1e-9);
+  EXPECT_NEAR(u.speed_min, -0.36, 1e-9);
+  EXPECT_NEAR(u.speed_max, -0.30, 1e-9);
+  EXPECT_NEAR(u.speed_cv, 0.03 / 0.33, 1e-9);
   c.speed = -0.03;  // slower than the stall speed either way: a stall, not a backward run
   EXPECT_EQ(run(c).status, "stall");
 }
