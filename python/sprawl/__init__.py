@@ -224,7 +224,7 @@ def calibration_score(spec, design, out_dir="calibrate_out", quiet=True):
 
 def explain(measured, design=None, set=None, out=None, candidates=None, calibrate=None, no_calibrate=False,
             propose=None, folds=0, jobs=2, scan=9, max_evaluations=20, fold_evaluations=6, max_time=0.0,
-            journal=None, quiet=True):
+            quiet=True, journal=None):
     """`sprawl explain DESIGN --measured FILE`: from measured data to the missing physics (docs/explain.md).
 
     Returns the report as a dict (docs/architecture.md "Explain report"). design: None (the shipped
@@ -234,7 +234,9 @@ def explain(measured, design=None, set=None, out=None, candidates=None, calibrat
     max_time: wall-clock limit [s] (0 = none); journal: a run journal file (JSONL), the CLI's
     --journal (docs/explain.md "Journal and resume"): every finished simulation is recorded, and a
     rerun on the same file reads them back instead of simulating them again; a journal of another
-    design, a damaged one or one in use raises InputError. The other arguments are the CLI's options.
+    design, a damaged one or one in use raises InputError (journal is the last parameter, after
+    quiet, so that positional calls written before it existed keep their meaning). The other
+    arguments are the CLI's options.
     """
     if isinstance(design, dict):
         raise _input_error("design", "", "explain takes a design file's path or None, not a dict")

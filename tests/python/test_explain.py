@@ -96,3 +96,12 @@ def test_explain_journal_resumes_and_refuses_another_design(tmp_path, sprawlita)
         sprawl.explain(measured, set=other, **kw)
     assert err.value.file == str(journal)
     assert journal.read_text().splitlines() == lines
+
+
+def test_explain_journal_is_the_last_parameter():
+    # journal= came after quiet: a positional call written before it (quiet as the 15th argument)
+    # keeps its meaning.
+    import inspect
+    names = list(inspect.signature(sprawl.explain).parameters)
+    assert names[-2:] == ["quiet", "journal"]
+    assert names.index("quiet") == 14
