@@ -97,6 +97,14 @@ TEST(GrfPerStep, Period1ResidualNearlyIndependentOfRecordRate) {
   // The speed's heading is the stride's mean from the per-step accumulators (core/metrics.h
   // heading_speed), not from the recorded samples.
   EXPECT_DOUBLE_EQ(a.metrics.speed, b.metrics.speed);
+  // The recorded samples' trapezoid rule (the heading of measured data) on the same trajectory
+  // gives nearly the same speed.
+  Trajectory samples_only = a.trajectory;
+  samples_only.grf_per_step = false;
+  const double trapezoid_speed = compute_metrics(samples_only, metrics_options(tubing_drag(1000.0))).speed;
+  std::printf("speed: per-step heading %.12f m/s, samples' trapezoid rule %.12f m/s\n", a.metrics.speed,
+              trapezoid_speed);
+  EXPECT_NEAR(trapezoid_speed, a.metrics.speed, 1e-6);
 }
 
 // Recomputes the front-left foot's impulses over the analysed strides by stepping a RobotSim by
