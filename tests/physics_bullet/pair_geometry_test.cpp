@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "core/robot_model.h"
 #include "physics_bullet/robot_sim.h"
@@ -21,14 +22,29 @@ using test::model_with;
 // The tubing-drag design's speed (data/designs/sprawlita_tubing_drag.json, then the default design
 // sprawlita.json, which has no per-pair offsets), recorded with the build before per-pair geometry
 // existed (commit 0f9609b): offsets left at 0 must leave it unchanged. Recorded there as
-// 0.5080703672354647 m/s with the unsigned speed (the per-stride horizontal displacement); since
-// speed is the displacement along the heading (2026-12-24, core/metrics.h) the same run reads
-// 0.50807022347196829 (its sideways drift, 1.4e-7 m/s, no longer counts).
+// 0.5080703672354647 m/s with the unsigned speed (the mean over the analysed strides of the strobe
+// samples' horizontal displacement / stride time), which this test recomputes from the trajectory
+// to keep that anchor; since speed is the displacement along the stride's mean heading
+// (2026-12-24, core/metrics.h; its per-step heading since the same day) the same run reads
+// 0.50807022108863753 m/s (its sideways drift, 1.5e-7 m/s, no longer counts).
 TEST(PairGeometry, DesignWithoutOffsetsRunsAsBeforeTheOffsetsExisted) {
   const Scenario s = load_scenario(std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita_tubing_drag.json");
   const RunResult r = run_scenario(s);
-  std::printf("[ measured ] tubing-drag design speed %.17g m/s\n", r.metrics.speed);
-  EXPECT_NEAR(r.metrics.speed, 0.50807022347196829, 1e-12);
+  const std::vector<Sample>& strobe = r.trajectory.strobe;
+  const double eps = 1e-9 * s.gait.stride_period;
+  double unsigned_sum = 0;
+  int strides = 0;
+  for (std::size_t k = 0; k + 1 < strobe.size(); ++k) {
+    if (strobe[k].t < r.metrics.analysis_start - eps || strobe[k + 1].t > r.metrics.analysis_end + eps) continue;
+    const double dx = strobe[k + 1].pos[0] - strobe[k].pos[0], dy = strobe[k + 1].pos[1] - strobe[k].pos[1];
+    unsigned_sum += std::hypot(dx, dy) / (strobe[k + 1].t - strobe[k].t);
+    ++strides;
+  }
+  ASSERT_EQ(strides, r.metrics.strides);
+  const double unsigned_speed = unsigned_sum / strides;
+  std::printf("[ measured ] tubing-drag design speed %.17g m/s, unsigned %.17g m/s\n", r.metrics.speed, unsigned_speed);
+  EXPECT_NEAR(unsigned_speed, 0.5080703672354647, 1e-12);  // commit 0f9609b
+  EXPECT_NEAR(r.metrics.speed, 0.50807022108863753, 1e-12);
   EXPECT_TRUE(r.metrics.period1);
 }
 
