@@ -201,6 +201,38 @@ TEST(Cli, RunOverItsWallTimeLimitIsATimeoutRowNotAStop) {
   }
 }
 
+// A backward runner (the Fig. 7 study's cell with the legs' intersection 4 cm behind the middle
+// hips, tests/physics_bullet/backward_runner_test.cpp) is a DOE row of status "unstable" whose
+// reason starts with the metrics' "backward" (apps/evaluator.h), not an ok row with a fast speed;
+// the cell 6 cm ahead of the hips runs nose first, status ok.
+TEST(Cli, DoeCountsABackwardRunnerUnstable) {
+  const std::string dir = ::testing::TempDir() + "/doe_backward";
+  const std::string study = write_temp("backward_study.json", R"({
+    "name": "backward",
+    "base": {"design": ")" + std::string(SPRAWL_SOURCE_DIR) + R"(/data/designs/outdoor_sprawl.json",
+             "set": {"hip.stiffness": 0.094, "hip.damping": 4.324e-4, "legs.intersection.z": 0.24}},
+    "factors": [{"path": "legs.intersection.x", "unit": "m", "levels": [-0.04, 0.06]}],
+    "design": {"type": "full_factorial"},
+    "responses": ["speed"],
+    "simulation": {"duration": 6.0, "transient": 4.0}})");
+  std::system(("rm -rf " + dir).c_str());
+  const Result r = run("doe " + study + " --out " + dir + " --jobs 2 --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(dir + "/results.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["rows"].size(), 2u);
+  for (const auto& row : j["rows"]) {
+    const bool back = row["legs.intersection.x"].get<double>() < 0;
+    EXPECT_EQ(row["status"], back ? "unstable" : "ok") << row.dump();
+    if (back) {
+      EXPECT_THAT(row["failure_reason"].get<std::string>(), HasSubstr("backward: ")) << row.dump();
+      EXPECT_LT(row["speed"].get<double>(), -0.4) << row.dump();
+    } else {
+      EXPECT_GT(row["speed"].get<double>(), 0.4) << row.dump();
+    }
+  }
+}
+
 TEST(Cli, OptimizeWritesABestDesignThatSimulateRunsAndResumesFromItsJournal) {
   const std::string dir = ::testing::TempDir() + "/opt_cli";
   std::system(("rm -rf " + dir).c_str());
