@@ -59,7 +59,12 @@ namespace sprawl::api {
 
 nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOptions& o) {
   using namespace cli;
-  const opt::Spec spec = opt::load_spec(spec_file, scenario_path_validator());
+  // The uncertainty's nominal values come from the design the runs start from, as the CLI resolves it.
+  const opt::Spec spec = opt::load_spec(spec_file, scenario_path_validator(), [](const std::string& design) {
+    return api::resolve_design(design, {}, nullptr);
+  });
+  // An explicit uncertain interval that misses the design's own value: said even with --quiet.
+  for (const std::string& w : spec.uncertainty.warnings) std::cerr << "sprawl optimize: warning: " << w << "\n";
   // Every response name checked before the first run ("misfit" is added with --measured).
   const auto check_name = [&](const std::string& name, const std::string& key) {
     if (name == "misfit" && !o.measured.empty()) return;
@@ -93,6 +98,7 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
 #endif
   nlohmann::ordered_json summary = opt::to_json(result);
   if (spec.uncertainty.enabled) {
+    summary["warnings"] = spec.uncertainty.warnings;
     // Robust design: the optimum and the nominal optimum on fresh samples, not used in the search.
     if (!o.quiet)
       std::cerr << "sprawl optimize: re-evaluating on " << spec.uncertainty.fresh_samples << " fresh samples\n";

@@ -64,7 +64,7 @@ void classify(const Spec& spec, std::string& status, std::string& reason, const 
       }
     };
     check(spec.objective, false);
-    for (const auto& c : spec.constraints) check(c.response, c.kind == Constraint::Kind::equals_bool);
+    for (const auto& c : spec.constraints) check(c.measured(), c.kind == Constraint::Kind::equals_bool);
     if (!missing.empty() || !mistyped.empty()) {
       status = "failed";
       reason = missing.empty() ? "" : "evaluator returned no value for: " + doe::joined(missing);
@@ -106,7 +106,7 @@ Outcome derive(const Spec& spec, const ordered_json& record) {
     if (c.kind == Constraint::Kind::equals_bool) {
       ci = vi = r[c.response].get<bool>() == c.target_bool ? 0.0 : 1.0;
     } else {
-      const double v = r[c.response].get<double>();
+      const double v = r[c.measured()].get<double>();  // a stable_fraction's confidence bound, if it has one
       switch (c.kind) {
         case Constraint::Kind::equals_number:
           ci = vi = std::fabs(v - c.bound);

@@ -215,8 +215,9 @@ UncertainParameter read_uncertain(const Reader& in, const json& p, const std::st
   return u;
 }
 
+// `design`: the base design, whose values are the uncertain parameters' nominal ones.
 void read_uncertainty(const Reader& in, const json& spec, const doe::PathValidator& validate, Spec& s,
-                      PathOwners& owners, ordered_json& canonical) {
+                      PathOwners& owners, const Scenario& design, ordered_json& canonical) {
   Uncertainty& u = s.uncertainty;
   const json& sec = in.object(spec["uncertainty"], "uncertainty");
   in.only_keys(sec, "uncertainty", {"parameters", "samples", "seed", "fresh_samples"});
@@ -230,12 +231,19 @@ void read_uncertainty(const Reader& in, const json& spec, const doe::PathValidat
     const json& list = in.array(sec["parameters"], "uncertainty.parameters");
     if (list.empty())
       in.expected("uncertainty.parameters", list, "at least one parameter (leave it out for the default list)");
-    for (std::size_t k = 0; k < list.size(); ++k)
+    for (std::size_t k = 0; k < list.size(); ++k) {
       u.parameters.push_back(read_uncertain(in, list[k], item("uncertainty.parameters", k), validate));
+      const std::string w = nominal_warning(u.parameters.back(), design_value(design, u.parameters.back().path));
+      if (!w.empty()) u.warnings.push_back(s.file + ": " + item("uncertainty.parameters", k) + ": " + w);
+    }
   } else {
     u.defaulted = true;
-    u.parameters = default_uncertainty();
-    for (const auto& p : u.parameters) check_path(in, "uncertainty.parameters", p.path, validate);
+    for (const auto& d : default_uncertainty_offsets()) check_path(in, "uncertainty.parameters", d.path, validate);
+    try {
+      u.parameters = default_uncertainty(design);
+    } catch (const std::invalid_argument& e) {
+      in.fail("uncertainty.parameters", std::string("the default list: ") + e.what() + "; name the parameters");
+    }
   }
   ordered_json params = ordered_json::array();
   for (std::size_t k = 0; k < u.parameters.size(); ++k) {
@@ -258,6 +266,32 @@ void read_uncertainty(const Reader& in, const json& spec, const doe::PathValidat
                {"samples", u.samples},
                {"seed", u.seed},
                {"fresh_samples", u.fresh_samples}};
+}
+
+// The stable_fraction constraint's confidence level, after the samples are known: at most one
+// level, and one that N of N stable can meet.
+void read_confidence(const Reader& in, Spec& s) {
+  for (std::size_t i = 0; i < s.constraints.size(); ++i) {
+    const Constraint& c = s.constraints[i];
+    if (c.confidence <= 0) continue;
+    const std::string key = child(item("constraints", i), "confidence");
+    if (s.uncertainty.confidence > 0)
+      in.fail(key, "a second stable_fraction constraint with a confidence level (one level per search)");
+    s.uncertainty.confidence = c.confidence;
+    const int n = s.uncertainty.samples;
+    const double best = clopper_pearson_lower(n, n, c.confidence);  // (1 - c)^(1/N): all N stable
+    if (best < c.bound - c.tolerance) {
+      // The least N with (1 - c)^(1/N) >= min - tolerance.
+      const double target = c.bound - c.tolerance;
+      const std::string remedy =
+          target < 1 ? "give at least " + number_text(std::ceil(std::log(1 - c.confidence) / std::log(target))) +
+                           " samples or a lower confidence"
+                     : "a lower bound is below 1 for any number of samples: give a min below 1";
+      in.fail(key, "with " + std::to_string(n) + " samples the lower bound at confidence " + number_text(c.confidence) +
+                       " is at most " + number_text(std::round(best * 1e4) / 1e4) + " (all stable), below the min " +
+                       number_text(c.bound) + ": no candidate can hold it; " + remedy);
+    }
+  }
 }
 
 void read_compare(const Reader& in, const json& spec, Spec& s, ordered_json& canonical) {
@@ -283,7 +317,7 @@ void read_compare(const Reader& in, const json& spec, Spec& s, ordered_json& can
 
 Constraint read_constraint(const Reader& in, const json& c, const std::string& key, bool& implied) {
   in.object(c, key);
-  in.only_keys(c, key, {"response", "equals", "min", "max", "tolerance"});
+  in.only_keys(c, key, {"response", "equals", "min", "max", "tolerance", "confidence"});
   in.require(c, key, "response");
   Constraint r;
   r.response = in.string(c["response"], child(key, "response"));
@@ -316,6 +350,14 @@ Constraint read_constraint(const Reader& in, const json& c, const std::string& k
   if (c.contains("tolerance")) {
     r.tolerance = in.number(c["tolerance"], child(key, "tolerance"));
     if (r.tolerance < 0) in.expected(child(key, "tolerance"), c["tolerance"], "a number >= 0");
+  }
+  if (c.contains("confidence")) {
+    const std::string ckey = child(key, "confidence");
+    if (r.response != kStableFraction || r.kind != Constraint::Kind::min)
+      in.fail(ckey, "applies only to {\"response\": \"stable_fraction\", \"min\": ...} (a lower confidence bound)");
+    r.confidence = in.number(c["confidence"], ckey);
+    if (!(r.confidence > 0 && r.confidence < 1)) in.expected(ckey, c["confidence"], "a confidence level in (0, 1)");
+    r.label += " at confidence " + number_text(r.confidence);
   }
   implied = false;
   if (r.response == "status_ok") {
@@ -358,6 +400,7 @@ void read_constraints(const Reader& in, const json& spec, Spec& s, ordered_json&
         break;
     }
     cj["tolerance"] = c.tolerance;
+    if (c.confidence > 0) cj["confidence"] = c.confidence;  // absent without it: older hashes hold
     canonical.push_back(cj);
     s.constraints.push_back(std::move(c));
   }
@@ -481,7 +524,8 @@ bool Spec::native_constraints() const {
          kConstrainedAlgorithms.end();
 }
 
-Spec parse_spec(const json& spec, const std::string& file, const doe::PathValidator& validate) {
+Spec parse_spec(const json& spec, const std::string& file, const doe::PathValidator& validate,
+                const DesignResolver& design) {
   const Reader in(file);
   in.object(spec, "");
   if (spec.is_object() && spec.contains("couple"))
@@ -533,15 +577,21 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
   canonical["seed"] = s.seed;
   canonical["simulation"] = s.simulation;
   // Only a robust spec has these keys: every other spec's canonical form and hash are unchanged.
-  if (spec.contains("uncertainty")) read_uncertainty(in, spec, validate, s, owners, canonical["uncertainty"]);
+  if (spec.contains("uncertainty")) {
+    const Scenario nominal = design                  ? design(s.base_design)
+                             : s.base_design.empty() ? Scenario{}
+                                                     : load_scenario(s.base_design);
+    read_uncertainty(in, spec, validate, s, owners, nominal, canonical["uncertainty"]);
+    read_confidence(in, s);
+  }
   if (spec.contains("compare")) read_compare(in, spec, s, canonical["compare"]);
   s.canonical = canonical;
   s.hash = spec_hash(canonical, base.design_bytes);
   return s;
 }
 
-Spec load_spec(const std::string& file, const doe::PathValidator& validate) {
-  return parse_spec(Reader(file).parse_file(), file, validate);
+Spec load_spec(const std::string& file, const doe::PathValidator& validate, const DesignResolver& design) {
+  return parse_spec(Reader(file).parse_file(), file, validate, design);
 }
 
 std::string spec_hash(const ordered_json& canonical, const std::string& base_design_bytes) {

@@ -41,6 +41,13 @@
 // (maximize only: a sample that did not run ok counts 0); without "statistic" the objective is the
 // nominal run's. The response "stable_fraction" (in [0, 1]) may be constrained, e.g.
 // {"response": "stable_fraction", "min": 0.9}; other constraints apply to the nominal run.
+// With "confidence": c (0 < c < 1; "min" only, at most one such constraint) the constraint holds
+// when the one-sided Clopper-Pearson lower bound at level c of the stable fraction, k stable of
+// N samples (the record's "stable_fraction_lower", optimize/uncertainty.h), is >= min: picking the
+// fastest candidate whose *sample* fraction passes is a winner's curse (docs/optimize.md). A c for
+// which even N of N stable cannot reach min ((1 - c)^(1/N) < min - tolerance) is refused, naming
+// the samples it would need. The re-evaluation on fresh samples still reports the plain fraction
+// against min. The key is absent from the canonical spec without it, so older hashes hold.
 // Spec::objective is then the statistic's response name ("speed_mean", "speed_q0.1") and
 // Spec::response the response it is taken of ("speed"). A spec without the section reads, runs
 // and hashes exactly as before.
@@ -120,6 +127,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -161,7 +169,11 @@ struct Constraint {
   bool target_bool = true;  // equals_bool
   double bound = 0;         // equals_number target, min or max
   double tolerance = 0;     // holds when violation <= tolerance
+  double confidence = 0;    // stable_fraction only: > 0 constrains its lower confidence bound
   std::string label;        // "period1==true", "g<=0.5", "speed_min>=0.1", "strides==10"
+
+  // The response whose value is constrained: stable_fraction_lower for a confidence bound.
+  std::string measured() const { return confidence > 0 ? kStableFractionLower : response; }
 };
 
 // Every variable's couplings in one list, with the variable each follows.
@@ -208,10 +220,17 @@ struct Spec {
   bool native_constraints() const;  // nlopt_algorithm is one of kConstrainedAlgorithms
 };
 
+// The design a run starts from, for a base design path as resolved ("" = none): the uncertainty's
+// nominal values (the default intervals are placed on it, explicit ones checked against it).
+// Without one, the file is read by load_scenario and "" is the built-in Scenario{}; the CLI passes
+// its own resolver ("" = the shipped default design, apps).
+using DesignResolver = std::function<Scenario(const std::string& design)>;
+
 // Reads and validates a spec file; relative paths inside it are relative to its folder.
-Spec load_spec(const std::string& file, const doe::PathValidator& validate);
+Spec load_spec(const std::string& file, const doe::PathValidator& validate, const DesignResolver& design = nullptr);
 // The same from parsed JSON; `file` names the spec in messages and anchors relative paths.
-Spec parse_spec(const nlohmann::json& spec, const std::string& file, const doe::PathValidator& validate);
+Spec parse_spec(const nlohmann::json& spec, const std::string& file, const doe::PathValidator& validate,
+                const DesignResolver& design = nullptr);
 
 // FNV-1a 64 (doe::study_hash) of the canonical spec without "name", "description",
 // "max_evaluations" and "max_time_s", and of the base design file's bytes. The left-out keys

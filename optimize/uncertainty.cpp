@@ -6,6 +6,7 @@
 #include <exception>
 #include <stdexcept>
 
+#include "core/scenario_io.h"
 #include "doe/executor.h"
 #include "doe/seed.h"
 
@@ -42,19 +43,91 @@ constexpr int kMaxRejections = 1000;
 
 }  // namespace
 
-const std::vector<UncertainParameter>& default_uncertainty() {
+const std::vector<DefaultUncertain>& default_uncertainty_offsets() {
   // The joint calibration's parameters the targets do not pin down (docs/calibration.md, stage 4
   // table; data/calibration/joint_sensitivity.json: calibrated value and step, the cost at
-  // value -/+ step). Each is uniform over the interval the targets cannot tell apart.
-  static const std::vector<UncertainParameter> list = {
-      // "not determined": cost 6.28 / 6.25 at 1.0526 -/+ 0.1 m/s
-      uniform("contact.friction.v_t", 0.9526, 1.1526, "m/s"),
+  // value -/+ step). Each is uniform over the interval the targets cannot tell apart, as offsets
+  // from the design's own value: the widths are the calibration's, the centre is the design's.
+  static const std::vector<DefaultUncertain> list = {
+      // "not determined": cost 6.28 / 6.25 at 1.0526 -/+ 0.1 m/s (best 6.25)
+      {"contact.friction.v_t", 0.1, 0.1, "m/s"},
       // weak: 8.7 / 6.3 at 74.7 -/+ 2 mm
-      uniform("legs.length", 0.0727, 0.0767, "m"),
+      {"legs.length", 0.002, 0.002, "m"},
       // one-sided: 7.4 at 29.4 - 2 ms; above, a run fails: the robot's valve may be a little faster
-      uniform("pneumatics.tau", 0.0274, 0.0294, "s"),
+      {"pneumatics.tau", 0.002, 0.0, "s"},
   };
   return list;
+}
+
+double design_value(const Scenario& design, const std::string& path) {
+  const ordered_json j = scenario_to_json(design);
+  const ordered_json* at = &j;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t dot = path.find('.', from);
+    const std::string key = path.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    if (!at->is_object() || !at->contains(key)) return std::nan("");
+    at = &(*at)[key];
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  return at->is_number() ? at->get<double>() : std::nan("");
+}
+
+std::vector<UncertainParameter> default_uncertainty(const Scenario& design) {
+  std::vector<UncertainParameter> out;
+  for (const DefaultUncertain& d : default_uncertainty_offsets()) {
+    const double x = design_value(design, d.path);
+    if (!std::isfinite(x)) throw std::invalid_argument(std::string(d.path) + " is not a number of the design");
+    UncertainParameter p = uniform(d.path, x - d.below, x + d.above, d.unit);
+    // A one-sided interval has the design's value at one end; a bounds pair needs lo < hi.
+    if (const ParamInfo* info = find_parameter(d.path)) {
+      const Range& r = info->range;
+      const bool inside = (r.lo_open ? p.lo > r.lo : p.lo >= r.lo) && (r.hi_open ? p.hi < r.hi : p.hi <= r.hi);
+      if (!inside)
+        throw std::invalid_argument(std::string(d.path) + ": the default interval [" + std::to_string(p.lo) + ", " +
+                                    std::to_string(p.hi) + "] " + d.unit + " around the design's " + std::to_string(x) +
+                                    " leaves the parameter's valid range");
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::string nominal_warning(const UncertainParameter& p, double nominal) {
+  if (!std::isfinite(nominal)) return "";
+  const bool normal = p.distribution == "normal";
+  const double lo = normal ? p.mean - 3 * p.sd : p.lo, hi = normal ? p.mean + 3 * p.sd : p.hi;
+  if (nominal >= lo && nominal <= hi) return "";
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "%s: the design's nominal value %.6g%s%s lies outside the %s [%.6g, %.6g]: the samples "
+                "are models of another design than the one optimized",
+                p.path.c_str(), nominal, p.unit.empty() ? "" : " ", p.unit.c_str(),
+                normal ? "normal's mean +- 3 sd" : "uniform's bounds", lo, hi);
+  return text;
+}
+
+double clopper_pearson_lower(int k, int n, double c) {
+  if (n < 1 || k < 0 || k > n || !(c > 0 && c < 1))
+    throw std::invalid_argument("clopper_pearson_lower: needs 0 <= k <= n, n >= 1 and 0 < c < 1");
+  if (k == 0) return 0.0;
+  if (k == n) return std::pow(1 - c, 1.0 / n);  // p^n = 1 - c, exactly (the spec's reachability test uses it)
+  // P(X >= k | n, p), summed in log space (n up to the spec's 100000 samples); increasing in p.
+  const auto tail = [&](double p) {
+    const double lp = std::log(p), lq = std::log1p(-p);
+    const double lgn = std::lgamma(n + 1.0);
+    double sum = 0;
+    for (int j = k; j <= n; ++j)
+      sum += std::exp(lgn - std::lgamma(j + 1.0) - std::lgamma(n - j + 1.0) + j * lp + (n - j) * lq);
+    return sum;
+  };
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (tail(mid) < 1 - c ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
 }
 
 std::uint64_t fresh_stream(std::uint64_t seed) { return doe::splitmix64_mix(seed ^ 0x66726573682D6E65ULL); }
@@ -149,6 +222,8 @@ doe::RunRecord robust_record(const Uncertainty& u, const std::vector<std::vector
   for (double v : values) mean += v;
   mean = n ? mean / static_cast<double>(n) : std::nan("");
   out.responses[kStableFraction] = n ? static_cast<double>(stable) / static_cast<double>(n) : 0.0;
+  if (u.confidence > 0 && n > 0)
+    out.responses[kStableFractionLower] = clopper_pearson_lower(stable, static_cast<int>(n), u.confidence);
   out.responses[mean_name(response)] = mean;
   if (statistic == "quantile") out.responses[quantile_name(response, q)] = quantile(values, q);
   out.responses["samples"] = list;

@@ -9,10 +9,14 @@
 //                   "seed": 7,                optional, integer >= 0 [the spec's seed]
 //                   "fresh_samples": 50}      optional, >= 1 [50]: the re-evaluation after the search
 //
-// Without "parameters" the list is kDefaultUncertainty: the parameters the joint calibration could
-// not pin down (docs/calibration.md, data/calibration/joint_sensitivity.json; the reasons are in
-// docs/optimize.md). A normal is truncated to the parameter's valid range (core/scenario_io.h's
-// ParamInfo::range) when it has one: values are drawn again until one falls inside. It is refused
+// Without "parameters" the list is default_uncertainty(design): the parameters the joint calibration
+// could not pin down (docs/calibration.md, data/calibration/joint_sensitivity.json; the reasons are
+// in docs/optimize.md), each uniform over an interval placed around the base design's own value by
+// the calibration's offsets (default_uncertainty_offsets), so the design being optimized is always inside.
+// An explicit parameter whose interval (a uniform's bounds, a normal's mean +- 3 sd) excludes the
+// design's value is accepted with a warning (Uncertainty::warnings: printed on stderr by `sprawl
+// optimize` and listed in result.json's "warnings"). A normal is truncated to the parameter's valid range
+// (core/scenario_io.h's ParamInfo::range) when it has one: values are drawn again until one falls inside. It is refused
 // when its mean is outside that range, or when more than 10 % of its mass is (the truncated
 // distribution would no longer be the one written: its mean moves by 0.2 sd or more), and on an integer, bool or choice
 // parameter. A uniform's bounds must lie inside the range. A path may not also be a variable, a coupled path or a
@@ -29,7 +33,11 @@
 // plus
 //   stable_fraction    samples that are stable / samples; stable = status ok and "period1" true
 //                      (core/metrics.h: period1_residual <= period1_tol, the project's one
-//                      period-1 criterion; a nose dive, flip or stall is a status, so is excluded)
+//                      period-1 criterion; a nose dive, flip, backward run or stall is a status,
+//                      so is excluded)
+//   stable_fraction_lower  only when Uncertainty::confidence c > 0 (a stable_fraction constraint
+//                      with "confidence", optimize/spec.h): the one-sided Clopper-Pearson lower
+//                      confidence bound at level c of the stable fraction, k stable of N
 //   <R>_mean, <R>_q<q> the mean and the q-quantile (linear interpolation between order
 //                      statistics, numpy's default) of the objective response R over the samples;
 //                      a sample that did not run ok counts 0 (a robot that fell over goes nowhere)
@@ -44,6 +52,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/scenario.h"
 #include "doe/runner.h"
 
 namespace sprawl::opt {
@@ -60,17 +69,42 @@ struct UncertainParameter {
 
 struct Uncertainty {
   bool enabled = false;
-  bool defaulted = false;  // the parameters are kDefaultUncertainty
+  bool defaulted = false;  // the parameters are default_uncertainty(the base design)
   std::vector<UncertainParameter> parameters;
   int samples = 0;
   std::uint64_t seed = 1;
   int fresh_samples = 50;
+  double confidence = 0;              // > 0: records carry stable_fraction_lower at this level
+  std::vector<std::string> warnings;  // explicit intervals that exclude the design's nominal value
 };
 
 inline constexpr int kDefaultFreshSamples = 50;
 
-// The default list (as written in a spec; see docs/optimize.md for the reasons).
-const std::vector<UncertainParameter>& default_uncertainty();
+// The default list, relative to the design: parameter `path` is uniform over [nominal - below,
+// nominal + above] (SI units), nominal the design's value. The offsets are the joint calibration's
+// (data/calibration/joint_sensitivity.json: the step at which the cost profile was taken; the
+// reasons, and why tau is one-sided, in docs/optimize.md).
+struct DefaultUncertain {
+  const char* path;
+  double below, above;
+  const char* unit;
+};
+const std::vector<DefaultUncertain>& default_uncertainty_offsets();
+// The default list placed on `design`. Throws std::invalid_argument (naming the parameter) when an
+// interval would leave the parameter's valid range.
+std::vector<UncertainParameter> default_uncertainty(const Scenario& design);
+
+// The value of a numeric parameter (a dotted path of core/scenario_io.h) in `design`; NaN when the
+// path is not a number of the scenario (an analytic test's "u").
+double design_value(const Scenario& design, const std::string& path);
+// The interval a parameter's values are taken to span: a uniform's bounds, a normal's mean +- 3 sd.
+// A warning text when it excludes `nominal` (the design's value), else "" (also for a NaN nominal).
+std::string nominal_warning(const UncertainParameter& p, double nominal);
+
+// One-sided Clopper-Pearson lower confidence bound at level c in (0, 1) of a binomial proportion,
+// k successes of n (0 <= k <= n, n >= 1): the p at which P(X >= k | n, p) = 1 - c, found by
+// bisection on the exact binomial tail; 0 for k = 0, (1 - c)^(1/n) for k = n.
+double clopper_pearson_lower(int k, int n, double c);
 
 // samples[i][k]: the value of parameter k in sample i, for i in [0, n), from `stream`.
 std::vector<std::vector<double>> draw_samples(const Uncertainty& u, int n, std::uint64_t stream);
@@ -84,6 +118,7 @@ double quantile(std::vector<double> values, double q);
 std::string mean_name(const std::string& response);
 std::string quantile_name(const std::string& response, double q);  // "speed_q0.1"
 inline constexpr const char* kStableFraction = "stable_fraction";
+inline constexpr const char* kStableFractionLower = "stable_fraction_lower";
 
 // One candidate: the nominal request and one per sample, through doe::parallel_for(jobs), summed
 // up as described above. Never throws for a failing run (it becomes that sample's status).

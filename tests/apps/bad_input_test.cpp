@@ -122,6 +122,13 @@ class BadInput : public ::testing::TestWithParam<Row> {
         "opt_unc_path.json",
         unc(R"({"parameters": [{"path": "tether.cc", "distribution": "uniform", "bounds": [0.1, 0.3]}], "samples": 2})"));
     write("opt_unc_samples.json", unc(R"({"samples": 0})"));
+    {  // a confidence level that even N of N stable samples cannot meet: (1 - 0.8)^(1/2) = 0.45 < 0.9
+      std::string j = unc(
+          R"({"parameters": [{"path": "tether.c", "distribution": "uniform", "bounds": [0.1, 0.3]}], "samples": 2})");
+      j.replace(j.find(R"("algorithm")"), 0,
+                R"("constraints": [{"response": "stable_fraction", "min": 0.9, "confidence": 0.8}], )");
+      write("opt_unc_confidence.json", j);
+    }
     // the surrogate phase of SCREEN+ (optimize/surrogate.h): only with SCREEN+, and within the budget
     write("opt_surrogate_algo.json", spec("[0.05, 0.25]", "speed", R"("surrogate": 2, )"));
     {
@@ -309,6 +316,8 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"9 optimize uncertainty unknown path", "optimize $T/opt_unc_path.json --out $T/ou3", 2, "tether.cc"},
         Row{"9 optimize uncertainty samples 0", "optimize $T/opt_unc_samples.json --out $T/ou4", 2,
             "uncertainty.samples"},
+        Row{"9 optimize confidence unreachable", "optimize $T/opt_unc_confidence.json --out $T/ou5", 2,
+            "at least 16 samples"},
         Row{"9 optimize surrogate without SCREEN", "optimize $T/opt_surrogate_algo.json --out $T/osa", 2,
             "'surrogate'"},
         Row{"9 optimize surrogate beyond the budget", "optimize $T/opt_surrogate_budget.json --out $T/osb", 2,

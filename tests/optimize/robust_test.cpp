@@ -1,12 +1,15 @@
 // Robust design (optimize/uncertainty.h): seeded samples, the robust statistics on an analytic
-// objective, the same search for any --jobs, resume from the journal, and the spec's checks.
+// objective, the same search for any --jobs, resume from the journal, the spec's checks, the
+// default intervals placed on the design, the nominal-value warnings and the confidence bound.
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/scenario.h"
 #include "optimize/optimizer.h"
 #include "optimize/spec.h"
 #include "optimize/uncertainty.h"
@@ -218,6 +221,154 @@ TEST(RobustSpec, BadInputNamesTheKey) {
   j.erase("uncertainty");
   j["objective"] = {{"maximize", "speed"}, {"statistic", "mean"}};
   EXPECT_EQ(key_of(j), "objective.statistic");
+}
+
+// ---- the one-sided Clopper-Pearson lower bound ----
+
+TEST(RobustConfidence, ClopperPearsonClosedFormsAndATabulatedValue) {
+  for (int n : {1, 7, 20, 50})
+    for (double c : {0.5, 0.8, 0.95}) {
+      EXPECT_NEAR(clopper_pearson_lower(n, n, c), std::pow(1 - c, 1.0 / n), 1e-12) << n << " " << c;  // p^n = 1 - c
+      EXPECT_EQ(clopper_pearson_lower(0, n, c), 0.0);
+      EXPECT_NEAR(clopper_pearson_lower(1, n, c), 1 - std::pow(c, 1.0 / n), 1e-12);  // 1 - (1 - p)^n = 1 - c
+    }
+  // The exact (Clopper-Pearson) 95 % interval of 19 of 20 is [0.7513, 0.9987]: its lower end is the
+  // one-sided 97.5 % bound.
+  EXPECT_NEAR(clopper_pearson_lower(19, 20, 0.975), 0.7513, 5e-5);
+  // Monotone in k; below the sample fraction; N = 20 at c = 0.8 reaches 0.9 only with 20 of 20.
+  for (int k = 1; k <= 20; ++k) {
+    EXPECT_LT(clopper_pearson_lower(k - 1, 20, 0.8), clopper_pearson_lower(k, 20, 0.8));
+    EXPECT_LT(clopper_pearson_lower(k, 20, 0.8), k / 20.0);
+  }
+  EXPECT_LT(clopper_pearson_lower(19, 20, 0.8), 0.9);
+  EXPECT_GE(clopper_pearson_lower(20, 20, 0.8), 0.9);
+  EXPECT_THROW(clopper_pearson_lower(3, 2, 0.8), std::invalid_argument);
+  EXPECT_THROW(clopper_pearson_lower(1, 2, 1.0), std::invalid_argument);
+}
+
+// u in [0, 0.18]: no sample nose-dives, so a candidate holds k of N by x alone (x + u < 0.5).
+json confident_spec(int samples, double confidence) {
+  json j = robust_spec(samples);
+  j["uncertainty"]["parameters"][0]["bounds"] = {0.0, 0.18};
+  j["constraints"][1]["confidence"] = confidence;
+  return j;
+}
+
+TEST(RobustConfidence, TheConstraintHoldsOnTheBoundNotOnTheSampleFraction) {
+  const Spec s = parse(confident_spec(20, 0.8));
+  EXPECT_DOUBLE_EQ(s.uncertainty.confidence, 0.8);
+  EXPECT_EQ(s.constraints[1].measured(), "stable_fraction_lower");
+  EXPECT_EQ(s.canonical["constraints"][1]["confidence"].get<double>(), 0.8);
+  EXPECT_NE(s.hash, parse(robust_spec(20)).hash);  // a journal of the plain bound is another search
+  EXPECT_FALSE(parse(robust_spec(20)).canonical["constraints"][1].contains("confidence"));  // older hashes hold
+  ScratchDir d;
+  const Result r = optimize(s, uncertain, quiet_in(d.str(), 2));
+  ASSERT_TRUE(r.found);
+  int below_but_passing = 0, candidates = 0;  // 18 or 19 of 20: the plain bound takes them, this one not
+  std::istringstream journal(testing::read_file(d.str() + "/evaluations.jsonl"));
+  std::string text;
+  std::getline(journal, text);  // the header
+  while (std::getline(journal, text)) {
+    const json line = json::parse(text);
+    const json& resp = line["responses"];
+    ASSERT_TRUE(resp.contains("samples")) << text;
+    ++candidates;
+    int k = 0;
+    for (const auto& smp : resp["samples"]) k += smp["stable"].get<bool>() ? 1 : 0;
+    ASSERT_TRUE(resp.contains("stable_fraction_lower"));
+    EXPECT_DOUBLE_EQ(resp["stable_fraction_lower"].get<double>(), clopper_pearson_lower(k, 20, 0.8));
+    below_but_passing += k >= 18 && k < 20 ? 1 : 0;
+  }
+  EXPECT_EQ(candidates, r.simulated);
+  EXPECT_GT(below_but_passing, 0);  // the case tests something: 18 or 19 of 20 was seen and refused
+  EXPECT_EQ(r.best_responses["stable_fraction"].get<double>(), 1.0);  // 20 of 20 is the only way at N = 20
+  EXPECT_GE(r.best_responses["stable_fraction_lower"].get<double>(), 0.9);
+  // The fresh re-evaluation reports the plain fraction against min.
+  const ordered_json report = robust_report(s, r, uncertain, 1);
+  EXPECT_EQ(report["stable_fraction_bound"].get<double>(), 0.9);
+  const auto& fresh = report["reevaluated"]["robust_optimum"];
+  EXPECT_EQ(fresh["holds_stable_fraction_bound"].get<bool>(), fresh["fresh"]["stable_fraction"].get<double>() >= 0.9);
+}
+
+TEST(RobustConfidence, BadLevelsAndUnreachableBoundsAreRefused) {
+  const auto key_of = [](const json& j) {
+    try {
+      parse(j);
+    } catch (const InputError& e) {
+      return e.key() + " | " + e.what();
+    }
+    return std::string("(accepted)");
+  };
+  // (1 - 0.8)^(1/10) = 0.851 < 0.9: not even 10 of 10 could pass; 16 samples are needed.
+  const std::string unreachable = key_of(confident_spec(10, 0.8));
+  EXPECT_EQ(unreachable.substr(0, unreachable.find(" | ")), "constraints[1].confidence");
+  EXPECT_NE(unreachable.find("at least 16 samples"), std::string::npos) << unreachable;  // 0.2^(1/16) = 0.9044
+  EXPECT_EQ(key_of(confident_spec(16, 0.8)), "(accepted)");
+  EXPECT_EQ(key_of(confident_spec(20, 1.0)).substr(0, 25), "constraints[1].confidence");
+  EXPECT_EQ(key_of(confident_spec(20, 0.0)).substr(0, 25), "constraints[1].confidence");
+  json j = confident_spec(20, 0.8);
+  j["constraints"][0]["confidence"] = 0.8;  // on period1: not a fraction
+  EXPECT_EQ(key_of(j).substr(0, 25), "constraints[0].confidence");
+}
+
+// ---- the default intervals belong to the design; explicit ones are checked against it ----
+
+TEST(RobustDefaults, CentredOnTheDesignBeingOptimized) {
+  Scenario design;
+  design.pneumatics.tau = 0.02344;  // v3's, not the stage-4 design's 29.4 ms
+  design.legs.length = 0.07544;
+  design.contact.friction.v_t = 1.0;
+  const auto list = default_uncertainty(design);
+  ASSERT_EQ(list.size(), 3u);
+  for (const auto& p : list) {
+    const double x = design_value(design, p.path);
+    EXPECT_LE(p.lo, x) << p.path;
+    EXPECT_GE(p.hi, x) << p.path;
+    EXPECT_EQ(nominal_warning(p, x), "") << p.path;
+  }
+  EXPECT_EQ(list[2].path, "pneumatics.tau");
+  EXPECT_NEAR(list[2].lo, 0.02144, 1e-12);  // one-sided: only a faster valve (docs/optimize.md)
+  EXPECT_EQ(list[2].hi, 0.02344);
+  EXPECT_NEAR(list[1].lo, 0.07344, 1e-12);
+  EXPECT_NEAR(list[1].hi, 0.07744, 1e-12);
+  // Through the spec: without "parameters" the list is placed on the resolved base design.
+  json j = robust_spec();
+  j["uncertainty"].erase("parameters");
+  const Spec s = parse_spec(j, "robust.json", nullptr, [&](const std::string& d) {
+    EXPECT_EQ(d, "");
+    return design;
+  });
+  ASSERT_TRUE(s.uncertainty.defaulted);
+  EXPECT_EQ(s.uncertainty.parameters[2].hi, 0.02344);
+  EXPECT_TRUE(s.uncertainty.warnings.empty());
+  EXPECT_EQ(s.canonical["uncertainty"]["parameters"][2]["bounds"][1].get<double>(), 0.02344);
+  // Another design, another list (and another hash).
+  Scenario slow = design;
+  slow.pneumatics.tau = 0.0294;
+  const Spec t = parse_spec(j, "robust.json", nullptr, [&](const std::string&) { return slow; });
+  EXPECT_EQ(t.uncertainty.parameters[2].hi, 0.0294);
+  EXPECT_NE(t.hash, s.hash);
+}
+
+TEST(RobustDefaults, AnExplicitIntervalThatMissesTheNominalIsWarnedAbout) {
+  Scenario design;
+  design.pneumatics.tau = 0.02344;
+  const auto with = [&](const json& p) {
+    json j = robust_spec();
+    j["uncertainty"]["parameters"] = {p};
+    return parse_spec(j, "robust.json", nullptr, [&](const std::string&) { return design; }).uncertainty.warnings;
+  };
+  const auto stage4 = with({{"path", "pneumatics.tau"}, {"distribution", "uniform"}, {"bounds", {0.0274, 0.0294}}});
+  ASSERT_EQ(stage4.size(), 1u);
+  EXPECT_NE(stage4[0].find("uncertainty.parameters[0]"), std::string::npos) << stage4[0];
+  EXPECT_NE(stage4[0].find("pneumatics.tau"), std::string::npos);
+  EXPECT_NE(stage4[0].find("0.02344"), std::string::npos);
+  EXPECT_TRUE(with({{"path", "pneumatics.tau"}, {"distribution", "uniform"}, {"bounds", {0.02244, 0.02444}}}).empty());
+  // A normal: its mean +- 3 sd. 28 +- 3 ms misses 23.44 ms; 25 +- 3 ms holds it.
+  EXPECT_EQ(with({{"path", "pneumatics.tau"}, {"distribution", "normal"}, {"mean", 0.028}, {"sd", 0.001}}).size(), 1u);
+  EXPECT_TRUE(with({{"path", "pneumatics.tau"}, {"distribution", "normal"}, {"mean", 0.025}, {"sd", 0.001}}).empty());
+  // A path that is no scenario parameter (the analytic "u") has no nominal value to miss.
+  EXPECT_TRUE(with({{"path", "u"}, {"distribution", "uniform"}, {"bounds", {5.0, 6.0}}}).empty());
 }
 
 }  // namespace
