@@ -44,8 +44,8 @@ SIMULATION = {"outdoor_sprawl": {"duration": 6.0, "transient": 4.0},
 GRID_STUDY = "data/studies/stiffness_x_angle.json"
 # Fastest period-1 (status ok, period1_residual <= 0.05) point of each design's 605-run grid
 # (docs/optimize.md; rerun with --grid).
-GRID_BEST = {"outdoor_sprawl": 0.4581830747270307,
-             "outdoor_sprawl_tubing_drag": 0.24337555972320543, "outdoor_sprawl_first_estimate": 0.44190415574067254}
+GRID_BEST = {"outdoor_sprawl": 0.4581830744955835,
+             "outdoor_sprawl_tubing_drag": 0.24337555972320543, "outdoor_sprawl_first_estimate": 0.44190406552089234}
 
 RESIDUAL = [{"response": "period1_residual", "max": 0.05}]  # core/metrics.h: period1_tol, not looser
 STRATEGIES = {
