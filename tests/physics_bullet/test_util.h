@@ -63,6 +63,8 @@ inline std::vector<double> flatten(const Sample& s) {
   for (const Vec3& f : s.contact_force) put(f);
   for (const Vec3& p : s.contact_point) put(p);
   put(s.penetration);
+  out.push_back(s.heading_cum_cos);
+  out.push_back(s.heading_cum_sin);
   return out;
 }
 
