@@ -65,26 +65,18 @@ std::string run_strides(const RobotModel& model, const SimState& start, int stri
   const double dt = s.simulation.dt, T = s.gait.stride_period;
   const double flip = s.simulation.flip_deg * M_PI / 180.0;
   for (int k = 0; k < strides; ++k) {
-    const Sample a = rs.sample();  // its heading accumulators are 0: they sum from the stride's start
+    const Sample a = rs.sample();  // RobotSim sums the heading (Sample::heading_cum_*) at every step
     double front_impulse = 0;
-    // The stride's heading accumulators, as simulate() keeps them (Sample::heading_cum_*): step n's
-    // yaw, held over [t_n, t_n + dt) [s].
-    double cum_cos = 0, cum_sin = 0, yaw = a.yaw;
     for (long n = 0; n < steps; ++n) {
-      cum_cos += std::cos(yaw) * dt;
-      cum_sin += std::sin(yaw) * dt;
       rs.step();
       const Sample smp = rs.sample();
-      yaw = smp.yaw;
       front_impulse += (std::abs(smp.contact_force[6][2]) + std::abs(smp.contact_force[7][2])) * dt;
       if (n % 50 == 0) {
         if (!rs.finite()) return "nonfinite";
         if (std::abs(smp.roll) > flip || std::abs(smp.pitch) > flip) return "flip";
       }
     }
-    Sample b = rs.sample();
-    b.heading_cum_cos = cum_cos;
-    b.heading_cum_sin = cum_sin;
+    const Sample b = rs.sample();
     out->push_back({heading_speed(a.pos, b.pos, b.t - a.t, accumulated_heading(a, b)),
                     front_impulse > kCriteria.nose_impulse_frac * weight * T});
   }

@@ -131,6 +131,18 @@ struct RobotSim::Impl {
   std::array<StickSlipState, kSpheres> stick{};
   std::array<Vec3, kSpheres> contact_force{}, contact_point{};
   std::array<double, kSpheres> penetration{};
+  // The heading's integrals since construction or the last set_state (Sample::heading_cum_*) [s]:
+  // integrate() adds step n's cos yaw_n * dt, sin yaw_n * dt (yaw_n = base_yaw() at t_n, held over
+  // [t_n, t_n + dt)); run_cvode() sets them from its quadratures. sample() reports them, so every
+  // step path (simulate(), the disturbance trials, the stroboscopic map) sums them in one place.
+  double heading_cum_cos = 0, heading_cum_sin = 0;
+  double step_cos_yaw = 1, step_sin_yaw = 0;  // cos, sin of the last integrate()'s yaw_n (fore-aft forces)
+
+  // Heading of the body x axis in the ground plane [rad], as Sample::yaw.
+  double base_yaw() const {
+    const btMatrix3x3 R(mb->getWorldToBaseRot().inverse());
+    return std::atan2(R[1][0], R[0][0]);
+  }
 
   // Linearly implicit treatment of the stiff force elements (simulation.integrator =
   // "linearly_implicit", docs/timestep.md "Integrators"). Each element acts along a row J of the
@@ -558,6 +570,9 @@ struct RobotSim::Impl {
                        "cvode_bdf integrates whole runs (sprawl simulate, doe, ...); the fixed-step stepping of the "
                        "stroboscopic map and the disturbance trials needs \"explicit\" or a linearly implicit step");
     const bool implicit = integrator != "explicit";
+    const double yaw = base_yaw();
+    step_cos_yaw = std::cos(yaw);
+    step_sin_yaw = std::sin(yaw);
     std::array<double, kMaxDofs> v0{};
     if (implicit) std::copy(mb->getVelocityVector(), mb->getVelocityVector() + 6 + mb->getNumDofs(), v0.begin());
     mb->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, scratch_r, scratch_v, scratch_m, false, false, false);
@@ -585,6 +600,8 @@ struct RobotSim::Impl {
       ext_tether_vx = low_pass_step(ext_tether_vx, v.x(), dt, x.tether_drag.filter_tau);
       ext_tether_vy = low_pass_step(ext_tether_vy, v.y(), dt, x.tether_drag.filter_tau);
     }
+    heading_cum_cos += step_cos_yaw * dt;
+    heading_cum_sin += step_sin_yaw * dt;
     ++n;
     t = n * dt;
   }
@@ -703,8 +720,7 @@ struct RobotSim::Impl {
     ydot[lay.filter + 2] = ext ? (vx - y[lay.filter + 2]) / x.tether_drag.filter_tau : 0.0;
     ydot[lay.filter + 3] = ext ? (vy - y[lay.filter + 3]) / x.tether_drag.filter_tau : 0.0;
     // Quadratures of the ground reaction forces, as the explicit loop sums them (simulate()).
-    const btMatrix3x3 R(mb->getWorldToBaseRot().inverse());
-    const double yaw = std::atan2(R[1][0], R[0][0]), cy = std::cos(yaw), sy = std::sin(yaw);
+    const double yaw = base_yaw(), cy = std::cos(yaw), sy = std::sin(yaw);
     for (int leg = 0; leg < kLegs; ++leg) {
       const Vec3& F = contact_force[leg];
       const double fx = F[0] * cy + F[1] * sy;
@@ -794,6 +810,8 @@ struct RobotSim::Impl {
     out.contact_force = contact_force;
     out.contact_point = contact_point;
     out.penetration = penetration;
+    out.heading_cum_cos = heading_cum_cos;
+    out.heading_cum_sin = heading_cum_sin;
     return out;
   }
 
@@ -912,6 +930,8 @@ void RobotSim::Impl::run_cvode(Trajectory& tr) {
     t = t_now;
     compute_forces();
     mb->clearForcesAndTorques();
+    heading_cum_cos = y[lay.heading];
+    heading_cum_sin = y[lay.heading + 1];
     Sample smp = sample();
     for (int leg = 0; leg < kLegs; ++leg) {
       smp.grf_cum_x[leg] = y[lay.cum_x + leg];
@@ -921,8 +941,6 @@ void RobotSim::Impl::run_cvode(Trajectory& tr) {
     }
     smp.grf_peak_z = peak_z;
     smp.front_corner_cum_z = y[lay.front];
-    smp.heading_cum_cos = y[lay.heading];
-    smp.heading_cum_sin = y[lay.heading + 1];
     if (!file_sample(tr, cur, smp, record, strobe, finite(), s().environment.ground.incline_deg * kDeg, flip)) break;
     if (strobe) peak_z.fill(-HUGE_VAL);
     for (int leg = 0; leg < kLegs; ++leg) peak_z[leg] = std::max(peak_z[leg], contact_force[leg][2]);
@@ -1000,6 +1018,7 @@ void RobotSim::set_state(const SimState& st) {
   m.ext_tether_vx = st.ext_tether_vx;
   m.ext_tether_vy = st.ext_tether_vy;
   m.stick = st.stick;
+  m.heading_cum_cos = m.heading_cum_sin = 0;
 }
 
 void RobotSim::set_hip_angle(int leg, double q) { impl_->mb->setJointPos(impl_->hip0 + leg, q); }
@@ -1036,8 +1055,7 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
   // the largest F_z of the steps since the last strobe [N]. Independent of record_rate.
   tr.grf_per_step = true;
   std::array<double, kLegs> cum_x{}, cum_prop{}, cum_brake{}, cum_swing{};
-  double cum_front_corners = 0;     // the nose-dive impulse, the same way (Sample::front_corner_cum_z)
-  double cum_cos = 0, cum_sin = 0;  // the heading's integrals, the same way (Sample::heading_cum_*) [s]
+  double cum_front_corners = 0;  // the nose-dive impulse, the same way (Sample::front_corner_cum_z)
   std::array<double, kLegs> peak_z;
   peak_z.fill(-HUGE_VAL);
   const auto wall_start = std::chrono::steady_clock::now();
@@ -1060,20 +1078,16 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
       smp.grf_cum_swing = cum_swing;
       smp.grf_peak_z = peak_z;
       smp.front_corner_cum_z = cum_front_corners;
-      smp.heading_cum_cos = cum_cos;
-      smp.heading_cum_sin = cum_sin;
       if (!file_sample(tr, cur, smp, record, strobe, rs.finite(), s.environment.ground.incline_deg * kDeg, flip)) break;
     }
     if (strobe) peak_z.fill(-HUGE_VAL);
     if (n == total_steps) break;
-    // Heading of the body x axis in the ground plane at t_n, as Sample::yaw [rad].
-    const btMatrix3x3 R(rs.impl_->mb->getWorldToBaseRot().inverse());
-    const double yaw = std::atan2(R[1][0], R[0][0]), cy = std::cos(yaw), sy = std::sin(yaw);
-    rs.impl_->integrate();
+    rs.impl_->integrate();  // also sums the heading (Impl::heading_cum_*)
     // The contact forces that acted over the step: the explicit ones, plus the linearly implicit
     // correction (integrate()) when simulation.integrator asks for it; the recorded sample of t_n
     // reports them too.
     const RobotSim::Impl& m = *rs.impl_;
+    const double cy = m.step_cos_yaw, sy = m.step_sin_yaw;  // at t_n
     if (record) tr.samples.back().contact_force = m.contact_force;
     if (strobe) tr.strobe.back().contact_force = m.contact_force;
     for (int leg = 0; leg < kLegs; ++leg) {
@@ -1087,8 +1101,6 @@ Trajectory simulate(const RobotModel& model, const SimOptions& options) {
     }
     cum_front_corners +=
         (std::abs(m.contact_force[kFrontCorners[0]][2]) + std::abs(m.contact_force[kFrontCorners[1]][2])) * sim.dt;
-    cum_cos += cy * sim.dt;
-    cum_sin += sy * sim.dt;
   }
   tr.end_time = rs.time();
   tr.steps = rs.steps();

@@ -66,7 +66,9 @@ class RobotSim {
   double time() const;  // [s]
   long steps() const;
   Sample sample() const;  // the current state; valve, contact forces and penetration are those
-                          // of the last force evaluation (at time() - dt after step())
+                          // of the last force evaluation (at time() - dt after step()); its
+                          // heading_cum_* sum every step's heading since construction or the
+                          // last set_state (the other accumulators are simulate()'s)
   bool finite() const;    // every generalized position and velocity is finite
 
   // Kinetic + potential energy [J]: gravity, hip and piston springs, hard stops, contact springs.
