@@ -235,6 +235,14 @@ TEST(RobustConfidence, ClopperPearsonClosedFormsAndATabulatedValue) {
   // The exact (Clopper-Pearson) 95 % interval of 19 of 20 is [0.7513, 0.9987]: its lower end is the
   // one-sided 97.5 % bound.
   EXPECT_NEAR(clopper_pearson_lower(19, 20, 0.975), 0.7513, 5e-5);
+  // Bounds at c = 0.8 tabulated outside the code (bisection in p of the binomial tail
+  // P(X >= k | n, p) = 1 - c, by a separate script), checked by hand: 19 of 20 solves
+  // p^20 + 20 p^19 (1 - p) = 0.2 at p = 0.857568; 38 of 40 solves
+  // p^40 + 40 p^39 q + 780 p^38 q^2 = 0.2 (q = 1 - p) at p = 0.896042 (at p = 0.896 the terms
+  // are 0.01237 + 0.05743 + 0.12998 = 0.19977, just below 0.2); 39 of 40 at p = 0.926985.
+  EXPECT_NEAR(clopper_pearson_lower(19, 20, 0.8), 0.857568, 5e-6);
+  EXPECT_NEAR(clopper_pearson_lower(38, 40, 0.8), 0.896042, 5e-6);
+  EXPECT_NEAR(clopper_pearson_lower(39, 40, 0.8), 0.926985, 5e-6);
   // Monotone in k; below the sample fraction; N = 20 at c = 0.8 reaches 0.9 only with 20 of 20.
   for (int k = 1; k <= 20; ++k) {
     EXPECT_LT(clopper_pearson_lower(k - 1, 20, 0.8), clopper_pearson_lower(k, 20, 0.8));
