@@ -184,9 +184,9 @@ void write_figure(const nlohmann::ordered_json& report, const std::string& png) 
 // and the search settings (a journal serves any explain of the same design).
 class ExplainJournal {
  public:
-  // 2: the signed speed (2026-12-24). Older journals are refused (kPredatesSignedSpeed, then kOlder).
+  // 2: the signed speed (2026-12-24). Older journals are refused (doe::journal_header_hash, then kOlder).
   static constexpr int kVersion = 2;
-  static constexpr const char* kOlder =  // after doe::kPredatesSignedSpeed
+  static constexpr const char* kOlder =  // after doe::older_journal_reason
       "give --journal a new file, or delete the journal to start over";
 
   ExplainJournal(const std::string& path, const Scenario& design, const std::string& source, bool quiet)
@@ -227,9 +227,8 @@ class ExplainJournal {
 
  private:
   void check_header(const std::string& line, const std::string& source) const {
-    const std::string hash =
-        doe::journal_header_hash(path_, line, "explain", kVersion, ": give --journal a new file or an explain journal",
-                                 std::string(doe::kPredatesSignedSpeed) + ": " + kOlder);
+    const std::string hash = doe::journal_header_hash(path_, line, "explain", kVersion,
+                                                      ": give --journal a new file or an explain journal", kOlder);
     if (hash != hash_) {
       const nlohmann::json h = nlohmann::json::parse(line);  // an object: journal_header_hash checked it
       throw InputError(path_, "hash",

@@ -8,10 +8,8 @@ namespace {
 
 using nlohmann::json;
 
-// 2: the signed speed (2026-12-24). Older journals are refused (kPredatesSignedSpeed, then kOlderJournal).
+// 2: the signed speed (2026-12-24). Older journals are refused (journal_header_hash).
 constexpr int kJournalVersion = 2;
-constexpr const char* kOlderJournal =  // after kPredatesSignedSpeed
-    "use another output directory, or delete the journal to start over";
 
 std::string header_line(const Study& study) {
   nlohmann::ordered_json h = {{"journal", "sprawl-doe"},
@@ -24,8 +22,7 @@ std::string header_line(const Study& study) {
 
 // The header of an existing journal; InputError if it is not ours or belongs to another study.
 void check_header(const std::string& path, const std::string& line, const Study& study) {
-  const std::string hash = journal_header_hash(path, line, "doe", kJournalVersion, "",
-                                               std::string(kPredatesSignedSpeed) + ": " + kOlderJournal);
+  const std::string hash = journal_header_hash(path, line, "doe", kJournalVersion);
   if (hash != study.hash)
     throw InputError(path, "hash",
                      "this journal was written by a different study (journal hash " + hash + ", study '" + study.file +

@@ -112,14 +112,23 @@ void JsonlJournal::append(const std::string& line) {
   system_failure("cannot write journal", path_);
 }
 
+std::string older_journal_reason(long long version) {
+  if (version == 1)
+    return "it predates the signed speed (2026-12-24: a stride's speed is along the body's heading, and a backward "
+           "run is status 'backward'), so its runs may hold unsigned speeds and backward runs marked ok; it must be "
+           "rerun";
+  return "its runs were computed by an older model; it must be rerun";
+}
+
 std::string journal_header_hash(const std::string& path, const std::string& line, const std::string& kind, int version,
-                                const std::string& hint, const std::string& older) {
+                                const std::string& hint, const std::string& advice) {
   const nlohmann::json h = nlohmann::json::parse(line, nullptr, false);
-  if (!older.empty() && h.is_object() && h.contains("journal") && h["journal"] == "sprawl-" + kind &&
-      h.contains("version") && h["version"].is_number_integer() && h["version"].get<long long>() < version)
+  if (h.is_object() && h.contains("journal") && h["journal"] == "sprawl-" + kind && h.contains("version") &&
+      h["version"].is_number_integer() && h["version"].get<long long>() < version)
     throw InputError(path, "line 1",
                      "a sprawl " + kind + " journal of version " + std::to_string(h["version"].get<long long>()) +
-                         ", older than this build's version " + std::to_string(version) + ": " + older);
+                         ", older than this build's version " + std::to_string(version) + ": " +
+                         older_journal_reason(h["version"].get<long long>()) + ": " + advice);
   // == on a json value is false for another JSON type (value() would throw type_error: exit 1).
   if (!h.is_object() || !h.contains("journal") || h["journal"] != "sprawl-" + kind || !h.contains("version") ||
       h["version"] != version || !h.contains("hash") || !h["hash"].is_string())

@@ -59,20 +59,21 @@ class JsonlJournal {
   std::string broken_reason_;
 };
 
+// What every owner advises when it refuses an older journal (explain's names its own option).
+inline constexpr const char* kOlderJournalAdvice = "use another output directory, or delete the journal to start over";
+
+// Why a journal of an older `version` cannot be resumed (the four journals bump their version
+// together): version 1 predates the signed speed (2026-12-24); a later bump adds its own reason here.
+std::string older_journal_reason(long long version);
+
 // The check every owner makes of its line 1, {"journal": "sprawl-<kind>", "version": version, ...,
 // "hash": "..."}: returns the journal's hash; InputError(path, "line 1", "not a sprawl <kind>
 // journal (version <version>)" + hint) when the line is not that (not JSON, another journal, another
 // version, a field of another JSON type). A header of this kind with an older (integer) version gets
 // InputError(path, "line 1", "a sprawl <kind> journal of version <old>, older than this build's
-// version <version>: " + older) instead, when the owner gives `older` (what the older versions lack).
+// version <version>: " + older_journal_reason(old) + ": " + advice) instead.
 // The owner compares the hash with its own and says what changed.
 std::string journal_header_hash(const std::string& path, const std::string& line, const std::string& kind, int version,
-                                const std::string& hint = "", const std::string& older = "");
-
-// What version 1 of the four journals lacks (each owner's `older`, followed by its advice): the
-// four bumped their version together when speed became signed.
-inline constexpr const char* kPredatesSignedSpeed =
-    "it predates the signed speed (2026-12-24: a stride's speed is along the body's heading, and a backward run is "
-    "status 'backward'), so its runs may hold unsigned speeds and backward runs marked ok; it must be rerun";
+                                const std::string& hint = "", const std::string& advice = kOlderJournalAdvice);
 
 }  // namespace sprawl::doe

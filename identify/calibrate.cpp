@@ -31,10 +31,8 @@ using doe::spec::Reader;
 using nlohmann::json;
 using nlohmann::ordered_json;
 
-// 2: the signed speed (2026-12-24). Older journals are refused (kPredatesSignedSpeed, then kOlderJournal).
+// 2: the signed speed (2026-12-24). Older journals are refused (doe::journal_header_hash).
 constexpr int kJournalVersion = 2;
-constexpr const char* kOlderJournal =  // after doe::kPredatesSignedSpeed
-    "use another output directory, or delete the journal to start over";
 constexpr double kFailedRun = 1000.0;       // per failed run in the band (header comment)
 constexpr double kFailedReference = 100.0;  // misfit_t3 when the reference run fails
 constexpr double kShortfallCap = 100.0;     // c(r) <= ln 100 (header comment)
@@ -139,9 +137,7 @@ class RunStore {
                                   "its run will be simulated again"},
         doe::JsonlJournalHooks{
             [&](const std::string& line) {
-              const std::string hash =
-                  doe::journal_header_hash(path_, line, "calibrate", kJournalVersion, "",
-                                           std::string(doe::kPredatesSignedSpeed) + ": " + kOlderJournal);
+              const std::string hash = doe::journal_header_hash(path_, line, "calibrate", kJournalVersion);
               if (hash != spec.hash)
                 throw InputError(path_, "hash",
                                  "this journal was written by a different calibration spec (journal hash " + hash +

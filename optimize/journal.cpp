@@ -8,10 +8,8 @@ namespace {
 
 using nlohmann::json;
 
-// 2: the signed speed (2026-12-24). Older journals are refused (kPredatesSignedSpeed, then kOlderJournal).
+// 2: the signed speed (2026-12-24). Older journals are refused (doe::journal_header_hash).
 constexpr int kJournalVersion = 2;
-constexpr const char* kOlderJournal =  // after doe::kPredatesSignedSpeed
-    "use another output directory, or delete the journal to start over";
 
 std::string header_line(const Spec& spec) {
   nlohmann::ordered_json h = {
@@ -20,8 +18,7 @@ std::string header_line(const Spec& spec) {
 }
 
 void check_header(const std::string& path, const std::string& line, const Spec& spec) {
-  const std::string hash = doe::journal_header_hash(path, line, "optimize", kJournalVersion, "",
-                                                    std::string(doe::kPredatesSignedSpeed) + ": " + kOlderJournal);
+  const std::string hash = doe::journal_header_hash(path, line, "optimize", kJournalVersion);
   if (hash != spec.hash)
     throw InputError(path, "hash",
                      "this journal was written by a different optimize spec (journal hash " + hash + ", spec '" +

@@ -274,6 +274,45 @@ TEST(Cli, OptimizeWritesABestDesignThatSimulateRunsAndResumesFromItsJournal) {
   EXPECT_THAT(bad.out, HasSubstr("bounds"));
 }
 
+// The optimize and calibrate journals of version 1 (before the signed speed, 2026-12-24) are
+// refused like the doe one (tests/doe/runner_test.cpp): exit 2 with the reason and the advice,
+// before any simulation, and the journal is left as it is.
+TEST(Cli, OptimizeAndCalibrateRefuseAJournalThatPredatesTheSignedSpeed) {
+  const std::string design = std::string(SPRAWL_SOURCE_DIR) + "/data/designs/sprawlita.json";
+  const std::string opt = write_temp("v1_opt.json", R"({"name": "v1", "base": {"design": ")" + design + R"("},
+    "variables": [{"path": "gait.stride_period", "bounds": [0.10, 0.16]}], "objective": {"maximize": "speed"},
+    "algorithm": "LN_COBYLA", "max_evaluations": 2, "simulation": {"duration": 0.5, "transient": 0.1}})");
+  const std::string cal =
+      write_temp("v1_cal.json", R"({"name": "c", "base": {"design": ")" + design +
+                                    R"(", "set": {"simulation.transient": 0.1}, "duration": 0.5},
+    "variants": [{"name": "v"}], "parameters": [{"path": "tether.c", "bounds": [0.1, 0.5]}],
+    "table2": {"measured": ")" + std::string(SPRAWL_SOURCE_DIR) +
+                                    R"(/data/measured/paper_table2.json", "experiment": "table2_model"},
+    "shape_periods": {"in_band": [0.1], "out_of_band": [0.09]},
+    "weights": {"speed_scale": 0.01, "speed_min": 0.42, "period1": 3, "period1_margin": 0.025, "band_drop": 0.05},
+    "lhs": {"samples": 2, "seed": 1}, "refine": {"starts": 1, "max_evaluations": 1, "initial_step": 0.1}})");
+  struct Case {
+    std::string verb, spec, kind, file;
+  };
+  for (const Case& c :
+       {Case{"optimize", opt, "optimize", "evaluations.jsonl"}, Case{"calibrate", cal, "calibrate", "runs.jsonl"}}) {
+    const std::string dir = ::testing::TempDir() + "/v1_" + c.verb;
+    std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+    const std::string header = R"({"journal":"sprawl-)" + c.kind +
+                               R"(","version":1,"hash":"0"})"
+                               "\n";
+    std::ofstream(dir + "/" + c.file) << header;
+    const Result r = run(c.verb + " " + c.spec + " --out " + dir + " --quiet");
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_THAT(r.out, HasSubstr("a sprawl " + c.kind +
+                                 " journal of version 1, older than this build's version 2: it predates the signed "
+                                 "speed (2026-12-24"));
+    EXPECT_THAT(r.out, HasSubstr("use another output directory, or delete the journal to start over"));
+    std::ifstream in(dir + "/" + c.file);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), header) << c.verb << ": the journal is untouched";
+  }
+}
+
 TEST(Cli, ScoreAndPlotReadAStudy) {
   const std::string dir = ::testing::TempDir() + "/score_cli";
   std::system(("rm -rf " + dir).c_str());

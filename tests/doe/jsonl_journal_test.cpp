@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/error.h"
 #include "doe_test_util.h"
 
 namespace sprawl::doe {
@@ -67,6 +68,32 @@ TEST(JsonlJournal, AFailedWriteIsCutBackToTheLastWholeLineAndLaterAppendsAreRefu
     j.append("next");
   }
   EXPECT_EQ(testing::read_file(path), "HEADER\naaaaaaaaaa\nnext\n");
+}
+
+// An older journal is refused with the reason of its version and the owners' one advice: version 1
+// predates the signed speed; a later bump (here a build of version 3 reading a version-2 journal)
+// must not say so.
+TEST(JsonlJournal, AnOlderVersionIsRefusedWithItsOwnReason) {
+  auto refusal = [](int old_version, int build_version) -> std::string {
+    const std::string line =
+        R"({"journal": "sprawl-doe", "version": )" + std::to_string(old_version) + R"(, "hash": "h"})";
+    try {
+      journal_header_hash("runs.jsonl", line, "doe", build_version);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  const std::string v1 = refusal(1, 2), v2 = refusal(2, 3);
+  EXPECT_NE(v1.find("a sprawl doe journal of version 1, older than this build's version 2: it predates the signed "
+                    "speed (2026-12-24"),
+            std::string::npos)
+      << v1;
+  EXPECT_NE(v1.find(std::string(": ") + kOlderJournalAdvice), std::string::npos) << v1;
+  EXPECT_NE(v2.find("a sprawl doe journal of version 2, older than this build's version 3: "), std::string::npos) << v2;
+  EXPECT_EQ(v2.find("signed speed"), std::string::npos) << v2;
+  EXPECT_NE(v2.find(kOlderJournalAdvice), std::string::npos) << v2;
+  EXPECT_EQ(refusal(2, 2), "(accepted)");
 }
 
 }  // namespace
