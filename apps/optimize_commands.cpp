@@ -63,8 +63,14 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
   const opt::Spec spec = opt::load_spec(spec_file, scenario_path_validator(), [](const std::string& design) {
     return api::resolve_design(design, {}, nullptr);
   });
-  // An explicit uncertain interval that misses the design's own value: said even with --quiet.
-  for (const std::string& w : spec.uncertainty.warnings) std::cerr << "sprawl optimize: warning: " << w << "\n";
+  // An explicit uncertain interval that misses the design's own value: said even with --quiet, once
+  // (by rank 0 under MPI, as the rest of the output).
+  bool root = true;
+#ifdef SPRAWL_WITH_MPI
+  root = !mpi::is_worker();
+#endif
+  if (root)
+    for (const std::string& w : spec.uncertainty.warnings) std::cerr << "sprawl optimize: warning: " << w << "\n";
   // Every response name checked before the first run ("misfit" is added with --measured).
   const auto check_name = [&](const std::string& name, const std::string& key) {
     if (name == "misfit" && !o.measured.empty()) return;

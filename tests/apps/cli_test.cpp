@@ -313,6 +313,37 @@ TEST(Cli, OptimizeAndCalibrateRefuseAJournalThatPredatesTheSignedSpeed) {
   }
 }
 
+// A robust spec whose explicit uniform interval excludes the design's own value (sprawlita's
+// pneumatics.tau = 0.02344 s outside [0.05, 0.06] s) is run with a warning: on stderr even under
+// --quiet, and in result.json "warnings" (optimize/uncertainty.h Uncertainty::warnings).
+TEST(Cli, OptimizeWarnsOfAnUncertainIntervalThatMissesTheDesignsValue) {
+  const std::string dir = ::testing::TempDir() + "/robust_warn";
+  std::system(("rm -rf " + dir).c_str());
+  const std::string spec = write_temp("robust_warn.json", R"({"name": "rw",
+    "base": {"design": ")" + std::string(SPRAWL_SOURCE_DIR) +
+                                                              R"(/data/designs/sprawlita.json"},
+    "variables": [{"path": "gait.stride_period", "bounds": [0.10, 0.16]}],
+    "objective": {"maximize": "speed", "statistic": "mean"},
+    "uncertainty": {"parameters": [{"path": "pneumatics.tau", "distribution": "uniform", "bounds": [0.05, 0.06]}],
+      "samples": 1, "seed": 1, "fresh_samples": 1},
+    "algorithm": "LN_COBYLA", "max_evaluations": 1, "simulation": {"duration": 0.5, "transient": 0.1}})");
+  const std::string err = ::testing::TempDir() + "/robust_warn.err";
+  const Result r = sprawl::test::run_cli("optimize " + spec + " --out " + dir + " --quiet >/dev/null 2>" + err);
+  ASSERT_EQ(r.code, 0);
+  std::ifstream e(err);
+  const std::string stderr_text((std::istreambuf_iterator<char>(e)), std::istreambuf_iterator<char>());
+  const std::string what =
+      "uncertainty.parameters[0]: pneumatics.tau: the design's nominal value 0.02344 lies "
+      "outside the uniform's bounds [0.05, 0.06]";
+  EXPECT_THAT(stderr_text, HasSubstr("sprawl optimize: warning: "));
+  EXPECT_THAT(stderr_text, HasSubstr(what));
+  std::ifstream in(dir + "/result.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_TRUE(j.contains("warnings"));
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_THAT(j["warnings"][0].get<std::string>(), HasSubstr(what));
+}
+
 TEST(Cli, ScoreAndPlotReadAStudy) {
   const std::string dir = ::testing::TempDir() + "/score_cli";
   std::system(("rm -rf " + dir).c_str());
