@@ -57,7 +57,8 @@ struct Sample {
                                               // start (strobe) up to, not including, this sample [N]
   double front_corner_cum_z = 0;              // sum (|F_z| of sphere 6 + |F_z| of sphere 7) * dt: the front body
                                               // corners' normal impulse from t = 0 (the nose-dive test) [N*s]
-  double heading_cum_cos = 0;                 // sum cos(yaw_n) * dt, yaw_n the step's Sample::yaw at t_n [s]
+  double heading_cum_cos = 0;                 // sum cos(yaw_n) * dt since RobotSim's construction or last set_state,
+                                              // yaw_n the step's Sample::yaw at t_n [s]
   double heading_cum_sin = 0;                 // sum sin(yaw_n) * dt [s]: with heading_cum_cos, the stride's
                                               // mean heading (core/metrics.h accumulated_heading)
 };
