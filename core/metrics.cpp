@@ -428,11 +428,11 @@ void classify(const Trajectory& tr, const MetricsOptions& opt, Metrics& m) {
     fail("nose_dive", "front body-corner normal impulse " + num(m.front_body_contact_impulse) + " N*s over " +
                           num(window) + " s exceeds " + num(opt.nose_impulse_frac) + " x weight " +
                           num(tr.body_weight) + " N x window time = " + num(nose_limit) + " N*s");
-  } else if (m.speed <= -opt.stall_speed) {
-    fail("backward", "speed " + num(m.speed) + " m/s: the body runs backward along its own heading (at or past -" +
-                         num(opt.stall_speed) + " m/s, the stall speed)");
-  } else if (m.speed < opt.stall_speed) {
-    fail("stall", "speed " + num(m.speed) + " m/s is below the stall speed " + num(opt.stall_speed) + " m/s");
+  } else if (const std::string f = speed_failure(m.speed, opt); f == "backward") {
+    fail(f, "speed " + num(m.speed) + " m/s: the body runs backward along its own heading (at or past -" +
+                num(opt.stall_speed) + " m/s, the stall speed)");
+  } else if (f == "stall") {
+    fail(f, "speed " + num(m.speed) + " m/s is below the stall speed " + num(opt.stall_speed) + " m/s");
   }
 }
 
@@ -496,6 +496,12 @@ double settling_time(const std::vector<double>& t, const std::vector<double>& q)
 }
 
 }  // namespace
+
+std::string speed_failure(double speed, const MetricsOptions& opt) {
+  if (speed <= -opt.stall_speed) return "backward";
+  if (std::abs(speed) < opt.stall_speed) return "stall";
+  return "";
+}
 
 double accumulated_heading(const Sample& from, const Sample& to) {
   return std::atan2(to.heading_cum_sin - from.heading_cum_sin, to.heading_cum_cos - from.heading_cum_cos);

@@ -173,6 +173,11 @@ struct Metrics {
 // trapezoid rule over the recorded samples.
 double heading_speed(const Vec3& from, const Vec3& to, double duration, double heading);
 
+// The speed criteria of "Status" above, the one place they are written: "backward" when
+// speed <= -stall_speed, "stall" when |speed| < stall_speed, else "" (a NaN speed gives "").
+// classify (compute_metrics) and the disturbance trials (physics_bullet/disturbance.cpp) use it.
+std::string speed_failure(double speed, const MetricsOptions& opt);
+
 // The mean heading [rad] over [from.t, to.t) from the samples' per-step accumulators
 // (Sample::heading_cum_cos, heading_cum_sin): atan2 of their differences.
 double accumulated_heading(const Sample& from, const Sample& to);

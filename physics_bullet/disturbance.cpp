@@ -49,9 +49,8 @@ std::string strides_status(const std::vector<Stride>& strides) {
   }
   tail /= std::max<std::size_t>(1, strides.size() - strides.size() / 2);
   if (hit) return "nose_dive";
-  if (tail <= -kCriteria.stall_speed) return "backward";
-  if (std::abs(tail) < kCriteria.stall_speed) return "stall";
-  return "ok";
+  const std::string f = speed_failure(tail, kCriteria);
+  return f.empty() ? "ok" : f;
 }
 
 // Runs `strides` strides from `start`, recording each stride's speed and whether a front body
