@@ -25,6 +25,7 @@
 #include "doe/seed.h"
 #include "identify/measured.h"
 #include "core/metrics.h"
+#include "core/scenario_io.h"
 #include "identify/explain.h"
 #include "physics_bullet/run.h"
 #include "report/figures.h"
@@ -47,13 +48,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
   while (std::getline(in, cur, sep))
     if (!cur.empty()) out.push_back(cur);
   return out;
-}
-
-// The design's value at a checked parameter path (NaN if it is not a number).
-double number_at(const Scenario& s, std::string path) {
-  std::replace(path.begin(), path.end(), '.', '/');
-  const Json j = scenario_to_json(s).value(Json::json_pointer("/" + path), Json());
-  return j.is_number() ? j.get<double>() : NAN;
 }
 
 // PATH=LO:HI[:log] arguments of `flag` (--calibrate, --nuisance), each starting at the design's value.
@@ -88,7 +82,7 @@ std::vector<identify::FitParam> parse_fit_params(const Scenario& s, const std::v
       throw InputError(flag, excerpt_text(arg), "expected finite LO and HI within +-1e12 (docs/input_limits.md)");
     if (!(p.lo < p.hi) || (p.log_scale && p.lo <= 0))
       throw InputError(flag, arg, "expected LO < HI (and LO > 0 for :log)");
-    p.start = number_at(s, path);
+    p.start = scenario_number(s, path);
     if (!std::isfinite(p.start))
       throw InputError(flag, path, "is not a number in the design (only numeric parameters are calibrated)");
     p.unit = find_parameter(path) ? find_parameter(path)->unit : "";
@@ -134,7 +128,7 @@ double baseline_value(const Scenario& design, const CandidateInfo& info) {
   std::string enabled = pre + "enabled";
   std::replace(enabled.begin(), enabled.end(), '.', '/');
   const Json on = scenario_to_json(design).value(Json::json_pointer("/" + enabled), Json());
-  if (on.is_boolean() && on.get<bool>()) return number_at(design, pre + info.fitted[0].name);
+  if (on.is_boolean() && on.get<bool>()) return scenario_number(design, pre + info.fitted[0].name);
   if (info.id == "pressure_asymmetry") return 1.0;
   if (info.id == "ground_compliance" || info.id == "lateral_hip_flexure") return INFINITY;
   return 0.0;

@@ -217,6 +217,21 @@ Json scenario_to_json(const Scenario& s) {
   return j;
 }
 
+double scenario_number(const Scenario& s, const std::string& path) {
+  const Json j = scenario_to_json(s);
+  const Json* at = &j;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t dot = path.find('.', from);
+    const std::string key = path.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    if (!at->is_object() || !at->contains(key)) return std::nan("");
+    at = &(*at)[key];
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  return at->is_number() ? at->get<double>() : std::nan("");
+}
+
 Scenario load_scenario(const std::string& path) {
   return scenario_from_json(load_json_file(path, "design file"), path);
 }

@@ -22,6 +22,9 @@ using Json = nlohmann::ordered_json;
 // Reads `j` on top of `base` (defaults when omitted). `source` names the input in messages.
 Scenario scenario_from_json(const Json& j, const std::string& source, const Scenario& base = Scenario{});
 Json scenario_to_json(const Scenario& s);
+// The value of a numeric parameter at a dotted path ("pneumatics.tau") of `s`; NaN when the path
+// is not a number of the scenario.
+double scenario_number(const Scenario& s, const std::string& path);
 
 // Loads a design file. Throws InputError for a missing or malformed file, naming it.
 Scenario load_scenario(const std::string& path);

@@ -233,7 +233,7 @@ void read_uncertainty(const Reader& in, const json& spec, const doe::PathValidat
       in.expected("uncertainty.parameters", list, "at least one parameter (leave it out for the default list)");
     for (std::size_t k = 0; k < list.size(); ++k) {
       u.parameters.push_back(read_uncertain(in, list[k], item("uncertainty.parameters", k), validate));
-      const std::string w = nominal_warning(u.parameters.back(), design_value(design, u.parameters.back().path));
+      const std::string w = nominal_warning(u.parameters.back(), scenario_number(design, u.parameters.back().path));
       if (!w.empty()) u.warnings.push_back(s.file + ": " + item("uncertainty.parameters", k) + ": " + w);
     }
   } else {

@@ -59,25 +59,10 @@ const std::vector<DefaultUncertain>& default_uncertainty_offsets() {
   return list;
 }
 
-double design_value(const Scenario& design, const std::string& path) {
-  const ordered_json j = scenario_to_json(design);
-  const ordered_json* at = &j;
-  std::size_t from = 0;
-  while (true) {
-    const std::size_t dot = path.find('.', from);
-    const std::string key = path.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
-    if (!at->is_object() || !at->contains(key)) return std::nan("");
-    at = &(*at)[key];
-    if (dot == std::string::npos) break;
-    from = dot + 1;
-  }
-  return at->is_number() ? at->get<double>() : std::nan("");
-}
-
 std::vector<UncertainParameter> default_uncertainty(const Scenario& design) {
   std::vector<UncertainParameter> out;
   for (const DefaultUncertain& d : default_uncertainty_offsets()) {
-    const double x = design_value(design, d.path);
+    const double x = scenario_number(design, d.path);
     if (!std::isfinite(x)) throw std::invalid_argument(std::string(d.path) + " is not a number of the design");
     UncertainParameter p = uniform(d.path, x - d.below, x + d.above, d.unit);
     // A one-sided interval has the design's value at one end; a bounds pair needs lo < hi.

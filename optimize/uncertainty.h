@@ -94,9 +94,6 @@ const std::vector<DefaultUncertain>& default_uncertainty_offsets();
 // interval would leave the parameter's valid range.
 std::vector<UncertainParameter> default_uncertainty(const Scenario& design);
 
-// The value of a numeric parameter (a dotted path of core/scenario_io.h) in `design`; NaN when the
-// path is not a number of the scenario (an analytic test's "u").
-double design_value(const Scenario& design, const std::string& path);
 // The interval a parameter's values are taken to span: a uniform's bounds, a normal's mean +- 3 sd.
 // A warning text when it excludes `nominal` (the design's value), else "" (also for a NaN nominal).
 std::string nominal_warning(const UncertainParameter& p, double nominal);

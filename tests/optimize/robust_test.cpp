@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "core/scenario_io.h"
 #include "optimize/optimizer.h"
 #include "optimize/spec.h"
 #include "optimize/uncertainty.h"
@@ -329,7 +330,7 @@ TEST(RobustDefaults, CentredOnTheDesignBeingOptimized) {
   const auto list = default_uncertainty(design);
   ASSERT_EQ(list.size(), 3u);
   for (const auto& p : list) {
-    const double x = design_value(design, p.path);
+    const double x = scenario_number(design, p.path);
     EXPECT_LE(p.lo, x) << p.path;
     EXPECT_GE(p.hi, x) << p.path;
     EXPECT_EQ(nominal_warning(p, x), "") << p.path;
