@@ -74,7 +74,10 @@ void check(const std::string& integrator, double tol) {
   std::printf("%s: %d strides, worst heading gap to the %s rule %.3g rad (trapezoid %.3g), yaw range %.3g rad\n",
               integrator.c_str(), strides, fixed_step ? "rectangle" : "trapezoid", gap, trapezoid_gap, yaw_hi - yaw_lo);
   ASSERT_GE(strides, 5);
-  EXPECT_GT(yaw_hi - yaw_lo, 100 * tol) << "the yaw must move for the comparison to mean anything";
+  // The shipped design yaws by about 0.12 rad after the transient (measured, both integrators): a
+  // tenth of that is required, so that a heading held constant, or taken from the strobe samples'
+  // yaw alone, would miss the quadrature by far more than tol.
+  EXPECT_GT(yaw_hi - yaw_lo, 0.01) << "the yaw must move for the comparison to mean anything";
   EXPECT_LT(gap, tol) << integrator;
   // The rules differ by dt / (2 T) * the stride's yaw change at most (a factor 2 for the heading's
   // nonlinearity).
