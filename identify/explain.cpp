@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <future>
 #include <map>
@@ -1342,32 +1343,105 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   auto beats = [&](const Assessment& a) {
     return baseline.bic - a.bic >= st.bic_min && baseline.holdout - a.holdout > noise;
   };
-  // Every fit that beats the baseline is profiled over its magnitude; it can be named (or be a
-  // rival) only when its interval at the naming rule's level, bic_min + k ln n, excludes the
-  // no-effect value: with the magnitude at no effect and everything else refitted, the cost must be
-  // worse by what the BIC rule asks of the candidate against the baseline.
+  // A fit that beats the baseline can be named (or be a rival) only when its profile over its
+  // magnitude, at the naming rule's level bic_min + k ln n, excludes the no-effect value: with the
+  // magnitude at no effect and everything else refitted, the cost must be worse by what the BIC
+  // rule asks of the candidate against the baseline.
+  //
+  // Profiled lazily, in BIC order (docs/explain.md "Profiles", an exact cut): the best eligible fit
+  // is the lowest-BIC fit that beats the baseline and whose profile excludes no effect, and its
+  // rivals are eligible fits within ambiguity_bic of its BIC and not worse on held-out cost by more
+  // than the noise; no other fit's profile can change the answer. So each round takes the lowest
+  // fit j not yet excluded and profiles, in parallel, j and every fit that could be its rival (by
+  // the two rules against j); when j's profile contains no effect, j is excluded and the next round
+  // does the same for the next one. The fits left unprofiled are those that can be neither named
+  // nor a rival of the best eligible fit: reported with `profile: null` and `profile_skipped`.
+  // A profile stopped by the time limit leaves its fit unfinished (it is never ranked) and the
+  // rounds go on without it, so the provisional answer is the finished fits' alone, as before.
   const long runs_before_profiles = ev.runs();
   std::vector<Profile> profiles(fits.size());
   std::vector<char> profiled(fits.size(), 0);
-  parallel(fits.size(), [&](std::size_t i) {
-    if (unfinished[i] || !beats(results[i])) return;
-    // One phase for all profiles: two profiles can share a point (a stiffness's no-effect point is
-    // the baseline model), and which of them runs it depends on the threads' timing.
-    PhaseScope phase("profiles");
-    try {
-      const double k = static_cast<double>(fits[i].params.size());
-      profiles[i] = profile(ev, results[i], fits[i], fits[i].params.size(), st, n_exp,
-                            st.bic_min + k * std::log(static_cast<double>(n_obs)));
-      profiled[i] = 1;
-    } catch (const TimeUp&) {
-      unfinished[i] = 1;  // its profile not finished: it cannot be named
+  std::vector<std::size_t> ranked;  // the finished fits that beat the baseline, by BIC (ties: fit order)
+  for (std::size_t i = 0; i < results.size(); ++i)
+    if (!unfinished[i] && beats(results[i])) ranked.push_back(i);
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [&](std::size_t a, std::size_t b) { return results[a].bic < results[b].bic; });
+  const auto excluded = [&](std::size_t i) {
+    return unfinished[i] || (profiled[i] && profiles[i].computed && profiles[i].contains_null);
+  };
+  // Whether r could be a rival of j (the rivals' rule below, without r's own profile).
+  const auto could_rival = [&](std::size_t r, std::size_t j) {
+    return results[r].bic - results[j].bic < st.ambiguity_bic && results[r].holdout - results[j].holdout <= noise;
+  };
+  const auto profile_fits = [&](const std::vector<std::size_t>& todo) {
+    parallel(todo.size(), [&](std::size_t t) {
+      const std::size_t i = todo[t];
+      // One phase for all profiles: two profiles can share a point (a stiffness's no-effect point is
+      // the baseline model), and which of them runs it depends on the threads' timing.
+      PhaseScope phase("profiles");
+      try {
+        const double k = static_cast<double>(fits[i].params.size());
+        profiles[i] = profile(ev, results[i], fits[i], fits[i].params.size(), st, n_exp,
+                              st.bic_min + k * std::log(static_cast<double>(n_obs)));
+        profiled[i] = 1;
+      } catch (const TimeUp&) {
+        unfinished[i] = 1;  // its profile not finished: it cannot be named
+      }
+    });
+  };
+  std::size_t settled = ranked.size();  // the best eligible fit's place in `ranked` (none: ranked.size())
+  if (st.profile_every_fit) {
+    profile_fits(ranked);
+  } else {
+    for (std::size_t p = 0; p < ranked.size();) {
+      if (excluded(ranked[p])) {
+        ++p;
+        continue;
+      }
+      const std::size_t j = ranked[p];
+      std::vector<std::size_t> todo;
+      if (!profiled[j]) todo.push_back(j);
+      for (std::size_t q = p + 1; q < ranked.size(); ++q)
+        if (!profiled[ranked[q]] && !unfinished[ranked[q]] && could_rival(ranked[q], j)) todo.push_back(ranked[q]);
+      if (todo.empty()) {  // j eligible and every fit that could be its rival profiled
+        settled = p;
+        break;
+      }
+      profile_fits(todo);
     }
-  });
+  }
+  std::vector<std::string> profile_skipped(fits.size());
+  if (settled < ranked.size()) {
+    const std::size_t j = ranked[settled];
+    const auto num = [](double v) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.6g", v);
+      return std::string(buf);
+    };
+    for (std::size_t q = settled + 1; q < ranked.size(); ++q) {
+      const std::size_t r = ranked[q];
+      if (profiled[r] || unfinished[r]) continue;
+      const std::string why = results[r].bic - results[j].bic >= st.ambiguity_bic
+                                  ? "bic " + num(results[r].bic) + " above the best eligible fit's " +
+                                        num(results[j].bic) + " by more than ambiguity_bic " + num(st.ambiguity_bic)
+                                  : "held-out cost " + num(results[r].holdout) + " above the best eligible fit's " +
+                                        num(results[j].holdout) + " by more than the noise " + num(noise);
+      profile_skipped[r] = why + " (" + results[j].id + "): cannot be named or a rival";
+    }
+  }
   const long profile_runs = ev.runs() - runs_before_profiles;
-  say("profiles: " + std::to_string(profile_runs) + " runs, " + std::to_string(static_cast<int>(ev.elapsed_s())) +
-      " s");
+  long n_profiled = 0, n_skipped = 0;
+  for (std::size_t i = 0; i < fits.size(); ++i) {
+    n_profiled += profiled[i];
+    n_skipped += !profile_skipped[i].empty();
+  }
+  say("profiles: " + std::to_string(n_profiled) + " fits profiled, " + std::to_string(n_skipped) +
+      " skipped (they can be neither named nor a rival), " + std::to_string(profile_runs) + " runs, " +
+      std::to_string(static_cast<int>(ev.elapsed_s())) + " s");
+  // A skipped fit is not ranked: it can be neither the best eligible fit nor its rival.
   auto eligible = [&](std::size_t i) {
-    return beats(results[i]) && !(profiled[i] && profiles[i].computed && profiles[i].contains_null);
+    return beats(results[i]) && profile_skipped[i].empty() &&
+           !(profiled[i] && profiles[i].computed && profiles[i].contains_null);
   };
   std::vector<std::size_t> order;
   std::vector<std::string> unfinished_ids;
@@ -1584,6 +1658,10 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     if (profiled[i]) {
       c["profile"] = profile_json(profiles[i], fits[i]);
       c["named_eligible"] = eligible(i);
+    } else if (!profile_skipped[i].empty()) {
+      c["profile"] = nullptr;  // beats the baseline, but no profile could change the answer
+      c["profile_skipped"] = profile_skipped[i];
+      c["named_eligible"] = nullptr;  // not known without its profile
     } else {
       c["profile"] = nullptr;  // profiled only when it beats the baseline
       c["named_eligible"] = false;
@@ -1606,6 +1684,9 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   report["multi_start"] = {{"starts", st.starts},
                            {"fit_runs", fit_runs},
                            {"profile_runs", profile_runs},
+                           {"profiled", n_profiled},
+                           {"profiles_skipped", n_skipped},
+                           {"profile_every_fit", st.profile_every_fit},
                            {"profile_fractions", kProfileFractions}};
   report["criteria"] = {{"bic_min", st.bic_min},
                         {"holdout_noise", noise},

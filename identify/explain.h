@@ -103,15 +103,21 @@ struct ExplainSettings {
   // standard deviations of a chi-square with as many degrees of freedom as observations; a
   // rival within `ambiguity_bic` of the best BIC whose held-out cost is not worse by that noise
   // makes the answer ambiguous.
-  // Profiles (docs/explain.md "Profiles"): every fit that beats the baseline is profiled over its
+  // Profiles (docs/explain.md "Profiles"): a fit that beats the baseline is profiled over its
   // magnitude (the cost with the magnitude held at 0, 0.5, 0.8, 1.25 and 2 times the fitted
   // departure and everything else refitted); it is named (or a rival) only when the no-effect
   // value's profile cost is above the lowest by at least bic_min + k ln n, the margin the BIC rule
   // asks of it against the baseline: a candidate whose interval at that level contains the
   // no-effect value is not named (its gain came from refitting the uncertain parameters).
+  // Profiled lazily in BIC order, an exact cut: only the fits that could be the best eligible fit
+  // or its rival (within ambiguity_bic of it and not worse on held-out cost by the noise); the
+  // others are reported with `profile: null` and `profile_skipped` (the reason).
   double bic_min = 10.0;
   double holdout_sd = 2.0;
   double ambiguity_bic = 6.0;
+  // Profile every fit that beats the baseline (the behaviour before the lazy cut; the reference its
+  // exactness is tested against): the same answer, more runs.
+  bool profile_every_fit = false;
   // Experiments proposed to separate ambiguous candidates: condition sets tried on each rival's
   // fitted model (empty = the measured experiments' conditions).
   // The same proposals are ranked, for each candidate not detected, by the detection limit they
@@ -146,11 +152,12 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // null with `detection_limit_reason`) and, when it is neither the cause nor ambiguous, `next_experiment` (the proposal
 // that lowers that limit most); `detection_limits` sums up their rule and runs. Every fitted candidate has `starts`
 // (label, start, train_cost, evaluations, best) and, when it beats the baseline, `profile` (points, interval at the
-// naming level, interval_95, contains_null) and `named_eligible`; the nuisance shifts are in `nuisance_shifts` (same
-// fields, no limits), the best one in `nuisance_shift` when it alone explains the data; `multi_start` has the starts
-// setting and the fit and profile runs. When the time limit stops the baseline's own calibration, the report has only
-// the baseline's counts, `cause: "incomplete"`, every candidate in `incomplete_candidates`, empty `extended_sets` and a
-// null `gain`.
+// naming level, interval_95, contains_null) and `named_eligible`, or, when no profile of it could change the answer,
+// `profile: null`, `named_eligible: null` and `profile_skipped` (why); the nuisance shifts are in `nuisance_shifts`
+// (same fields, no limits), the best one in `nuisance_shift` when it alone explains the data; `multi_start` has the
+// starts setting, the fit and profile runs and the fits profiled and skipped. When the time limit stops the baseline's
+// own calibration, the report has only the baseline's counts, `cause: "incomplete"`, every candidate in
+// `incomplete_candidates`, empty `extended_sets` and a null `gain`.
 nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candidate>& candidates,
                                const ExplainSettings& settings, const SummaryFn& run,
                                const ExplainProgress& progress = {});

@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -698,6 +699,115 @@ TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
   EXPECT_GT(pr["interval_95"]["magnitude_hi"].get<double>(), 0.4);
   EXPECT_GT(pr["interval"]["magnitude_lo"].get<double>(), 0.0);
   EXPECT_LE(pr["interval"]["magnitude_lo"].get<double>(), pr["interval_95"]["magnitude_lo"].get<double>());
+}
+
+// The analytic model with one more candidate, `combo`: its magnitude m acts on nothing, its other
+// two parameters act as the drag (k) and the delay (j) do. With both hidden it fits best, and its
+// profile over m contains no effect (m changes no cost): it beats the baseline and is never named.
+nlohmann::json with_combo(const Sets& sets);
+nlohmann::json with_combo(const Sets& sets) {
+  nlohmann::json out = analytic(sets);
+  bool on = false;
+  double c = 1.0, k = 0, j = 0;
+  for (const auto& [path, val] : sets) {
+    if (path == "x.combo.enabled") on = val.get<bool>();
+    if (path == "c") c = val.get<double>();
+    if (path == "x.combo.k") k = val.get<double>();
+    if (path == "x.combo.j") j = val.get<double>();
+  }
+  if (on) {
+    out["speed"] = out["speed"].get<double>() - 0.2 * k * c;
+    out["bounce"] = out["bounce"].get<double>() + 0.1 * j * c * c;
+  }
+  return out;
+}
+
+// The profiles' exact cut (docs/explain.md "Profiles"): only the fits that could be the best eligible
+// fit or its rival are profiled, and the answer is the one of profiling every fit that beats the
+// baseline. The drag (0.4) and the delay (0.3) hidden at once: combo (both) fits best, the drag and
+// its twin (alike at c = 1, 2, 3) next, the delay far behind, so several fits beat the baseline. The
+// lowest, combo, is profiled and excluded (no effect in its interval); the window moves to the drag,
+// whose rival the twin is profiled too; the fits beyond the window are skipped, and they are exactly
+// those the all-profiles report puts more than ambiguity_bic above the best eligible fit (or worse
+// on held-out cost by more than the noise).
+TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerIsUnchanged) {
+  const MeasuredData data =
+      measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}, {"x.delay.enabled", true}, {"x.delay.b", 0.3}}, with_combo);
+  std::vector<Candidate> lib = library(/*with_twin=*/true);
+  Candidate combo = cand("combo", "m", 0, 1);
+  combo.params.push_back({"x.combo.k", "-", 0, 1, false});
+  combo.params.push_back({"x.combo.j", "-", 0, 1, false});
+  lib.push_back(combo);
+  ExplainSettings st = settings();
+  for (double c : {1.0, 3.0, 5.0}) st.proposals.push_back({{"c", c}});
+  st.jobs = 2;  // the rounds' profiles in parallel
+  const auto lazy = explain(data, lib, st, with_combo);
+  st.profile_every_fit = true;
+  st.jobs = 1;
+  const auto every = explain(data, lib, st, with_combo);
+
+  // The all-profiles answer: combo beats the baseline, is lowest and is excluded by its profile.
+  std::map<std::string, nlohmann::ordered_json> all;
+  for (const auto& c : every["candidates"]) all[c["id"].get<std::string>()] = c;
+  ASSERT_EQ(all.size(), 5u);
+  ASSERT_TRUE(all["combo"]["beats_baseline"].get<bool>()) << all["combo"].dump(1);
+  ASSERT_TRUE(all["combo"]["profile"]["contains_null"].get<bool>()) << all["combo"]["profile"].dump(1);
+  ASSERT_EQ(every["cause"], "ambiguous") << every.dump(1);
+  // Its best eligible fit and which fits lie beyond that fit's window, by the rivals' rule.
+  std::vector<std::string> ranked;
+  for (const auto& [id, c] : all)
+    if (c["beats_baseline"] == true) ranked.push_back(id);
+  std::stable_sort(ranked.begin(), ranked.end(), [&](const std::string& a, const std::string& b) {
+    return all[a]["bic"].get<double>() < all[b]["bic"].get<double>();
+  });
+  ASSERT_GE(ranked.size(), 4u) << "combo, the drag, its twin and the delay beat the baseline";
+  EXPECT_EQ(ranked[0], "combo");
+  std::string best;
+  for (const std::string& id : ranked)
+    if (best.empty() && all[id]["named_eligible"] == true) best = id;
+  ASSERT_FALSE(best.empty());
+  const double noise = every["criteria"]["holdout_noise"].get<double>();
+  std::set<std::string> outside;
+  bool after_best = false;
+  for (const std::string& id : ranked) {
+    if (after_best && (all[id]["bic"].get<double>() - all[best]["bic"].get<double>() >= 6.0 ||
+                       all[id]["holdout_cost"].get<double>() - all[best]["holdout_cost"].get<double>() > noise))
+      outside.insert(id);
+    after_best = after_best || id == best;
+  }
+  EXPECT_TRUE(outside.count("delay")) << "the delay explains less than the drag by far";
+
+  // The lazy report skips exactly those, and profiles the rest that beat the baseline, combo included.
+  std::set<std::string> skipped;
+  for (const auto& c : lazy["candidates"]) {
+    const std::string id = c["id"].get<std::string>();
+    if (c.contains("profile_skipped")) {
+      skipped.insert(id);
+      EXPECT_TRUE(c["profile"].is_null()) << id;
+      EXPECT_TRUE(c["named_eligible"].is_null()) << id;
+      EXPECT_NE(c["profile_skipped"].get<std::string>().find("cannot be named or a rival"), std::string::npos);
+    } else if (c["beats_baseline"] == true) {
+      EXPECT_EQ(c["profile"].dump(), all[id]["profile"].dump()) << id;
+      EXPECT_EQ(c["named_eligible"], all[id]["named_eligible"]) << id;
+    }
+    // Every other field is the all-profiles report's.
+    nlohmann::ordered_json a = c, b = all[id];
+    for (const char* k : {"profile", "named_eligible", "profile_skipped"}) {
+      a.erase(k);
+      b.erase(k);
+    }
+    EXPECT_EQ(a.dump(), b.dump()) << id;
+  }
+  EXPECT_EQ(skipped, outside);
+  EXPECT_EQ(lazy["multi_start"]["profiles_skipped"].get<long>(), static_cast<long>(outside.size()));
+  EXPECT_EQ(lazy["multi_start"]["profiled"].get<long>(), static_cast<long>(ranked.size() - outside.size()));
+  EXPECT_EQ(every["multi_start"]["profiles_skipped"], 0);
+  // The cause, the rivals and everything decided from them are the same.
+  for (const char* k : {"cause", "ambiguous", "separating_experiment", "extended_sets", "extended_residuals", "gain",
+                        "nuisance_shift", "baseline", "detection_limits"})
+    EXPECT_EQ(lazy[k].dump(), every[k].dump()) << k;
+  EXPECT_LT(lazy["multi_start"]["profile_runs"].get<long>(), every["multi_start"]["profile_runs"].get<long>());
+  EXPECT_LT(lazy["runs"].get<long>(), every["runs"].get<long>());
 }
 
 // q 1.4 (nothing hidden) moves speed exactly as a drag of 0.4 does at c = 1, 2, 3: the shift of q
