@@ -59,6 +59,11 @@ def table(report):
     out.append("|---|---|")
     for o, n in owners.items():
         out.append("| %s | %d |" % (o, n))
+    ms = report.get("multi_start", {})
+    if "profiled" in ms:  # the lazy profiles (docs/explain.md "Profiles"): fits profiled, and skipped as unable to matter
+        out.append("")
+        out.append("profiles: %d fits profiled, %d skipped (neither the best eligible fit nor a rival), %d runs"
+                   % (ms["profiled"], ms["profiles_skipped"], ms.get("profile_runs", 0)))
     wall = report["elapsed_s"]
     out.append("")
     out.append("wall %.0f s, %d runs, simulation seconds %.0f (summed over threads): %.2f of the wall on average"
