@@ -493,6 +493,9 @@ int run_explain() {
                     iv["hi_open"] == true ? "+" : "", c["profile"]["level"].get<double>(),
                     c["profile"]["null_cost"].get<double>() - c["profile"]["min_cost"].get<double>(),
                     c["profile"]["contains_null"] == true ? "contains no effect: not named" : "excludes no effect");
+      } else if (c.contains("profile_skipped") && c["profile_skipped"].is_string()) {
+        std::printf("  profile of %s: skipped, %s\n", c["id"].get<std::string>().c_str(),
+                    c["profile_skipped"].get<std::string>().c_str());
       }
   std::printf("cause: %s", report["cause"].get<std::string>().c_str());
   if (report["nuisance_shift"].is_object())
