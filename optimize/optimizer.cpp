@@ -325,9 +325,10 @@ struct Engine {
   bool has_deadline = false;
   Clock::time_point deadline;
   std::atomic<int> simulated{0}, replayed{0};
-  std::atomic<bool> abort{false};            // an internal failure in one search stops them all
-  std::vector<std::vector<double>> samples;  // robust design: the search's samples, drawn once
-  int jobs = 0;                              // robust design: threads of one candidate's runs
+  std::atomic<bool> abort{false};                       // an internal failure in one search stops them all
+  std::vector<std::vector<double>> samples;             // robust design: the search's samples, drawn once
+  std::vector<std::vector<double>> validation_samples;  // robust design: the validation's (may be none)
+  int jobs = 0;                                         // robust design: threads of one candidate's runs
 
   // The point run for NLopt's x: integer variables rounded, clamped to the bounds, -0 made +0.
   std::vector<double> values_of(const double* x) const {
@@ -403,6 +404,74 @@ struct Engine {
     return entry;
   }
 };
+
+// ---- robust design: validation of the chosen point (optimize/uncertainty.h, "Validation") ----
+
+constexpr const char* kValidationKeyPrefix = "validation:";
+
+struct Validation {
+  bool passed = false;
+  std::string reason;   // why it failed ("" when it passed)
+  ordered_json record;  // its journal line
+  bool replayed = false;
+};
+
+// The candidate of `row` (feasible on the search's samples) run on the validation samples, or its
+// journal line replayed, and judged by the spec's stable_fraction constraints there.
+Validation validate(Engine& engine, const std::string& key, const std::vector<double>& values, std::uint64_t seed) {
+  const Spec& spec = engine.spec;
+  const std::string vkey = kValidationKeyPrefix + key;
+  Validation v;
+  const auto& journaled = engine.journal.records();
+  if (const auto it = journaled.find(vkey); it != journaled.end()) {
+    v.record = it->second;
+    v.replayed = true;
+  } else {
+    const doe::RunRequest req = engine.request(values, doe::run_seed(seed, kValidationSeedTag));
+    const auto start = Clock::now();
+    doe::RunRecord rec = robust_record(spec.uncertainty, engine.validation_samples, spec.response, spec.statistic,
+                                       spec.q, engine.evaluate, req, engine.jobs);  // never throws for a run
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    const ordered_json responses = rec.responses.is_object() ? rec.responses : ordered_json::object();
+    classify(spec, rec.status, rec.failure_reason, responses);
+    const ordered_json line = {{"key", vkey},
+                               {"validation_of", key},
+                               {"point", req.factors},
+                               {"seed", req.seed},
+                               {"status", rec.status},
+                               {"failure_reason", rec.failure_reason},
+                               {"responses", responses},
+                               {"wall_time_s", wall}};
+    const std::string text = line.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
+    engine.journal.append(text);
+    v.record = ordered_json::parse(text);
+  }
+  Spec judge = spec;  // the stable_fraction constraints only: the others are the nominal run's
+  judge.constraints.clear();
+  for (const auto& c : spec.constraints)
+    if (c.response == kStableFraction) judge.constraints.push_back(c);
+  const Outcome o = derive(judge, v.record);
+  v.passed = o.feasible;
+  if (v.passed) return v;
+  if (o.status != "ok") {
+    v.reason = "failed validation: its nominal run on the validation seed is " + o.status + " (" + o.reason + ")";
+    return v;
+  }
+  const ordered_json& r = v.record.at("responses");
+  int stable = 0;
+  for (const auto& x : r.at("samples")) stable += x.at("stable").get<bool>() ? 1 : 0;
+  const int n = static_cast<int>(r.at("samples").size());
+  std::string text = "failed validation: " + std::to_string(stable) + " of " + std::to_string(n) +
+                     " validation samples stable (fraction " + number_text(r.at(kStableFraction).get<double>());
+  if (r.contains(kStableFractionLower))
+    text += ", lower bound " + number_text(r.at(kStableFractionLower).get<double>()) + " at confidence " +
+            number_text(spec.uncertainty.confidence);
+  text += ")";
+  for (const auto& c : judge.constraints)
+    if (c.kind == Constraint::Kind::min) text += ", below the min " + number_text(c.bound);
+  v.reason = text;
+  return v;
+}
 
 // ---- one NLopt search ----
 
@@ -663,7 +732,11 @@ void run_search(Search& s) {
 
 // ---- tables ----
 
-ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows) {
+// `validations`: robust design with validation_samples, by point key (a column "validation" then
+// says "passed" or why it failed, and a failed row is not feasible).
+ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows,
+                          const std::map<std::string, Validation>& validations) {
+  const bool validating = spec.uncertainty.validation_samples > 0;
   ordered_json spec_json = spec.canonical;
   spec_json["hash"] = spec.hash;
   ordered_json columns = ordered_json::array();
@@ -681,6 +754,7 @@ ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows)
          spec.maximize ? "objective (maximize " + spec.objective + ")" : "objective (minimize " + spec.objective + ")");
   for (const auto& c : spec.constraints) column("violation:" + c.label, "", "violation");
   column("feasible", "-", "meta");
+  if (validating) column("validation", "-", "meta");
   column("cached", "-", "meta");
   column("value", "-", "meta");
 
@@ -697,12 +771,76 @@ ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows)
     row["objective"] = o.has_objective ? ordered_json(o.objective) : ordered_json();
     for (std::size_t k = 0; k < spec.constraints.size(); ++k)
       row["violation:" + spec.constraints[k].label] = o.has_objective ? ordered_json(o.violation[k]) : ordered_json();
-    row["feasible"] = o.feasible;
+    const auto v = validations.find(r.key);
+    const bool failed = v != validations.end() && !v->second.passed;
+    row["feasible"] = o.feasible && !failed;
+    if (validating) row["validation"] = v == validations.end() ? "" : v->second.passed ? "passed" : v->second.reason;
     row["cached"] = r.cached;
     row["value"] = r.value;
     table.push_back(row);
   }
   return {{"schema_version", kHistorySchemaVersion}, {"spec", spec_json}, {"columns", columns}, {"rows", table}};
+}
+
+// result.robust.validation: the rule, the validations made (best first) and what they imply for
+// the family of them (optimize/uncertainty.h, "Validation").
+ordered_json validation_json(const Spec& spec, const std::vector<std::vector<double>>& samples,
+                             const std::vector<const Row*>& rows, const std::vector<std::size_t>& validated_rows,
+                             const std::map<std::string, Validation>& validations) {
+  const Uncertainty& u = spec.uncertainty;
+  ordered_json list = ordered_json::array();
+  int replayed = 0;
+  bool passed = false;
+  for (const std::size_t i : validated_rows) {
+    const Row& row = *rows[i];
+    const Validation& v = validations.at(row.key);
+    const ordered_json& r = v.record.at("responses");
+    ordered_json point = ordered_json::object();
+    for (std::size_t j = 0; j < spec.variables.size(); ++j)
+      point[spec.variables[j].path] = variable_value(spec.variables[j], row.values[j]);
+    ordered_json e = {{"index", i},
+                      {"point", point},
+                      {"objective", row.entry->outcome.objective},
+                      {"search_" + std::string(kStableFraction), row.entry->record.at("responses").at(kStableFraction)},
+                      {"status", v.record.at("status")}};
+    if (r.contains("samples") && r.contains(kStableFraction)) {
+      int stable = 0;
+      for (const auto& x : r.at("samples")) stable += x.at("stable").get<bool>() ? 1 : 0;
+      e["stable"] = stable;
+      e["samples"] = r.at("samples").size();
+      e[kStableFraction] = r.at(kStableFraction);
+      if (r.contains(kStableFractionLower)) e[kStableFractionLower] = r.at(kStableFractionLower);
+      e["validation_" + spec.objective] = r.contains(spec.objective) ? r.at(spec.objective) : ordered_json();
+    }
+    e["passed"] = v.passed;
+    e["reason"] = v.reason;
+    list.push_back(e);
+    replayed += v.replayed ? 1 : 0;
+    passed = passed || v.passed;
+  }
+  const int made = static_cast<int>(validated_rows.size());
+  ordered_json draws = ordered_json::array();
+  for (const auto& row : samples) {
+    ordered_json at = ordered_json::object();
+    for (std::size_t k = 0; k < u.parameters.size(); ++k) at[u.parameters[k].path] = row[k];
+    draws.push_back(at);
+  }
+  return {{"samples", u.validation_samples},
+          {"seed_stream", "validation_stream(uncertainty.seed)"},
+          {"confidence", u.confidence > 0 ? ordered_json(u.confidence) : ordered_json()},
+          {"made", made},
+          {"replayed", replayed},
+          {"runs", made * (u.validation_samples + 1)},
+          {"passed", passed},
+          // Bonferroni: each validation lets a candidate below the bound through with chance <= 1 - c.
+          {"family_wise_error_bound",
+           u.confidence > 0 ? ordered_json(std::min(1.0, made * (1 - u.confidence))) : ordered_json()},
+          {"rule",
+           "the feasible candidates best first, each on the validation samples until one holds the stable_fraction "
+           "constraint there; family_wise_error_bound = made * (1 - confidence) bounds the chance that any validated "
+           "candidate whose true stable fraction is below the bound passed"},
+          {"candidates", list},
+          {"draws", draws}};
 }
 
 std::string history_csv(const ordered_json& history) {
@@ -900,9 +1038,12 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   Engine engine(spec, evaluate, journal, progress);
   if (spec.uncertainty.enabled) {
     engine.samples = draw_samples(spec.uncertainty, spec.uncertainty.samples, spec.uncertainty.seed);
+    engine.validation_samples =
+        draw_samples(spec.uncertainty, spec.uncertainty.validation_samples, validation_stream(spec.uncertainty.seed));
     engine.jobs = options.jobs;
   }
   for (const auto& [key, record] : journal.records()) {
+    if (key.rfind(kValidationKeyPrefix, 0) == 0) continue;  // a validation, read by validate()
     auto entry = std::make_shared<Entry>();
     entry->record = record;
     entry->outcome = derive(spec, record);
@@ -1057,18 +1198,35 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     for (const auto& r : model->rows) rows.push_back(&r);
   for (const auto& s : searches)
     for (const auto& r : s->rows) rows.push_back(&r);
+  // The best feasible row (the earliest on ties); with validation_samples, the best that also
+  // holds on the validation samples, taken best first after every search (so identical across --jobs).
+  std::vector<std::size_t> ranked;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (rows[i]->entry->outcome.feasible) ranked.push_back(i);
+  const auto score_of = [&](std::size_t i) {
+    const double o = rows[i]->entry->outcome.objective;
+    return spec.maximize ? o : -o;
+  };
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [&](std::size_t a, std::size_t b) { return score_of(a) > score_of(b); });
+  std::map<std::string, Validation> validations;  // by point key
+  std::vector<std::size_t> validated_rows;        // in the order made
   const Row* best = nullptr;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const Outcome& o = rows[i]->entry->outcome;
-    if (!o.feasible) continue;
-    const double score = spec.maximize ? o.objective : -o.objective;
-    const double best_score =
-        best ? (spec.maximize ? best->entry->outcome.objective : -best->entry->outcome.objective) : 0;
-    if (!best || score > best_score) {
-      best = rows[i];
-      result.best_index = static_cast<int>(i);
+  for (const std::size_t i : ranked) {
+    if (spec.uncertainty.validation_samples > 0) {
+      auto v = validations.find(rows[i]->key);
+      if (v == validations.end()) {
+        v = validations.emplace(rows[i]->key, validate(engine, rows[i]->key, rows[i]->values, rows[i]->seed)).first;
+        validated_rows.push_back(i);
+      }
+      if (!v->second.passed) continue;
     }
+    best = rows[i];
+    result.best_index = static_cast<int>(i);
+    break;
   }
+  if (spec.uncertainty.validation_samples > 0)
+    result.validation = validation_json(spec, engine.validation_samples, rows, validated_rows, validations);
   int best_start = 0;
   result.best_point = ordered_json();
   result.best_set = ordered_json();
@@ -1147,7 +1305,8 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   if (best) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& r = *rows[i];
-      if (r.entry->outcome.feasible) continue;
+      const auto v = validations.find(r.key);
+      if (r.entry->outcome.feasible && (v == validations.end() || v->second.passed)) continue;
       const double d = normalized_distance(spec, r.values, best->values);
       if (result.nearest_infeasible_index < 0 || d < result.nearest_infeasible_distance) {
         result.nearest_infeasible_index = static_cast<int>(i);
@@ -1180,7 +1339,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     st.budget = s->budget;
     result.starts.push_back(std::move(st));
   }
-  result.history = history_json(spec, rows);
+  result.history = history_json(spec, rows, validations);
 
   doe::write_atomically((dir / "history.json").string(), result.history.dump(2) + "\n");
   doe::write_atomically((dir / "history.csv").string(), history_csv(result.history));
@@ -1228,6 +1387,7 @@ ordered_json to_json(const Result& r) {
   if (r.surrogate_points > 0) out["surrogate"] = {{"points", r.surrogate_points}, {"feasible", r.surrogate_feasible}};
   if (!r.samples.is_null())
     out["robust"] = {{"samples", r.samples},
+                     {"validation", r.validation},
                      {"nominal_optimum",
                       {{"found", r.nominal_found},
                        {"point", r.nominal_point},

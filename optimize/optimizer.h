@@ -212,6 +212,13 @@ struct Result {
   double nominal_objective = 0;
   std::vector<double> nominal_values;
   nlohmann::ordered_json nominal_point;
+  // With uncertainty.validation_samples: the validations made after the search (best feasible
+  // first, until one holds; optimize/uncertainty.h, "Validation"): {"samples", "seed_stream",
+  // "confidence", "made", "replayed", "runs", "passed", "family_wise_error_bound", "rule",
+  // "candidates": [{"index", "point", "objective", "search_stable_fraction", "stable", "samples",
+  // "stable_fraction", "stable_fraction_lower", "passed", "reason"}], "draws"}; null otherwise. A
+  // failed candidate is not feasible in the history (its "validation" column says why).
+  nlohmann::ordered_json validation;
 };
 
 // Throws InputError for bad options (jobs < 0, an output directory that cannot be made) or a

@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include "core/error.h"
 #include "core/json_io.h"
@@ -220,13 +221,16 @@ void read_uncertainty(const Reader& in, const json& spec, const doe::PathValidat
                       PathOwners& owners, const Scenario& design, ordered_json& canonical) {
   Uncertainty& u = s.uncertainty;
   const json& sec = in.object(spec["uncertainty"], "uncertainty");
-  in.only_keys(sec, "uncertainty", {"parameters", "samples", "seed", "fresh_samples"});
+  in.only_keys(sec, "uncertainty", {"parameters", "samples", "seed", "fresh_samples", "validation_samples"});
   in.require(sec, "uncertainty", "samples");
   u.enabled = true;
   u.samples = static_cast<int>(in.integer(sec["samples"], "uncertainty.samples", 1, 100000));
   u.seed = sec.contains("seed") ? in.unsigned_integer(sec["seed"], "uncertainty.seed") : s.seed;
   if (sec.contains("fresh_samples"))
     u.fresh_samples = static_cast<int>(in.integer(sec["fresh_samples"], "uncertainty.fresh_samples", 1, 100000));
+  if (sec.contains("validation_samples"))
+    u.validation_samples =
+        static_cast<int>(in.integer(sec["validation_samples"], "uncertainty.validation_samples", 1, 100000));
   if (sec.contains("parameters")) {
     const json& list = in.array(sec["parameters"], "uncertainty.parameters");
     if (list.empty())
@@ -266,11 +270,18 @@ void read_uncertainty(const Reader& in, const json& spec, const doe::PathValidat
                {"samples", u.samples},
                {"seed", u.seed},
                {"fresh_samples", u.fresh_samples}};
+  if (u.validation_samples > 0) canonical["validation_samples"] = u.validation_samples;  // older hashes unchanged
 }
 
 // The stable_fraction constraint's confidence level, after the samples are known: at most one
 // level, and one that N of N stable can meet.
 void read_confidence(const Reader& in, Spec& s) {
+  const int validation = s.uncertainty.validation_samples;
+  if (validation > 0 && std::none_of(s.constraints.begin(), s.constraints.end(), [](const Constraint& c) {
+        return c.response == kStableFraction && c.kind == Constraint::Kind::min;
+      }))
+    in.fail("uncertainty.validation_samples",
+            "validates the chosen point's stable_fraction: give a stable_fraction constraint with a \"min\"");
   for (std::size_t i = 0; i < s.constraints.size(); ++i) {
     const Constraint& c = s.constraints[i];
     if (c.confidence <= 0) continue;
@@ -278,18 +289,24 @@ void read_confidence(const Reader& in, Spec& s) {
     if (s.uncertainty.confidence > 0)
       in.fail(key, "a second stable_fraction constraint with a confidence level (one level per search)");
     s.uncertainty.confidence = c.confidence;
-    const int n = s.uncertainty.samples;
-    const double best = clopper_pearson_lower(n, n, c.confidence);  // (1 - c)^(1/N): all N stable
-    if (best < c.bound - c.tolerance) {
-      // The least N with (1 - c)^(1/N) >= min - tolerance.
-      const double target = c.bound - c.tolerance;
-      const std::string remedy =
-          target < 1 ? "give at least " + number_text(std::ceil(std::log(1 - c.confidence) / std::log(target))) +
-                           " samples or a lower confidence"
-                     : "a lower bound is below 1 for any number of samples: give a min below 1";
-      in.fail(key, "with " + std::to_string(n) + " samples the lower bound at confidence " + number_text(c.confidence) +
-                       " is at most " + number_text(std::round(best * 1e4) / 1e4) + " (all stable), below the min " +
-                       number_text(c.bound) + ": no candidate can hold it; " + remedy);
+    // The search's samples and the validation's must each be able to hold the bound.
+    const std::pair<int, const char*> counts[] = {{s.uncertainty.samples, " samples"},
+                                                  {validation, " validation samples"}};
+    for (const auto& [n, what] : counts) {
+      if (n <= 0) continue;
+      const double best = clopper_pearson_lower(n, n, c.confidence);  // (1 - c)^(1/N): all N stable
+      if (best < c.bound - c.tolerance) {
+        // The least N with (1 - c)^(1/N) >= min - tolerance.
+        const double target = c.bound - c.tolerance;
+        const std::string remedy =
+            target < 1 ? "give at least " + number_text(std::ceil(std::log(1 - c.confidence) / std::log(target))) +
+                             what + " or a lower confidence"
+                       : "a lower bound is below 1 for any number of samples: give a min below 1";
+        in.fail(key, "with " + std::to_string(n) + what + " the lower bound at confidence " +
+                         number_text(c.confidence) + " is at most " + number_text(std::round(best * 1e4) / 1e4) +
+                         " (all stable), below the min " + number_text(c.bound) + ": no candidate can hold it; " +
+                         remedy);
+      }
     }
   }
 }

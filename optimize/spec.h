@@ -48,6 +48,10 @@
 // which even N of N stable cannot reach min ((1 - c)^(1/N) < min - tolerance) is refused, naming
 // the samples it would need. The re-evaluation on fresh samples still reports the plain fraction
 // against min. The key is absent from the canonical spec without it, so older hashes hold.
+// A per-candidate bound still does not cover the many candidates a search tries; the
+// uncertainty section's "validation_samples" (optimize/uncertainty.h, "Validation") checks the
+// chosen point on independent samples by the same rule, and needs a stable_fraction "min"
+// constraint (refused otherwise); a c that M of M validation samples cannot meet is refused too.
 // Spec::objective is then the statistic's response name ("speed_mean", "speed_q0.1") and
 // Spec::response the response it is taken of ("speed"). A spec without the section reads, runs
 // and hashes exactly as before.

@@ -117,6 +117,8 @@ double clopper_pearson_lower(int k, int n, double c) {
 
 std::uint64_t fresh_stream(std::uint64_t seed) { return doe::splitmix64_mix(seed ^ 0x66726573682D6E65ULL); }
 
+std::uint64_t validation_stream(std::uint64_t seed) { return doe::splitmix64_mix(seed ^ 0x76616C69642D7365ULL); }
+
 std::vector<std::vector<double>> draw_samples(const Uncertainty& u, int n, std::uint64_t stream) {
   std::vector<std::vector<double>> out(static_cast<std::size_t>(std::max(0, n)));
   for (int i = 0; i < n; ++i) {

@@ -7,7 +7,10 @@
 //                                   "mean": 0.028, "sd": 0.001, "unit": "s"}],
 //                   "samples": 8,             required, >= 1
 //                   "seed": 7,                optional, integer >= 0 [the spec's seed]
-//                   "fresh_samples": 50}      optional, >= 1 [50]: the re-evaluation after the search
+//                   "fresh_samples": 50,      optional, >= 1 [50]: the re-evaluation after the search
+//                   "validation_samples": 30} optional, >= 1 [none]: the check of the chosen point
+//                                             on independent samples (below); needs a stable_fraction
+//                                             "min" constraint
 //
 // Without "parameters" the list is default_uncertainty(design): the parameters the joint calibration
 // could not pin down (docs/calibration.md, data/calibration/joint_sensitivity.json; the reasons are
@@ -24,7 +27,8 @@
 //
 // Samples (common random numbers): sample i draws its values, parameter by parameter in list order,
 // from doe::SplitMix64(doe::run_seed(stream, i)); the search's stream is the section's seed, the
-// re-evaluation's is fresh_stream(seed), so the fresh samples are never the search's. Sample i
+// re-evaluation's is fresh_stream(seed) and the validation's validation_stream(seed), three
+// different streams, so neither the fresh nor the validation samples are ever the search's. Sample i
 // does not depend on how many are drawn or on --jobs. Every candidate is evaluated on the same
 // samples: its nominal run (the design point as the spec builds it) and one run per sample (the
 // same request with the sample's values set, seed doe::run_seed(candidate seed, i + 1)).
@@ -44,6 +48,20 @@
 //   samples            [{"at": {path: value}, "status", <R>, "period1_residual", "stable"}, ...]
 // so the journal line of a candidate holds every sample's value and verdict. Constraints on any
 // other response apply to the nominal run.
+//
+// Validation (validation_samples M): a per-candidate bound does not cover the many candidates a
+// search tries; the best of many shows its luck (winner's curse: a pocket of true fraction 0.88
+// shows 20 of 20 with chance 0.08 per candidate, and a refinement tries a dozen). So after the
+// search the feasible candidates are taken best first; each is run on the M validation samples
+// (its nominal run again and one run per sample, seed doe::run_seed(candidate seed,
+// kValidationSeedTag) for the nominal and run_seed of that for sample i + 1) and judged by the
+// spec's stable_fraction constraints on them (the same confidence rule); the first that holds
+// there is the optimum, the ones before it are recorded as failing validation (their history
+// row says why). Validations are journaled (key "validation:" + the point's key) and replayed on
+// resume; they run after every search, in rank order, so they are identical across --jobs.
+// Family-wise: a candidate whose true stable fraction is below the bound passes one validation
+// with probability at most 1 - c, so over the V validations made the chance that any such
+// candidate passed (the optimum among them) is at most V (1 - c) (Bonferroni).
 #pragma once
 
 #include <cstdint>
@@ -74,6 +92,7 @@ struct Uncertainty {
   int samples = 0;
   std::uint64_t seed = 1;
   int fresh_samples = 50;
+  int validation_samples = 0;         // > 0: the chosen point must hold stable_fraction on these too
   double confidence = 0;              // > 0: records carry stable_fraction_lower at this level
   std::vector<std::string> warnings;  // explicit intervals that exclude the design's nominal value
 };
@@ -107,6 +126,10 @@ double clopper_pearson_lower(int k, int n, double c);
 std::vector<std::vector<double>> draw_samples(const Uncertainty& u, int n, std::uint64_t stream);
 // The re-evaluation's stream: never the search's (a different mix of the same seed).
 std::uint64_t fresh_stream(std::uint64_t seed);
+// The validation's stream: neither the search's nor the fresh one.
+std::uint64_t validation_stream(std::uint64_t seed);
+// The tag mixed into a candidate's seed for its validation runs (never a sample index).
+inline constexpr std::uint64_t kValidationSeedTag = 0x76616C6964617465ULL;  // "validate"
 
 // Order statistic interpolation (numpy's "linear"): values need not be sorted; q in [0, 1].
 double quantile(std::vector<double> values, double q);
