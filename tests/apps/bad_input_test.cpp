@@ -129,6 +129,10 @@ class BadInput : public ::testing::TestWithParam<Row> {
                 R"("constraints": [{"response": "stable_fraction", "min": 0.9, "confidence": 0.8}], )");
       write("opt_unc_confidence.json", j);
     }
+    // validation samples (optimize/uncertainty.h, "Validation") without a stable_fraction min to check
+    write("opt_unc_validation.json",
+          unc(R"({"parameters": [{"path": "tether.c", "distribution": "uniform", "bounds": [0.1, 0.3]}], )"
+              R"("samples": 20, "validation_samples": 30})"));
     // the surrogate phase of SCREEN+ (optimize/surrogate.h): only with SCREEN+, and within the budget
     write("opt_surrogate_algo.json", spec("[0.05, 0.25]", "speed", R"("surrogate": 2, )"));
     {
@@ -318,6 +322,8 @@ INSTANTIATE_TEST_SUITE_P(
             "uncertainty.samples"},
         Row{"9 optimize confidence unreachable", "optimize $T/opt_unc_confidence.json --out $T/ou5", 2,
             "at least 16 samples"},
+        Row{"9 optimize validation without stable_fraction", "optimize $T/opt_unc_validation.json --out $T/ou6", 2,
+            "uncertainty.validation_samples"},
         Row{"9 optimize surrogate without SCREEN", "optimize $T/opt_surrogate_algo.json --out $T/osa", 2,
             "'surrogate'"},
         Row{"9 optimize surrogate beyond the budget", "optimize $T/opt_surrogate_budget.json --out $T/osb", 2,
