@@ -5,6 +5,8 @@
 // (HASH = Spec::hash, optimize/spec.h). Every further line is one simulated point:
 // {"key", "point", "seed", "status", "failure_reason", "responses", "wall_time_s"}, where "key"
 // is the canonical point (optimize/optimizer.h) and "point" maps variable paths to the values run.
+// A robust design's validation of a candidate (optimize/uncertainty.h, "Validation") is a line of
+// the same shape whose key is "validation:" + the candidate's key, with "validation_of" its key.
 // A line is written with one fwrite, then fflush and fsync, before its value is handed to NLopt,
 // so a point is either wholly in the file or not at all.
 //

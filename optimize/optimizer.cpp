@@ -416,8 +416,9 @@ struct Validation {
   bool replayed = false;
 };
 
-// The candidate of `row` (feasible on the search's samples) run on the validation samples, or its
-// journal line replayed, and judged by the spec's stable_fraction constraints there.
+// The candidate at `values` (point key `key`, run seed `seed`; feasible on the search's samples)
+// run on the validation samples, or its journal line replayed, and judged by the spec's
+// stable_fraction constraints there.
 Validation validate(Engine& engine, const std::string& key, const std::vector<double>& values, std::uint64_t seed) {
   const Spec& spec = engine.spec;
   const std::string vkey = kValidationKeyPrefix + key;
