@@ -84,8 +84,12 @@ for n in (20, 30, 40, 60):
                         for w in (5, 10, 20):
                             STRATEGIES[name + "_" + frm + "_c%d_w%d" % (k, w)] = dict(
                                 STRATEGIES[name], refine_from=frm, surrogate_clusters=k, surrogate_stall=w)
+                            # _e<E>: E points bisecting towards the feasibility edge after the surrogate
+                            for e in (10, 20, 30, 40, 50):
+                                STRATEGIES[name + "_" + frm + "_c%d_w%d_e%d" % (k, w, e)] = dict(
+                                    STRATEGIES[name], refine_from=frm, surrogate_clusters=k, surrogate_stall=w, edge=e)
 STRATEGY_KEYS = ["algorithm", "starts", "screen", "refine", "refine_step", "refine_from", "surrogate",
-                 "surrogate_clusters", "surrogate_stall", "constraints"]
+                 "surrogate_clusters", "surrogate_stall", "edge", "constraints"]
 
 
 def grid_best(sprawl, design, out, jobs):
@@ -158,7 +162,7 @@ def main():
     p.add_argument("--strategy", nargs="+", default=["screen30_gp120_r1_residual_mixed_c2_w10"], metavar="NAME",
                    help="the shipped spec's strategy unless given: multistart6, multistart6_residual, "
                         "screen<N>_r<R>[_s<S>][_residual][_objective|_mixed] or "
-                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>[_w<W>]] (docs/optimize.md)")
+                        "screen<N>_gp<M>_r<R>[_s<S>]_residual[_objective|_mixed][_c<k>[_w<W>[_e<E>]]] (docs/optimize.md)")
     p.add_argument("--grid", action="store_true", help="run the grid studies for the reference speeds")
     p.add_argument("--max-evaluations", type=int, default=150,
                    help="the budget (150 unless given; a larger one resumes the 150-point run's journal)")

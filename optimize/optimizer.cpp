@@ -770,6 +770,23 @@ double feasibility_measure(const Spec& spec, const Outcome& o) {
   return std::min(kFailedH, std::max(-kFailedH, h));
 }
 
+// The score (objective, negated when minimizing) a row's run returned, also when its status is not
+// ok (a nose dive still has a mean speed); false when it returned none (the run threw).
+bool returned_score(const Search& search, const Row& r, double& score) {
+  const Outcome& o = r.entry->outcome;
+  if (o.has_objective) {
+    score = search.score(o);
+    return true;
+  }
+  const Spec& spec = search.spec();
+  const ordered_json& responses = r.entry->record.at("responses");
+  if (!responses.is_object() || !responses.contains(spec.objective) || !responses[spec.objective].is_number())
+    return false;
+  const double v = responses[spec.objective].get<double>();
+  score = spec.maximize ? v : -v;
+  return std::isfinite(v);
+}
+
 // Runs `model` (start -2): spec.surrogate points, each proposed from every row of `before` and
 // of `model` itself so far. Stops early when the search is halted (time, internal failure).
 void run_surrogate(Search& model, const std::vector<const Row*>& before) {
@@ -788,17 +805,9 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
     }
     const Outcome& o = r.entry->outcome;
     // The objective model takes the run's value whenever the run returned one, also when its
-    // status is not ok (a nose dive still has a mean speed): it shows the slope into the region
-    // that fails. Feasibility still follows the status (h = kFailedH).
-    const ordered_json& responses = r.entry->record.at("responses");
-    p.ran = o.has_objective;
-    if (o.has_objective) {
-      p.score = model.score(o);
-    } else if (responses.is_object() && responses.contains(spec.objective) && responses[spec.objective].is_number()) {
-      const double v = responses[spec.objective].get<double>();
-      p.ran = std::isfinite(v);
-      p.score = spec.maximize ? v : -v;
-    }
+    // status is not ok: it shows the slope into the region that fails. Feasibility still follows
+    // the status (h = kFailedH).
+    p.ran = returned_score(model, r, p.score);
     p.h = feasibility_measure(spec, o);
     p.feasible = o.feasible;
     double best = best_after.empty() ? -std::numeric_limits<double>::infinity() : best_after.back();
@@ -839,6 +848,92 @@ void run_surrogate(Search& model, const std::vector<const Row*>& before) {
     const Row* r = model.request(x.data(), Call::objective);
     if (!r) break;
     add(*r);
+  }
+}
+
+// ---- the edge phase of SCREEN+<local> ("edge", optimize/optimizer.h 2c) ----
+
+// Targets farther than this from the best feasible point (normalized coordinates) are not
+// bracketed: a segment that long crosses other regions rather than the boundary beside the best
+// point (estimated, not measured: a quarter of the unit cube's side).
+constexpr double kEdgeRadius = 0.25;
+// A segment is bisected until it is shorter than this (normalized): about 0.001 m of a 0.2 m
+// range, finer than the patches of the outdoor robot's period-1 strip (docs/optimize.md, "The
+// grid's best": the speed jumps by half over 0.02 m of x). Estimated, not measured.
+constexpr double kEdgeResolution = 0.004;
+// A segment also ends after this many midpoints in a row that did not improve: its crossing of
+// the boundary is then within 1 / 2^kEdgeMisses of its length from b (b is already on the
+// boundary there), and the budget goes to another direction. Chosen on the analytic cliff of
+// tests/optimize/edge_test.cpp, not measured on the robot.
+constexpr int kEdgeMisses = 3;
+
+// Runs `edge` (start -3): spec.edge points, bisecting segments b -> i from the best feasible row b
+// (the first of the highest score, in history order) to an infeasible row i near it, chosen
+// among the rows of `before` and of the phase itself (not as targets: its own rows lie on the
+// segments already bisected). The midpoint m is evaluated; m feasible and faster than b becomes b
+// (the bisection continues towards i), otherwise m becomes i. A segment ends when shorter than
+// kEdgeResolution or after kEdgeMisses midpoints in a row that did not improve; the next starts
+// from the best feasible row then. Targets, in order: those
+// whose run returned a score above b's (whatever their status), then those that ran ok, then the
+// rest; nearest first within each; each at most kEdgeRadius from b and used once. Depends only on
+// the rows and their values (resume replays it); stops early when the search is halted.
+void run_edge(Search& edge, const std::vector<const Row*>& before) {
+  const Spec& spec = edge.spec();
+  const std::size_t d = spec.variables.size();
+  std::set<std::string> used;  // the targets' keys
+  const auto midpoint = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    std::vector<double> m(d);
+    for (std::size_t j = 0; j < d; ++j) m[j] = 0.5 * (a[j] + b[j]);
+    return m;
+  };
+  // At most one target per row, each with at least one proposal: the loop ends.
+  while (static_cast<int>(edge.seen.size()) < spec.edge) {
+    std::vector<const Row*> rows = before;
+    for (const auto& r : edge.rows) rows.push_back(&r);
+    const Row* b = nullptr;
+    for (const Row* r : rows)
+      if (r->entry->outcome.feasible && (!b || edge.score(r->entry->outcome) > edge.score(b->entry->outcome))) b = r;
+    if (!b) return;
+    const double b_score = edge.score(b->entry->outcome);
+    struct Target {
+      int rank;
+      double distance;
+      const Row* row;
+    };
+    std::vector<Target> targets;
+    for (const Row* r : before) {
+      if (r->entry->outcome.feasible || used.count(r->key)) continue;
+      const double dist = normalized_distance(spec, r->values, b->values);
+      if (dist > kEdgeRadius || dist < kEdgeResolution) continue;
+      double score = 0;
+      const int rank = returned_score(edge, *r, score) && score > b_score ? 0 : r->entry->outcome.has_objective ? 1 : 2;
+      targets.push_back({rank, dist, r});
+    }
+    if (targets.empty()) return;
+    const Target& t = *std::min_element(targets.begin(), targets.end(), [](const Target& x, const Target& y) {
+      return x.rank != y.rank ? x.rank < y.rank : x.distance < y.distance;  // the earlier row on ties
+    });
+    used.insert(t.row->key);
+    std::vector<double> lo = b->values, hi = t.row->values;
+    double lo_score = b_score;
+    int misses = 0;  // midpoints in a row that did not improve
+    while (static_cast<int>(edge.seen.size()) < spec.edge && normalized_distance(spec, lo, hi) >= kEdgeResolution &&
+           misses < kEdgeMisses) {
+      const std::vector<double> m = edge.engine.values_of(midpoint(lo, hi).data());
+      const std::string key = point_key(m);
+      if (key == point_key(lo) || key == point_key(hi)) break;  // integer rounding: nothing between them
+      const Row* r = edge.request(m.data(), Call::objective);
+      if (!r) return;
+      const Outcome& o = r->entry->outcome;
+      if (o.feasible && edge.score(o) > lo_score) {
+        lo = r->values;
+        lo_score = edge.score(o);
+        misses = 0;
+      } else {
+        hi = r->values;
+        ++misses;
+      }
+    }
   }
 }
 }  // namespace
@@ -921,6 +1016,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   std::vector<std::unique_ptr<Search>> searches;
   std::unique_ptr<Search> screen;  // SCREEN+<local>: its rows come first (start -1)
   std::unique_ptr<Search> model;   // its surrogate phase (start -2), after the screen's rows
+  std::unique_ptr<Search> edge;    // its edge phase (start -3), after the surrogate's rows
   std::vector<int> refined_rows;   // the screen rows the local searches start from
   if (spec.screened) {
     const auto points = screen_points(spec);
@@ -978,6 +1074,26 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
       }
       for (const auto& r : model->rows) pool.push_back(&r);
     }
+    // The edge phase's points (start -3), after the surrogate's rows.
+    if (spec.edge > 0 && screen->stop == Stop::none) {
+      edge = std::make_unique<Search>(engine, -3, std::vector<double>(), spec.edge);
+      try {
+        run_edge(*edge, pool);
+      } catch (...) {
+        edge->fail(std::current_exception());
+      }
+      if (edge->error) {
+        progress.finish();
+        std::rethrow_exception(edge->error);
+      }
+      if (edge->stop == Stop::time) {
+        screen->stop = Stop::time;
+        screen->code = "NLOPT_MAXTIME_REACHED";
+        screen->reason =
+            "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached in the edge phase";
+      }
+      for (const auto& r : edge->rows) pool.push_back(&r);
+    }
     // The points that ran (with an objective), in two rankings (the earlier row on ties):
     // by_feasible: feasible points by score, then the others by total violation (least first);
     // by_objective: all by score, feasible or not.
@@ -1019,6 +1135,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     // than its share of what the screen left, so the total stays within max_evaluations.
     std::set<std::string> spent = screen->seen;
     if (model) spent.insert(model->seen.begin(), model->seen.end());
+    if (edge) spent.insert(edge->seen.begin(), edge->seen.end());
     const int left = spec.max_evaluations - static_cast<int>(spent.size());
     const int n = static_cast<int>(order.size());
     std::vector<double> step;
@@ -1055,6 +1172,8 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     for (const auto& r : screen->rows) rows.push_back(&r);
   if (model)
     for (const auto& r : model->rows) rows.push_back(&r);
+  if (edge)
+    for (const auto& r : edge->rows) rows.push_back(&r);
   for (const auto& s : searches)
     for (const auto& r : s->rows) rows.push_back(&r);
   const Row* best = nullptr;
@@ -1142,6 +1261,10 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
       result.surrogate_points = static_cast<int>(model->seen.size());
       for (const auto& r : model->rows) result.surrogate_feasible += !r.cached && r.entry->outcome.feasible;
     }
+    if (edge) {
+      result.edge_points = static_cast<int>(edge->seen.size());
+      for (const auto& r : edge->rows) result.edge_feasible += !r.cached && r.entry->outcome.feasible;
+    }
   }
   // The nearest infeasible row to the best, in coordinates normalized by each variable's range.
   if (best) {
@@ -1226,6 +1349,7 @@ ordered_json to_json(const Result& r) {
   if (r.screen_points > 0)
     out["screen"] = {{"points", r.screen_points}, {"feasible", r.screen_feasible}, {"refined_rows", r.refined_rows}};
   if (r.surrogate_points > 0) out["surrogate"] = {{"points", r.surrogate_points}, {"feasible", r.surrogate_feasible}};
+  if (r.edge_points > 0) out["edge"] = {{"points", r.edge_points}, {"feasible", r.edge_feasible}};
   if (!r.samples.is_null())
     out["robust"] = {{"samples", r.samples},
                      {"nominal_optimum",

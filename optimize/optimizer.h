@@ -120,6 +120,15 @@
 //    surrogate's rows together, and L = max_evaluations - (screen + surrogate points).
 //    The proposals depend only on the points and values before them (no clock, no threads), so
 //    the phase replays from the journal like a local search.
+// 2c. With edge = E > 0, after the surrogate's points (the screen's without a surrogate): E
+//    points bisecting segments b -> i from the best feasible row b to infeasible rows i near it
+//    (at most 0.25 apart, normalized), those whose run returned a better score first, then those
+//    that ran ok, nearest first; the midpoint, feasible and better than b, becomes b, else i; a
+//    segment ends below 0.004 (normalized) or after 3 midpoints in a row that did not improve,
+//    and the next starts from the best row then (run_edge in optimizer.cpp); with no target left
+//    the phase ends and its unspent points go to the local searches. Rows of start -3, step = position; sequential and
+//    replayed from the journal like the surrogate. The starts are then ranked over every phase's rows, and L =
+//    max_evaluations - (screen + surrogate + edge points).
 // Everything the local searches see is fixed by the screen's values, which are fixed by the
 // points, so the result is independent of jobs and a killed run resumes to the same history
 // (the screen replays from the journal first). Raising max_evaluations keeps the screen and the
@@ -193,6 +202,8 @@ struct Result {
   std::vector<int> refined_rows;
   // Its surrogate phase (Spec::surrogate > 0): points proposed (rows with start -2), how many feasible.
   int surrogate_points = 0, surrogate_feasible = 0;
+  // Its edge phase (Spec::edge > 0): points bisected (rows with start -3), how many feasible.
+  int edge_points = 0, edge_feasible = 0;
   // The infeasible row nearest to the best point (-1: none, or no best point): the Euclidean
   // distance in coordinates scaled by each variable's range ((x - lo) / (hi - lo)), its point
   // and status ("ok" when it ran but broke a constraint).

@@ -453,6 +453,7 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
                                        " points of the surrogate's local third (\"surrogate\" " +
                                        std::to_string(s.surrogate) + "): a longer wait never hands a point back");
     }
+    if (spec.contains("edge")) s.edge = static_cast<int>(in.integer(spec["edge"], "edge", 0, 100'000'000));
     if (spec.contains("refine_from")) {
       s.refine_from = in.string(spec["refine_from"], "refine_from");
       if (s.refine_from != "feasible" && s.refine_from != "objective" && s.refine_from != "mixed")
@@ -480,8 +481,8 @@ void read_algorithm(const Reader& in, const json& spec, Spec& s) {
     if (spec.contains("starts")) in.fail("starts", "applies only to a \"MULTISTART:<local algorithm>\" algorithm");
   }
   if (!s.screened)
-    for (const char* k :
-         {"screen", "refine", "refine_step", "refine_from", "surrogate", "surrogate_clusters", "surrogate_stall"})
+    for (const char* k : {"screen", "refine", "refine_step", "refine_from", "surrogate", "surrogate_clusters",
+                          "surrogate_stall", "edge"})
       if (spec.contains(k)) in.fail(k, "applies only to a \"SCREEN+<local algorithm>\" algorithm");
   if (s.nlopt_algorithm == "LN_BOBYQA" && s.variables.size() < 2)
     in.fail("algorithm", "LN_BOBYQA needs at least 2 variables (NLopt refuses 1); use LN_SBPLX or LN_COBYLA");
@@ -506,6 +507,11 @@ void read_budget(const Reader& in, const json& spec, Spec& s) {
             "got " + std::to_string(s.max_evaluations) +
                 ", expected at least screen + surrogate = " + std::to_string(s.screen + s.surrogate) +
                 " points (the budget includes the screen and the surrogate's points)");
+  if (s.screened && s.edge > 0 && s.max_evaluations < s.screen + s.surrogate + s.edge)
+    in.fail("max_evaluations",
+            "got " + std::to_string(s.max_evaluations) +
+                ", expected at least screen + surrogate + edge = " + std::to_string(s.screen + s.surrogate + s.edge) +
+                " points (the budget includes the screen's, the surrogate's and the edge's points)");
   const auto non_negative = [&](const char* k, double& out) {
     if (!spec.contains(k)) return;
     out = in.number(spec[k], k);
@@ -538,7 +544,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
                {"name",     "description", "base",   "variables",   "objective",   "constraints",     "algorithm",
                 "starts",   "screen",      "refine", "refine_step", "refine_from", "max_evaluations", "max_time_s",
                 "ftol_rel", "xtol_rel",    "seed",   "simulation",  "uncertainty", "compare",         "surrogate",
-                "surrogate_clusters", "surrogate_stall"});
+                "surrogate_clusters", "surrogate_stall", "edge"});
   // clang-format on
   in.require(spec, "", "variables");
   Spec s;
@@ -569,6 +575,7 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
     if (s.surrogate > 0) canonical["surrogate"] = s.surrogate;  // absent when 0: older hashes hold
     if (s.surrogate_clusters > 0) canonical["surrogate_clusters"] = s.surrogate_clusters;  // likewise
     if (s.surrogate_stall > 0) canonical["surrogate_stall"] = s.surrogate_stall;           // likewise
+    if (s.edge > 0) canonical["edge"] = s.edge;                                            // likewise
   }
   canonical["max_evaluations"] = s.max_evaluations;
   canonical["max_time_s"] = s.max_time_s;

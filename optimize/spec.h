@@ -24,6 +24,7 @@
 //    "surrogate": 90,                                   SCREEN+ only: model-proposed points [0]
 //    "surrogate_clusters": 2,                           with surrogate: local points' clusters [0]
 //    "surrogate_stall": 10,                             with surrogate: local turns given back when stalled [0]
+//    "edge": 20,                                        SCREEN+ only: points bracketing the feasibility edge [0]
 //    "max_evaluations": 150,                            distinct points simulated, >= 1 [100]
 //    "max_time_s": 0,                                   wall time of one process, 0 = none [0]
 //    "ftol_rel": 0, "xtol_rel": 1e-4,                   NLopt stopping tolerances, 0 = off [0, 1e-4]
@@ -93,6 +94,11 @@
 // (of the screen and the surrogate) did not raise the best feasible score is proposed as in the
 // global phase instead (every candidate, the latent EI); 0 (the default, absent from the
 // canonical spec) keeps every local point local.
+// "edge": E > 0 puts E points after the surrogate's (after the screen's without one) and before
+// the local searches: bisections of segments from the best feasible point b towards infeasible
+// points near it (optimize/optimizer.h, 2c), for an optimum that sits on the feasibility boundary
+// with the objective rising towards the infeasible side. max_evaluations must hold screen +
+// surrogate + edge; 0 (the default) leaves the key out of the canonical spec, so older hashes hold.
 // Why: the stable period-1 region of the outdoor robot is patchy, and a local method started in
 // one pocket stays there; the screen looks everywhere first. The defaults (screen, refine,
 // refine_step, refine_from) are those measured best without a surrogate on the two outdoor
@@ -208,6 +214,7 @@ struct Spec {
   int surrogate = 0;            // points proposed by the surrogate after the screen (optimize/surrogate.h; 0: none)
   int surrogate_clusters = 0;   // its local points cycle over this many clusters, one per point (0: all at once)
   int surrogate_stall = 0;      // a local proposal is global when the last this many points did not improve (0: off)
+  int edge = 0;                 // points bisecting segments from the best feasible point to infeasible ones (0: none)
   double refine_step = kDefaultRefineStep;       // their initial step, fraction of each range (0: NLopt's)
   std::string refine_from = kDefaultRefineFrom;  // which screen points: "feasible", "objective", "mixed"
   int max_evaluations = 100;

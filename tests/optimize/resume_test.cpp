@@ -63,6 +63,7 @@ struct ResumeCase {
   int surrogate = 0;  // SCREEN+ only: points proposed by the surrogate (optimize/surrogate.h)
   int clusters = 0;   // its surrogate_clusters
   int stall = 0;      // its surrogate_stall
+  int edge = 0;       // SCREEN+ only: points of the edge phase, after the surrogate's
 };
 
 void PrintTo(const ResumeCase& c, std::ostream* os) {
@@ -81,6 +82,7 @@ json resume_spec(const ResumeCase& c) {
     if (c.surrogate > 0) spec["surrogate"] = c.surrogate;
     if (c.clusters > 0) spec["surrogate_clusters"] = c.clusters;
     if (c.stall > 0) spec["surrogate_stall"] = c.stall;
+    if (c.edge > 0) spec["edge"] = c.edge;
   }
   return spec;
 }
@@ -122,6 +124,14 @@ TEST_P(Resume, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(read_file(killed_dir / "history.csv"), read_file(whole_dir / "history.csv"));
   EXPECT_EQ(read_file(killed_dir / "best.json"), read_file(whole_dir / "best.json"));
   EXPECT_EQ(count_lines(killed_dir / "evaluations.jsonl"), 1 + whole.simulated);
+  if (c.edge > 0) {
+    // The kill fell inside the edge phase, which spent its whole budget.
+    EXPECT_EQ(whole.edge_points, c.edge);
+    const int edge_from = 30 + c.surrogate;
+    EXPECT_GT(c.kill_after, edge_from);
+    EXPECT_LT(c.kill_after, edge_from + c.edge);
+    EXPECT_EQ(whole.history["rows"][static_cast<std::size_t>(edge_from)]["start"], -3);
+  }
   if (c.stall > 0) {
     // The stall branch fired: the same search without surrogate_stall parts from this one exactly
     // at the first local row where the stall condition holds, inside the surrogate phase.
@@ -158,11 +168,13 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, Resume,
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 40, 1, 30},     // in the surrogate phase
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 70, 2, 30},     // after it
                                            ResumeCase{"SCREEN+LN_COBYLA", 90, 55, 1, 30, 2},  // in its local third
-                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 3}),  // stall, local
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 57, 1, 30, 2, 3},       // stall, local
+                                           ResumeCase{"SCREEN+LN_COBYLA", 90, 66, 1, 30, 2, 3, 12}),  // in the edge
                          [](const ::testing::TestParamInfo<ResumeCase>& p) {
                            std::string s = p.param.algorithm + (p.param.surrogate ? "_gp" : "") +
                                            (p.param.clusters ? "_c" + std::to_string(p.param.clusters) : "") +
-                                           (p.param.stall ? "_w" + std::to_string(p.param.stall) : "") + "_jobs" +
+                                           (p.param.stall ? "_w" + std::to_string(p.param.stall) : "") +
+                                           (p.param.edge ? "_e" + std::to_string(p.param.edge) : "") + "_jobs" +
                                            std::to_string(p.param.jobs);
                            for (char& ch : s)
                              if (ch == ':' || ch == '+') ch = '_';
