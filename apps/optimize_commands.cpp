@@ -45,8 +45,8 @@ void convergence_figure(const opt::Result& result, const opt::Spec& spec, const 
   try {
     if (!plot::convergence_figure(result.history.value("rows", nlohmann::ordered_json::array()),
                                   {spec.name, spec.algorithm, spec.objective, spec.maximize}, dir))
-      std::cerr << "sprawl optimize: no feasible point, so no convergence figure (the points are in " << dir
-                << "/convergence.dat)\n";
+      std::cerr << "sprawl optimize: " << (result.found ? "no feasible point" : opt::not_found_text(result))
+                << ", so no convergence figure (the points are in " << dir << "/convergence.dat)\n";
   } catch (const std::runtime_error& e) {
     std::cerr << "sprawl optimize: no convergence figure (" << e.what() << "); " << gp << " is kept\n";
   }
@@ -132,10 +132,13 @@ nlohmann::ordered_json optimize(const std::string& spec_file, const OptimizeOpti
   convergence_figure(result, spec, o.out_dir);
   if (!o.quiet)
     std::cerr << "sprawl optimize: " << result.nlopt_code << " (" << result.stop_reason << "), " << result.points
-              << " points, " << result.simulated << " simulated; "
+              << " points, " << result.simulated << " simulated"
+              << (result.validation.is_null() ? std::string()
+                                              : ", " + std::to_string(result.validation_runs) + " validation runs")
+              << "; "
               << (result.found ? "best " + spec.objective + " = " + std::to_string(result.best_objective) +
                                      ", design in " + o.out_dir + "/best_design.json"
-                               : std::string("no feasible point"))
+                               : opt::not_found_text(result))
               << "\n";
   return summary;
 }

@@ -275,6 +275,13 @@ std::vector<std::vector<double>> screen_points(const Spec& spec) {
 
 // ---- progress ----
 
+// A point as the progress lines print it: "(v1, v2, ...)" in variable order.
+std::string point_text(const std::vector<double>& values) {
+  std::string s;
+  for (std::size_t j = 0; j < values.size(); ++j) s += (j ? ", " : "") + number_text(values[j]);
+  return "(" + s + ")";
+}
+
 class Progress {
  public:
   Progress(const Spec& spec, doe::ProgressPrinter::Mode mode) : spec_(spec), printer_(mode) {}
@@ -286,9 +293,7 @@ class Progress {
       ++feasible_;
       if (!found_ || (spec_.maximize ? objective > best_ : objective < best_)) {
         best_ = objective;
-        at_.clear();
-        for (std::size_t j = 0; j < values.size(); ++j) at_ += (j ? ", " : "") + number_text(values[j]);
-        at_ = "(" + at_ + ")";
+        at_ = point_text(values);
       }
       found_ = true;
     }
@@ -411,14 +416,18 @@ constexpr const char* kValidationKeyPrefix = "validation:";
 
 struct Validation {
   bool passed = false;
-  std::string reason;   // why it failed ("" when it passed)
-  ordered_json record;  // its journal line
+  bool incomplete = false;  // not run: the deadline (max_time_s) had passed; neither passed nor failed
+  std::string reason;       // why it failed ("" when it passed)
+  ordered_json record;      // its journal line (null when incomplete)
   bool replayed = false;
 };
 
+constexpr const char* kValidationIncomplete = "validation incomplete";
+
 // The candidate at `values` (point key `key`, run seed `seed`; feasible on the search's samples)
 // run on the validation samples, or its journal line replayed, and judged by the spec's
-// stable_fraction constraints there.
+// stable_fraction constraints there. A validation not in the journal is not started once the
+// deadline has passed (incomplete: "validation incomplete", never validated).
 Validation validate(Engine& engine, const std::string& key, const std::vector<double>& values, std::uint64_t seed) {
   const Spec& spec = engine.spec;
   const std::string vkey = kValidationKeyPrefix + key;
@@ -427,6 +436,10 @@ Validation validate(Engine& engine, const std::string& key, const std::vector<do
   if (const auto it = journaled.find(vkey); it != journaled.end()) {
     v.record = it->second;
     v.replayed = true;
+  } else if (engine.has_deadline && Clock::now() >= engine.deadline) {
+    v.incomplete = true;
+    v.reason = std::string(kValidationIncomplete) + ": max_time_s reached before it ran";
+    return v;
   } else {
     const doe::RunRequest req = engine.request(values, doe::run_seed(seed, kValidationSeedTag));
     const auto start = Clock::now();
@@ -784,10 +797,11 @@ ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows,
 }
 
 // result.robust.validation: the rule, the validations made (best first) and what they imply for
-// the family of them (optimize/uncertainty.h, "Validation").
+// the family of them (optimize/uncertainty.h, "Validation"). `feasible`: the distinct feasible
+// candidates (any of them could have been validated); `incomplete`: the deadline stopped it.
 ordered_json validation_json(const Spec& spec, const std::vector<std::vector<double>>& samples,
                              const std::vector<const Row*>& rows, const std::vector<std::size_t>& validated_rows,
-                             const std::map<std::string, Validation>& validations) {
+                             const std::map<std::string, Validation>& validations, int feasible, bool incomplete) {
   const Uncertainty& u = spec.uncertainty;
   ordered_json list = ordered_json::array();
   int replayed = 0;
@@ -832,14 +846,21 @@ ordered_json validation_json(const Spec& spec, const std::vector<std::vector<dou
           {"made", made},
           {"replayed", replayed},
           {"runs", made * (u.validation_samples + 1)},
+          {"feasible_candidates", feasible},
           {"passed", passed},
-          // Bonferroni: each validation lets a candidate below the bound through with chance <= 1 - c.
+          {"status", passed       ? "passed"
+                     : incomplete ? kValidationIncomplete
+                     : feasible   ? "all refused"
+                                  : "no feasible candidate"},
+          // Bonferroni over the F feasible candidates: validation goes on until one passes, so any
+          // of them could have been the one; each passes with chance <= 1 - c when below the bound.
           {"family_wise_error_bound",
-           u.confidence > 0 ? ordered_json(std::min(1.0, made * (1 - u.confidence))) : ordered_json()},
+           u.confidence > 0 ? ordered_json(std::min(1.0, feasible * (1 - u.confidence))) : ordered_json()},
           {"rule",
            "the feasible candidates best first, each on the validation samples until one holds the stable_fraction "
-           "constraint there; family_wise_error_bound = made * (1 - confidence) bounds the chance that any validated "
-           "candidate whose true stable fraction is below the bound passed"},
+           "constraint there; family_wise_error_bound = min(1, feasible_candidates * (1 - confidence)) bounds the "
+           "chance that the chosen candidate's true stable fraction is below the bound (Bonferroni over every "
+           "candidate that could have been validated, not only the ones made)"},
           {"candidates", list},
           {"draws", draws}};
 }
@@ -1212,13 +1233,28 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
                    [&](std::size_t a, std::size_t b) { return score_of(a) > score_of(b); });
   std::map<std::string, Validation> validations;  // by point key
   std::vector<std::size_t> validated_rows;        // in the order made
+  const bool validating = spec.uncertainty.validation_samples > 0;
+  std::set<std::string> candidates;  // distinct feasible points: any could have been validated
+  for (const std::size_t i : ranked) candidates.insert(rows[i]->key);
   const Row* best = nullptr;
+  bool incomplete = false;
   for (const std::size_t i : ranked) {
-    if (spec.uncertainty.validation_samples > 0) {
+    if (validating) {
       auto v = validations.find(rows[i]->key);
       if (v == validations.end()) {
-        v = validations.emplace(rows[i]->key, validate(engine, rows[i]->key, rows[i]->values, rows[i]->seed)).first;
+        const Validation made = validate(engine, rows[i]->key, rows[i]->values, rows[i]->seed);
+        if (made.incomplete) {
+          incomplete = true;
+          break;
+        }
+        v = validations.emplace(rows[i]->key, made).first;
         validated_rows.push_back(i);
+        if (!made.replayed) result.validation_runs += spec.uncertainty.validation_samples + 1;
+        if (!options.quiet)
+          std::fprintf(stderr, "optimize: validation %zu of at most %zu candidates, %s = %.6g at %s: %s\n",
+                       validated_rows.size(), candidates.size(), spec.objective.c_str(),
+                       rows[i]->entry->outcome.objective, point_text(rows[i]->values).c_str(),
+                       made.passed ? "passed" : made.reason.c_str());
       }
       if (!v->second.passed) continue;
     }
@@ -1226,8 +1262,25 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     result.best_index = static_cast<int>(i);
     break;
   }
-  if (spec.uncertainty.validation_samples > 0)
-    result.validation = validation_json(spec, engine.validation_samples, rows, validated_rows, validations);
+  if (validating) {
+    result.validation = validation_json(spec, engine.validation_samples, rows, validated_rows, validations,
+                                        static_cast<int>(candidates.size()), incomplete);
+    result.feasible_candidates = static_cast<int>(candidates.size());
+    result.validation_incomplete = incomplete;
+    // The progress line printed before validation named the search's best; this one the validated best.
+    if (!options.quiet) {
+      if (best)
+        std::fprintf(stderr, "optimize: validated best %s = %.6g at %s\n", spec.objective.c_str(),
+                     best->entry->outcome.objective, point_text(best->values).c_str());
+      else
+        std::fprintf(stderr, "optimize: %s\n", not_found_text(result).c_str());
+    }
+  }
+  // Feasible, and not refused by validation (a row not validated keeps its search verdict).
+  const auto feasible_row = [&](const Row& r) {
+    const auto v = validations.find(r.key);
+    return r.entry->outcome.feasible && (v == validations.end() || v->second.passed);
+  };
   int best_start = 0;
   result.best_point = ordered_json();
   result.best_set = ordered_json();
@@ -1295,19 +1348,18 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   }
   if (screen) {
     result.screen_points = static_cast<int>(screen->seen.size());
-    for (const auto& r : screen->rows) result.screen_feasible += !r.cached && r.entry->outcome.feasible;
+    for (const auto& r : screen->rows) result.screen_feasible += !r.cached && feasible_row(r);
     result.refined_rows = refined_rows;
     if (model) {
       result.surrogate_points = static_cast<int>(model->seen.size());
-      for (const auto& r : model->rows) result.surrogate_feasible += !r.cached && r.entry->outcome.feasible;
+      for (const auto& r : model->rows) result.surrogate_feasible += !r.cached && feasible_row(r);
     }
   }
   // The nearest infeasible row to the best, in coordinates normalized by each variable's range.
   if (best) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& r = *rows[i];
-      const auto v = validations.find(r.key);
-      if (r.entry->outcome.feasible && (v == validations.end() || v->second.passed)) continue;
+      if (feasible_row(r)) continue;
       const double d = normalized_distance(spec, r.values, best->values);
       if (result.nearest_infeasible_index < 0 || d < result.nearest_infeasible_distance) {
         result.nearest_infeasible_index = static_cast<int>(i);
@@ -1319,7 +1371,10 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
       result.nearest_infeasible_point = ordered_json::object();
       for (std::size_t j = 0; j < spec.variables.size(); ++j)
         result.nearest_infeasible_point[spec.variables[j].path] = variable_value(spec.variables[j], r.values[j]);
-      result.nearest_infeasible_status = r.entry->outcome.status;
+      // A row refused by validation ran ok on the search's samples: its status is why it was refused.
+      const auto v = validations.find(r.key);
+      result.nearest_infeasible_status =
+          r.entry->outcome.feasible && v != validations.end() ? v->second.reason : r.entry->outcome.status;
     }
   }
   result.evaluations = static_cast<int>(rows.size());
@@ -1351,6 +1406,17 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     std::filesystem::remove(dir / "best.json", ec);
   }
   return result;
+}
+
+std::string not_found_text(const Result& r) {
+  if (r.found) return "";
+  if (r.validation.is_null() || r.feasible_candidates == 0) return "no feasible point";
+  const std::string n =
+      std::to_string(r.feasible_candidates) + " feasible candidate" + (r.feasible_candidates == 1 ? "" : "s");
+  if (r.validation_incomplete)
+    return n + ", " + kValidationIncomplete + " (max_time_s reached after " +
+           std::to_string(r.validation.value("made", 0)) + " validations, none passed)";
+  return n + ", all refused by validation";
 }
 
 ordered_json to_json(const Result& r) {
@@ -1386,6 +1452,7 @@ ordered_json to_json(const Result& r) {
   if (r.screen_points > 0)
     out["screen"] = {{"points", r.screen_points}, {"feasible", r.screen_feasible}, {"refined_rows", r.refined_rows}};
   if (r.surrogate_points > 0) out["surrogate"] = {{"points", r.surrogate_points}, {"feasible", r.surrogate_feasible}};
+  if (!r.validation.is_null()) out["validation_runs"] = r.validation_runs;
   if (!r.samples.is_null())
     out["robust"] = {{"samples", r.samples},
                      {"validation", r.validation},

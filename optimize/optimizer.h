@@ -187,15 +187,17 @@ struct Result {
   int simulated = 0;                      // evaluator calls made by this process
   int replayed = 0;                       // points served from the journal of an earlier process
   std::vector<StartSummary> starts;       // one per search (one for a non-MULTISTART algorithm)
-  // SCREEN+<local>: points of the screen (rows with start -1), how many feasible, and the rows
+  // SCREEN+<local>: points of the screen (rows with start -1), how many feasible (not counting
+  // a candidate refused by validation), and the rows
   // each local search started from (in start order).
   int screen_points = 0, screen_feasible = 0;
   std::vector<int> refined_rows;
-  // Its surrogate phase (Spec::surrogate > 0): points proposed (rows with start -2), how many feasible.
+  // Its surrogate phase (Spec::surrogate > 0): points proposed (rows with start -2), how many feasible
+  // (likewise).
   int surrogate_points = 0, surrogate_feasible = 0;
   // The infeasible row nearest to the best point (-1: none, or no best point): the Euclidean
   // distance in coordinates scaled by each variable's range ((x - lo) / (hi - lo)), its point
-  // and status ("ok" when it ran but broke a constraint).
+  // and status ("ok" when it ran but broke a constraint; a row refused by validation: the reason).
   int nearest_infeasible_index = -1;
   double nearest_infeasible_distance = 0;
   nlohmann::ordered_json nearest_infeasible_point;
@@ -218,8 +220,19 @@ struct Result {
   // "candidates": [{"index", "point", "objective", "search_stable_fraction", "stable", "samples",
   // "stable_fraction", "stable_fraction_lower", "passed", "reason"}], "draws"}; null otherwise. A
   // failed candidate is not feasible in the history (its "validation" column says why).
+  // "feasible_candidates" F: the distinct points feasible on the search's samples; "status":
+  // "passed", "all refused", "validation incomplete" (max_time_s passed before one passed: no
+  // optimum) or "no feasible candidate"; family_wise_error_bound = min(1, F (1 - c)).
   nlohmann::ordered_json validation;
+  int feasible_candidates = 0;         // F, as in validation
+  bool validation_incomplete = false;  // the deadline stopped the validations before one passed
+  int validation_runs = 0;             // evaluator calls of the validations made by this process
+                                       // (not in `simulated`; result.json's "validation_runs")
 };
+
+// Why no best point (found false): "no feasible point", "F feasible candidates, all refused by
+// validation" or "F feasible candidates, validation incomplete (...)"; "" when found.
+std::string not_found_text(const Result& result);
 
 // Throws InputError for bad options (jobs < 0, an output directory that cannot be made) or a
 // journal that is another spec's or locked; std::runtime_error when the journal or an output

@@ -58,10 +58,14 @@
 // spec's stable_fraction constraints on them (the same confidence rule); the first that holds
 // there is the optimum, the ones before it are recorded as failing validation (their history
 // row says why). Validations are journaled (key "validation:" + the point's key) and replayed on
-// resume; they run after every search, in rank order, so they are identical across --jobs.
+// resume; they run after every search, in rank order, so they are identical across --jobs. A
+// validation not journaled is not started after the deadline (max_time_s): then no point is
+// validated and the result says "validation incomplete".
 // Family-wise: a candidate whose true stable fraction is below the bound passes one validation
-// with probability at most 1 - c, so over the V validations made the chance that any such
-// candidate passed (the optimum among them) is at most V (1 - c) (Bonferroni).
+// with probability at most 1 - c. Validation goes on until one passes, so any of the F feasible
+// candidates could have been validated and chosen, not only the V made: the chance that the
+// optimum's true fraction is below the bound is at most min(1, F (1 - c)) (Bonferroni over the
+// F; V (1 - c) would count only the validations this sample path happened to make).
 #pragma once
 
 #include <cstdint>
