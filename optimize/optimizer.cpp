@@ -1250,6 +1250,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
         v = validations.emplace(rows[i]->key, made).first;
         validated_rows.push_back(i);
         if (!made.replayed) result.validation_runs += spec.uncertainty.validation_samples + 1;
+        if (!made.passed && result.first_refused_values.empty()) result.first_refused_values = rows[i]->values;
         if (!options.quiet)
           std::fprintf(stderr, "optimize: validation %zu of at most %zu candidates, %s = %.6g at %s: %s\n",
                        validated_rows.size(), candidates.size(), spec.objective.c_str(),
@@ -1504,6 +1505,7 @@ nlohmann::ordered_json robust_report(const Spec& spec, const Result& result, con
   };
   if (result.found) add("robust_optimum", result.best_values);
   if (result.nominal_found) add("nominal_optimum", result.nominal_values);
+  if (!result.first_refused_values.empty()) add("first_refused", result.first_refused_values);
   if (!spec.compare.empty()) add("compare", spec.compare);
   if (re.contains("robust_optimum") && re.contains("nominal_optimum")) {
     const double r = re["robust_optimum"]["fresh"][stat].get<double>();

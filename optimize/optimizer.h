@@ -224,10 +224,11 @@ struct Result {
   // "passed", "all refused", "validation incomplete" (max_time_s passed before one passed: no
   // optimum) or "no feasible candidate"; family_wise_error_bound = min(1, F (1 - c)).
   nlohmann::ordered_json validation;
-  int feasible_candidates = 0;         // F, as in validation
-  bool validation_incomplete = false;  // the deadline stopped the validations before one passed
-  int validation_runs = 0;             // evaluator calls of the validations made by this process
-                                       // (not in `simulated`; result.json's "validation_runs")
+  int feasible_candidates = 0;               // F, as in validation
+  bool validation_incomplete = false;        // the deadline stopped the validations before one passed
+  std::vector<double> first_refused_values;  // the first candidate refused by validation (empty: none)
+  int validation_runs = 0;                   // evaluator calls of the validations made by this process
+                                             // (not in `simulated`; result.json's "validation_runs")
 };
 
 // Why no best point (found false): "no feasible point", "F feasible candidates, all refused by
@@ -254,8 +255,9 @@ nlohmann::ordered_json reevaluate(const Spec& spec, const doe::Evaluator& evalua
 // The "robust" section of the command's result: uncertainty.fresh_samples new samples (the stream
 // fresh_stream(uncertainty.seed), never the search's), on which the robust optimum, the nominal
 // optimum and the spec's "compare" point are re-evaluated ("reevaluated": {"robust_optimum",
-// "nominal_optimum", "compare"}, each with whether it holds the stable_fraction bound), the price of robustness
-// (nominal minus robust, in the fresh mean and the nominal run). Null for a spec without uncertainty.
+// "nominal_optimum", "compare", and with validation "first_refused": the first candidate refused
+// by validation, the search's best before it}, each with whether it holds the stable_fraction bound), the price of
+// robustness (nominal minus robust, in the fresh mean and the nominal run). Null for a spec without uncertainty.
 nlohmann::ordered_json robust_report(const Spec& spec, const Result& result, const doe::Evaluator& evaluate, int jobs);
 
 // Euclidean distance between two points of the spec's variables, each coordinate scaled by its

@@ -210,6 +210,12 @@ TEST(RobustValidation, ALuckyCandidateIsRejectedAndARobustOneAccepted) {
   const ordered_json report = robust_report(s, r1, pocket, 2);
   EXPECT_EQ(report["reevaluated"]["robust_optimum"]["fresh"]["stable_fraction"].get<double>(), 1.0);
   EXPECT_TRUE(report["reevaluated"]["robust_optimum"]["holds_stable_fraction_bound"].get<bool>());
+  // The first refused candidate (the search's best, x > 0.6) is re-evaluated in the same report: it fails.
+  const auto& first = report["reevaluated"]["first_refused"];
+  EXPECT_EQ(first["point"].dump(), list[0]["point"].dump());
+  EXPECT_EQ(first["fresh"]["stable_fraction"].get<double>(), 0.0);
+  EXPECT_FALSE(first["holds_stable_fraction_bound"].get<bool>());
+  EXPECT_FALSE(robust_report(plain, cursed, pocket, 2)["reevaluated"].contains("first_refused"));
 }
 
 TEST(RobustValidation, ValidationRunsCarryTheValidationSeedsAndModels) {
