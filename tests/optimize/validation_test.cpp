@@ -283,9 +283,11 @@ TEST(RobustValidation, EveryFeasibleCandidateRefusedMeansNoOptimum) {
 
 TEST(RobustValidation, TheDeadlineStopsValidationWhichIsThenIncomplete) {
   // The first validation model run sleeps past max_time_s: that validation finishes (refused, a
-  // lucky candidate), the next is not started, and no point is called validated.
+  // lucky candidate), the next is not started, and no point is called validated. The search before
+  // it takes about 0.1 s in a Release build; 5 s leaves room for a sanitizer build or a loaded
+  // machine (the search must end before the deadline for a validation to start at all).
   json j = validated_spec(kValidation);
-  j["max_time_s"] = 2.0;
+  j["max_time_s"] = 5.0;
   const Spec s = parse(j);
   const Pocket pocket = pocket_of(s);
   const auto validation = draw_samples(s.uncertainty, kValidation, validation_stream(4));
@@ -294,7 +296,7 @@ TEST(RobustValidation, TheDeadlineStopsValidationWhichIsThenIncomplete) {
   auto slept = std::make_shared<std::atomic<bool>>(false);
   const doe::Evaluator slow = [&, slept](const doe::RunRequest& r) {
     if (r.set.contains("u") && validation_u.count(r.set["u"].get<double>()) && !slept->exchange(true))
-      std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5500));
     return pocket(r);
   };
   ScratchDir d;
