@@ -1356,8 +1356,11 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // the two rules against j); when j's profile contains no effect, j is excluded and the next round
   // does the same for the next one. The fits left unprofiled are those that can be neither named
   // nor a rival of the best eligible fit: reported with `profile: null` and `profile_skipped`.
-  // A profile stopped by the time limit leaves its fit unfinished (it is never ranked) and the
-  // rounds go on without it, so the provisional answer is the finished fits' alone, as before.
+  // A profile stopped by the time limit leaves its fit unfinished (it is never ranked) and stops
+  // the rounds there: a later round would only time out too, or (on memoized points) settle on a
+  // fit that the unfinished one might have beaten. When that round's j is eligible, every fit that
+  // could be its rival was tried, and the fits beyond are settled (skipped) as usual; otherwise
+  // every fit not yet profiled is unfinished. No cause is claimed either way (`incomplete`).
   const long runs_before_profiles = ev.runs();
   std::vector<Profile> profiles(fits.size());
   std::vector<char> profiled(fits.size(), 0);
@@ -1389,7 +1392,11 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       }
     });
   };
+  // Whether a fit's own fit was stopped by the time limit: one could have been the best eligible
+  // fit (its BIC is not known), so a fit skipped by the held-out rule could have been its rival.
+  const bool fits_unfinished = std::find(unfinished.begin(), unfinished.end(), 1) != unfinished.end();
   std::size_t settled = ranked.size();  // the best eligible fit's place in `ranked` (none: ranked.size())
+  long not_reached = 0;                 // fits left unsettled (unfinished) by a round the limit stopped
   if (st.profile_every_fit) {
     profile_fits(ranked);
   } else {
@@ -1408,6 +1415,17 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
         break;
       }
       profile_fits(todo);
+      if (std::none_of(todo.begin(), todo.end(), [&](std::size_t i) { return unfinished[i] != 0; })) continue;
+      if (profiled[j] && !excluded(j)) {
+        settled = p;  // j eligible, and every fit that could be its rival was tried
+      } else {
+        for (std::size_t q = p + 1; q < ranked.size(); ++q)
+          if (!profiled[ranked[q]] && !unfinished[ranked[q]]) {
+            unfinished[ranked[q]] = 1;
+            ++not_reached;
+          }
+      }
+      break;
     }
   }
   std::vector<std::string> profile_skipped(fits.size());
@@ -1421,12 +1439,21 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     for (std::size_t q = settled + 1; q < ranked.size(); ++q) {
       const std::size_t r = ranked[q];
       if (profiled[r] || unfinished[r]) continue;
-      const std::string why = results[r].bic - results[j].bic >= st.ambiguity_bic
-                                  ? "bic " + num(results[r].bic) + " above the best eligible fit's " +
-                                        num(results[j].bic) + " by more than ambiguity_bic " + num(st.ambiguity_bic)
-                                  : "held-out cost " + num(results[r].holdout) + " above the best eligible fit's " +
-                                        num(results[j].holdout) + " by more than the noise " + num(noise);
-      profile_skipped[r] = why + " (" + results[j].id + "): cannot be named or a rival";
+      // With a fit not finished, j is the best eligible of the finished fits only. A fit at least
+      // ambiguity_bic above j is still neither named nor a rival (the best eligible fit, finished or
+      // not, is no higher than j); one skipped by the held-out rule is not j's rival, but it could
+      // be the rival of a lower fit not finished.
+      const std::string best = fits_unfinished ? "the best eligible finished fit's " : "the best eligible fit's ";
+      profile_skipped[r] =
+          results[r].bic - results[j].bic >= st.ambiguity_bic
+              ? "bic " + num(results[r].bic) + " above " + best + num(results[j].bic) + " by at least ambiguity_bic " +
+                    num(st.ambiguity_bic) + " (" + results[j].id + "): cannot be named or a rival" +
+                    (fits_unfinished ? ", whatever the fits not finished would give" : "")
+              : "held-out cost " + num(results[r].holdout) + " above " + best + num(results[j].holdout) +
+                    " by more than the noise " + num(noise) + " (" + results[j].id + "): " +
+                    (fits_unfinished ? "cannot be named or be " + results[j].id +
+                                           "'s rival; it could be the rival of a fit not finished"
+                                     : std::string("cannot be named or a rival"));
     }
   }
   const long profile_runs = ev.runs() - runs_before_profiles;
@@ -1435,9 +1462,11 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     n_profiled += profiled[i];
     n_skipped += !profile_skipped[i].empty();
   }
-  say("profiles: " + std::to_string(n_profiled) + " fits profiled, " + std::to_string(n_skipped) +
-      " skipped (they can be neither named nor a rival), " + std::to_string(profile_runs) + " runs, " +
-      std::to_string(static_cast<int>(ev.elapsed_s())) + " s");
+  if (not_reached > 0)
+    time_note("in the profiles: the rounds stopped, " + std::to_string(not_reached) + " fits not profiled");
+  say("profiles: " + std::to_string(n_profiled) + " fits profiled, " + std::to_string(n_skipped) + " skipped" +
+      (fits_unfinished ? " (by the finished fits' best eligible one)" : " (they can be neither named nor a rival)") +
+      ", " + std::to_string(profile_runs) + " runs, " + std::to_string(static_cast<int>(ev.elapsed_s())) + " s");
   // A skipped fit is not ranked: it can be neither the best eligible fit nor its rival.
   auto eligible = [&](std::size_t i) {
     return beats(results[i]) && profile_skipped[i].empty() &&

@@ -701,55 +701,76 @@ TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
   EXPECT_LE(pr["interval"]["magnitude_lo"].get<double>(), pr["interval_95"]["magnitude_lo"].get<double>());
 }
 
-// The analytic model with one more candidate, `combo`: its magnitude m acts on nothing, its other
+// The analytic model with two more candidates. `combo`: its magnitude m acts on nothing, its other
 // two parameters act as the drag (k) and the delay (j) do. With both hidden it fits best, and its
 // profile over m contains no effect (m changes no cost): it beats the baseline and is never named.
+// `quad`: speed - 0.2 (a c^2 + o), a drag of the wrong shape. At c = 1, 2, 3 its two parameters
+// fit a drag's -0.08 c nearly as well (chi-square about 1 more, BIC about 3 more with its second
+// parameter's ln 9: within ambiguity_bic 6 of the drag), but a parabola through two of the three
+// points misses the third by 1 to 2.4 sigma (held-out chi-square about 12 more than the drag's,
+// above the noise 2 sqrt(18) = 8.5): it fails the rivals' held-out rule only.
 nlohmann::json with_combo(const Sets& sets);
 nlohmann::json with_combo(const Sets& sets) {
   nlohmann::json out = analytic(sets);
-  bool on = false;
-  double c = 1.0, k = 0, j = 0;
+  bool on = false, quad = false;
+  double c = 1.0, k = 0, j = 0, a = 0, o = 0;
   for (const auto& [path, val] : sets) {
     if (path == "x.combo.enabled") on = val.get<bool>();
+    if (path == "x.quad.enabled") quad = val.get<bool>();
     if (path == "c") c = val.get<double>();
     if (path == "x.combo.k") k = val.get<double>();
     if (path == "x.combo.j") j = val.get<double>();
+    if (path == "x.quad.a") a = val.get<double>();
+    if (path == "x.quad.o") o = val.get<double>();
   }
   if (on) {
     out["speed"] = out["speed"].get<double>() - 0.2 * k * c;
     out["bounce"] = out["bounce"].get<double>() + 0.1 * j * c * c;
   }
+  if (quad) out["speed"] = out["speed"].get<double>() - 0.2 * (a * c * c + o);
   return out;
 }
 
+// The drag (0.4) and the delay (0.3) hidden at once, and the library with the twin, combo and quad.
+struct ComboCase {
+  MeasuredData data =
+      measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}, {"x.delay.enabled", true}, {"x.delay.b", 0.3}}, with_combo);
+  std::vector<Candidate> lib;
+  ExplainSettings st = settings();
+  ComboCase() {
+    lib = library(/*with_twin=*/true);
+    Candidate combo = cand("combo", "m", 0, 1);
+    combo.params.push_back({"x.combo.k", "-", 0, 1, false});
+    combo.params.push_back({"x.combo.j", "-", 0, 1, false});
+    lib.push_back(combo);
+    Candidate quad = cand("quad", "a", 0, 1);
+    quad.params.push_back({"x.quad.o", "-", -1, 1, false});
+    lib.push_back(quad);
+    for (double c : {1.0, 3.0, 5.0}) st.proposals.push_back({{"c", c}});
+  }
+};
+
 // The profiles' exact cut (docs/explain.md "Profiles"): only the fits that could be the best eligible
 // fit or its rival are profiled, and the answer is the one of profiling every fit that beats the
-// baseline. The drag (0.4) and the delay (0.3) hidden at once: combo (both) fits best, the drag and
-// its twin (alike at c = 1, 2, 3) next, the delay far behind, so several fits beat the baseline. The
-// lowest, combo, is profiled and excluded (no effect in its interval); the window moves to the drag,
-// whose rival the twin is profiled too; the fits beyond the window are skipped, and they are exactly
-// those the all-profiles report puts more than ambiguity_bic above the best eligible fit (or worse
-// on held-out cost by more than the noise).
+// baseline. On the combo case combo (both effects) fits best, the drag, its twin (alike at c = 1, 2,
+// 3) and quad next, the delay far behind, so several fits beat the baseline. The lowest, combo, is
+// profiled and excluded (no effect in its interval); the window moves to the drag, whose rival the
+// twin is profiled too; the fits beyond the window are skipped, and they are exactly those the
+// all-profiles report puts at least ambiguity_bic above the best eligible fit (the delay) or worse
+// on held-out cost by more than the noise (quad), each with its rule's reason.
 TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerIsUnchanged) {
-  const MeasuredData data =
-      measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}, {"x.delay.enabled", true}, {"x.delay.b", 0.3}}, with_combo);
-  std::vector<Candidate> lib = library(/*with_twin=*/true);
-  Candidate combo = cand("combo", "m", 0, 1);
-  combo.params.push_back({"x.combo.k", "-", 0, 1, false});
-  combo.params.push_back({"x.combo.j", "-", 0, 1, false});
-  lib.push_back(combo);
-  ExplainSettings st = settings();
-  for (double c : {1.0, 3.0, 5.0}) st.proposals.push_back({{"c", c}});
+  ComboCase k;
+  ExplainSettings st = k.st;
   st.jobs = 2;  // the rounds' profiles in parallel
-  const auto lazy = explain(data, lib, st, with_combo);
+  const auto lazy = explain(k.data, k.lib, st, with_combo);
   st.profile_every_fit = true;
   st.jobs = 1;
-  const auto every = explain(data, lib, st, with_combo);
+  const auto every = explain(k.data, k.lib, st, with_combo);
 
   // The all-profiles answer: combo beats the baseline, is lowest and is excluded by its profile.
   std::map<std::string, nlohmann::ordered_json> all;
   for (const auto& c : every["candidates"]) all[c["id"].get<std::string>()] = c;
-  ASSERT_EQ(all.size(), 5u);
+  ASSERT_EQ(all.size(), 6u);
   ASSERT_TRUE(all["combo"]["beats_baseline"].get<bool>()) << all["combo"].dump(1);
   ASSERT_TRUE(all["combo"]["profile"]["contains_null"].get<bool>()) << all["combo"]["profile"].dump(1);
   ASSERT_EQ(every["cause"], "ambiguous") << every.dump(1);
@@ -760,41 +781,48 @@ TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerI
   std::stable_sort(ranked.begin(), ranked.end(), [&](const std::string& a, const std::string& b) {
     return all[a]["bic"].get<double>() < all[b]["bic"].get<double>();
   });
-  ASSERT_GE(ranked.size(), 4u) << "combo, the drag, its twin and the delay beat the baseline";
+  ASSERT_GE(ranked.size(), 5u) << "combo, the drag, its twin, quad and the delay beat the baseline";
   EXPECT_EQ(ranked[0], "combo");
   std::string best;
   for (const std::string& id : ranked)
     if (best.empty() && all[id]["named_eligible"] == true) best = id;
   ASSERT_FALSE(best.empty());
   const double noise = every["criteria"]["holdout_noise"].get<double>();
-  std::set<std::string> outside;
+  const double ambiguity = every["criteria"]["ambiguity_bic"].get<double>();
+  std::map<std::string, std::string> outside;  // id -> the rule that puts it outside the window
   bool after_best = false;
   for (const std::string& id : ranked) {
-    if (after_best && (all[id]["bic"].get<double>() - all[best]["bic"].get<double>() >= 6.0 ||
-                       all[id]["holdout_cost"].get<double>() - all[best]["holdout_cost"].get<double>() > noise))
-      outside.insert(id);
+    if (after_best) {
+      if (all[id]["bic"].get<double>() - all[best]["bic"].get<double>() >= ambiguity)
+        outside[id] = "bic ";
+      else if (all[id]["holdout_cost"].get<double>() - all[best]["holdout_cost"].get<double>() > noise)
+        outside[id] = "held-out cost ";
+    }
     after_best = after_best || id == best;
   }
-  EXPECT_TRUE(outside.count("delay")) << "the delay explains less than the drag by far";
+  EXPECT_EQ(outside["delay"], "bic ") << "the delay explains less than the drag by far";
+  EXPECT_EQ(outside["quad"], "held-out cost ") << "quad fits like the drag and predicts worse: " << all["quad"].dump(1);
 
   // The lazy report skips exactly those, and profiles the rest that beat the baseline, combo included.
-  std::set<std::string> skipped;
+  std::map<std::string, std::string> skipped;
   for (const auto& c : lazy["candidates"]) {
     const std::string id = c["id"].get<std::string>();
     if (c.contains("profile_skipped")) {
-      skipped.insert(id);
+      const std::string why = c["profile_skipped"].get<std::string>();
+      skipped[id] = why.rfind("bic ", 0) == 0 ? "bic " : why.rfind("held-out cost ", 0) == 0 ? "held-out cost " : why;
       EXPECT_TRUE(c["profile"].is_null()) << id;
       EXPECT_TRUE(c["named_eligible"].is_null()) << id;
-      EXPECT_NE(c["profile_skipped"].get<std::string>().find("cannot be named or a rival"), std::string::npos);
+      EXPECT_NE(why.find("(" + best + "): cannot be named or a rival"), std::string::npos) << why;
+      EXPECT_EQ(why.find("finished"), std::string::npos) << "the report is complete: " << why;
     } else if (c["beats_baseline"] == true) {
       EXPECT_EQ(c["profile"].dump(), all[id]["profile"].dump()) << id;
       EXPECT_EQ(c["named_eligible"], all[id]["named_eligible"]) << id;
     }
     // Every other field is the all-profiles report's.
     nlohmann::ordered_json a = c, b = all[id];
-    for (const char* k : {"profile", "named_eligible", "profile_skipped"}) {
-      a.erase(k);
-      b.erase(k);
+    for (const char* key : {"profile", "named_eligible", "profile_skipped"}) {
+      a.erase(key);
+      b.erase(key);
     }
     EXPECT_EQ(a.dump(), b.dump()) << id;
   }
@@ -803,11 +831,97 @@ TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerI
   EXPECT_EQ(lazy["multi_start"]["profiled"].get<long>(), static_cast<long>(ranked.size() - outside.size()));
   EXPECT_EQ(every["multi_start"]["profiles_skipped"], 0);
   // The cause, the rivals and everything decided from them are the same.
-  for (const char* k : {"cause", "ambiguous", "separating_experiment", "extended_sets", "extended_residuals", "gain",
-                        "nuisance_shift", "baseline", "detection_limits"})
-    EXPECT_EQ(lazy[k].dump(), every[k].dump()) << k;
+  for (const char* key : {"cause", "ambiguous", "separating_experiment", "extended_sets", "extended_residuals", "gain",
+                          "nuisance_shift", "baseline", "detection_limits"})
+    EXPECT_EQ(lazy[key].dump(), every[key].dump()) << key;
   EXPECT_LT(lazy["multi_start"]["profile_runs"].get<long>(), every["multi_start"]["profile_runs"].get<long>());
   EXPECT_LT(lazy["runs"].get<long>(), every["runs"].get<long>());
+}
+
+// The rounds under the time limit (docs/explain.md "Profiles"): a profile the limit stops ends the
+// rounds, and the fits not yet settled are unfinished, none skipped. The combo case is run once
+// (one job: the runs in a fixed order) with every run recorded, then again with a limit of 1 ms and
+// every run journaled but those of combo's profile at half its fitted magnitude: all the fits are
+// read back (served after the limit), the first round's profile of combo needs a new run and stops,
+// and every later profile is journaled. Rounds that went on would finish them and settle on the
+// drag, skipping the delay and quad as "cannot be named or a rival" with combo not settled.
+TEST(ExplainProfile, TheTimeLimitStopsTheRoundsAndLeavesTheFitsNotSettledUnfinished) {
+  ComboCase k;
+  ExplainSettings st = k.st;
+  std::map<std::string, nlohmann::json> recorded;
+  st.on_run = [&](const std::string& key, const nlohmann::json& s, bool) { recorded.emplace(key, s); };
+  const auto full = explain(k.data, k.lib, st, with_combo);
+  ASSERT_EQ(full["cause"], "ambiguous");
+  std::map<std::string, nlohmann::ordered_json> by_id;
+  for (const auto& c : full["candidates"]) by_id[c["id"].get<std::string>()] = c;
+  ASSERT_TRUE(by_id["combo"]["profile"].is_object()) << "the premise: combo is profiled first";
+  double half = std::numeric_limits<double>::infinity();  // combo's lowest profile point but no effect
+  for (const auto& pt : by_id["combo"]["profile"]["points"])
+    if (pt["no_effect"] == false) half = std::min(half, pt["value"].get<double>());
+  ASSERT_TRUE(std::isfinite(half));
+  std::map<std::string, nlohmann::json> journal;
+  int left_out = 0;
+  for (const auto& [key, s] : recorded) {
+    bool at_half = false;
+    for (const auto& pv : nlohmann::json::parse(key))
+      at_half = at_half || (pv[0] == "x.combo.m" && std::abs(pv[1].get<double>() - half) <= 1e-12 * half);
+    if (at_half)
+      ++left_out;
+    else
+      journal.emplace(key, s);
+  }
+  ASSERT_GE(left_out, 1) << "the premise: combo's profile ran at half its magnitude";
+  ExplainSettings limited = k.st;
+  limited.journaled = std::make_shared<const std::map<std::string, nlohmann::json>>(journal);
+  limited.max_time_s = 0.001;
+  const auto r = explain(k.data, k.lib, limited, with_combo);
+  EXPECT_EQ(r["cause"], "incomplete") << r.dump(1);
+  EXPECT_TRUE(r["time_limit_reached"].get<bool>());
+  EXPECT_EQ(r["multi_start"]["profiles_skipped"], 0);
+  std::set<std::string> unfinished, beat;
+  for (const auto& id : r["incomplete_candidates"]) unfinished.insert(id.get<std::string>());
+  for (const auto& [id, c] : by_id)
+    if (c["beats_baseline"] == true) beat.insert(id);
+  EXPECT_TRUE(unfinished.count("combo")) << r.dump(1);
+  for (const auto& c : r["candidates"]) {
+    const std::string id = c["id"].get<std::string>();
+    EXPECT_FALSE(c.contains("profile_skipped")) << c.dump(1);
+    // A fit that beats the baseline is profiled (with the full run's profile) or unfinished.
+    if (beat.count(id) && !unfinished.count(id)) EXPECT_EQ(c["profile"].dump(), by_id[id]["profile"].dump()) << id;
+  }
+  for (const char* id : {"delay", "quad"}) EXPECT_TRUE(unfinished.count(id)) << id << ": " << r.dump(1);
+  // Everything before the profiles was read back: the fits are the full run's.
+  EXPECT_EQ(r["multi_start"]["fit_runs"], full["multi_start"]["fit_runs"]);
+
+  // A fit stopped before its profile (offset's runs not journaled; it does not beat the baseline):
+  // the rounds settle on the drag as before, and the skips say that the drag is only the best of
+  // the finished fits. Quad, skipped by the held-out rule, is not the drag's rival, but a fit not
+  // finished (of unknown BIC) could have been named with quad as its rival; the delay, by the BIC
+  // rule, can be neither whatever the fit not finished gives.
+  ASSERT_FALSE(by_id["offset"]["beats_baseline"].get<bool>());
+  std::map<std::string, nlohmann::json> no_offset;
+  for (const auto& [key, s] : recorded)
+    if (key.find("x.offset.enabled") == std::string::npos) no_offset.emplace(key, s);
+  limited.journaled = std::make_shared<const std::map<std::string, nlohmann::json>>(no_offset);
+  const auto f = explain(k.data, k.lib, limited, with_combo);
+  EXPECT_EQ(f["cause"], "incomplete") << f.dump(1);
+  EXPECT_EQ(f["provisional_cause"], "ambiguous");
+  ASSERT_EQ(f["incomplete_candidates"].size(), 1u);
+  EXPECT_EQ(f["incomplete_candidates"][0], "offset");
+  std::map<std::string, std::string> why;
+  for (const auto& c : f["candidates"])
+    if (c.contains("profile_skipped")) why[c["id"].get<std::string>()] = c["profile_skipped"].get<std::string>();
+  ASSERT_EQ(why.size(), 2u) << f.dump(1);
+  EXPECT_EQ(why["quad"].rfind("held-out cost ", 0), 0u) << why["quad"];
+  EXPECT_NE(why["quad"].find("above the best eligible finished fit's"), std::string::npos) << why["quad"];
+  EXPECT_EQ(why["quad"].find("cannot be named or a rival"), std::string::npos) << why["quad"];
+  EXPECT_NE(why["quad"].find("cannot be named or be drag's rival; it could be the rival of a fit not finished"),
+            std::string::npos)
+      << why["quad"];
+  EXPECT_EQ(why["delay"].rfind("bic ", 0), 0u) << why["delay"];
+  EXPECT_NE(why["delay"].find("(drag): cannot be named or a rival, whatever the fits not finished would give"),
+            std::string::npos)
+      << why["delay"];
 }
 
 // q 1.4 (nothing hidden) moves speed exactly as a drag of 0.4 does at c = 1, 2, 3: the shift of q
