@@ -111,12 +111,14 @@ struct ExplainSettings {
   // no-effect value is not named (its gain came from refitting the uncertain parameters).
   // Profiled lazily in BIC order, an exact cut: only the fits that could be the best eligible fit
   // or its rival (within ambiguity_bic of it and not worse on held-out cost by the noise); the
-  // others are reported with `profile: null` and `profile_skipped` (the reason).
+  // others are reported with `profile: null` and `profile_skipped` (the reason). A profile the
+  // time limit stops ends the rounds: the fits not yet settled are unfinished, none skipped.
   double bic_min = 10.0;
   double holdout_sd = 2.0;
   double ambiguity_bic = 6.0;
   // Profile every fit that beats the baseline (the behaviour before the lazy cut; the reference its
-  // exactness is tested against): the same answer, more runs.
+  // exactness is tested against): the same answer, more runs. Reported as
+  // `multi_start.profile_every_fit`; not a CLI flag.
   bool profile_every_fit = false;
   // Experiments proposed to separate ambiguous candidates: condition sets tried on each rival's
   // fitted model (empty = the measured experiments' conditions).

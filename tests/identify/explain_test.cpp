@@ -887,7 +887,9 @@ TEST(ExplainProfile, TheTimeLimitStopsTheRoundsAndLeavesTheFitsNotSettledUnfinis
     const std::string id = c["id"].get<std::string>();
     EXPECT_FALSE(c.contains("profile_skipped")) << c.dump(1);
     // A fit that beats the baseline is profiled (with the full run's profile) or unfinished.
-    if (beat.count(id) && !unfinished.count(id)) EXPECT_EQ(c["profile"].dump(), by_id[id]["profile"].dump()) << id;
+    if (beat.count(id) && !unfinished.count(id)) {
+      EXPECT_EQ(c["profile"].dump(), by_id[id]["profile"].dump()) << id;
+    }
   }
   for (const char* id : {"delay", "quad"}) EXPECT_TRUE(unfinished.count(id)) << id << ": " << r.dump(1);
   // Everything before the profiles was read back: the fits are the full run's.
