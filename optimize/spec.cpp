@@ -290,9 +290,16 @@ void read_confidence(const Reader& in, Spec& s) {
       in.fail(key, "a second stable_fraction constraint with a confidence level (one level per search)");
     s.uncertainty.confidence = c.confidence;
     // The search's samples and the validation's must each be able to hold the bound.
-    const std::pair<int, const char*> counts[] = {{s.uncertainty.samples, " samples"},
-                                                  {validation, " validation samples"}};
-    for (const auto& [n, what] : counts) {
+    // Each count's message names the key to change: the search's samples are the level's own
+    // concern, the validation's count its key.
+    struct Count {
+      int n;
+      const char* what;
+      std::string key;
+    };
+    const Count counts[] = {{s.uncertainty.samples, " samples", key},
+                            {validation, " validation samples", "uncertainty.validation_samples"}};
+    for (const auto& [n, what, short_key] : counts) {
       if (n <= 0) continue;
       const double best = clopper_pearson_lower(n, n, c.confidence);  // (1 - c)^(1/N): all N stable
       if (best < c.bound - c.tolerance) {
@@ -302,10 +309,10 @@ void read_confidence(const Reader& in, Spec& s) {
             target < 1 ? "give at least " + number_text(std::ceil(std::log(1 - c.confidence) / std::log(target))) +
                              what + " or a lower confidence"
                        : "a lower bound is below 1 for any number of samples: give a min below 1";
-        in.fail(key, "with " + std::to_string(n) + what + " the lower bound at confidence " +
-                         number_text(c.confidence) + " is at most " + number_text(std::round(best * 1e4) / 1e4) +
-                         " (all stable), below the min " + number_text(c.bound) + ": no candidate can hold it; " +
-                         remedy);
+        in.fail(short_key, "with " + std::to_string(n) + what + " the lower bound at confidence " +
+                               number_text(c.confidence) + " is at most " + number_text(std::round(best * 1e4) / 1e4) +
+                               " (all stable), below the min " + number_text(c.bound) + ": no candidate can hold it; " +
+                               remedy);
       }
     }
   }
@@ -607,6 +614,15 @@ Spec parse_spec(const json& spec, const std::string& file, const doe::PathValida
                                                      : load_scenario(s.base_design);
     read_uncertainty(in, spec, validate, s, owners, nominal, canonical["uncertainty"]);
     read_confidence(in, s);
+    // The edge phase's best point and targets come from the search's verdict, which in a robust
+    // spec includes the stable_fraction constraint on the search's samples: it would bisect onto
+    // that constraint's boundary, the very candidates validation refuses, and each one it adds
+    // raises the feasible count F of the family-wise bound.
+    if (s.edge > 0 && s.uncertainty.validation_samples > 0)
+      in.fail("edge",
+              "does not combine with \"uncertainty.validation_samples\": the edge phase bisects onto the "
+              "search's stable_fraction boundary, the candidates validation refuses, and its feasible points "
+              "weaken the family-wise bound; leave one out");
   }
   if (spec.contains("compare")) read_compare(in, spec, s, canonical["compare"]);
   s.canonical = canonical;

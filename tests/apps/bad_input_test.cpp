@@ -148,6 +148,11 @@ class BadInput : public ::testing::TestWithParam<Row> {
       screened("opt_surrogate_stall_lone.json", R"("screen": 2, "surrogate_stall": 10, )");
       // 30 surrogate points: the local third is points 21..29 (9), so a wait of 9 never fires.
       screened("opt_surrogate_stall_long.json", R"("screen": 2, "surrogate": 30, "surrogate_stall": 9, )");
+      // the edge phase with validation samples (it would bisect onto the boundary validation refuses)
+      screened("opt_edge_validation.json",
+               R"("screen": 2, "edge": 1, "constraints": [{"response": "stable_fraction", "min": 0.5}], )"
+               R"("uncertainty": {"parameters": [{"path": "tether.c", "distribution": "uniform", )"
+               R"("bounds": [0.1, 0.3]}], "samples": 2, "validation_samples": 3}, )");
     }
     write("opt_infeasible.json",
           spec("[0.05, 0.25]", "speed", R"("constraints": [{"response": "speed", "min": 100}], )"));
@@ -338,6 +343,8 @@ INSTANTIATE_TEST_SUITE_P(
         Row{"9 optimize surrogate_stall as long as the local third",
             "optimize $T/opt_surrogate_stall_long.json --out $T/osstl", 2,
             "'surrogate_stall': 9 must be less than the 9 points of the surrogate's local third"},
+        Row{"9 optimize edge with validation_samples", "optimize $T/opt_edge_validation.json --out $T/oev", 2,
+            "'edge': does not combine with \"uncertainty.validation_samples\""},
         // 10. output folders
         Row{"10 doe journal", "doe $T/study_ok.json --out $T/jd --quiet", 2, "journal"},
         Row{"10 plot folder", "plot $T/results_rows.json --figure stride_period --out $T/nowhere/x.png", 2, "nowhere"},

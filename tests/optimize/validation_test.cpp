@@ -98,12 +98,13 @@ TEST(RobustValidation, ThreeDistinctSeededStreams) {
   for (std::uint64_t seed : {0ULL, 1ULL, 4ULL, 12345ULL}) {
     EXPECT_NE(validation_stream(seed), seed);
     EXPECT_NE(validation_stream(seed), fresh_stream(seed));
-    EXPECT_EQ(validation_stream(seed), validation_stream(seed));  // seeded, no state
+    EXPECT_NE(validation_stream(seed), validation_stream(seed + 1));  // each seed its own stream
   }
   const auto search = draw_samples(s.uncertainty, kSearch, 4);
   const auto fresh = draw_samples(s.uncertainty, 50, fresh_stream(4));
   const auto validation = draw_samples(s.uncertainty, kValidation, validation_stream(4));
   ASSERT_FALSE(search.empty() || fresh.empty() || validation.empty());
+  EXPECT_EQ(draw_samples(s.uncertainty, kValidation, validation_stream(4)), validation);  // seeded, no state
   EXPECT_NE(search[0][0], fresh[0][0]);  // the streams' first models differ
   EXPECT_NE(search[0][0], validation[0][0]);
   EXPECT_NE(fresh[0][0], validation[0][0]);
@@ -375,9 +376,21 @@ TEST(RobustValidation, BadSpecsAreRefusedNamingTheKey) {
   // 10 of 10 cannot reach 0.9 at 80 %: the validation could never pass.
   j = validated_spec(10);
   const std::string text = key_of(j);
-  EXPECT_EQ(text.substr(0, text.find(" | ")), "constraints[1].confidence");
+  // The validation's count is the short one: the message names its key, not the level's.
+  EXPECT_EQ(text.substr(0, text.find(" | ")), "uncertainty.validation_samples");
   EXPECT_NE(text.find("at least 16 validation samples"), std::string::npos) << text;
   EXPECT_EQ(key_of(validated_spec(16)), "(accepted)");
+  // The edge phase would bisect onto the search's stable_fraction boundary, the candidates
+  // validation refuses: the two are refused together, and each alone is accepted.
+  j = validated_spec(kValidation);
+  j["edge"] = 4;  // screen 12 + edge 4 <= max_evaluations 30: only the combination is at fault
+  const std::string edge = key_of(j);
+  EXPECT_EQ(edge.substr(0, edge.find(" | ")), "edge");
+  EXPECT_NE(edge.find("uncertainty.validation_samples"), std::string::npos) << edge;
+  EXPECT_NE(edge.find("stable_fraction boundary"), std::string::npos) << edge;
+  j["uncertainty"].erase("validation_samples");
+  EXPECT_EQ(key_of(j), "(accepted)");
+  EXPECT_EQ(key_of(validated_spec(kValidation)), "(accepted)");
 }
 
 }  // namespace
