@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "core/metrics.h"
 #include "report/plot.h"
@@ -59,26 +60,37 @@ bool convergence_figure(const ordered_json& history_rows, const ConvergenceLabel
   }
   d.close();
   if (!have) return false;  // gnuplot would fail on an all-NaN column
-  // SCREEN+<local>: a dashed line where the screen (rows of start -1) ends, and one where its
-  // surrogate phase (rows of start -2, right after the screen's) ends.
-  int screen_rows = 0, surrogate_rows = 0;
-  for (const auto& row : history_rows) {
-    screen_rows += row.value("start", 0) == -1;
-    surrogate_rows += row.value("start", 0) == -2;
-  }
+  // SCREEN+<local>: a dashed line after each of its phases, in their order in the history: the
+  // screen (rows of start -1), the surrogate (start -2) and the edge phase (start -3), each right
+  // after the one before, then the local searches.
+  struct Phase {
+    int start;
+    const char* name;
+    int rows = 0;
+  };
+  Phase phases[] = {{-1, "screen"}, {-2, "surrogate"}, {-3, "edge"}};
+  for (const auto& row : history_rows)
+    for (Phase& p : phases) p.rows += row.value("start", 0) == p.start;
   std::ostringstream g;
   const auto divider = [&](int at, const std::string& label, double height, const char* justify) {
     g << "set arrow from " << at - 0.5 << ", graph 0 to " << at - 0.5 << ", graph 1 nohead dt 2 lc rgb 'gray40'\n"
       << "set label " << gnuplot_string(label) << " at " << at - 0.5 << ", graph " << height << " " << justify
       << " front\n";
   };
-  if (screen_rows > 0 && surrogate_rows > 0) {
-    divider(screen_rows, "screen | surrogate", 0.97, "center");
-    // Near the right edge (the local searches may have little or no budget) the label ends at its line.
-    const bool near_end = screen_rows + surrogate_rows > 0.8 * i;
-    divider(screen_rows + surrogate_rows, "surrogate | local searches", 0.92, near_end ? "right" : "center");
-  } else if (screen_rows > 0) {
-    divider(screen_rows, "screen | local searches", 0.97, "center");
+  if (phases[0].rows > 0) {
+    std::vector<const Phase*> present;
+    for (const Phase& p : phases)
+      if (p.rows > 0) present.push_back(&p);
+    int at = 0;
+    for (std::size_t k = 0; k < present.size(); ++k) {
+      at += present[k]->rows;
+      const bool last = k + 1 == present.size();
+      const std::string label =
+          std::string(present[k]->name) + " | " + (last ? "local searches" : present[k + 1]->name);
+      // Near the right edge (the local searches may have little or no budget) the last label ends at its line.
+      const bool near_end = k > 0 && last && at > 0.8 * i;
+      divider(at, label, 0.97 - 0.05 * static_cast<double>(k), near_end ? "right" : "center");
+    }
   }
   g << gnuplot_terminal("convergence.png", 900, 560) << "set title "
     << gnuplot_string(labels.name + ": " + labels.algorithm + ", " + (labels.maximize ? "maximize " : "minimize ") +

@@ -2,6 +2,7 @@
 // tables, the PNG and SVG files gnuplot renders from them, and the messages for bad input.
 // Links the library sprawl_report (report/plot.cpp) and uses only its public header.
 #include "report/plot.h"
+#include "report/figures.h"
 #include "common/files.h"
 #include "core/error.h"
 
@@ -510,6 +511,41 @@ TEST(PlotRender, BadInputIsAnInputErrorBeforeGnuplotRuns) {
   EXPECT_THAT(message_of([&] { sprawl::plot::render(leg_grid(), "nope", (dir / "x.png").string()); }),
               HasSubstr("stride_period"));
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png.gp"));
+}
+
+// optimize's convergence figure (report/figures.h): a dashed divider after each SCREEN+ phase, in
+// the history's order: screen (start -1), surrogate (-2), edge (-3), then the local searches.
+TEST(ConvergenceFigure, ADividerAfterEachPhaseIncludingTheEdgePhase) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not on PATH";
+  const auto rows = [](int screen, int surrogate, int edge, int local) {
+    nlohmann::ordered_json r = nlohmann::ordered_json::array();
+    int k = 0;
+    for (const auto& [start, n] :
+         std::vector<std::pair<int, int>>{{-1, screen}, {-2, surrogate}, {-3, edge}, {0, local}})
+      for (int j = 0; j < n; ++j) r.push_back({{"start", start}, {"objective", 0.1 * ++k}, {"feasible", true}});
+    return r;
+  };
+  const auto script = [&](int screen, int surrogate, int edge, int local) {
+    TempDir dir;
+    EXPECT_TRUE(sprawl::plot::convergence_figure(rows(screen, surrogate, edge, local), {"t", "SCREEN+LN_COBYLA", "s"},
+                                                 dir.str()));
+    return read(dir / "convergence.gp");
+  };
+  // Screen 4, surrogate 3, edge 2, local 11: lines at 3.5, 6.5 and 8.5.
+  const std::string all = script(4, 3, 2, 11);
+  EXPECT_THAT(all, HasSubstr("\"screen | surrogate\" at 3.5,"));
+  EXPECT_THAT(all, HasSubstr("\"surrogate | edge\" at 6.5,"));
+  EXPECT_THAT(all, HasSubstr("\"edge | local searches\" at 8.5,"));
+  EXPECT_THAT(all, Not(HasSubstr("surrogate | local searches")));
+  // No surrogate: screen | edge, then edge | local searches.
+  const std::string no_surrogate = script(4, 0, 2, 4);
+  EXPECT_THAT(no_surrogate, HasSubstr("\"screen | edge\" at 3.5,"));
+  EXPECT_THAT(no_surrogate, HasSubstr("\"edge | local searches\" at 5.5,"));
+  // Without an edge phase the dividers are as before it.
+  const std::string no_edge = script(4, 3, 0, 3);
+  EXPECT_THAT(no_edge, HasSubstr("\"surrogate | local searches\" at 6.5,"));
+  EXPECT_THAT(no_edge, Not(HasSubstr("edge |")));
+  EXPECT_THAT(script(4, 0, 0, 4), HasSubstr("\"screen | local searches\" at 3.5,"));
 }
 
 }  // namespace
