@@ -11,6 +11,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <limits>
 #include <map>
@@ -375,14 +376,15 @@ struct Engine {
     return r;
   }
 
-  EntryPtr simulate(const std::vector<double>& values, const std::string& key, std::uint64_t seed) {
-    const doe::RunRequest req = request(values, seed);
+  // Runs `run` for `req` (an exception becomes a failed record), classifies its record, appends
+  // its journal line (optimize/journal.h: "key", then "validation_of" unless empty, "point",
+  // "seed", ...) and returns the line as read back: the journal's bits, as on replay.
+  ordered_json run_journaled(const std::string& key, const std::string& validation_of, const doe::RunRequest& req,
+                             const std::function<doe::RunRecord()>& run) {
     doe::RunRecord rec;
     const auto start = Clock::now();
     try {
-      rec = spec.uncertainty.enabled
-                ? robust_record(spec.uncertainty, samples, spec.response, spec.statistic, spec.q, evaluate, req, jobs)
-                : evaluate(req);
+      rec = run();
     } catch (const std::exception& e) {
       rec = doe::RunRecord{"failed", std::string("evaluator threw: ") + e.what(), ordered_json::object()};
     } catch (...) {
@@ -391,20 +393,30 @@ struct Engine {
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const ordered_json responses = rec.responses.is_object() ? rec.responses : ordered_json::object();
     classify(spec, rec.status, rec.failure_reason, responses);
-    const ordered_json line = {{"key", key},
-                               {"point", req.factors},
-                               {"seed", seed},
-                               {"status", rec.status},
-                               {"failure_reason", rec.failure_reason},
-                               {"responses", responses},
-                               {"wall_time_s", wall}};
+    ordered_json line = {{"key", key}};
+    if (!validation_of.empty()) line["validation_of"] = validation_of;
+    line["point"] = req.factors;
+    line["seed"] = req.seed;
+    line["status"] = rec.status;
+    line["failure_reason"] = rec.failure_reason;
+    line["responses"] = responses;
+    line["wall_time_s"] = wall;
     // Non-finite numbers become null; invalid UTF-8 (say, in an exception's message) is replaced
     // rather than thrown about.
     const std::string text = line.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
     journal.append(text);
-    ++simulated;
+    return ordered_json::parse(text);
+  }
+
+  EntryPtr simulate(const std::vector<double>& values, const std::string& key, std::uint64_t seed) {
+    const doe::RunRequest req = request(values, seed);
     auto entry = std::make_shared<Entry>();
-    entry->record = ordered_json::parse(text);  // the value is the journal's bits, as on replay
+    entry->record = run_journaled(key, "", req, [&] {
+      return spec.uncertainty.enabled
+                 ? robust_record(spec.uncertainty, samples, spec.response, spec.statistic, spec.q, evaluate, req, jobs)
+                 : evaluate(req);
+    });
+    ++simulated;
     entry->outcome = derive(spec, entry->record);
     return entry;
   }
@@ -442,23 +454,10 @@ Validation validate(Engine& engine, const std::string& key, const std::vector<do
     return v;
   } else {
     const doe::RunRequest req = engine.request(values, doe::run_seed(seed, kValidationSeedTag));
-    const auto start = Clock::now();
-    doe::RunRecord rec = robust_record(spec.uncertainty, engine.validation_samples, spec.response, spec.statistic,
-                                       spec.q, engine.evaluate, req, engine.jobs);  // never throws for a run
-    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-    const ordered_json responses = rec.responses.is_object() ? rec.responses : ordered_json::object();
-    classify(spec, rec.status, rec.failure_reason, responses);
-    const ordered_json line = {{"key", vkey},
-                               {"validation_of", key},
-                               {"point", req.factors},
-                               {"seed", req.seed},
-                               {"status", rec.status},
-                               {"failure_reason", rec.failure_reason},
-                               {"responses", responses},
-                               {"wall_time_s", wall}};
-    const std::string text = line.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
-    engine.journal.append(text);
-    v.record = ordered_json::parse(text);
+    v.record = engine.run_journaled(vkey, key, req, [&] {
+      return robust_record(spec.uncertainty, engine.validation_samples, spec.response, spec.statistic, spec.q,
+                           engine.evaluate, req, engine.jobs);  // never throws for a run
+    });
   }
   Spec judge = spec;  // the stable_fraction constraints only: the others are the nominal run's
   judge.constraints.clear();
@@ -472,8 +471,7 @@ Validation validate(Engine& engine, const std::string& key, const std::vector<do
     return v;
   }
   const ordered_json& r = v.record.at("responses");
-  int stable = 0;
-  for (const auto& x : r.at("samples")) stable += x.at("stable").get<bool>() ? 1 : 0;
+  const int stable = stable_count(r.at("samples"));
   const int n = static_cast<int>(r.at("samples").size());
   std::string text = "failed validation: " + std::to_string(stable) + " of " + std::to_string(n) +
                      " validation samples stable (fraction " + number_text(r.at(kStableFraction).get<double>());
@@ -499,6 +497,20 @@ struct Row {
   double value = 0;  // what NLopt got
   bool objective_call = false, constraint_call = false;
 };
+
+// What every phase maximizes: the objective, negated when the spec minimizes.
+double objective_score(const Spec& spec, const Outcome& o) { return spec.maximize ? o.objective : -o.objective; }
+
+// The best feasible row of `rows` (on the search's verdict): the first of the highest score, in
+// the rows' order; nullptr when none is feasible.
+const Row* best_feasible(const Spec& spec, const std::vector<const Row*>& rows) {
+  const Row* b = nullptr;
+  for (const Row* r : rows)
+    if (r->entry->outcome.feasible &&
+        (!b || objective_score(spec, r->entry->outcome) > objective_score(spec, b->entry->outcome)))
+      b = r;
+  return b;
+}
 
 struct ScoreRange {
   bool any = false;
@@ -532,7 +544,7 @@ struct Search {
 
   const Spec& spec() const { return engine.spec; }
 
-  double score(const Outcome& o) const { return spec().maximize ? o.objective : -o.objective; }
+  double score(const Outcome& o) const { return objective_score(spec(), o); }
 
   double barrier(double violation) const {
     const ScoreRange& r = feasible.any ? feasible : with_objective;
@@ -746,6 +758,12 @@ void run_search(Search& s) {
 
 // ---- tables ----
 
+// Feasible, and not refused by validation (a row not validated keeps its search verdict).
+bool feasible_not_refused(const Row& r, const std::map<std::string, Validation>& validations) {
+  const auto v = validations.find(r.key);
+  return r.entry->outcome.feasible && (v == validations.end() || v->second.passed);
+}
+
 // `validations`: robust design with validation_samples, by point key (a column "validation" then
 // says "passed" or why it failed, and a failed row is not feasible).
 ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows,
@@ -786,8 +804,7 @@ ordered_json history_json(const Spec& spec, const std::vector<const Row*>& rows,
     for (std::size_t k = 0; k < spec.constraints.size(); ++k)
       row["violation:" + spec.constraints[k].label] = o.has_objective ? ordered_json(o.violation[k]) : ordered_json();
     const auto v = validations.find(r.key);
-    const bool failed = v != validations.end() && !v->second.passed;
-    row["feasible"] = o.feasible && !failed;
+    row["feasible"] = feasible_not_refused(r, validations);
     if (validating) row["validation"] = v == validations.end() ? "" : v->second.passed ? "passed" : v->second.reason;
     row["cached"] = r.cached;
     row["value"] = r.value;
@@ -819,9 +836,7 @@ ordered_json validation_json(const Spec& spec, const std::vector<std::vector<dou
                       {"search_" + std::string(kStableFraction), row.entry->record.at("responses").at(kStableFraction)},
                       {"status", v.record.at("status")}};
     if (r.contains("samples") && r.contains(kStableFraction)) {
-      int stable = 0;
-      for (const auto& x : r.at("samples")) stable += x.at("stable").get<bool>() ? 1 : 0;
-      e["stable"] = stable;
+      e["stable"] = stable_count(r.at("samples"));
       e["samples"] = r.at("samples").size();
       e[kStableFraction] = r.at(kStableFraction);
       if (r.contains(kStableFractionLower)) e[kStableFractionLower] = r.at(kStableFractionLower);
@@ -834,12 +849,6 @@ ordered_json validation_json(const Spec& spec, const std::vector<std::vector<dou
     passed = passed || v.passed;
   }
   const int made = static_cast<int>(validated_rows.size());
-  ordered_json draws = ordered_json::array();
-  for (const auto& row : samples) {
-    ordered_json at = ordered_json::object();
-    for (std::size_t k = 0; k < u.parameters.size(); ++k) at[u.parameters[k].path] = row[k];
-    draws.push_back(at);
-  }
   return {{"samples", u.validation_samples},
           {"seed_stream", "validation_stream(uncertainty.seed)"},
           {"confidence", u.confidence > 0 ? ordered_json(u.confidence) : ordered_json()},
@@ -862,7 +871,7 @@ ordered_json validation_json(const Spec& spec, const std::vector<std::vector<dou
            "chance that the chosen candidate's true stable fraction is below the bound (Bonferroni over every "
            "candidate that could have been validated, not only the ones made)"},
           {"candidates", list},
-          {"draws", draws}};
+          {"draws", draws_json(u, samples)}};
 }
 
 std::string history_csv(const ordered_json& history) {
@@ -1050,9 +1059,7 @@ void run_edge(Search& edge, const std::vector<const Row*>& before) {
   while (static_cast<int>(edge.seen.size()) < spec.edge) {
     std::vector<const Row*> rows = before;
     for (const auto& r : edge.rows) rows.push_back(&r);
-    const Row* b = nullptr;
-    for (const Row* r : rows)
-      if (r->entry->outcome.feasible && (!b || edge.score(r->entry->outcome) > edge.score(b->entry->outcome))) b = r;
+    const Row* b = best_feasible(spec, rows);
     if (!b) return;
     const double b_score = edge.score(b->entry->outcome);
     struct Target {
@@ -1344,10 +1351,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
   std::vector<std::size_t> ranked;
   for (std::size_t i = 0; i < rows.size(); ++i)
     if (rows[i]->entry->outcome.feasible) ranked.push_back(i);
-  const auto score_of = [&](std::size_t i) {
-    const double o = rows[i]->entry->outcome.objective;
-    return spec.maximize ? o : -o;
-  };
+  const auto score_of = [&](std::size_t i) { return objective_score(spec, rows[i]->entry->outcome); };
   std::stable_sort(ranked.begin(), ranked.end(),
                    [&](std::size_t a, std::size_t b) { return score_of(a) > score_of(b); });
   std::map<std::string, Validation> validations;  // by point key
@@ -1396,11 +1400,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
         std::fprintf(stderr, "optimize: %s\n", not_found_text(result).c_str());
     }
   }
-  // Feasible, and not refused by validation (a row not validated keeps its search verdict).
-  const auto feasible_row = [&](const Row& r) {
-    const auto v = validations.find(r.key);
-    return r.entry->outcome.feasible && (v == validations.end() || v->second.passed);
-  };
+  const auto feasible_row = [&](const Row& r) { return feasible_not_refused(r, validations); };
   int best_start = 0;
   result.best_point = ordered_json();
   result.best_set = ordered_json();
@@ -1434,7 +1434,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Outcome o = derive(nominal, rows[i]->entry->record);
       if (!o.feasible) continue;
-      const double score = spec.maximize ? o.objective : -o.objective;
+      const double score = objective_score(spec, o);
       if (!result.nominal_found || score > best_score) {
         result.nominal_found = true;
         result.nominal_index = static_cast<int>(i);
@@ -1449,13 +1449,7 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
       for (std::size_t j = 0; j < spec.variables.size(); ++j)
         result.nominal_point[spec.variables[j].path] = variable_value(spec.variables[j], result.nominal_values[j]);
     }
-    result.samples = ordered_json::array();
-    for (const auto& row : engine.samples) {
-      ordered_json at = ordered_json::object();
-      for (std::size_t k = 0; k < spec.uncertainty.parameters.size(); ++k)
-        at[spec.uncertainty.parameters[k].path] = row[k];
-      result.samples.push_back(at);
-    }
+    result.samples = draws_json(spec.uncertainty, engine.samples);
   }
   if (searches.empty()) {  // a screen that refined nothing
     result.nlopt_code = screen->code;
@@ -1641,14 +1635,7 @@ nlohmann::ordered_json robust_report(const Spec& spec, const Result& result, con
       out["price_of_robustness"]["nominal_" + spec.response] = nn.get<double>() - rn.get<double>();
   }
   out["reevaluated"] = re;
-  ordered_json draws = ordered_json::array();
-  for (const auto& row : fresh) {
-    ordered_json at = ordered_json::object();
-    for (std::size_t k = 0; k < spec.uncertainty.parameters.size(); ++k)
-      at[spec.uncertainty.parameters[k].path] = row[k];
-    draws.push_back(at);
-  }
-  out["fresh_draws"] = draws;
+  out["fresh_draws"] = draws_json(spec.uncertainty, fresh);
   return out;
 }
 

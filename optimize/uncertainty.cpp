@@ -217,15 +217,30 @@ doe::RunRecord robust_record(const Uncertainty& u, const std::vector<std::vector
   return out;
 }
 
+int stable_count(const ordered_json& samples) {
+  int stable = 0;
+  for (const auto& s : samples) stable += s.at("stable").get<bool>() ? 1 : 0;
+  return stable;
+}
+
+ordered_json draws_json(const Uncertainty& u, const std::vector<std::vector<double>>& samples) {
+  ordered_json draws = ordered_json::array();
+  for (const auto& row : samples) {
+    ordered_json at = ordered_json::object();
+    for (std::size_t k = 0; k < u.parameters.size(); ++k) at[u.parameters[k].path] = row[k];
+    draws.push_back(at);
+  }
+  return draws;
+}
+
 ordered_json sample_summary(const ordered_json& responses, const std::string& response) {
   std::vector<double> values;
-  int stable = 0;
   const ordered_json& list = responses.at("samples");
   for (const auto& s : list) {
     const bool ok = s.at("status") == "ok" && s.at(response).is_number();
     values.push_back(ok ? s.at(response).get<double>() : 0.0);
-    stable += s.at("stable").get<bool>() ? 1 : 0;
   }
+  const int stable = stable_count(list);
   const double n = static_cast<double>(values.size());
   return {{"samples", values.size()},
           {"stable", stable},

@@ -150,6 +150,13 @@ doe::RunRecord robust_record(const Uncertainty& u, const std::vector<std::vector
                              const std::string& response, const std::string& statistic, double q,
                              const doe::Evaluator& evaluate, const doe::RunRequest& nominal, int jobs);
 
+// How many of a record's samples ({"stable": bool} each; responses' "samples") are stable.
+int stable_count(const nlohmann::ordered_json& samples);
+
+// The samples' parameter values by path, [{path: value}], one object per sample (as drawn by
+// draw_samples: row k's values in the order of u.parameters).
+nlohmann::ordered_json draws_json(const Uncertainty& u, const std::vector<std::vector<double>>& samples);
+
 // The statistics of a record's samples for a report: stable fraction and the 10/50/90 % quantiles
 // of `response`, with the number of samples.
 nlohmann::ordered_json sample_summary(const nlohmann::ordered_json& record_responses, const std::string& response);
