@@ -204,7 +204,8 @@ struct Result {
   // Its surrogate phase (Spec::surrogate > 0): points proposed (rows with start -2), how many feasible
   // (likewise).
   int surrogate_points = 0, surrogate_feasible = 0;
-  // Its edge phase (Spec::edge > 0): points bisected (rows with start -3), how many feasible.
+  // Its edge phase (Spec::edge > 0): points bisected (rows with start -3), how many feasible
+  // (likewise: refused rows not counted).
   int edge_points = 0, edge_feasible = 0;
   // The infeasible row nearest to the best point (-1: none, or no best point): the Euclidean
   // distance in coordinates scaled by each variable's range ((x - lo) / (hi - lo)), its point
@@ -228,8 +229,10 @@ struct Result {
   // With uncertainty.validation_samples: the validations made after the search (best feasible
   // first, until one holds; optimize/uncertainty.h, "Validation"): {"samples", "seed_stream",
   // "confidence", "made", "replayed", "runs", "passed", "family_wise_error_bound", "rule",
-  // "candidates": [{"index", "point", "objective", "search_stable_fraction", "stable", "samples",
-  // "stable_fraction", "stable_fraction_lower", "passed", "reason"}], "draws"}; null otherwise. A
+  // "candidates": [{"index", "point", "objective", "search_stable_fraction", "status" (the
+  // validation run's), "stable", "samples", "stable_fraction", "stable_fraction_lower",
+  // "validation_<objective>" (its objective response on the validation samples), "passed",
+  // "reason"}], "draws"}; null otherwise. A
   // failed candidate is not feasible in the history (its "validation" column says why).
   // "feasible_candidates" F: the distinct points feasible on the search's samples; "status":
   // "passed", "all refused", "validation incomplete" (max_time_s passed before one passed: no

@@ -137,6 +137,22 @@ TEST(Edge, WithoutAFeasiblePointOrATargetItSpendsNothing) {
   EXPECT_FALSE(r.found);
   EXPECT_EQ(r.edge_points, 0);
   EXPECT_FALSE(to_json(r).contains("edge"));
+  // Everything feasible (g <= 5 always holds, and every run is ok): a best point but no
+  // infeasible row to bisect towards; the budget goes on to the local search.
+  ScratchDir all_dir;
+  json k = cliff_spec(10, 0, 10, 20);
+  k["constraints"] = {{{"response", "g"}, {"max", 5.0}}};
+  const auto always_ok = [](const doe::RunRequest& q) {
+    doe::RunRecord rec = cliff(q);
+    rec.status = "ok";
+    rec.failure_reason.clear();
+    return rec;
+  };
+  const Result all = optimize(parse_spec(k, all_dir / "opt.json", nullptr), always_ok, quiet_in(all_dir.str()));
+  EXPECT_TRUE(all.found);
+  EXPECT_EQ(all.edge_points, 0);
+  EXPECT_FALSE(to_json(all).contains("edge"));
+  EXPECT_GT(all.points, 10);  // the local search spent the budget the edge phase did not
 }
 
 std::string message_of(const json& j) {

@@ -108,6 +108,10 @@ TEST_P(Resume, ResumedRunEqualsUninterruptedRun) {
     EXPECT_GT(journaled, 0);
   }
   EXPECT_FALSE(std::filesystem::exists(killed_dir / "history.json"));
+  // The last point the killed run journaled (its values by variable path).
+  const std::string killed_text = read_file(killed_dir / "evaluations.jsonl");
+  const std::size_t last_start = killed_text.rfind('\n', killed_text.size() - 2) + 1;
+  const json last_point = json::parse(killed_text.substr(last_start))["point"];
 
   CountingEvaluator resumed_count(failing);
   const Result resumed = optimize(spec, resumed_count.as_evaluator(), quiet_in(killed_dir.str(), c.jobs));
@@ -125,12 +129,20 @@ TEST_P(Resume, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(read_file(killed_dir / "best.json"), read_file(whole_dir / "best.json"));
   EXPECT_EQ(count_lines(killed_dir / "evaluations.jsonl"), 1 + whole.simulated);
   if (c.edge > 0) {
-    // The kill fell inside the edge phase, which spent its whole budget.
+    // The kill fell inside the edge phase, which spent its whole budget: the killed journal's last
+    // point is an edge row (start -3) of the whole run's history.
     EXPECT_EQ(whole.edge_points, c.edge);
     const int edge_from = 30 + c.surrogate;
-    EXPECT_GT(c.kill_after, edge_from);
-    EXPECT_LT(c.kill_after, edge_from + c.edge);
     EXPECT_EQ(whole.history["rows"][static_cast<std::size_t>(edge_from)]["start"], -3);
+    int matched = 0;
+    for (const auto& row : whole.history["rows"]) {
+      bool same = true;
+      for (const auto& v : spec.variables) same = same && row[v.path].dump() == last_point[v.path].dump();
+      if (!same) continue;
+      ++matched;
+      EXPECT_EQ(row["start"], -3) << row.dump();
+    }
+    EXPECT_GE(matched, 1) << "the killed journal's last point " << last_point.dump() << " is in no history row";
   }
   if (c.stall > 0) {
     // The stall branch fired: the same search without surrogate_stall parts from this one exactly
