@@ -1222,48 +1222,34 @@ Result optimize(const Spec& spec, const doe::Evaluator& evaluate, const Options&
       screen->code = "NLOPT_MAXTIME_REACHED";
       screen->reason = "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached in the screen";
     }
-    // The surrogate's points (start -2), after the screen's rows.
     std::vector<const Row*> pool;  // the screen's rows, then the surrogate's: history rows 0, 1, ...
     for (const auto& r : screen->rows) pool.push_back(&r);
-    if (spec.surrogate > 0 && screen->stop == Stop::none) {
-      model = std::make_unique<Search>(engine, -2, std::vector<double>(), spec.surrogate);
+    // A phase after the rows of `pool` (start -2: the surrogate's, -3: the edge phase's), whose
+    // rows then join the pool; its time limit ends the screen's search.
+    const auto run_phase = [&](std::unique_ptr<Search>& phase, int start, int budget, const char* name,
+                               void (*run)(Search&, const std::vector<const Row*>&)) {
+      phase = std::make_unique<Search>(engine, start, std::vector<double>(), budget);
       try {
-        run_surrogate(*model, pool);
+        run(*phase, pool);
       } catch (...) {
-        model->fail(std::current_exception());
+        phase->fail(std::current_exception());
       }
-      if (model->error) {
+      if (phase->error) {
         progress.finish();
-        std::rethrow_exception(model->error);
+        std::rethrow_exception(phase->error);
       }
-      if (model->stop == Stop::time) {
+      if (phase->stop == Stop::time) {
         screen->stop = Stop::time;
         screen->code = "NLOPT_MAXTIME_REACHED";
-        screen->reason =
-            "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached in the surrogate phase";
+        screen->reason = "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached in " + name;
       }
-      for (const auto& r : model->rows) pool.push_back(&r);
-    }
+      for (const auto& r : phase->rows) pool.push_back(&r);
+    };
+    // The surrogate's points (start -2), after the screen's rows.
+    if (spec.surrogate > 0 && screen->stop == Stop::none)
+      run_phase(model, -2, spec.surrogate, "the surrogate phase", run_surrogate);
     // The edge phase's points (start -3), after the surrogate's rows.
-    if (spec.edge > 0 && screen->stop == Stop::none) {
-      edge = std::make_unique<Search>(engine, -3, std::vector<double>(), spec.edge);
-      try {
-        run_edge(*edge, pool);
-      } catch (...) {
-        edge->fail(std::current_exception());
-      }
-      if (edge->error) {
-        progress.finish();
-        std::rethrow_exception(edge->error);
-      }
-      if (edge->stop == Stop::time) {
-        screen->stop = Stop::time;
-        screen->code = "NLOPT_MAXTIME_REACHED";
-        screen->reason =
-            "max_time_s: the time limit of " + number_text(spec.max_time_s) + " s was reached in the edge phase";
-      }
-      for (const auto& r : edge->rows) pool.push_back(&r);
-    }
+    if (spec.edge > 0 && screen->stop == Stop::none) run_phase(edge, -3, spec.edge, "the edge phase", run_edge);
     // The points that ran (with an objective), in two rankings (the earlier row on ties):
     // by_feasible: feasible points by score, then the others by total violation (least first);
     // by_objective: all by score, feasible or not.
