@@ -1698,9 +1698,13 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     list.push_back(c);
   }
   report["cause"] = cause;
-  if (!unfinished_ids.empty())  // null when no candidate finished
-    report["provisional_cause"] =
-        unfinished_ids.size() < results.size() ? nlohmann::ordered_json(provisional) : nlohmann::ordered_json(nullptr);
+  // null when no candidate finished, or when the profiles' rounds stopped with fits that beat the
+  // baseline left unprofiled: the finished fits' verdict would then leave out fits whose fits did
+  // finish (the best among them, say), and "none" would misread as no missing physics.
+  if (!unfinished_ids.empty())
+    report["provisional_cause"] = unfinished_ids.size() < results.size() && not_reached == 0
+                                      ? nlohmann::ordered_json(provisional)
+                                      : nlohmann::ordered_json(nullptr);
   if (shift_explains) {
     const Assessment& sa = results[shift_best];
     report["nuisance_shift"] = {{"id", sa.id},

@@ -376,20 +376,16 @@ struct Engine {
     return r;
   }
 
-  // Runs `run` for `req` (an exception becomes a failed record), classifies its record, appends
-  // its journal line (optimize/journal.h: "key", then "validation_of" unless empty, "point",
-  // "seed", ...) and returns the line as read back: the journal's bits, as on replay.
+  // Runs `run` for `req`, classifies its record, appends its journal line (optimize/journal.h:
+  // "key", then "validation_of" unless empty, "point", "seed", ...) and returns the line as read
+  // back: the journal's bits, as on replay. An exception from `run` passes through with nothing
+  // journaled (so a resumed run retries the point); `simulate` turns an evaluator's exception into
+  // a failed record itself, validation does not (an internal error must not become a journaled
+  // refusal).
   ordered_json run_journaled(const std::string& key, const std::string& validation_of, const doe::RunRequest& req,
                              const std::function<doe::RunRecord()>& run) {
-    doe::RunRecord rec;
     const auto start = Clock::now();
-    try {
-      rec = run();
-    } catch (const std::exception& e) {
-      rec = doe::RunRecord{"failed", std::string("evaluator threw: ") + e.what(), ordered_json::object()};
-    } catch (...) {
-      rec = doe::RunRecord{"failed", "evaluator threw a non-standard exception", ordered_json::object()};
-    }
+    doe::RunRecord rec = run();
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const ordered_json responses = rec.responses.is_object() ? rec.responses : ordered_json::object();
     classify(spec, rec.status, rec.failure_reason, responses);
@@ -411,10 +407,16 @@ struct Engine {
   EntryPtr simulate(const std::vector<double>& values, const std::string& key, std::uint64_t seed) {
     const doe::RunRequest req = request(values, seed);
     auto entry = std::make_shared<Entry>();
-    entry->record = run_journaled(key, "", req, [&] {
-      return spec.uncertainty.enabled
-                 ? robust_record(spec.uncertainty, samples, spec.response, spec.statistic, spec.q, evaluate, req, jobs)
-                 : evaluate(req);
+    entry->record = run_journaled(key, "", req, [&]() -> doe::RunRecord {
+      try {
+        return spec.uncertainty.enabled ? robust_record(spec.uncertainty, samples, spec.response, spec.statistic,
+                                                        spec.q, evaluate, req, jobs)
+                                        : evaluate(req);
+      } catch (const std::exception& e) {
+        return doe::RunRecord{"failed", std::string("evaluator threw: ") + e.what(), ordered_json::object()};
+      } catch (...) {
+        return doe::RunRecord{"failed", "evaluator threw a non-standard exception", ordered_json::object()};
+      }
     });
     ++simulated;
     entry->outcome = derive(spec, entry->record);

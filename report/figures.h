@@ -25,8 +25,8 @@ struct ConvergenceLabels {
 // optimize's convergence figure from history.json's rows ({start, objective, feasible}): writes
 // DIR/convergence.dat (evaluation, objective, feasible, best feasible so far), then, when some
 // point is feasible, DIR/convergence.gp and DIR/convergence.png (a dashed line after each phase of
-// a SCREEN+<local> search that is present: screen, surrogate, edge; history order). Returns false, with only the .dat written, when no point is
-// feasible (there is nothing to draw); std::runtime_error as run_gnuplot.
+// a SCREEN+<local> search that is present: screen, surrogate, edge; history order). Returns false, with only the .dat
+// written, when no point is feasible (there is nothing to draw); std::runtime_error as run_gnuplot.
 bool convergence_figure(const nlohmann::ordered_json& history_rows, const ConvergenceLabels& labels,
                         const std::string& dir);
 

@@ -878,6 +878,9 @@ TEST(ExplainProfile, TheTimeLimitStopsTheRoundsAndLeavesTheFitsNotSettledUnfinis
   EXPECT_EQ(r["cause"], "incomplete") << r.dump(1);
   EXPECT_TRUE(r["time_limit_reached"].get<bool>());
   EXPECT_EQ(r["multi_start"]["profiles_skipped"], 0);
+  // The rounds stopped with fits that beat the baseline unprofiled (the drag among them): the
+  // finished fits alone would say "none", which is not what the data say; no provisional cause.
+  EXPECT_TRUE(r["provisional_cause"].is_null()) << r["provisional_cause"].dump();
   std::set<std::string> unfinished, beat;
   for (const auto& id : r["incomplete_candidates"]) unfinished.insert(id.get<std::string>());
   for (const auto& [id, c] : by_id)
