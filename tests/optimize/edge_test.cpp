@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "core/error.h"
 #include "optimize/optimizer.h"
 #include "optimize_test_util.h"
@@ -156,12 +157,7 @@ TEST(Edge, WithoutAFeasiblePointOrATargetItSpendsNothing) {
 }
 
 std::string message_of(const json& j) {
-  try {
-    parse_spec(j, "opt.json", nullptr);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { parse_spec(j, "opt.json", nullptr); });
 }
 
 TEST(Edge, SpecKeyIsCheckedAndOnlyInTheHashWhenUsed) {
