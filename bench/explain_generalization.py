@@ -6,7 +6,8 @@ candidates' small and realistic magnitudes with their sources, nuisance shifts, 
 product is the case list). For each selected case: `sprawl synth` data from the design with the
 candidate hidden (or nothing, or a nuisance shift) at the case's noise and seed, then `sprawl
 explain` from the design as given, bounded by --max-time. A finished case keeps its report in
-OUT/cases/ID/ and is not rerun (resumable); a changed case definition reruns it.
+OUT/cases/ID/ and is not rerun (resumable); a changed case definition reruns it, reading back the
+simulations of its run journal OUT/cases/ID/journal.jsonl.
 
 Scoring (issue 19 section 1, never loosened):
 - realistic magnitude: right = the hidden cause named, or `ambiguous` listing it;
@@ -210,6 +211,8 @@ def run_case(args, g, case):
             rep = json.load(f)
         if same and not (args.rerun_incomplete and rep.get("cause") == "incomplete"):
             return rep, "kept"
+    # The run journal is kept: a rerun of the same case (a changed rule, or after --max-time) reads
+    # back the simulations it already made (explain --journal; same design and overrides per case).
     for p in (report_path, spec_path):
         if os.path.exists(p):
             os.remove(p)
@@ -222,7 +225,8 @@ def run_case(args, g, case):
     try:
         run_checked(synth_cmd(args.sprawl, design, exp, case["noise"], case["seed"], measured, case["sets"]))
         cmd = explain_cmd(args.sprawl, design, measured, report_path, sim["duration"], sim["transient"],
-                          ["--jobs", str(args.jobs), "--max-time", "%g" % args.max_time] + spec["explain_args"])
+                          ["--jobs", str(args.jobs), "--max-time", "%g" % args.max_time,
+                           "--journal", os.path.join(d, "journal.jsonl")] + spec["explain_args"])
         rep, secs = timed_report(cmd, report_path, checked=True)
     except RunError as e:
         with open(os.path.join(d, "error.txt"), "w") as f:
