@@ -5,8 +5,10 @@
 #include <complex>
 #include <stdexcept>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "core/error.h"
 #include "optimize/floquet.h"
 
@@ -15,6 +17,7 @@ namespace {
 
 using Eigen::Vector2d;
 using Eigen::VectorXd;
+using ::testing::StartsWith;
 
 struct Oscillator {
   double zeta, w, force, period;
@@ -155,26 +158,23 @@ TEST(Floquet, BadArgumentsAreInputErrors) {
   const Oscillator osc{0.1, 2 * M_PI, 0.5, 1.0};
   const Vector2d x0 = Vector2d::Zero();
   const Vector2d h(1e-3, 1e-3);
-  const auto key_of = [&](const VectorXd& x, const VectorXd& steps, const std::vector<int>& drop, int jobs) {
-    try {
-      floquet_multipliers(osc.map(), x, steps, drop, jobs);
-    } catch (const InputError& e) {
-      return e.key();
-    }
-    return std::string("(accepted)");
+  const auto message_of = [&](const VectorXd& x, const VectorXd& steps, const std::vector<int>& drop, int jobs) {
+    return test::error_of([&] { floquet_multipliers(osc.map(), x, steps, drop, jobs); });
   };
-  EXPECT_EQ(key_of(x0, VectorXd::Constant(3, 1e-3), {}, 1), "h");
-  EXPECT_EQ(key_of(x0, Vector2d(1e-3, 0), {}, 1), "h[1]");
-  EXPECT_EQ(key_of(x0, Vector2d(-1e-3, 1e-3), {}, 1), "h[0]");
-  EXPECT_EQ(key_of(x0, Vector2d(1e-3, std::nan("")), {}, 1), "h[1]");
-  EXPECT_EQ(key_of(x0, h, {2}, 1), "drop[0]");
-  EXPECT_EQ(key_of(x0, h, {-1}, 1), "drop[0]");
-  EXPECT_EQ(key_of(x0, h, {1, 1}, 1), "drop[1]");
-  EXPECT_EQ(key_of(x0, h, {0, 1}, 1), "drop");
-  EXPECT_EQ(key_of(x0, h, {}, -1), "jobs");
-  EXPECT_EQ(key_of(VectorXd(), VectorXd(), {}, 1), "x0");
+  // The arguments are not a file: the message starts with the key it names.
+  const auto names = [](const std::string& key) { return StartsWith("key '" + key + "': "); };
+  EXPECT_THAT(message_of(x0, VectorXd::Constant(3, 1e-3), {}, 1), names("h"));
+  EXPECT_THAT(message_of(x0, Vector2d(1e-3, 0), {}, 1), names("h[1]"));
+  EXPECT_THAT(message_of(x0, Vector2d(-1e-3, 1e-3), {}, 1), names("h[0]"));
+  EXPECT_THAT(message_of(x0, Vector2d(1e-3, std::nan("")), {}, 1), names("h[1]"));
+  EXPECT_THAT(message_of(x0, h, {2}, 1), names("drop[0]"));
+  EXPECT_THAT(message_of(x0, h, {-1}, 1), names("drop[0]"));
+  EXPECT_THAT(message_of(x0, h, {1, 1}, 1), names("drop[1]"));
+  EXPECT_THAT(message_of(x0, h, {0, 1}, 1), names("drop"));
+  EXPECT_THAT(message_of(x0, h, {}, -1), names("jobs"));
+  EXPECT_THAT(message_of(VectorXd(), VectorXd(), {}, 1), names("x0"));
   // A dropped component's step is not used, so it may be 0.
-  EXPECT_EQ(key_of(x0, Vector2d(1e-3, 0), {1}, 1), "(accepted)");
+  EXPECT_EQ(message_of(x0, Vector2d(1e-3, 0), {1}, 1), "(no error)");
 }
 
 TEST(Floquet, MapFailuresPropagate) {

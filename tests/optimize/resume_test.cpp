@@ -8,8 +8,10 @@
 #include <cstdio>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "core/error.h"
 #include "optimize/journal.h"
 #include "optimize/optimizer.h"
@@ -25,10 +27,12 @@ using testing::count_lines;
 using testing::CountingEvaluator;
 using testing::failing;
 using testing::first_stalled_row;
+using ::testing::HasSubstr;
 using testing::quadratic_spec;
 using testing::quiet_in;
 using testing::read_file;
 using testing::ScratchDir;
+using ::testing::StartsWith;
 
 // Runs the optimization in a child process that SIGKILLs itself when the evaluator is called
 // for the (kill_after + 1)-th time, so exactly kill_after points were journaled (with jobs = 1).
@@ -243,14 +247,10 @@ TEST(Journal, ChangedSpecIsRefused) {
 
   spec["variables"][0]["bounds"] = {-1.0, 0.9};
   CountingEvaluator count;
-  try {
-    optimize(parse_spec(spec, dir / "opt.json", nullptr), count.as_evaluator(), quiet_in(dir.str()));
-    FAIL() << "a changed spec's journal was accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "hash");
-    EXPECT_NE(std::string(e.what()).find("different optimize spec"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("evaluations.jsonl"), std::string::npos) << e.what();
-  }
+  const std::string changed_spec = test::error_of(
+      [&] { optimize(parse_spec(spec, dir / "opt.json", nullptr), count.as_evaluator(), quiet_in(dir.str())); });
+  EXPECT_THAT(changed_spec, StartsWith(dir / "evaluations.jsonl" + ": key 'hash': "));
+  EXPECT_THAT(changed_spec, HasSubstr("different optimize spec"));
   EXPECT_EQ(count.total(), 0);
   EXPECT_EQ(read_file(dir / "evaluations.jsonl"), journal);  // untouched
 
@@ -287,36 +287,23 @@ TEST(Journal, DamagedOrForeignJournalIsRefused) {
   // A bad line that is not the last one.
   const std::size_t second = journal.find('\n') + 1;
   testing::write_file(dir / "evaluations.jsonl", journal.substr(0, second) + "garbage\n" + journal.substr(second));
-  try {
-    optimize(s, analytic, quiet_in(dir.str()));
-    FAIL() << "a damaged journal was accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "line 2");
-  }
+  EXPECT_THAT(test::error_of([&] { optimize(s, analytic, quiet_in(dir.str())); }),
+              StartsWith(dir / "evaluations.jsonl" + ": key 'line 2': "));
   // A line repeated.
   const std::size_t third = journal.find('\n', second) + 1;
   testing::write_file(dir / "evaluations.jsonl", journal + journal.substr(second, third - second));
   EXPECT_THROW(optimize(s, analytic, quiet_in(dir.str())), InputError);
   // Not an optimize journal at all (e.g. the DOE's).
   testing::write_file(dir / "evaluations.jsonl", "{\"journal\": \"sprawl-doe\", \"version\": 1, \"hash\": \"x\"}\n");
-  try {
-    optimize(s, analytic, quiet_in(dir.str()));
-    FAIL() << "a foreign journal was accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "line 1");
-  }
+  EXPECT_THAT(test::error_of([&] { optimize(s, analytic, quiet_in(dir.str())); }),
+              StartsWith(dir / "evaluations.jsonl" + ": key 'line 1': "));
 }
 
 TEST(Journal, SecondProcessOnTheSameDirectoryIsRefused) {
   ScratchDir dir;
   const Spec s = parse_spec(quadratic_spec("LN_SBPLX", 20), dir / "opt.json", nullptr);
   EvaluationJournal holder(dir / "evaluations.jsonl", s, true);
-  try {
-    optimize(s, analytic, quiet_in(dir.str()));
-    FAIL() << "a locked journal was opened twice";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("locked"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT(test::error_of([&] { optimize(s, analytic, quiet_in(dir.str())); }), HasSubstr("locked"));
 }
 
 TEST(Options, NegativeJobsIsAnInputError) {

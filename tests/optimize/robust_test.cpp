@@ -6,8 +6,10 @@
 #include <string>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "core/error.h"
 #include "core/scenario.h"
 #include "core/scenario_io.h"
@@ -22,8 +24,10 @@ namespace {
 using nlohmann::json;
 using nlohmann::ordered_json;
 using testing::CountingEvaluator;
+using ::testing::HasSubstr;
 using testing::quiet_in;
 using testing::ScratchDir;
+using ::testing::StartsWith;
 
 // speed = x - y^2 + u/10; a run is period-1 when x + u < 0.5 and fails (a nose dive) when u > 0.18;
 // u is the uncertain parameter (0 in the nominal run, which does not set it).
@@ -188,40 +192,38 @@ TEST(RobustSpec, NoUncertaintyKeepsTheCanonicalForm) {
 }
 
 TEST(RobustSpec, BadInputNamesTheKey) {
-  const auto key_of = [](const json& j) {
-    try {
+  const auto message_of = [](const json& j) {
+    return test::error_of([&] {
       parse_spec(j, "robust.json", [](const std::string& p) {
         if (p != "x" && p != "y" && p != "u" && p != "hip.stiffness")
           throw InputError("", "", "unknown parameter path '" + p + "'");
       });
-    } catch (const InputError& e) {
-      return e.key();
-    }
-    return std::string("(accepted)");
+    });
   };
+  const auto names = [](const std::string& key) { return StartsWith("robust.json: key '" + key + "': "); };
   const std::string p0 = "uncertainty.parameters[0]";
   json j = robust_spec();
   j["uncertainty"]["parameters"][0] = {{"path", "u"}, {"distribution", "normal"}, {"mean", 0}, {"sd", -1}};
-  EXPECT_EQ(key_of(j), p0 + ".sd");
+  EXPECT_THAT(message_of(j), names(p0 + ".sd"));
   j["uncertainty"]["parameters"][0] = {{"path", "u"}, {"distribution", "uniform"}, {"bounds", {0.2, 0.0}}};
-  EXPECT_EQ(key_of(j), p0 + ".bounds");
+  EXPECT_THAT(message_of(j), names(p0 + ".bounds"));
   j["uncertainty"]["parameters"][0] = {{"path", "w"}, {"distribution", "uniform"}, {"bounds", {0.0, 0.2}}};
-  EXPECT_EQ(key_of(j), p0 + ".path");
+  EXPECT_THAT(message_of(j), names(p0 + ".path"));
   j["uncertainty"]["parameters"][0] = {{"path", "x"}, {"distribution", "uniform"}, {"bounds", {0.0, 0.2}}};
-  EXPECT_EQ(key_of(j), p0 + ".path");  // a variable: one value per run
+  EXPECT_THAT(message_of(j), names(p0 + ".path"));  // a variable: one value per run
   // Mostly below hip.stiffness's range (> 0): refused, not truncated.
   j["uncertainty"]["parameters"][0] = {
       {"path", "hip.stiffness"}, {"distribution", "normal"}, {"mean", 0.01}, {"sd", 0.1}};
-  EXPECT_EQ(key_of(j), p0);
+  EXPECT_THAT(message_of(j), names(p0));
   j = robust_spec();
   j["uncertainty"]["samples"] = 0;
-  EXPECT_EQ(key_of(j), "uncertainty.samples");
+  EXPECT_THAT(message_of(j), names("uncertainty.samples"));
   j = robust_spec();
   j["objective"] = {{"maximize", "speed"}, {"statistic", "quantile"}};
-  EXPECT_EQ(key_of(j), "objective.q");
+  EXPECT_THAT(message_of(j), names("objective.q"));
   j.erase("uncertainty");
   j["objective"] = {{"maximize", "speed"}, {"statistic", "mean"}};
-  EXPECT_EQ(key_of(j), "objective.statistic");
+  EXPECT_THAT(message_of(j), names("objective.statistic"));
 }
 
 // ---- the one-sided Clopper-Pearson lower bound ----
@@ -300,24 +302,18 @@ TEST(RobustConfidence, TheConstraintHoldsOnTheBoundNotOnTheSampleFraction) {
 }
 
 TEST(RobustConfidence, BadLevelsAndUnreachableBoundsAreRefused) {
-  const auto key_of = [](const json& j) {
-    try {
-      parse(j);
-    } catch (const InputError& e) {
-      return e.key() + " | " + e.what();
-    }
-    return std::string("(accepted)");
-  };
+  const auto message_of = [](const json& j) { return test::error_of([&] { parse(j); }); };
   // (1 - 0.8)^(1/10) = 0.851 < 0.9: not even 10 of 10 could pass; 16 samples are needed.
-  const std::string unreachable = key_of(confident_spec(10, 0.8));
-  EXPECT_EQ(unreachable.substr(0, unreachable.find(" | ")), "constraints[1].confidence");
-  EXPECT_NE(unreachable.find("at least 16 samples"), std::string::npos) << unreachable;  // 0.2^(1/16) = 0.9044
-  EXPECT_EQ(key_of(confident_spec(16, 0.8)), "(accepted)");
-  EXPECT_EQ(key_of(confident_spec(20, 1.0)).substr(0, 25), "constraints[1].confidence");
-  EXPECT_EQ(key_of(confident_spec(20, 0.0)).substr(0, 25), "constraints[1].confidence");
+  const std::string unreachable = message_of(confident_spec(10, 0.8));
+  EXPECT_THAT(unreachable, StartsWith("robust.json: key 'constraints[1].confidence': "));
+  EXPECT_THAT(unreachable, HasSubstr("at least 16 samples"));  // 0.2^(1/16) = 0.9044
+  EXPECT_EQ(message_of(confident_spec(16, 0.8)), "(no error)");
+  // The key starts with the constraint's confidence (the level itself or a part of it).
+  EXPECT_THAT(message_of(confident_spec(20, 1.0)), StartsWith("robust.json: key 'constraints[1].confidence"));
+  EXPECT_THAT(message_of(confident_spec(20, 0.0)), StartsWith("robust.json: key 'constraints[1].confidence"));
   json j = confident_spec(20, 0.8);
   j["constraints"][0]["confidence"] = 0.8;  // on period1: not a fraction
-  EXPECT_EQ(key_of(j).substr(0, 25), "constraints[0].confidence");
+  EXPECT_THAT(message_of(j), StartsWith("robust.json: key 'constraints[0].confidence"));
 }
 
 // ---- the default intervals belong to the design; explicit ones are checked against it ----

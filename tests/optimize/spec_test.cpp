@@ -2,8 +2,10 @@
 // the file and the key (optimize/spec.h).
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "core/error.h"
 #include "optimize/spec.h"
 #include "optimize_test_util.h"
@@ -13,7 +15,9 @@ namespace {
 
 using nlohmann::json;
 using nlohmann::ordered_json;
+using ::testing::HasSubstr;
 using testing::ScratchDir;
+using ::testing::StartsWith;
 using testing::write_file;
 
 // Accepts the paths a tiny scenario has; the message lists them, like the CLI's validator.
@@ -51,18 +55,16 @@ class SpecFile : public ::testing::Test {
     write_file(dir_ / "opt.json", spec.dump());
     return dir_ / "opt.json";
   }
-  // The InputError that loading `spec` throws; fails the test if it loads.
-  InputError error_of(const json& spec) {
+  // The message of the InputError that loading `spec` throws; fails the test unless it names the
+  // file (so also if the spec loads: "(no error)").
+  std::string message_of(const json& spec) {
     const std::string file = write(spec);
-    try {
-      load_spec(file, validator);
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.file(), file);
-      return e;
-    }
-    ADD_FAILURE() << "accepted: " << spec.dump();
-    return InputError("", "", "");
+    const std::string message = test::error_of([&] { load_spec(file, validator); });
+    EXPECT_THAT(message, StartsWith(file + ": ")) << spec.dump();
+    return message;
   }
+  // A message that names `key` of the spec file: "<file>: key '<key>': ...".
+  auto names(const std::string& key) const { return StartsWith(dir_ / "opt.json" + ": key '" + key + "': "); }
   ScratchDir dir_;
 };
 
@@ -116,45 +118,44 @@ TEST_F(SpecFile, MultistartNeedsStartsAndALocalAlgorithm) {
   EXPECT_FALSE(s.native_constraints());
 
   spec.erase("starts");
-  EXPECT_EQ(error_of(spec).key(), "starts");
+  EXPECT_THAT(message_of(spec), names("starts"));
   spec["starts"] = 0;
-  EXPECT_EQ(error_of(spec).key(), "starts");
+  EXPECT_THAT(message_of(spec), names("starts"));
   spec["starts"] = 200;  // more starts than evaluations
-  EXPECT_EQ(error_of(spec).key(), "max_evaluations");
+  EXPECT_THAT(message_of(spec), names("max_evaluations"));
   spec["starts"] = 5;
   spec["algorithm"] = "MULTISTART:GN_DIRECT_L";
-  EXPECT_EQ(error_of(spec).key(), "algorithm");
+  EXPECT_THAT(message_of(spec), names("algorithm"));
   spec["algorithm"] = "MULTISTART:LN_SBPLX";
   spec["variables"][0]["start"] = 0.1;
-  EXPECT_EQ(error_of(spec).key(), "variables[0].start");
+  EXPECT_THAT(message_of(spec), names("variables[0].start"));
   json single = good_spec();
   single["starts"] = 3;
-  EXPECT_EQ(error_of(single).key(), "starts");
+  EXPECT_THAT(message_of(single), names("starts"));
 }
 
 TEST_F(SpecFile, UnknownKeysAreErrors) {
   json top = good_spec();
   top["max_evals"] = 10;
-  const InputError e = error_of(top);
-  EXPECT_EQ(e.key(), "max_evals");
-  EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos);
-  EXPECT_NE(std::string(e.what()).find("opt.json"), std::string::npos);
+  const std::string unknown = message_of(top);
+  EXPECT_THAT(unknown, names("max_evals"));  // the file (opt.json) and the key
+  EXPECT_THAT(unknown, HasSubstr("unknown key"));
 
   json var = good_spec();
   var["variables"][1]["step"] = 0.01;
-  EXPECT_EQ(error_of(var).key(), "variables[1].step");
+  EXPECT_THAT(message_of(var), names("variables[1].step"));
   json con = good_spec();
   con["constraints"][0]["tol"] = 0;
-  EXPECT_EQ(error_of(con).key(), "constraints[0].tol");
+  EXPECT_THAT(message_of(con), names("constraints[0].tol"));
   json base = good_spec();
   base["base"]["sett"] = json::object();
-  EXPECT_EQ(error_of(base).key(), "base.sett");
+  EXPECT_THAT(message_of(base), names("base.sett"));
   json couple = good_spec();
   couple["variables"][0]["couple"]["hip.damping"]["offset"] = 0;
-  EXPECT_EQ(error_of(couple).key(), "variables[0].couple.hip.damping.offset");
+  EXPECT_THAT(message_of(couple), names("variables[0].couple.hip.damping.offset"));
   json objective = good_spec();
   objective["objective"] = {{"maximise", "speed"}};
-  EXPECT_EQ(error_of(objective).key(), "objective.maximise");
+  EXPECT_THAT(message_of(objective), names("objective.maximise"));
 }
 
 TEST_F(SpecFile, BadBoundsAreErrors) {
@@ -162,50 +163,49 @@ TEST_F(SpecFile, BadBoundsAreErrors) {
        {json{0.25, 0.05}, json{0.1, 0.1}, json{0.1}, json{0.1, "x"}, json("0.1"), json{0.1, 0.2, 0.3}}) {
     json spec = good_spec();
     spec["variables"][0]["bounds"] = bounds;
-    const std::string key = error_of(spec).key();
-    EXPECT_EQ(key.rfind("variables[0].bounds", 0), 0u) << bounds.dump() << " -> " << key;
+    // The key is the bounds or a part of them.
+    EXPECT_THAT(message_of(spec), StartsWith(dir_ / "opt.json" + ": key 'variables[0].bounds")) << bounds.dump();
   }
   json spec = good_spec();
   spec["variables"][0]["bounds"] = {0.25, 0.05};
-  EXPECT_NE(std::string(error_of(spec).what()).find("lo < hi"), std::string::npos);
+  EXPECT_THAT(message_of(spec), HasSubstr("lo < hi"));
   spec["variables"][0]["bounds"] = {0.2, 0.8};
   spec["variables"][0]["integer"] = true;  // no integer in [0.2, 0.8]
-  EXPECT_EQ(error_of(spec).key(), "variables[0].bounds");
+  EXPECT_THAT(message_of(spec), names("variables[0].bounds"));
   spec["variables"][0]["integer"] = false;
   spec["variables"][0]["start"] = 0.9;  // outside
-  EXPECT_EQ(error_of(spec).key(), "variables[0].start");
+  EXPECT_THAT(message_of(spec), names("variables[0].start"));
 }
 
 TEST_F(SpecFile, UnknownAlgorithmIsAnError) {
   for (const json& a : {json("GN_DIRECT"), json("LD_LBFGS"), json("ln_sbplx"), json(3), json("MULTISTART:")}) {
     json spec = good_spec();
     spec["algorithm"] = a;
-    const InputError e = error_of(spec);
-    EXPECT_EQ(e.key(), "algorithm") << a.dump();
+    EXPECT_THAT(message_of(spec), names("algorithm")) << a.dump();
   }
   json spec = good_spec();
   spec["algorithm"] = "LD_LBFGS";
-  EXPECT_NE(std::string(error_of(spec).what()).find("GN_DIRECT_L"), std::string::npos);  // lists the choices
+  EXPECT_THAT(message_of(spec), HasSubstr("GN_DIRECT_L"));  // lists the choices
   spec["algorithm"] = "LN_BOBYQA";
   spec["variables"].erase(1);  // NLopt's BOBYQA needs 2 variables
-  EXPECT_EQ(error_of(spec).key(), "algorithm");
+  EXPECT_THAT(message_of(spec), names("algorithm"));
 }
 
 TEST_F(SpecFile, UnknownPathsAreRejectedByTheValidator) {
   json var = good_spec();
   var["variables"][0]["path"] = "hip.stifness";
-  const InputError e = error_of(var);
-  EXPECT_EQ(e.key(), "variables[0].path");
-  EXPECT_NE(std::string(e.what()).find("unknown parameter path 'hip.stifness'"), std::string::npos) << e.what();
+  const std::string unknown = message_of(var);
+  EXPECT_THAT(unknown, names("variables[0].path"));
+  EXPECT_THAT(unknown, HasSubstr("unknown parameter path 'hip.stifness'"));
   json couple = good_spec();
   couple["variables"][0]["couple"] = {{"hip.dampin", {{"scale", 1}}}};
-  EXPECT_EQ(error_of(couple).key(), "variables[0].couple.hip.dampin");
+  EXPECT_THAT(message_of(couple), names("variables[0].couple.hip.dampin"));
   json base = good_spec();
   base["base"]["set"]["gait.period"] = 0.1;
-  EXPECT_EQ(error_of(base).key(), "base.set.gait.period");
+  EXPECT_THAT(message_of(base), names("base.set.gait.period"));
   json sim = good_spec();
   sim["simulation"]["durration"] = 3.0;
-  EXPECT_EQ(error_of(sim).key(), "simulation.durration");
+  EXPECT_THAT(message_of(sim), names("simulation.durration"));
   // Without a validator every path is accepted.
   EXPECT_NO_THROW(load_spec(write(sim), nullptr));
 }
@@ -240,71 +240,71 @@ TEST_F(SpecFile, CouplingInTheVariableKeepsTheOldFormsHash) {
 TEST_F(SpecFile, EmptyOrMissingVariablesAreErrors) {
   json empty = good_spec();
   empty["variables"] = json::array();
-  EXPECT_EQ(error_of(empty).key(), "variables");
+  EXPECT_THAT(message_of(empty), names("variables"));
   json missing = good_spec();
   missing.erase("variables");
-  EXPECT_EQ(error_of(missing).key(), "variables");
+  EXPECT_THAT(message_of(missing), names("variables"));
   json not_array = good_spec();
   not_array["variables"] = {{"path", "hip.stiffness"}};
-  EXPECT_EQ(error_of(not_array).key(), "variables");
+  EXPECT_THAT(message_of(not_array), names("variables"));
 }
 
 TEST_F(SpecFile, OtherBadValuesAreErrors) {
-  const auto key_of = [&](const std::function<void(json&)>& change) {
+  const auto message_after = [&](const std::function<void(json&)>& change) {
     json spec = good_spec();
     change(spec);
-    return error_of(spec).key();
+    return message_of(spec);
   };
-  EXPECT_EQ(key_of([](json& s) { s["objective"] = {{"maximize", "speed"}, {"minimize", "speed"}}; }), "objective");
-  EXPECT_EQ(key_of([](json& s) { s["objective"] = {{"maximize", 3}}; }), "objective.maximize");
-  EXPECT_EQ(key_of([](json& s) { s["constraints"][0]["min"] = 1; }), "constraints[0]");  // equals and min
-  EXPECT_EQ(key_of([](json& s) { s["constraints"][0] = {{"response", "period1"}}; }), "constraints[0]");
-  EXPECT_EQ(key_of([](json& s) { s["constraints"][0]["equals"] = "yes"; }), "constraints[0].equals");
-  EXPECT_EQ(key_of([](json& s) { s["constraints"][2]["tolerance"] = -1; }), "constraints[2].tolerance");
-  EXPECT_EQ(key_of([](json& s) { s["constraints"][1]["equals"] = false; }), "constraints[1]");  // status_ok
-  EXPECT_EQ(key_of([](json& s) {
-              s["constraints"].push_back({{"response", "period1"}, {"equals", true}});
-            }),
-            "constraints[3]");  // a repeat
+  EXPECT_THAT(message_after([](json& s) {
+                s["objective"] = {{"maximize", "speed"}, {"minimize", "speed"}};
+              }),
+              names("objective"));
+  EXPECT_THAT(message_after([](json& s) { s["objective"] = {{"maximize", 3}}; }), names("objective.maximize"));
+  EXPECT_THAT(message_after([](json& s) { s["constraints"][0]["min"] = 1; }),
+              names("constraints[0]"));  // equals and min
+  EXPECT_THAT(message_after([](json& s) { s["constraints"][0] = {{"response", "period1"}}; }), names("constraints[0]"));
+  EXPECT_THAT(message_after([](json& s) { s["constraints"][0]["equals"] = "yes"; }), names("constraints[0].equals"));
+  EXPECT_THAT(message_after([](json& s) { s["constraints"][2]["tolerance"] = -1; }), names("constraints[2].tolerance"));
+  EXPECT_THAT(message_after([](json& s) { s["constraints"][1]["equals"] = false; }),
+              names("constraints[1]"));  // status_ok
+  EXPECT_THAT(message_after([](json& s) {
+                s["constraints"].push_back({{"response", "period1"}, {"equals", true}});
+              }),
+              names("constraints[3]"));  // a repeat
   // The old top-level form is refused with a message that says where a coupling goes now.
-  EXPECT_EQ(key_of([](json& s) {
-              s["couple"] = {{"hip.damping", {{"scale", 0.0046}, {"of", "hip.stiffness"}}}};
-            }),
-            "couple");
-  EXPECT_EQ(key_of([](json& s) {
-              s["variables"][1]["couple"] = {{"hip.stiffness", {{"scale", 1}}}};
-            }),
-            "variables[1].couple.hip.stiffness");  // already a variable
-  EXPECT_EQ(key_of([](json& s) { s["variables"][0]["couple"]["hip.damping"]["scale"] = "big"; }),
-            "variables[0].couple.hip.damping.scale");
-  EXPECT_EQ(key_of([](json& s) { s["base"]["set"]["hip.stiffness"] = 0.1; }), "variables[0].path");  // set twice
-  EXPECT_EQ(key_of([](json& s) { s["max_evaluations"] = 0; }), "max_evaluations");
-  EXPECT_EQ(key_of([](json& s) { s["max_evaluations"] = 1.5; }), "max_evaluations");
-  EXPECT_EQ(key_of([](json& s) { s["max_time_s"] = -1; }), "max_time_s");
-  EXPECT_EQ(key_of([](json& s) { s["xtol_rel"] = "small"; }), "xtol_rel");
-  EXPECT_EQ(key_of([](json& s) { s["seed"] = -1; }), "seed");
-  EXPECT_EQ(key_of([](json& s) { s["simulation"]["duration"] = 0; }), "simulation.duration");
-  EXPECT_EQ(key_of([](json& s) { s["base"]["design"] = "missing.json"; }), "base.design");
-  EXPECT_EQ(key_of([](json& s) { s["variables"][0]["integer"] = 1; }), "variables[0].integer");
-  EXPECT_EQ(key_of([](json& s) { s["variables"][0]["path"] = ""; }), "variables[0].path");
-  EXPECT_EQ(key_of([](json& s) { s = json::array(); }), "");
+  EXPECT_THAT(message_after([](json& s) {
+                s["couple"] = {{"hip.damping", {{"scale", 0.0046}, {"of", "hip.stiffness"}}}};
+              }),
+              names("couple"));
+  EXPECT_THAT(message_after([](json& s) {
+                s["variables"][1]["couple"] = {{"hip.stiffness", {{"scale", 1}}}};
+              }),
+              names("variables[1].couple.hip.stiffness"));  // already a variable
+  EXPECT_THAT(message_after([](json& s) { s["variables"][0]["couple"]["hip.damping"]["scale"] = "big"; }),
+              names("variables[0].couple.hip.damping.scale"));
+  EXPECT_THAT(message_after([](json& s) { s["base"]["set"]["hip.stiffness"] = 0.1; }),
+              names("variables[0].path"));  // set twice
+  EXPECT_THAT(message_after([](json& s) { s["max_evaluations"] = 0; }), names("max_evaluations"));
+  EXPECT_THAT(message_after([](json& s) { s["max_evaluations"] = 1.5; }), names("max_evaluations"));
+  EXPECT_THAT(message_after([](json& s) { s["max_time_s"] = -1; }), names("max_time_s"));
+  EXPECT_THAT(message_after([](json& s) { s["xtol_rel"] = "small"; }), names("xtol_rel"));
+  EXPECT_THAT(message_after([](json& s) { s["seed"] = -1; }), names("seed"));
+  EXPECT_THAT(message_after([](json& s) { s["simulation"]["duration"] = 0; }), names("simulation.duration"));
+  EXPECT_THAT(message_after([](json& s) { s["base"]["design"] = "missing.json"; }), names("base.design"));
+  EXPECT_THAT(message_after([](json& s) { s["variables"][0]["integer"] = 1; }), names("variables[0].integer"));
+  EXPECT_THAT(message_after([](json& s) { s["variables"][0]["path"] = ""; }), names("variables[0].path"));
+  // No key: the document itself is wrong.
+  EXPECT_EQ(message_after([](json& s) { s = json::array(); }), dir_ / "opt.json" + ": got [], expected an object");
 }
 
 TEST_F(SpecFile, FileErrorsNameTheFile) {
-  try {
-    load_spec(dir_ / "nope.json", validator);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), dir_ / "nope.json");
-  }
+  const std::string missing = test::error_of([&] { load_spec(dir_ / "nope.json", validator); });
+  EXPECT_THAT(missing, StartsWith(dir_ / "nope.json" + ": "));
+  EXPECT_THAT(missing, HasSubstr("cannot open"));
   write_file(dir_ / "bad.json", "{\"variables\": [");
-  try {
-    load_spec(dir_ / "bad.json", validator);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), dir_ / "bad.json");
-    EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos);
-  }
+  const std::string bad = test::error_of([&] { load_spec(dir_ / "bad.json", validator); });
+  EXPECT_THAT(bad, StartsWith(dir_ / "bad.json" + ": "));
+  EXPECT_THAT(bad, HasSubstr("not valid JSON"));
 }
 
 }  // namespace

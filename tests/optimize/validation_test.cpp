@@ -14,8 +14,10 @@
 #include <string>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "core/error.h"
 #include "doe/seed.h"
 #include "optimize/optimizer.h"
@@ -29,8 +31,10 @@ namespace {
 using nlohmann::json;
 using nlohmann::ordered_json;
 using testing::CountingEvaluator;
+using ::testing::HasSubstr;
 using testing::quiet_in;
 using testing::ScratchDir;
+using ::testing::StartsWith;
 
 constexpr int kSearch = 20, kValidation = 30;
 
@@ -352,45 +356,35 @@ TEST(RobustValidation, ResumeReplaysTheValidationsFromTheJournal) {
 }
 
 TEST(RobustValidation, BadSpecsAreRefusedNamingTheKey) {
-  const auto key_of = [](const json& j) {
-    try {
-      parse(j);
-    } catch (const InputError& e) {
-      return e.key() + " | " + e.what();
-    }
-    return std::string("(accepted)");
-  };
-  const auto key = [&](const json& j) {
-    const std::string k = key_of(j);
-    return k.substr(0, k.find(" | "));
-  };
+  const auto message_of = [](const json& j) { return test::error_of([&] { parse(j); }); };
+  const auto names = [](const std::string& key) { return StartsWith("validated.json: key '" + key + "': "); };
   json j = validated_spec(0);
   j["uncertainty"]["validation_samples"] = 0;
-  EXPECT_EQ(key(j), "uncertainty.validation_samples");
+  EXPECT_THAT(message_of(j), names("uncertainty.validation_samples"));
   j["uncertainty"]["validation_samples"] = "many";
-  EXPECT_EQ(key(j), "uncertainty.validation_samples");
+  EXPECT_THAT(message_of(j), names("uncertainty.validation_samples"));
   // Nothing to validate without a stable_fraction min.
   j = validated_spec(kValidation);
   j["constraints"].erase(1);
-  EXPECT_EQ(key(j), "uncertainty.validation_samples");
+  EXPECT_THAT(message_of(j), names("uncertainty.validation_samples"));
   // 10 of 10 cannot reach 0.9 at 80 %: the validation could never pass.
   j = validated_spec(10);
-  const std::string text = key_of(j);
+  const std::string text = message_of(j);
   // The validation's count is the short one: the message names its key, not the level's.
-  EXPECT_EQ(text.substr(0, text.find(" | ")), "uncertainty.validation_samples");
-  EXPECT_NE(text.find("at least 16 validation samples"), std::string::npos) << text;
-  EXPECT_EQ(key_of(validated_spec(16)), "(accepted)");
+  EXPECT_THAT(text, names("uncertainty.validation_samples"));
+  EXPECT_THAT(text, HasSubstr("at least 16 validation samples"));
+  EXPECT_EQ(message_of(validated_spec(16)), "(no error)");
   // The edge phase would bisect onto the search's stable_fraction boundary, the candidates
   // validation refuses: the two are refused together, and each alone is accepted.
   j = validated_spec(kValidation);
   j["edge"] = 4;  // screen 12 + edge 4 <= max_evaluations 30: only the combination is at fault
-  const std::string edge = key_of(j);
-  EXPECT_EQ(edge.substr(0, edge.find(" | ")), "edge");
-  EXPECT_NE(edge.find("uncertainty.validation_samples"), std::string::npos) << edge;
-  EXPECT_NE(edge.find("stable_fraction boundary"), std::string::npos) << edge;
+  const std::string edge = message_of(j);
+  EXPECT_THAT(edge, names("edge"));
+  EXPECT_THAT(edge, HasSubstr("uncertainty.validation_samples"));
+  EXPECT_THAT(edge, HasSubstr("stable_fraction boundary"));
   j["uncertainty"].erase("validation_samples");
-  EXPECT_EQ(key_of(j), "(accepted)");
-  EXPECT_EQ(key_of(validated_spec(kValidation)), "(accepted)");
+  EXPECT_EQ(message_of(j), "(no error)");
+  EXPECT_EQ(message_of(validated_spec(kValidation)), "(no error)");
 }
 
 }  // namespace
