@@ -1,0 +1,221 @@
+#!/usr/bin/env python3
+"""Analyse the fine map around the v3 grid's best point (issue 18, section 1).
+
+Reads the journal of `sprawl doe data/studies/needle_neighbourhood.json` (DIR/runs.jsonl) and
+reports, by the optimizer's own criterion (status ok and period1_residual <= 0.05, core/metrics.h;
+not loosened here):
+  * the feasible set, the points that beat the grid's 0.4582 m/s, the fastest feasible point;
+  * the volume of the "beats the grid" set, counted as lattice cells (each map point stands for
+    the cell dK x dx x dz around it), as a fraction p of the optimize box (outdoor_robust.json /
+    outdoor_fastest_stable.json: K 0.05-0.25 N*m/rad, x -0.06-0.14 m, z 0.04-0.24 m), and
+    1 - (1 - p)^N, the chance that N independent uniform points hit it;
+  * its connected pieces on the lattice (26-neighbourhood: cells that share a face, edge or corner);
+  * with --figure PNG: one x-z panel per stiffness level (status, period-1, speed), through gnuplot.
+
+Usage: python3 bench/needle_map.py out/needle/runs.jsonl [--figure docs/figures/needle_neighbourhood.png]
+Python standard library only.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+GRID_BEST = 0.4582  # m/s, docs/optimize.md "The grid's best" (0.4581830745)
+PERIOD1_TOL = 0.05  # core/metrics.h period1_tol, the optimizer's constraint
+BOX = {"hip.stiffness": (0.05, 0.25), "legs.intersection.x": (-0.06, 0.14), "legs.intersection.z": (0.04, 0.24)}
+KEYS = ["hip.stiffness", "legs.intersection.x", "legs.intersection.z"]
+
+
+def load(path):
+    runs = []
+    with open(path) as f:
+        for line in f:
+            r = json.loads(line)
+            if "run_index" in r:
+                runs.append(r)
+    return runs
+
+
+def feasible(r):
+    res = r["responses"].get("period1_residual")
+    return r["status"] == "ok" and res is not None and res <= PERIOD1_TOL
+
+
+def levels(runs, key):
+    return sorted({r["factors"][key] for r in runs})
+
+
+def components(cells):
+    """Connected pieces of a set of lattice index triples (26-neighbourhood)."""
+    left, pieces = set(cells), []
+    while left:
+        stack, piece = [left.pop()], []
+        while stack:
+            c = stack.pop()
+            piece.append(c)
+            for d0 in (-1, 0, 1):
+                for d1 in (-1, 0, 1):
+                    for d2 in (-1, 0, 1):
+                        n = (c[0] + d0, c[1] + d1, c[2] + d2)
+                        if n in left:
+                            left.remove(n)
+                            stack.append(n)
+        pieces.append(sorted(piece))
+    return sorted(pieces, key=len, reverse=True)
+
+
+def fmt(r):
+    f = r["factors"]
+    return "K %.4f, (%.4f, %.3f) m: %.4f m/s, residual %.3f" % (
+        f[KEYS[0]], f[KEYS[1]], f[KEYS[2]], r["responses"]["speed"], r["responses"]["period1_residual"])
+
+
+def category(r):
+    """0 nose dive, 1 other failure, 2 ok not period-1, 3 feasible, 4 feasible and faster than the grid."""
+    if r["status"] != "ok":
+        return 0 if r["failure_reason"].startswith("nose_dive") else 1
+    if not feasible(r):
+        return 2
+    return 4 if r["responses"]["speed"] > GRID_BEST else 3
+
+
+def figure(runs, lv, png, study):
+    base = os.path.splitext(png)[0]
+    dat, gp = base + ".png.dat", base + ".png.gp"
+    ks = lv[KEYS[0]]
+    dx = lv[KEYS[1]][1] - lv[KEYS[1]][0]
+    dz = lv[KEYS[2]][1] - lv[KEYS[2]][0]
+    with open(dat, "w") as f:
+        f.write("# needle neighbourhood, from bench/needle_map.py; one index per stiffness level\n")
+        f.write("# x z category(0 nose dive,1 other failure,2 ok not period-1,3 feasible,4 feasible > %.4f) speed residual\n"
+                % GRID_BEST)
+        for k in ks:
+            f.write("# hip.stiffness %.4f\n" % k)
+            for r in runs:
+                if r["factors"][KEYS[0]] == k:
+                    s = r["responses"].get("speed")
+                    res = r["responses"].get("period1_residual")
+                    f.write("%.5f %.5f %d %s %s\n" % (r["factors"][KEYS[1]], r["factors"][KEYS[2]], category(r),
+                                                      "NaN" if s is None else "%.5f" % s,
+                                                      "NaN" if res is None else "%.4f" % res))
+            f.write("\n\n")
+    cols = 3
+    rows = int(math.ceil(len(ks) / cols))
+    out = os.path.basename(png)
+    lines = [
+        "# needle neighbourhood figure, written by bench/needle_map.py; run `gnuplot %s` in its folder" % os.path.basename(gp),
+        "set terminal pngcairo size %d,%d noenhanced font 'Sans,11' background rgb 'white'" % (cols * 520, rows * 430 + 60),
+        "set output '%s'" % out,
+        "set multiplot layout %d,%d title \"Fine map around the v3 grid's best (K 0.075, (0.06, 0.20) m, 0.4582 m/s): "
+        "study %s, %d runs\\n"
+        "grey x: nose dive, black +: other failure, open circle: ok but not period-1, filled square: feasible "
+        "(status ok, residual <= 0.05), colour = speed; star: feasible and faster than 0.4582 m/s\" font ',12'" % (rows, cols, study, len(runs)),
+        "set xrange [%g:%g]" % (lv[KEYS[1]][0] - dx, lv[KEYS[1]][-1] + dx),
+        "set yrange [%g:%g]" % (lv[KEYS[2]][0] - dz, lv[KEYS[2]][-1] + dz),
+        "set cbrange [0.38:0.48]",
+        "set palette defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')",
+        "set xlabel 'intersection x [m]'",
+        "set ylabel 'intersection z [m]'",
+        "set xtics %g" % (0.005 if dx > 0.001 else 0.001),
+        "set ytics %g" % (0.01 if dz > 0.004 else 0.005),
+        "set grid lc rgb '#eeeeee'",
+        "unset key",
+    ]
+    for i, k in enumerate(ks):
+        lines.append("set colorbox" if i % cols == cols - 1 else "unset colorbox")
+        lines.append("set title 'hip.stiffness = %.5g N*m/rad%s'" % (k, " (the needle: x marks (0.06, 0.20))" if abs(k - 0.075) < 1e-9 else ""))
+        needle = ", '-' using 1:2 with points pt 6 ps 3.5 lw 2 lc rgb 'black'" if abs(k - 0.075) < 1e-9 else ""
+        lines.append(
+            "plot '%s' index %d using ($3==0?$1:NaN):2 with points pt 2 ps 1.2 lc rgb '#999999', \\\n"
+            "     '' index %d using ($3==1?$1:NaN):2 with points pt 1 ps 1.2 lc rgb 'black', \\\n"
+            "     '' index %d using ($3==2?$1:NaN):2:4 with points pt 6 ps 1.4 lw 1.5 lc palette, \\\n"
+            "     '' index %d using ($3>=3?$1:NaN):2:4 with points pt 5 ps 1.8 lc palette, \\\n"
+            "     '' index %d using ($3==4?$1:NaN):2 with points pt 3 ps 2.4 lw 2 lc rgb 'black'%s"
+            % (os.path.basename(dat), i, i, i, i, i, needle))
+        if needle:
+            lines.append("0.06 0.2\ne")
+    lines.append("unset multiplot")
+    with open(gp, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    subprocess.run(["gnuplot", os.path.basename(gp)], cwd=os.path.dirname(os.path.abspath(png)), check=True)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("journal", help="DIR/runs.jsonl of sprawl doe data/studies/needle_neighbourhood.json")
+    ap.add_argument("--figure", help="write this PNG (and .png.gp, .png.dat beside it) through gnuplot")
+    a = ap.parse_args()
+    runs = load(a.journal)
+    with open(a.journal) as f:
+        study = json.loads(f.readline()).get("study", "?")
+    if not runs:
+        sys.exit("no runs in " + a.journal)
+    lv = {k: levels(runs, k) for k in KEYS}
+    index = {k: {v: i for i, v in enumerate(lv[k])} for k in KEYS}
+    step = {k: (lv[k][-1] - lv[k][0]) / (len(lv[k]) - 1) for k in KEYS}
+    cell = step[KEYS[0]] * step[KEYS[1]] * step[KEYS[2]]
+    box = 1.0
+    for k in KEYS:
+        box *= BOX[k][1] - BOX[k][0]
+    n = len(runs)
+    expected = 1
+    for k in KEYS:
+        expected *= len(lv[k])
+    print("runs: %d of %d (levels %s)" % (n, expected, " x ".join(str(len(lv[k])) for k in KEYS)))
+    ok = [r for r in runs if r["status"] == "ok"]
+    feas = [r for r in runs if feasible(r)]
+    beat = [r for r in feas if r["responses"]["speed"] > GRID_BEST]
+    fails = {}
+    for r in runs:
+        if r["status"] != "ok":
+            reason = r["failure_reason"].split(":")[0] or r["status"]
+            fails[reason] = fails.get(reason, 0) + 1
+    print("ok: %d, feasible (ok and residual <= %.2f): %d, beat %.4f m/s: %d" % (len(ok), PERIOD1_TOL, len(feas), GRID_BEST, len(beat)))
+    print("not ok by reason: " + ", ".join("%s %d" % kv for kv in sorted(fails.items())))
+    okfast = [r for r in ok if r["responses"]["speed"] > GRID_BEST]
+    print("ok runs faster than the grid (any residual): %d" % len(okfast))
+    if feas:
+        best = max(feas, key=lambda r: r["responses"]["speed"])
+        print("fastest feasible: " + fmt(best))
+        print("  exact: %s" % json.dumps(best["factors"]))
+    for r in sorted(beat, key=lambda r: -r["responses"]["speed"]):
+        print("  beats: " + fmt(r))
+    p = len(beat) * cell / box
+    pf = len(feas) * cell / box
+    print("cell %.3g (dK %.4g N*m/rad x dx %.4g m x dz %.4g m), box %.4g" % (cell, step[KEYS[0]], step[KEYS[1]], step[KEYS[2]], box))
+    print("beats-the-grid volume: %d cells = %.3g of the box (feasible set in the map: %.3g)" % (len(beat), p, pf))
+    for N in (30, 150, 300):
+        print("  P(at least one of %d uniform points in it) = %.4f" % (N, 1 - (1 - p) ** N))
+    if p > 0:
+        print("  uniform points for a 50 %% / 95 %% chance: %.0f / %.0f" % (math.log(0.5) / math.log(1 - p), math.log(0.05) / math.log(1 - p)))
+    cells = [tuple(index[k][r["factors"][k]] for k in KEYS) for r in beat]
+    for i, piece in enumerate(components(cells)):
+        print("  piece %d: %d cells: %s" % (i + 1, len(piece), "; ".join(
+            "(%.4f, %.4f, %.3f)" % tuple(lv[k][c[j]] for j, k in enumerate(KEYS)) for c in piece)))
+    fc = [tuple(index[k][r["factors"][k]] for k in KEYS) for r in feas]
+    pieces = components(fc)
+    print("feasible set: %d pieces, sizes %s" % (len(pieces), [len(q) for q in pieces]))
+    at = {tuple(index[k][r["factors"][k]] for k in KEYS): r for r in feas}
+    for i, piece in enumerate(pieces):
+        rs = [at[c] for c in piece]
+        top = max(rs, key=lambda r: r["responses"]["speed"])
+        print("  piece %d: %d points, %s; fastest %s" % (i + 1, len(piece), ", ".join(
+            "%s %.4g-%.4g" % (k.split(".")[-1], min(r["factors"][k] for r in rs), max(r["factors"][k] for r in rs))
+            for k in KEYS), fmt(top)))
+    # per stiffness level
+    for k in lv[KEYS[0]]:
+        at = [r for r in runs if r["factors"][KEYS[0]] == k]
+        fk = [r for r in at if feasible(r)]
+        bk = [r for r in fk if r["responses"]["speed"] > GRID_BEST]
+        top = max((r["responses"]["speed"] for r in fk), default=float("nan"))
+        print("K %.4f: %d runs, %d ok, %d feasible, %d beat, fastest feasible %.4f" % (
+            k, len(at), sum(r["status"] == "ok" for r in at), len(fk), len(bk), top))
+    if a.figure:
+        figure(runs, lv, a.figure, study)
+        print("figure: " + a.figure)
+
+
+if __name__ == "__main__":
+    main()
