@@ -13,6 +13,7 @@ not loosened here):
   * with --figure PNG: one x-z panel per stiffness level (status, period-1, speed), through gnuplot.
 
 Usage: python3 bench/needle_map.py out/needle/runs.jsonl [--figure docs/figures/needle_neighbourhood.png]
+       python3 bench/needle_map.py out/zoom/runs.jsonl out/low/runs.jsonl out/high/runs.jsonl   (one lattice)
 Python standard library only.
 """
 import argparse
@@ -144,17 +145,28 @@ def figure(runs, lv, png, study):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("journal", help="DIR/runs.jsonl of sprawl doe data/studies/needle_neighbourhood.json")
+    ap.add_argument("journal", nargs="+",
+                    help="DIR/runs.jsonl of sprawl doe data/studies/needle_*.json; several journals on one common "
+                         "spacing (needle_zoom.json and needle_sheet_*.json) are analysed as one lattice")
     ap.add_argument("--figure", help="write this PNG (and .png.gp, .png.dat beside it) through gnuplot")
     a = ap.parse_args()
-    runs = load(a.journal)
-    with open(a.journal) as f:
-        study = json.loads(f.readline()).get("study", "?")
+    runs, names = [], []
+    for path in a.journal:
+        runs += load(path)
+        with open(path) as f:
+            names.append(json.loads(f.readline()).get("study", "?"))
+    study = " + ".join(names)
     if not runs:
-        sys.exit("no runs in " + a.journal)
+        sys.exit("no runs in " + ", ".join(a.journal))
+    keys = [tuple(r["factors"][k] for k in KEYS) for r in runs]
+    if len(set(keys)) != len(keys):
+        sys.exit("the journals share points: give maps that do not overlap")
     lv = {k: levels(runs, k) for k in KEYS}
     index = {k: {v: i for i, v in enumerate(lv[k])} for k in KEYS}
     step = {k: (lv[k][-1] - lv[k][0]) / (len(lv[k]) - 1) for k in KEYS}
+    for k in KEYS:  # a cell count is a volume only on a uniform lattice
+        if any(abs(b - a - step[k]) > 1e-9 for a, b in zip(lv[k], lv[k][1:])):
+            sys.exit("the levels of %s are not evenly spaced: %s" % (k, lv[k]))
     cell = step[KEYS[0]] * step[KEYS[1]] * step[KEYS[2]]
     box = 1.0
     for k in KEYS:
@@ -163,7 +175,7 @@ def main():
     expected = 1
     for k in KEYS:
         expected *= len(lv[k])
-    print("runs: %d of %d (levels %s)" % (n, expected, " x ".join(str(len(lv[k])) for k in KEYS)))
+    print("runs: %d of a %s lattice of %d (%s)" % (n, " x ".join(str(len(lv[k])) for k in KEYS), expected, study))
     ok = [r for r in runs if r["status"] == "ok"]
     feas = [r for r in runs if feasible(r)]
     beat = [r for r in feas if r["responses"]["speed"] > GRID_BEST]
