@@ -72,3 +72,13 @@ def limit_magnitude(limit):
     if limit["baseline_value"] == "infinity":
         return 1.0 / limit["value"]
     return limit["delta"]
+
+
+def paired(a, b):
+    """The paired difference of two models' held-out terms (docs/explain.md step 4): (sum(a_i - b_i),
+    sqrt(n) sd(a_i - b_i)), the sample sd; the report's holdout_paired_baseline recomputed from its
+    holdout_terms (a cross-check of identify/explain.cpp's paired_difference)."""
+    d = [x - y for x, y in zip(a, b)]
+    n = len(d)
+    mean = sum(d) / n
+    return sum(d), math.sqrt(n * sum((x - mean) ** 2 for x in d) / (n - 1))

@@ -21,18 +21,19 @@ cause is the hidden one. Writes a markdown summary to stdout and OUT/summary.jso
 the generated part of docs/explain.md's "Generalization" section (between its markers).
 
   bench/explain_generalization.py [--grid FILE] [--out DIR] [--cases PATTERN[,PATTERN]] [--max-cases N]
-                                  [--jobs N] [--max-time S] [--list] [--rerun-incomplete] [--docs]
+                                  [--jobs N] [--max-time S] [--list] [--rerun-incomplete] [--docs] [--paired]
 """
 import argparse
 import datetime
 import fnmatch
 import itertools
 import json
+import math
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from explain_bench import RunError, explain_cmd, magnitude, run_checked, synth_cmd, timed_report, \
+from explain_bench import RunError, explain_cmd, magnitude, paired, run_checked, synth_cmd, timed_report, \
     value_at  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -377,6 +378,59 @@ def summarize(rows, g, selected, total):
     return "\n".join(out), {"stats": stats, "targets": targets, "param_rel_errors": errs}
 
 
+def paired_rows(case_id, rep):
+    """The held-out rule's statistics of one report (docs/explain.md, "The held-out rule, measured"): per fit,
+    dBIC, the old margin 2 sqrt(2n), the gain D over the baseline and its paired SE; then the lowest-BIC fit
+    against each fit within ambiguity_bic of it (D = the other's held-out cost minus the best's)."""
+    b = rep.get("baseline") or {}
+    bt = b.get("holdout_terms")
+    if not bt:
+        return [], []
+    n = len(bt)
+    crit = rep.get("criteria", {})
+    sd = crit.get("holdout_sd", 2.0)
+    fits = [c for c in rep.get("candidates", []) + rep.get("nuisance_shifts", []) if c.get("holdout_terms")]
+    rows = []
+    for c in fits:
+        d, se = paired(bt, c["holdout_terms"])
+        rep_p = c.get("holdout_paired_baseline") or {}
+        if rep_p and abs(rep_p["difference"] - d) > 1e-6 * max(1.0, abs(d)):
+            bad("%s: %s: holdout_paired_baseline %g, recomputed %g" % (case_id, c["id"], rep_p["difference"], d))
+        rows.append({"case": case_id, "fit": c["id"], "n": n, "delta_bic": c["delta_bic"],
+                     "old_margin": sd * math.sqrt(2 * n), "D": d, "se": se, "z": d / se if se > 0 else None,
+                     "beats": c.get("beats_baseline")})
+    rivals = []
+    if fits:
+        best = min(fits, key=lambda c: c["bic"])
+        for c in fits:
+            if c is best or c["bic"] - best["bic"] >= crit.get("ambiguity_bic", 6.0):
+                continue
+            d, se = paired(c["holdout_terms"], best["holdout_terms"])
+            rivals.append({"case": case_id, "best": best["id"], "fit": c["id"], "dbic": c["bic"] - best["bic"],
+                           "best_delta_bic": best["delta_bic"], "old_margin": sd * math.sqrt(2 * n), "D": d,
+                           "se": se, "z": d / se if se > 0 else None})
+    return rows, rivals
+
+
+def paired_text(rows, rivals):
+    def f(v, fmt="%.2f"):
+        return "-" if v is None else fmt % v
+
+    out = ["| case | fit | dBIC | old margin | D (gain) | paired SE | D / SE | beats (report) |",
+           "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        out.append("| `%s` | `%s` | %s | %s | %s | %s | %s | %s |" % (
+            r["case"], r["fit"], f(r["delta_bic"], "%.1f"), f(r["old_margin"]), f(r["D"]), f(r["se"]), f(r["z"]),
+            "yes" if r["beats"] else "no"))
+    out += ["", "| case | best (lowest BIC; its dBIC) | rival | BIC above best | old margin | D (rival - best) | "
+            "paired SE | D / SE |", "|---|---|---|---|---|---|---|---|"]
+    for r in rivals:
+        out.append("| `%s` | `%s` (%s) | `%s` | %s | %s | %s | %s | %s |" % (
+            r["case"], r["best"], f(r["best_delta_bic"], "%.1f"), r["fit"], f(r["dbic"]), f(r["old_margin"]),
+            f(r["D"]), f(r["se"]), f(r["z"])))
+    return "\n".join(out)
+
+
 def write_docs(text):
     with open(DOCS) as f:
         s = f.read()
@@ -403,6 +457,8 @@ def main():
     ap.add_argument("--list", action="store_true", help="list the selected case ids and stop")
     ap.add_argument("--rerun-incomplete", action="store_true", help="rerun kept cases whose answer was incomplete")
     ap.add_argument("--docs", action="store_true", help="write the summary into docs/explain.md (Generalization)")
+    ap.add_argument("--paired", action="store_true", help="also print the held-out rule's paired statistics of "
+                    "every fit (and write OUT/paired.json)")
     args = ap.parse_args()
     if args.max_cases < 0:
         bad("--max-cases: %d is negative" % args.max_cases)
@@ -425,11 +481,15 @@ def main():
         return
     if not os.access(args.sprawl, os.X_OK):
         bad("--sprawl: '%s' is not an executable (build it: cmake --build build --target sprawl)" % args.sprawl)
-    rows = []
+    rows, prow, privals = [], [], []
     for i, case in enumerate(sel):
         rep, note = run_case(args, g, case)
         row = score(case, rep)
         rows.append(row)
+        if rep is not None:
+            pr, pv = paired_rows(case["id"], rep)
+            prow += pr
+            privals += pv
         sys.stderr.write("[%d/%d] %s: %s (%s)\n" % (i + 1, len(sel), case["id"], row["outcome"], note))
     text, agg = summarize(rows, g, len(sel), len(cases))
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")
@@ -441,6 +501,10 @@ def main():
         json.dump({"date": date, "grid": os.path.relpath(args.grid, ROOT), "cases_pattern": args.cases,
                    "max_time": args.max_time, "jobs": args.jobs, "cases_in_grid": len(cases), "rows": rows, **agg},
                   f, indent=1)
+    if args.paired:
+        print("\n" + paired_text(prow, privals))
+        with open(os.path.join(args.out, "paired.json"), "w") as f:
+            json.dump({"fits": prow, "rivals": privals}, f, indent=1)
     if args.docs:
         write_docs(header + "\n\n" + text)
 

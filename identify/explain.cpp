@@ -13,6 +13,7 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <stdexcept>
 #include <thread>
 #include <utility>
 
@@ -296,17 +297,28 @@ class Evaluator {
     return {refused_, first_refusal_};
   }
 
-  double cost(const Sets& sets, const std::vector<std::size_t>& experiments) {
+  // The chi-square term z^2 of every observation of `experiments`, in their order (each
+  // experiment's observations in the data's order); a metric the run could not produce costs
+  // kMissingZ^2.
+  std::vector<double> terms(const Sets& sets, const std::vector<std::size_t>& experiments) {
     std::vector<std::pair<const Sets*, const Sets*>> points;
     for (std::size_t e : experiments) points.emplace_back(&sets, &data_.experiments[e].conditions);
     const std::vector<nlohmann::json> s = summaries_at(points);
-    double sum = 0;
-    for (std::size_t k = 0; k < experiments.size(); ++k) {
+    std::vector<double> t;
+    for (std::size_t k = 0; k < experiments.size(); ++k)
       for (double z : z_scores(s[k], data_.experiments[experiments[k]]))
-        sum += std::isfinite(z) ? z * z : kMissingZ * kMissingZ;
-    }
+        t.push_back(std::isfinite(z) ? z * z : kMissingZ * kMissingZ);
+    return t;
+  }
+
+  // The chi-square of `experiments`: the sum of their terms().
+  double cost(const Sets& sets, const std::vector<std::size_t>& experiments) {
+    double sum = 0;
+    for (double t : terms(sets, experiments)) sum += t;
     return sum;
   }
+
+  const MeasuredData& data() const { return data_; }
 
   // Simulations by phase: (runs, seconds spent in them, summed over threads).
   std::map<std::string, std::pair<long, double>> runs_by_phase() {
@@ -592,6 +604,9 @@ struct Assessment {
   FitResult full;
   double holdout = 0;
   std::vector<double> fold_costs;
+  // The held-out chi-square term of every observation (each is held out exactly once, by the fold
+  // of its experiment), in the data's order: experiments, then each one's observations.
+  std::vector<double> holdout_terms;
   std::vector<FoldRefit> fold_refits;
   int evaluations = 0;
   double bic = 0;
@@ -713,11 +728,22 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   }
   a.starts = starts;
   PhaseScope fold_phase(label + "/folds");
+  std::vector<std::size_t> first_obs(n_experiments + 1, 0);  // experiment e's observations start here
+  for (std::size_t e = 0; e < n_experiments; ++e)
+    first_obs[e + 1] = first_obs[e] + ev.data().experiments[e].observations.size();
+  a.holdout_terms.assign(n_obs, 0.0);
   for (std::size_t k = 0; k < folds.train.size(); ++k) {
     FitResult fr;
     FoldRefit f = refit_fold(ev, m, a.full.u, folds.train[k], st.fold_max_evaluations, &fr);
     evals += fr.evaluations;
-    const double c = ev.cost(m.sets(fr.u), folds.test[k]);
+    const std::vector<double> t = ev.terms(m.sets(fr.u), folds.test[k]);
+    double c = 0;
+    std::size_t i = 0;
+    for (std::size_t e : folds.test[k])
+      for (std::size_t o = first_obs[e]; o < first_obs[e + 1]; ++o, ++i) {
+        a.holdout_terms[o] = t[i];
+        c += t[i];
+      }
     f.holdout = c;
     a.fold_refits.push_back(f);
     a.fold_costs.push_back(c);
@@ -1163,7 +1189,28 @@ nlohmann::ordered_json limit_json(const Limit& L, const Candidate& c) {
   return j;
 }
 
+// A paired difference in the report: difference, se and their ratio (null when se is 0).
+nlohmann::ordered_json paired_json(const PairedDifference& p) {
+  return {{"difference", p.difference},
+          {"se", p.se},
+          {"ratio", p.se > 0 ? nlohmann::ordered_json(p.difference / p.se) : nlohmann::ordered_json(nullptr)}};
+}
+
 }  // namespace
+
+PairedDifference paired_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size() || a.size() < 2)
+    throw std::invalid_argument("paired_difference: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) +
+                                " terms (expected the same number, at least 2)");
+  const double n = static_cast<double>(a.size());
+  PairedDifference p;
+  for (std::size_t i = 0; i < a.size(); ++i) p.difference += a[i] - b[i];
+  const double mean = p.difference / n;
+  double ss = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ss += (a[i] - b[i] - mean) * (a[i] - b[i] - mean);
+  p.se = std::sqrt(n * ss / (n - 1));
+  return p;
+}
 
 nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candidate>& candidates,
                                const ExplainSettings& st, const SummaryFn& run, const ExplainProgress& progress) {
@@ -1618,11 +1665,17 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   b["holdout_cost"] = baseline.holdout;
   b["fold_holdout_costs"] = baseline.fold_costs;
   b["fold_refits"] = fold_refits_json(baseline.fold_refits);
+  b["holdout_terms"] = baseline.holdout_terms;
   b["bic"] = baseline.bic;
   b["parameters"] = st.uncertain.size();
   b["residuals_as_given"] = residual_table(ev, data, {});
   b["residuals"] = residual_table(ev, data, base_sets);
   report["baseline"] = b;
+  // The order of every model's holdout_terms: [experiment id, observable] per observation.
+  nlohmann::ordered_json order_obs = nlohmann::ordered_json::array();
+  for (const Experiment& e : data.experiments)
+    for (const Observation& o : e.observations) order_obs.push_back({e.id, o.name});
+  report["holdout_observations"] = order_obs;
   report["candidates"] = nlohmann::ordered_json::array();
   report["nuisance_shifts"] = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < results.size(); ++i) {
@@ -1672,6 +1725,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     c["bic"] = a.bic;
     c["delta_bic"] = baseline.bic - a.bic;
     c["holdout_gain"] = baseline.holdout - a.holdout;
+    c["holdout_terms"] = a.holdout_terms;
+    c["holdout_paired_baseline"] = paired_json(paired_difference(baseline.holdout_terms, a.holdout_terms));
     c["beats_baseline"] = beats(a);
     c["evaluations"] = a.evaluations;
     nlohmann::ordered_json starts = nlohmann::ordered_json::array();

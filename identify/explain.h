@@ -143,6 +143,17 @@ struct ExplainSettings {
 
 using ExplainProgress = std::function<void(const std::string& line)>;
 
+// The paired difference of two models' held-out costs on the same observations (docs/explain.md
+// step 4, "held-out rule"): d_i = a_i - b_i over the held-out chi-square terms (each observation
+// held out once), difference = sum d_i, se = sqrt(n) sd(d_i) with the sample sd (n - 1), the
+// standard error of that sum (Vuong 1989's paired statistic; the "one standard error" of
+// cross-validation). Throws std::invalid_argument for sizes that differ or fewer than 2 terms.
+struct PairedDifference {
+  double difference = 0;  // sum_i (a_i - b_i)
+  double se = 0;          // sqrt(n) sd(d_i)
+};
+PairedDifference paired_difference(const std::vector<double>& a, const std::vector<double>& b);
+
 // The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
 // bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
 // separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction},
