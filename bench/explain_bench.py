@@ -74,11 +74,13 @@ def limit_magnitude(limit):
     return limit["delta"]
 
 
-def paired(a, b):
-    """The paired difference of two models' held-out terms (docs/explain.md step 4): (sum(a_i - b_i),
-    sqrt(n) sd(a_i - b_i)), the sample sd; the report's holdout_paired_baseline recomputed from its
-    holdout_terms (a cross-check of identify/explain.cpp's paired_difference)."""
-    d = [x - y for x, y in zip(a, b)]
+def paired(za, zb):
+    """The paired difference of two models' held-out z-scores (docs/explain.md, "The held-out rule"):
+    (sum(za_i^2 - zb_i^2), the noise's standard error 2 sqrt(sum (za_i - zb_i)^2), the sample one
+    sqrt(n) sd(za_i^2 - zb_i^2)); identify/explain.cpp's paired_difference, recomputed from a report's
+    holdout_z as a cross-check."""
+    d = [a * a - b * b for a, b in zip(za, zb)]
     n = len(d)
     mean = sum(d) / n
-    return sum(d), math.sqrt(n * sum((x - mean) ** 2 for x in d) / (n - 1))
+    return (sum(d), 2.0 * math.sqrt(sum((a - b) ** 2 for a, b in zip(za, zb))),
+            math.sqrt(n * sum((x - mean) ** 2 for x in d) / (n - 1)))

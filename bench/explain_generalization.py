@@ -380,24 +380,26 @@ def summarize(rows, g, selected, total):
 
 def paired_rows(case_id, rep):
     """The held-out rule's statistics of one report (docs/explain.md, "The held-out rule, measured"): per fit,
-    dBIC, the old margin 2 sqrt(2n), the gain D over the baseline and its paired SE; then the lowest-BIC fit
-    against each fit within ambiguity_bic of it (D = the other's held-out cost minus the best's)."""
+    dBIC, the old margin 2 sqrt(2n), the gain D over the baseline, its noise standard error and its sample one;
+    then the lowest-BIC fit against each fit within ambiguity_bic of it (D = the other's held-out cost minus
+    the best's)."""
     b = rep.get("baseline") or {}
-    bt = b.get("holdout_terms")
-    if not bt:
+    bz = b.get("holdout_z")
+    if not bz:
         return [], []
-    n = len(bt)
+    n = len(bz)
     crit = rep.get("criteria", {})
     sd = crit.get("holdout_sd", 2.0)
-    fits = [c for c in rep.get("candidates", []) + rep.get("nuisance_shifts", []) if c.get("holdout_terms")]
+    fits = [c for c in rep.get("candidates", []) + rep.get("nuisance_shifts", []) if c.get("holdout_z")]
     rows = []
     for c in fits:
-        d, se = paired(bt, c["holdout_terms"])
+        d, se, sse = paired(bz, c["holdout_z"])
         rep_p = c.get("holdout_paired_baseline") or {}
         if rep_p and abs(rep_p["difference"] - d) > 1e-6 * max(1.0, abs(d)):
             bad("%s: %s: holdout_paired_baseline %g, recomputed %g" % (case_id, c["id"], rep_p["difference"], d))
         rows.append({"case": case_id, "fit": c["id"], "n": n, "delta_bic": c["delta_bic"],
-                     "old_margin": sd * math.sqrt(2 * n), "D": d, "se": se, "z": d / se if se > 0 else None,
+                     "old_margin": sd * math.sqrt(2 * n), "D": d, "se": se, "sample_se": sse,
+                     "z": d / se if se > 0 else None, "z_sample": d / sse if sse > 0 else None,
                      "beats": c.get("beats_baseline")})
     rivals = []
     if fits:
@@ -405,10 +407,11 @@ def paired_rows(case_id, rep):
         for c in fits:
             if c is best or c["bic"] - best["bic"] >= crit.get("ambiguity_bic", 6.0):
                 continue
-            d, se = paired(c["holdout_terms"], best["holdout_terms"])
+            d, se, sse = paired(c["holdout_z"], best["holdout_z"])
             rivals.append({"case": case_id, "best": best["id"], "fit": c["id"], "dbic": c["bic"] - best["bic"],
                            "best_delta_bic": best["delta_bic"], "old_margin": sd * math.sqrt(2 * n), "D": d,
-                           "se": se, "z": d / se if se > 0 else None})
+                           "se": se, "sample_se": sse, "z": d / se if se > 0 else None,
+                           "z_sample": d / sse if sse > 0 else None})
     return rows, rivals
 
 
@@ -416,18 +419,18 @@ def paired_text(rows, rivals):
     def f(v, fmt="%.2f"):
         return "-" if v is None else fmt % v
 
-    out = ["| case | fit | dBIC | old margin | D (gain) | paired SE | D / SE | beats (report) |",
-           "|---|---|---|---|---|---|---|---|"]
+    out = ["| case | fit | dBIC | old margin | D (gain) | noise SE | D / SE | sample SE | D / sample SE | beats "
+           "(report) |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        out.append("| `%s` | `%s` | %s | %s | %s | %s | %s | %s |" % (
+        out.append("| `%s` | `%s` | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             r["case"], r["fit"], f(r["delta_bic"], "%.1f"), f(r["old_margin"]), f(r["D"]), f(r["se"]), f(r["z"]),
-            "yes" if r["beats"] else "no"))
-    out += ["", "| case | best (lowest BIC; its dBIC) | rival | BIC above best | old margin | D (rival - best) | "
-            "paired SE | D / SE |", "|---|---|---|---|---|---|---|---|"]
+            f(r["sample_se"]), f(r["z_sample"]), "yes" if r["beats"] else "no"))
+    out += ["", "| case | best (lowest BIC; its dBIC) | other fit | BIC above best | old margin | D (other - best) | "
+            "noise SE | D / SE | sample SE | D / sample SE |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rivals:
-        out.append("| `%s` | `%s` (%s) | `%s` | %s | %s | %s | %s | %s |" % (
+        out.append("| `%s` | `%s` (%s) | `%s` | %s | %s | %s | %s | %s | %s | %s |" % (
             r["case"], r["best"], f(r["best_delta_bic"], "%.1f"), r["fit"], f(r["dbic"]), f(r["old_margin"]),
-            f(r["D"]), f(r["se"]), f(r["z"])))
+            f(r["D"]), f(r["se"]), f(r["z"]), f(r["sample_se"]), f(r["z_sample"])))
     return "\n".join(out)
 
 

@@ -297,24 +297,22 @@ class Evaluator {
     return {refused_, first_refusal_};
   }
 
-  // The chi-square term z^2 of every observation of `experiments`, in their order (each
-  // experiment's observations in the data's order); a metric the run could not produce costs
-  // kMissingZ^2.
-  std::vector<double> terms(const Sets& sets, const std::vector<std::size_t>& experiments) {
+  // The z-score of every observation of `experiments`, in their order (each experiment's
+  // observations in the data's order); a metric the run could not produce counts as kMissingZ.
+  std::vector<double> zs(const Sets& sets, const std::vector<std::size_t>& experiments) {
     std::vector<std::pair<const Sets*, const Sets*>> points;
     for (std::size_t e : experiments) points.emplace_back(&sets, &data_.experiments[e].conditions);
     const std::vector<nlohmann::json> s = summaries_at(points);
     std::vector<double> t;
     for (std::size_t k = 0; k < experiments.size(); ++k)
-      for (double z : z_scores(s[k], data_.experiments[experiments[k]]))
-        t.push_back(std::isfinite(z) ? z * z : kMissingZ * kMissingZ);
+      for (double z : z_scores(s[k], data_.experiments[experiments[k]])) t.push_back(std::isfinite(z) ? z : kMissingZ);
     return t;
   }
 
-  // The chi-square of `experiments`: the sum of their terms().
+  // The chi-square of `experiments`: the sum of their zs() squared.
   double cost(const Sets& sets, const std::vector<std::size_t>& experiments) {
     double sum = 0;
-    for (double t : terms(sets, experiments)) sum += t;
+    for (double z : zs(sets, experiments)) sum += z * z;
     return sum;
   }
 
@@ -555,7 +553,7 @@ struct FoldRefit {
 // 2n + 1 evaluations are interpolation points 0.05 from u0): the candidate's held-out cost was
 // its training cost while the baseline's golden section really refitted.
 constexpr double kFoldStep = 0.1;
-constexpr double kFoldSweepTol = 0.1;  // chi-square units: 1/80 of the smallest held-out margin, 2 sqrt(2n) >= 8
+constexpr double kFoldSweepTol = 0.1;  // chi-square units: 1/160 of the held-out rule's G at its limit, 4 holdout_sd^2
 constexpr int kFoldMaxSweeps = 3;
 
 FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u0,
@@ -604,9 +602,10 @@ struct Assessment {
   FitResult full;
   double holdout = 0;
   std::vector<double> fold_costs;
-  // The held-out chi-square term of every observation (each is held out exactly once, by the fold
-  // of its experiment), in the data's order: experiments, then each one's observations.
-  std::vector<double> holdout_terms;
+  // The held-out z-score of every observation (each is held out exactly once, by the fold of its
+  // experiment; kMissingZ for a metric missing), in the data's order: experiments, then each one's
+  // observations. Its squares are the held-out chi-square terms.
+  std::vector<double> holdout_z;
   std::vector<FoldRefit> fold_refits;
   int evaluations = 0;
   double bic = 0;
@@ -731,18 +730,18 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   std::vector<std::size_t> first_obs(n_experiments + 1, 0);  // experiment e's observations start here
   for (std::size_t e = 0; e < n_experiments; ++e)
     first_obs[e + 1] = first_obs[e] + ev.data().experiments[e].observations.size();
-  a.holdout_terms.assign(n_obs, 0.0);
+  a.holdout_z.assign(n_obs, 0.0);
   for (std::size_t k = 0; k < folds.train.size(); ++k) {
     FitResult fr;
     FoldRefit f = refit_fold(ev, m, a.full.u, folds.train[k], st.fold_max_evaluations, &fr);
     evals += fr.evaluations;
-    const std::vector<double> t = ev.terms(m.sets(fr.u), folds.test[k]);
+    const std::vector<double> z = ev.zs(m.sets(fr.u), folds.test[k]);
     double c = 0;
     std::size_t i = 0;
     for (std::size_t e : folds.test[k])
       for (std::size_t o = first_obs[e]; o < first_obs[e + 1]; ++o, ++i) {
-        a.holdout_terms[o] = t[i];
-        c += t[i];
+        a.holdout_z[o] = z[i];
+        c += z[i] * z[i];
       }
     f.holdout = c;
     a.fold_refits.push_back(f);
@@ -1189,26 +1188,36 @@ nlohmann::ordered_json limit_json(const Limit& L, const Candidate& c) {
   return j;
 }
 
-// A paired difference in the report: difference, se and their ratio (null when se is 0).
+// A paired difference in the report: difference, its two standard errors and the rule's ratio
+// difference / se (null when se is 0).
 nlohmann::ordered_json paired_json(const PairedDifference& p) {
   return {{"difference", p.difference},
           {"se", p.se},
-          {"ratio", p.se > 0 ? nlohmann::ordered_json(p.difference / p.se) : nlohmann::ordered_json(nullptr)}};
+          {"ratio", p.se > 0 ? nlohmann::ordered_json(p.difference / p.se) : nlohmann::ordered_json(nullptr)},
+          {"sample_se", p.sample_se}};
 }
 
 }  // namespace
 
-PairedDifference paired_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size() || a.size() < 2)
-    throw std::invalid_argument("paired_difference: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) +
-                                " terms (expected the same number, at least 2)");
-  const double n = static_cast<double>(a.size());
+PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb) {
+  if (za.size() != zb.size() || za.size() < 2)
+    throw std::invalid_argument("paired_difference: " + std::to_string(za.size()) + " and " +
+                                std::to_string(zb.size()) + " z-scores (expected the same number, at least 2)");
+  const double n = static_cast<double>(za.size());
   PairedDifference p;
-  for (std::size_t i = 0; i < a.size(); ++i) p.difference += a[i] - b[i];
+  double dz2 = 0;
+  for (std::size_t i = 0; i < za.size(); ++i) {
+    p.difference += za[i] * za[i] - zb[i] * zb[i];
+    dz2 += (za[i] - zb[i]) * (za[i] - zb[i]);
+  }
+  p.se = 2.0 * std::sqrt(dz2);
   const double mean = p.difference / n;
   double ss = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) ss += (a[i] - b[i] - mean) * (a[i] - b[i] - mean);
-  p.se = std::sqrt(n * ss / (n - 1));
+  for (std::size_t i = 0; i < za.size(); ++i) {
+    const double d = za[i] * za[i] - zb[i] * zb[i] - mean;
+    ss += d * d;
+  }
+  p.sample_se = std::sqrt(n * ss / (n - 1));
   return p;
 }
 
@@ -1243,7 +1252,6 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     ev.take_slot();
   };
   const Folds folds = make_folds(n_exp, st.folds);
-  const double noise = st.holdout_sd * std::sqrt(2.0 * static_cast<double>(n_obs));
   nlohmann::ordered_json report;
   const auto all = all_indices(n_exp);
   // The counts every report ends with (wall time, time limit, runs).
@@ -1387,9 +1395,13 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       std::to_string(static_cast<int>(ev.elapsed_s())) + " s");
 
   // 4. The cause.
-  auto beats = [&](const Assessment& a) {
-    return baseline.bic - a.bic >= st.bic_min && baseline.holdout - a.holdout > noise;
+  // The held-out rule (docs/explain.md step 4): a's held-out cost is lower than b's by more than
+  // holdout_sd standard errors of their paired difference over the observations' held-out terms.
+  const auto holdout_lower = [&](const Assessment& a, const Assessment& b) {
+    const PairedDifference p = paired_difference(b.holdout_z, a.holdout_z);
+    return p.difference > st.holdout_sd * p.se;
   };
+  auto beats = [&](const Assessment& a) { return baseline.bic - a.bic >= st.bic_min && holdout_lower(a, baseline); };
   // A fit that beats the baseline can be named (or be a rival) only when its profile over its
   // magnitude, at the naming rule's level bic_min + k ln n, excludes the no-effect value: with the
   // magnitude at no effect and everything else refitted, the cost must be worse by what the BIC
@@ -1397,8 +1409,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   //
   // Profiled lazily, in BIC order (docs/explain.md "Profiles", an exact cut): the best eligible fit
   // is the lowest-BIC fit that beats the baseline and whose profile excludes no effect, and its
-  // rivals are eligible fits within ambiguity_bic of its BIC and not worse on held-out cost by more
-  // than the noise; no other fit's profile can change the answer. So each round takes the lowest
+  // rivals are eligible fits within ambiguity_bic of its BIC whose held-out cost it does not beat by
+  // the held-out rule; no other fit's profile can change the answer. So each round takes the lowest
   // fit j not yet excluded and profiles, in parallel, j and every fit that could be its rival (by
   // the two rules against j); when j's profile contains no effect, j is excluded and the next round
   // does the same for the next one. The fits left unprofiled are those that can be neither named
@@ -1421,7 +1433,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   };
   // Whether r could be a rival of j (the rivals' rule below, without r's own profile).
   const auto could_rival = [&](std::size_t r, std::size_t j) {
-    return results[r].bic - results[j].bic < st.ambiguity_bic && results[r].holdout - results[j].holdout <= noise;
+    return results[r].bic - results[j].bic < st.ambiguity_bic && !holdout_lower(results[j], results[r]);
   };
   const auto profile_fits = [&](const std::vector<std::size_t>& todo) {
     parallel(todo.size(), [&](std::size_t t) {
@@ -1497,7 +1509,9 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                     num(st.ambiguity_bic) + " (" + results[j].id + "): cannot be named or a rival" +
                     (fits_unfinished ? ", whatever the fits not finished would give" : "")
               : "held-out cost " + num(results[r].holdout) + " above " + best + num(results[j].holdout) +
-                    " by more than the noise " + num(noise) + " (" + results[j].id + "): " +
+                    " by more than holdout_sd paired standard errors " +
+                    num(st.holdout_sd * paired_difference(results[r].holdout_z, results[j].holdout_z).se) + " (" +
+                    results[j].id + "): " +
                     (fits_unfinished ? "cannot be named or be " + results[j].id +
                                            "'s rival; it could be the rival of a fit not finished"
                                      : std::string("cannot be named or a rival"));
@@ -1539,7 +1553,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     rivals.push_back(order[0]);
     for (std::size_t k = 1; k < order.size(); ++k) {
       const Assessment& r = results[order[k]];
-      if (r.bic - best.bic < st.ambiguity_bic && r.holdout - best.holdout <= noise) rivals.push_back(order[k]);
+      if (r.bic - best.bic < st.ambiguity_bic && !holdout_lower(best, r)) rivals.push_back(order[k]);
     }
     bool any_candidate = false;
     for (std::size_t i : rivals) any_candidate = any_candidate || i < nc;
@@ -1576,11 +1590,14 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   }
   Block proposal_rows;  // a proposed experiment observes everything the data does, at its typical sigma
   for (const auto& [name, sg] : sigmas) proposal_rows.rows.emplace_back(name, median(sg));
-  // The chi-square drop a candidate with k parameters needs over n observations: the BIC margin
-  // with its penalty, and the held-out rule's noise.
+  // The chi-square drop G a candidate with k parameters needs over n observations: the BIC margin
+  // with its penalty, and the held-out rule's. For the truth in a linear model the candidate's terms
+  // are z_i^2 and the baseline's (z_i + delta_i)^2 (z_i unit noise, sum delta_i^2 = G), so the paired
+  // difference d_i = 2 z_i delta_i + delta_i^2 has sum G and standard error 2 sqrt(G); D > holdout_sd
+  // SE then reads G > 4 holdout_sd^2, whatever n (docs/explain.md "Detection limits").
   const auto required = [&](std::size_t n, std::size_t k) {
     const double dn = static_cast<double>(n);
-    return std::max(st.bic_min + static_cast<double>(k) * std::log(dn), st.holdout_sd * std::sqrt(2.0 * dn));
+    return std::max(st.bic_min + static_cast<double>(k) * std::log(dn), 4.0 * st.holdout_sd * st.holdout_sd);
   };
   const long runs_before_limits = ev.runs();
   const double t_limits = ev.elapsed_s();
@@ -1665,13 +1682,13 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   b["holdout_cost"] = baseline.holdout;
   b["fold_holdout_costs"] = baseline.fold_costs;
   b["fold_refits"] = fold_refits_json(baseline.fold_refits);
-  b["holdout_terms"] = baseline.holdout_terms;
+  b["holdout_z"] = baseline.holdout_z;
   b["bic"] = baseline.bic;
   b["parameters"] = st.uncertain.size();
   b["residuals_as_given"] = residual_table(ev, data, {});
   b["residuals"] = residual_table(ev, data, base_sets);
   report["baseline"] = b;
-  // The order of every model's holdout_terms: [experiment id, observable] per observation.
+  // The order of every model's holdout_z: [experiment id, observable] per observation.
   nlohmann::ordered_json order_obs = nlohmann::ordered_json::array();
   for (const Experiment& e : data.experiments)
     for (const Observation& o : e.observations) order_obs.push_back({e.id, o.name});
@@ -1725,8 +1742,13 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     c["bic"] = a.bic;
     c["delta_bic"] = baseline.bic - a.bic;
     c["holdout_gain"] = baseline.holdout - a.holdout;
-    c["holdout_terms"] = a.holdout_terms;
-    c["holdout_paired_baseline"] = paired_json(paired_difference(baseline.holdout_terms, a.holdout_terms));
+    c["holdout_z"] = a.holdout_z;
+    c["holdout_paired_baseline"] = paired_json(paired_difference(baseline.holdout_z, a.holdout_z));
+    if (!order.empty() && i != order[0]) {  // against the best eligible fit (the rivals' rule): this one minus it
+      nlohmann::ordered_json pb{{"best", results[order[0]].id}};
+      pb.update(paired_json(paired_difference(a.holdout_z, results[order[0]].holdout_z)));
+      c["holdout_paired_best"] = pb;
+    }
     c["beats_baseline"] = beats(a);
     c["evaluations"] = a.evaluations;
     nlohmann::ordered_json starts = nlohmann::ordered_json::array();
@@ -1777,13 +1799,13 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                            {"profile_every_fit", st.profile_every_fit},
                            {"profile_fractions", kProfileFractions}};
   report["criteria"] = {{"bic_min", st.bic_min},
-                        {"holdout_noise", noise},
+                        {"holdout_rule", "paired: D > holdout_sd SE, SE = 2 sqrt(sum (za_i - zb_i)^2)"},
                         {"holdout_sd", st.holdout_sd},
                         {"ambiguity_bic", st.ambiguity_bic},
                         {"profile_level", "bic_min + k ln n"},
                         {"folds", folds.train.size()}};
   report["detection_limits"] = {{"method", "linearized"},
-                                {"required_delta_chi2", "max(bic_min + k ln n, holdout_sd sqrt(2 n))"},
+                                {"required_delta_chi2", "max(bic_min + k ln n, 4 holdout_sd^2)"},
                                 {"uncertain_columns", u_data.size()},
                                 {"runs", limit_runs},
                                 {"next_experiment_runs", proposal_runs},

@@ -144,15 +144,22 @@ struct ExplainSettings {
 using ExplainProgress = std::function<void(const std::string& line)>;
 
 // The paired difference of two models' held-out costs on the same observations (docs/explain.md
-// step 4, "held-out rule"): d_i = a_i - b_i over the held-out chi-square terms (each observation
-// held out once), difference = sum d_i, se = sqrt(n) sd(d_i) with the sample sd (n - 1), the
-// standard error of that sum (Vuong 1989's paired statistic; the "one standard error" of
-// cross-validation). Throws std::invalid_argument for sizes that differ or fewer than 2 terms.
+// step 4, "The held-out rule"), from their held-out z-scores za, zb (each observation held out
+// once, by a fold that did not fit it): difference = sum_i (za_i^2 - zb_i^2). Its standard error
+// under the measurement noise: an observation's held-out predictions do not depend on its own
+// noise eps_i (unit variance in z), and za_i^2 - zb_i^2 = (za_i - zb_i)(za_i + zb_i) is linear in
+// eps_i with slope -2 (za_i - zb_i), so se = 2 sqrt(sum_i (za_i - zb_i)^2), exact for Gaussian
+// noise. sample_se = sqrt(n) sd(d_i) (sample sd, n - 1), Vuong's (1989) paired statistic and the
+// "one standard error" of cross-validation, which treats the d_i as draws of one distribution and
+// so also counts the spread of their means (an effect seen in a few observations): reported, not
+// used (docs/explain.md, "The held-out rule, measured"). Throws std::invalid_argument for sizes
+// that differ or fewer than 2 observations.
 struct PairedDifference {
-  double difference = 0;  // sum_i (a_i - b_i)
-  double se = 0;          // sqrt(n) sd(d_i)
+  double difference = 0;  // sum_i (za_i^2 - zb_i^2)
+  double se = 0;          // 2 sqrt(sum_i (za_i - zb_i)^2): the rule's
+  double sample_se = 0;   // sqrt(n) sd(za_i^2 - zb_i^2)
 };
-PairedDifference paired_difference(const std::vector<double>& a, const std::vector<double>& b);
+PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb);
 
 // The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
 // bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,

@@ -361,7 +361,8 @@ TEST(ExplainFolds, AFoldOptimumNearerThanTheProbesCostsTheHeldOutRuleLittle) {
     exact += offset_cost(data, analytic, at, k, true);
     at_full_fit += offset_cost(data, analytic, d0, k, true);
   }
-  const double margin = r["criteria"]["holdout_noise"].get<double>();
+  // The held-out rule's margin for it: holdout_sd paired standard errors of its gain over the baseline.
+  const double margin = r["criteria"]["holdout_sd"].get<double>() * c["holdout_paired_baseline"]["se"].get<double>();
   EXPECT_NEAR(c["holdout_cost"].get<double>(), c["train_cost"].get<double>(), 1e-9) << "held-out == train";
   EXPECT_NEAR(c["holdout_cost"].get<double>(), at_full_fit, 1e-9);
   // The bias is one-sided and, on this smooth cost, small: 0 < exact - reported < 0.1 margin.
@@ -512,7 +513,8 @@ TEST(Explain, AGenerousWallClockLimitChangesNothing) {
 // The limit of drag a and delay b on data with nothing hidden, no uncertain parameter: speed and
 // bounce are linear in a and b (d speed / da = -0.2 c, d bounce / db = 0.1 c^2), so the
 // linearization is exact and the limit is sqrt(need / S), S = sum (J_i / sigma_i)^2, need =
-// max(bic_min + 1 ln n, holdout_sd sqrt(2 n)) with n = 9.
+// max(bic_min + 1 ln n, 4 holdout_sd^2) with n = 9 (the held-out rule's G, docs/explain.md "Detection
+// limits").
 TEST(ExplainDetection, TheLinearizedLimitIsTheClosedFormOnALinearModel) {
   const MeasuredData data = measure({});
   const auto r = explain(data, library(), settings(), analytic);
@@ -523,7 +525,7 @@ TEST(ExplainDetection, TheLinearizedLimitIsTheClosedFormOnALinearModel) {
     s_drag += std::pow(0.2 * c / e.observations[0].sigma, 2);
     s_delay += std::pow(0.1 * c * c / e.observations[1].sigma, 2);
   }
-  const double need = std::max(10.0 + std::log(9.0), 2.0 * std::sqrt(18.0));
+  const double need = std::max(10.0 + std::log(9.0), 4.0 * 2.0 * 2.0);
   const auto& drag = r["candidates"][0]["detection_limit"];
   const auto& delay = r["candidates"][1]["detection_limit"];
   ASSERT_TRUE(drag.is_object()) << r["candidates"][0].dump(1);
@@ -574,7 +576,7 @@ TEST(ExplainDetection, TheNextExperimentIsTheProposalThatRaisesTheSensitivity) {
   }
   std::sort(sb.begin(), sb.end());
   s += std::pow(0.1 * 25 / sb[1], 2);
-  const double need = std::max(10.0 + std::log(12.0), 2.0 * std::sqrt(24.0));
+  const double need = std::max(10.0 + std::log(12.0), 4.0 * 2.0 * 2.0);
   EXPECT_NEAR(delay["next_experiment"]["detection_limit"].get<double>(), std::sqrt(need / s), 1e-9);
   EXPECT_LT(delay["next_experiment"]["limit_ratio"].get<double>(), 0.5);
   EXPECT_EQ(r["candidates"][0]["next_experiment"]["conditions"]["c"], 5.0);  // the drag's -0.2 a c too
@@ -707,8 +709,9 @@ TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
 // `quad`: speed - 0.2 (a c^2 + o), a drag of the wrong shape. At c = 1, 2, 3 its two parameters
 // fit a drag's -0.08 c nearly as well (chi-square about 1 more, BIC about 3 more with its second
 // parameter's ln 9: within ambiguity_bic 6 of the drag), but a parabola through two of the three
-// points misses the third by 1 to 2.4 sigma (held-out chi-square about 12 more than the drag's,
-// above the noise 2 sqrt(18) = 8.5): it fails the rivals' held-out rule only.
+// points misses the third by 1 to 2.4 sigma: held-out chi-square 12.3 more than the drag's, 1.92
+// paired standard errors (SE 6.42). With holdout_sd 1.5 (ComboCase) it fails the rivals' held-out
+// rule only; with the default 2 it is a rival (ExplainHeldOut below).
 nlohmann::json with_combo(const Sets& sets);
 nlohmann::json with_combo(const Sets& sets) {
   nlohmann::json out = analytic(sets);
@@ -738,6 +741,7 @@ struct ComboCase {
   std::vector<Candidate> lib;
   ExplainSettings st = settings();
   ComboCase() {
+    st.holdout_sd = 1.5;  // quad 1.92 paired SE worse than the drag held out: not a rival
     lib = library(/*with_twin=*/true);
     Candidate combo = cand("combo", "m", 0, 1);
     combo.params.push_back({"x.combo.k", "-", 0, 1, false});
@@ -757,7 +761,7 @@ struct ComboCase {
 // profiled and excluded (no effect in its interval); the window moves to the drag, whose rival the
 // twin is profiled too; the fits beyond the window are skipped, and they are exactly those the
 // all-profiles report puts at least ambiguity_bic above the best eligible fit (the delay) or worse
-// on held-out cost by more than the noise (quad), each with its rule's reason.
+// on held-out cost by more than holdout_sd paired standard errors (quad), each with its rule's reason.
 TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerIsUnchanged) {
   ComboCase k;
   ExplainSettings st = k.st;
@@ -787,7 +791,6 @@ TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerI
   for (const std::string& id : ranked)
     if (best.empty() && all[id]["named_eligible"] == true) best = id;
   ASSERT_FALSE(best.empty());
-  const double noise = every["criteria"]["holdout_noise"].get<double>();
   const double ambiguity = every["criteria"]["ambiguity_bic"].get<double>();
   std::map<std::string, std::string> outside;  // id -> the rule that puts it outside the window
   bool after_best = false;
@@ -795,7 +798,9 @@ TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerI
     if (after_best) {
       if (all[id]["bic"].get<double>() - all[best]["bic"].get<double>() >= ambiguity)
         outside[id] = "bic ";
-      else if (all[id]["holdout_cost"].get<double>() - all[best]["holdout_cost"].get<double>() > noise)
+      else if (all[id]["holdout_paired_best"]["best"] == best &&
+               all[id]["holdout_paired_best"]["difference"].get<double>() >
+                   every["criteria"]["holdout_sd"].get<double>() * all[id]["holdout_paired_best"]["se"].get<double>())
         outside[id] = "held-out cost ";
     }
     after_best = after_best || id == best;
@@ -927,6 +932,71 @@ TEST(ExplainProfile, TheTimeLimitStopsTheRoundsAndLeavesTheFitsNotSettledUnfinis
   EXPECT_NE(why["delay"].find("(drag): cannot be named or a rival, whatever the fits not finished would give"),
             std::string::npos)
       << why["delay"];
+}
+
+// The held-out rule's paired difference (docs/explain.md step 4) by hand: za = (1, 2, 0, -1), zb =
+// (0, 1, 1, -1): d = za^2 - zb^2 = (1, 3, -1, 0), sum 3; za - zb = (1, 1, -1, 0), se = 2 sqrt(3);
+// the sample se: d's mean 0.75, squared deviations 0.0625 + 5.0625 + 3.0625 + 0.5625 = 8.75,
+// sqrt(4 x 8.75 / 3).
+TEST(ExplainHeldOut, ThePairedDifferenceAndItsStandardErrorsByHand) {
+  const PairedDifference p = paired_difference({1, 2, 0, -1}, {0, 1, 1, -1});
+  EXPECT_DOUBLE_EQ(p.difference, 3.0);
+  EXPECT_DOUBLE_EQ(p.se, 2.0 * std::sqrt(3.0));
+  EXPECT_DOUBLE_EQ(p.sample_se, std::sqrt(4.0 * 8.75 / 3.0));
+  const PairedDifference same = paired_difference({0.5, -2}, {0.5, -2});  // one model twice: no noise in D
+  EXPECT_EQ(same.difference, 0.0);
+  EXPECT_EQ(same.se, 0.0);
+  EXPECT_THROW(paired_difference({1, 2}, {1, 2, 3}), std::invalid_argument);
+  EXPECT_THROW(paired_difference({1}, {1}), std::invalid_argument);
+}
+
+// Every model's held-out z-scores, in the order of holdout_observations: their squares add up to its
+// held-out cost, and holdout_paired_baseline is paired_difference(baseline, it).
+TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
+  const MeasuredData data = measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}});
+  const auto r = explain(data, library(), settings(), analytic);
+  ASSERT_EQ(r["holdout_observations"].size(), 9u);
+  EXPECT_EQ(r["holdout_observations"][4].dump(), R"(["c2","bounce"])");
+  EXPECT_EQ(r["criteria"]["holdout_rule"], "paired: D > holdout_sd SE, SE = 2 sqrt(sum (za_i - zb_i)^2)");
+  const std::vector<double> zb = r["baseline"]["holdout_z"].get<std::vector<double>>();
+  ASSERT_EQ(zb.size(), 9u);
+  for (const auto& c : r["candidates"]) {
+    const std::vector<double> z = c["holdout_z"].get<std::vector<double>>();
+    ASSERT_EQ(z.size(), 9u);
+    double sum = 0;
+    for (double v : z) sum += v * v;
+    EXPECT_NEAR(sum, c["holdout_cost"].get<double>(), 1e-9);
+    const PairedDifference p = paired_difference(zb, z);
+    EXPECT_EQ(c["holdout_paired_baseline"]["difference"].get<double>(), p.difference);
+    EXPECT_EQ(c["holdout_paired_baseline"]["se"].get<double>(), p.se);
+    EXPECT_EQ(c["holdout_paired_baseline"]["sample_se"].get<double>(), p.sample_se);
+  }
+  // The drag's gain, 214.5 over 9 observations seen in 3 (speed): 7.4 noise SE. The sample SE
+  // (125.4) also counts the spread of the gain over the observations, and would not pass it.
+  const auto& drag = r["candidates"][0]["holdout_paired_baseline"];
+  EXPECT_GT(drag["ratio"].get<double>(), 2.0);
+  EXPECT_LT(drag["difference"].get<double>() / drag["sample_se"].get<double>(), 2.0);
+  EXPECT_EQ(r["cause"], "drag");
+}
+
+// Where the old margin and the paired rule disagree: with the default holdout_sd 2, quad (the
+// combo case) is 12.3 worse than the drag held out, beyond the old margin 2 sqrt(2 n) = 8.49 (not a
+// rival then) but within 2 paired standard errors (SE 6.42): a rival now, and the answer lists it.
+TEST(ExplainHeldOut, AFitWorseThanTheOldMarginButWithinTheNoiseIsARival) {
+  ComboCase k;
+  k.st.holdout_sd = 2.0;
+  const auto r = explain(k.data, k.lib, k.st, with_combo);
+  ASSERT_EQ(r["cause"], "ambiguous") << r.dump(1);
+  std::set<std::string> listed;
+  for (const auto& id : r["ambiguous"]) listed.insert(id.get<std::string>());
+  EXPECT_EQ(listed, (std::set<std::string>{"drag", "twin", "quad"}));
+  const auto& quad = r["candidates"][5];
+  ASSERT_EQ(quad["id"], "quad");
+  const auto& pb = quad["holdout_paired_best"];
+  EXPECT_EQ(pb["best"], "drag");
+  EXPECT_GT(pb["difference"].get<double>(), 2.0 * std::sqrt(2.0 * 9.0)) << "beyond the old margin";
+  EXPECT_LT(pb["difference"].get<double>(), 2.0 * pb["se"].get<double>()) << "within the noise";
+  EXPECT_GT(pb["ratio"].get<double>(), 1.5) << "so ComboCase's holdout_sd 1.5 keeps it out";
 }
 
 // q 1.4 (nothing hidden) moves speed exactly as a drag of 0.4 does at c = 1, 2, 3: the shift of q
