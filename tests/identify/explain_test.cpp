@@ -336,7 +336,8 @@ double offset_fold_optimum(const MeasuredData& data, std::size_t skip) {
 // cannot beat the full fit on a parabola, so every refit keeps the full fit: held-out == train,
 // the lowest it can be. What that miss costs the held-out rule: the exact k-fold held-out cost
 // (each fold at its closed-form optimum) is higher than the reported one (measured 2026-12-20:
-// 3.30 exact, 2.84 reported, margin 8.49), never lower. On the simulator the missed lower points
+// 3.30 exact, 2.84 reported, against the old margin 8.49; the margin is now holdout_sd paired
+// standard errors of the offset's gain over the baseline), never lower. On the simulator the missed lower points
 // are of another kind (the cost is rough down to 1e-4 of the unit box; docs/explain.md "Fold
 // refits").
 TEST(ExplainFolds, AFoldOptimumNearerThanTheProbesCostsTheHeldOutRuleLittle) {
