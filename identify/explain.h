@@ -100,9 +100,10 @@ struct ExplainSettings {
   double max_time_s = 0;
   // Selection thresholds (docs/explain.md): a cause must beat the baseline's BIC by at least
   // `bic_min` (Kass & Raftery's "very strong") and its held-out cost by more than `holdout_sd`
-  // standard deviations of a chi-square with as many degrees of freedom as observations; a
-  // rival within `ambiguity_bic` of the best BIC whose held-out cost is not worse by that noise
-  // makes the answer ambiguous.
+  // standard errors of their paired difference (paired_difference below: the noise of a
+  // difference of two models' held-out costs on the same observations); a rival within
+  // `ambiguity_bic` of the best BIC that the best does not beat so on held-out cost makes the
+  // answer ambiguous.
   // Profiles (docs/explain.md "Profiles"): a fit that beats the baseline is profiled over its
   // magnitude (the cost with the magnitude held at 0, 0.5, 0.8, 1.25 and 2 times the fitted
   // departure and everything else refitted); it is named (or a rival) only when the no-effect
@@ -162,7 +163,9 @@ struct PairedDifference {
 PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb);
 
 // The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
-// bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
+// holdout_z, bic}, holdout_observations (the order of every holdout_z: [experiment id, observable]),
+// candidates [{id, params, train_cost, holdout_cost, holdout_z, holdout_paired_baseline, holdout_paired_best,
+// bic, ...}], cause, ambiguous,
 // separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction},
 // runs, runs_by_phase (phase -> simulations; they add up to runs), runs_journaled (of runs, the
 // points read back from ExplainSettings::journaled), runs_simulated (runs - runs_journaled), run_seconds_by_phase
