@@ -72,3 +72,15 @@ def limit_magnitude(limit):
     if limit["baseline_value"] == "infinity":
         return 1.0 / limit["value"]
     return limit["delta"]
+
+
+def paired(za, zb):
+    """The paired difference of two models' held-out z-scores (docs/explain.md, "The held-out rule"):
+    (sum(za_i^2 - zb_i^2), the noise's standard error 2 sqrt(sum (za_i - zb_i)^2), the sample one
+    sqrt(n) sd(za_i^2 - zb_i^2)); identify/explain.cpp's paired_difference, recomputed from a report's
+    holdout_z as a cross-check."""
+    d = [a * a - b * b for a, b in zip(za, zb)]
+    n = len(d)
+    mean = sum(d) / n
+    return (sum(d), 2.0 * math.sqrt(sum((a - b) ** 2 for a, b in zip(za, zb))),
+            math.sqrt(n * sum((x - mean) ** 2 for x in d) / (n - 1)))

@@ -100,9 +100,10 @@ struct ExplainSettings {
   double max_time_s = 0;
   // Selection thresholds (docs/explain.md): a cause must beat the baseline's BIC by at least
   // `bic_min` (Kass & Raftery's "very strong") and its held-out cost by more than `holdout_sd`
-  // standard deviations of a chi-square with as many degrees of freedom as observations; a
-  // rival within `ambiguity_bic` of the best BIC whose held-out cost is not worse by that noise
-  // makes the answer ambiguous.
+  // standard errors of their paired difference (paired_difference below: the noise of a
+  // difference of two models' held-out costs on the same observations); a rival within
+  // `ambiguity_bic` of the best BIC that the best does not beat so on held-out cost makes the
+  // answer ambiguous.
   // Profiles (docs/explain.md "Profiles"): a fit that beats the baseline is profiled over its
   // magnitude (the cost with the magnitude held at 0, 0.5, 0.8, 1.25 and 2 times the fitted
   // departure and everything else refitted); it is named (or a rival) only when the no-effect
@@ -143,8 +144,28 @@ struct ExplainSettings {
 
 using ExplainProgress = std::function<void(const std::string& line)>;
 
+// The paired difference of two models' held-out costs on the same observations (docs/explain.md
+// step 4, "The held-out rule"), from their held-out z-scores za, zb (each observation held out
+// once, by a fold that did not fit it): difference = sum_i (za_i^2 - zb_i^2). Its standard error
+// under the measurement noise: an observation's held-out predictions do not depend on its own
+// noise eps_i (unit variance in z), and za_i^2 - zb_i^2 = (za_i - zb_i)(za_i + zb_i) is linear in
+// eps_i with slope -2 (za_i - zb_i), so se = 2 sqrt(sum_i (za_i - zb_i)^2), exact for Gaussian
+// noise. sample_se = sqrt(n) sd(d_i) (sample sd, n - 1), Vuong's (1989) paired statistic and the
+// "one standard error" of cross-validation, which treats the d_i as draws of one distribution and
+// so also counts the spread of their means (an effect seen in a few observations): reported, not
+// used (docs/explain.md, "The held-out rule, measured"). Throws std::invalid_argument for sizes
+// that differ or fewer than 2 observations.
+struct PairedDifference {
+  double difference = 0;  // sum_i (za_i^2 - zb_i^2)
+  double se = 0;          // 2 sqrt(sum_i (za_i - zb_i)^2): the rule's
+  double sample_se = 0;   // sqrt(n) sd(za_i^2 - zb_i^2)
+};
+PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb);
+
 // The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
-// bic}, candidates [{id, params, train_cost, holdout_cost, bic, ...}], cause, ambiguous,
+// holdout_z, bic}, holdout_observations (the order of every holdout_z: [experiment id, observable]),
+// candidates [{id, params, train_cost, holdout_cost, holdout_z, holdout_paired_baseline, holdout_paired_best,
+// bic, ...}], cause, ambiguous,
 // separating_experiment, extended_sets, extended_residuals, gain {holdout_cost_before, holdout_cost_after, reduction},
 // runs, runs_by_phase (phase -> simulations; they add up to runs), runs_journaled (of runs, the
 // points read back from ExplainSettings::journaled), runs_simulated (runs - runs_journaled), run_seconds_by_phase
