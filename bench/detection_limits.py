@@ -102,12 +102,18 @@ def main():
                 row = {"candidate": cid, "factor": factor, "hidden": value, "seed": seed, "cause": rep["cause"],
                        "named": rep["cause"] == cid, "fitted": c["params"][limit["param"]],
                        "delta_bic": c["delta_bic"], "holdout_gain": c["holdout_gain"],
-                       "holdout_noise": rep["criteria"]["holdout_noise"], "runs": rep["runs"], "seconds": secs}
+                       # the held-out rule's paired difference against the baseline and its noise SE
+                       # (docs/explain.md, "The held-out rule"): named only when ratio > holdout_sd
+                       "holdout_sd": rep["criteria"]["holdout_sd"],
+                       "holdout_se": c["holdout_paired_baseline"]["se"],
+                       "holdout_ratio": c["holdout_paired_baseline"]["ratio"], "runs": rep["runs"], "seconds": secs}
                 rows.append(row)
+                ratio = row["holdout_ratio"]
                 print("  %-12s x%g (%.4g) seed %d: cause %-12s fitted %.4g  dBIC %+7.2f  held-out gain %+7.2f "
-                      "(noise %.2f)  %d runs %.0f s" %
+                      "(SE %.2f, %s SE; needs > %g)  %d runs %.0f s" %
                       (cid, factor, value, seed, row["cause"], row["fitted"], row["delta_bic"], row["holdout_gain"],
-                       row["holdout_noise"], row["runs"], secs))
+                       row["holdout_se"], "-" if ratio is None else "%.2f" % ratio, row["holdout_sd"], row["runs"],
+                       secs))
     with open(os.path.join(args.out, "detection_limits.json"), "w") as f:
         json.dump({"limits": limits, "cases": rows}, f, indent=1)
 
