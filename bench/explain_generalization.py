@@ -6,8 +6,11 @@ candidates' small and realistic magnitudes with their sources, nuisance shifts, 
 product is the case list). For each selected case: `sprawl synth` data from the design with the
 candidate hidden (or nothing, or a nuisance shift) at the case's noise and seed, then `sprawl
 explain` from the design as given, bounded by --max-time. A finished case keeps its report in
-OUT/cases/ID/ and is not rerun (resumable); a changed case definition reruns it, reading back the
-simulations of its run journal OUT/cases/ID/journal.jsonl.
+OUT/cases/ID/ and is not rerun (resumable). A rerun (a changed time limit, --rerun-incomplete, or a
+deleted report after a rule change) reads back the simulations of its run journal
+OUT/cases/ID/journal.jsonl; a case changed in anything else (design, experiments, overrides,
+explain arguments) starts a new journal. After a change of the simulator's physics, delete the
+journals (explain cannot tell).
 
 Scoring (issue 19 section 1, never loosened):
 - realistic magnitude: right = the hidden cause named, or `ambiguous` listing it;
@@ -205,13 +208,22 @@ def run_case(args, g, case):
                 experiments_file=experiments_file(g, case["experiments"]))
     report_path = os.path.join(d, "report.json")
     spec_path = os.path.join(d, "case.json")
-    if os.path.isfile(report_path) and os.path.isfile(spec_path):
+    journal = os.path.join(d, "journal.jsonl")
+    if os.path.isfile(spec_path):
         with open(spec_path) as f:
-            same = json.load(f) == json.loads(json.dumps(spec))
-        with open(report_path) as f:
-            rep = json.load(f)
-        if same and not (args.rerun_incomplete and rep.get("cause") == "incomplete"):
-            return rep, "kept"
+            old = json.load(f)
+        new = json.loads(json.dumps(spec))
+        if os.path.isfile(report_path):
+            with open(report_path) as f:
+                rep = json.load(f)
+            if old == new and not (args.rerun_incomplete and rep.get("cause") == "incomplete"):
+                return rep, "kept"
+        # explain refuses a journal of another design, experiments or overrides: a case changed in
+        # anything but its time limit starts a new one.
+        old.pop("max_time", None)
+        new.pop("max_time", None)
+        if old != new and os.path.exists(journal):
+            os.remove(journal)
     # The run journal is kept: a rerun of the same case (a changed rule, or after --max-time) reads
     # back the simulations it already made (explain --journal; same design and overrides per case).
     for p in (report_path, spec_path):
@@ -227,7 +239,7 @@ def run_case(args, g, case):
         run_checked(synth_cmd(args.sprawl, design, exp, case["noise"], case["seed"], measured, case["sets"]))
         cmd = explain_cmd(args.sprawl, design, measured, report_path, sim["duration"], sim["transient"],
                           ["--jobs", str(args.jobs), "--max-time", "%g" % args.max_time,
-                           "--journal", os.path.join(d, "journal.jsonl")] + spec["explain_args"])
+                           "--journal", journal] + spec["explain_args"])
         rep, secs = timed_report(cmd, report_path, checked=True)
     except RunError as e:
         with open(os.path.join(d, "error.txt"), "w") as f:
