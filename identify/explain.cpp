@@ -553,7 +553,8 @@ struct FoldRefit {
 // 2n + 1 evaluations are interpolation points 0.05 from u0): the candidate's held-out cost was
 // its training cost while the baseline's golden section really refitted.
 constexpr double kFoldStep = 0.1;
-constexpr double kFoldSweepTol = 0.1;  // chi-square units: 1/160 of the held-out rule's G at its limit, 4 holdout_sd^2
+constexpr double kFoldSweepTol = 0.1;  // chi-square units: 1/160 of the held-out rule's G at its limit, 4 holdout_sd^2;
+                                       // the rule's floor is 2 folds kFoldSweepTol (holdout_floor)
 constexpr int kFoldMaxSweeps = 3;
 
 FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u0,
@@ -1199,6 +1200,12 @@ nlohmann::ordered_json paired_json(const PairedDifference& p) {
 
 }  // namespace
 
+double holdout_floor(std::size_t n_folds) { return 2.0 * static_cast<double>(n_folds) * kFoldSweepTol; }
+
+bool holdout_gain(const PairedDifference& p, double holdout_sd, double min_difference) {
+  return p.difference > std::max(holdout_sd * p.se, min_difference);
+}
+
 PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb) {
   if (za.size() != zb.size() || za.size() < 2)
     throw std::invalid_argument("paired_difference: " + std::to_string(za.size()) + " and " +
@@ -1396,10 +1403,11 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
 
   // 4. The cause.
   // The held-out rule (docs/explain.md step 4): a's held-out cost is lower than b's by more than
-  // holdout_sd standard errors of their paired difference over the observations' held-out terms.
+  // holdout_sd standard errors of their paired difference over the observations' held-out terms,
+  // and by more than the fold refits can resolve (holdout_floor).
+  const double ho_floor = holdout_floor(folds.train.size());
   const auto holdout_lower = [&](const Assessment& a, const Assessment& b) {
-    const PairedDifference p = paired_difference(b.holdout_z, a.holdout_z);
-    return p.difference > st.holdout_sd * p.se;
+    return holdout_gain(paired_difference(b.holdout_z, a.holdout_z), st.holdout_sd, ho_floor);
   };
   auto beats = [&](const Assessment& a) { return baseline.bic - a.bic >= st.bic_min && holdout_lower(a, baseline); };
   // A fit that beats the baseline can be named (or be a rival) only when its profile over its
@@ -1509,9 +1517,10 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                     num(st.ambiguity_bic) + " (" + results[j].id + "): cannot be named or a rival" +
                     (fits_unfinished ? ", whatever the fits not finished would give" : "")
               : "held-out cost " + num(results[r].holdout) + " above " + best + num(results[j].holdout) +
-                    " by more than holdout_sd paired standard errors " +
-                    num(st.holdout_sd * paired_difference(results[r].holdout_z, results[j].holdout_z).se) + " (" +
-                    results[j].id + "): " +
+                    " by more than max(holdout_sd paired standard errors, the floor) " +
+                    num(std::max(st.holdout_sd * paired_difference(results[r].holdout_z, results[j].holdout_z).se,
+                                 ho_floor)) +
+                    " (" + results[j].id + "): " +
                     (fits_unfinished ? "cannot be named or be " + results[j].id +
                                            "'s rival; it could be the rival of a fit not finished"
                                      : std::string("cannot be named or a rival"));
@@ -1594,10 +1603,11 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // with its penalty, and the held-out rule's. For the truth in a linear model the candidate's terms
   // are z_i^2 and the baseline's (z_i + delta_i)^2 (z_i unit noise, sum delta_i^2 = G), so the paired
   // difference d_i = 2 z_i delta_i + delta_i^2 has sum G and standard error 2 sqrt(G); D > holdout_sd
-  // SE then reads G > 4 holdout_sd^2, whatever n (docs/explain.md "Detection limits").
+  // SE then reads G > 4 holdout_sd^2, whatever n, and G > the floor (docs/explain.md "Detection limits").
   const auto required = [&](std::size_t n, std::size_t k) {
     const double dn = static_cast<double>(n);
-    return std::max(st.bic_min + static_cast<double>(k) * std::log(dn), 4.0 * st.holdout_sd * st.holdout_sd);
+    return std::max(
+        {st.bic_min + static_cast<double>(k) * std::log(dn), 4.0 * st.holdout_sd * st.holdout_sd, ho_floor});
   };
   const long runs_before_limits = ev.runs();
   const double t_limits = ev.elapsed_s();
@@ -1799,13 +1809,16 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                            {"profile_every_fit", st.profile_every_fit},
                            {"profile_fractions", kProfileFractions}};
   report["criteria"] = {{"bic_min", st.bic_min},
-                        {"holdout_rule", "paired: D > holdout_sd SE, SE = 2 sqrt(sum (za_i - zb_i)^2)"},
+                        {"holdout_rule",
+                         "paired: D > max(holdout_sd SE, floor), SE = 2 sqrt(sum (za_i - zb_i)^2), floor = 2 folds "
+                         "kFoldSweepTol (0.1)"},
                         {"holdout_sd", st.holdout_sd},
+                        {"holdout_floor", ho_floor},
                         {"ambiguity_bic", st.ambiguity_bic},
                         {"profile_level", "bic_min + k ln n"},
                         {"folds", folds.train.size()}};
   report["detection_limits"] = {{"method", "linearized"},
-                                {"required_delta_chi2", "max(bic_min + k ln n, 4 holdout_sd^2)"},
+                                {"required_delta_chi2", "max(bic_min + k ln n, 4 holdout_sd^2, holdout_floor)"},
                                 {"uncertain_columns", u_data.size()},
                                 {"runs", limit_runs},
                                 {"next_experiment_runs", proposal_runs},

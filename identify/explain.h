@@ -147,10 +147,16 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // The paired difference of two models' held-out costs on the same observations (docs/explain.md
 // step 4, "The held-out rule"), from their held-out z-scores za, zb (each observation held out
 // once, by a fold that did not fit it): difference = sum_i (za_i^2 - zb_i^2). Its standard error
-// under the measurement noise: an observation's held-out predictions do not depend on its own
-// noise eps_i (unit variance in z), and za_i^2 - zb_i^2 = (za_i - zb_i)(za_i + zb_i) is linear in
-// eps_i with slope -2 (za_i - zb_i), so se = 2 sqrt(sum_i (za_i - zb_i)^2), exact for Gaussian
-// noise. sample_se = sqrt(n) sd(d_i) (sample sd, n - 1), Vuong's (1989) paired statistic and the
+// under the measurement noise *conditional on the fold predictions*: treating an observation's
+// held-out predictions as fixed, za_i^2 - zb_i^2 = (za_i - zb_i)(za_i + zb_i) is linear in its noise
+// eps_i (unit variance in z) with slope -2 (za_i - zb_i), so se = 2 sqrt(sum_i (za_i - zb_i)^2).
+// That is exact only when the predictions do not use the held-out observation, i.e. when the fold
+// refit converged: a refit that did not move leaves the full fit's prediction, whose residual is
+// the observation's own training residual (in the 2026-12-24 reruns 220 of 297 fold refits did
+// not move). It ignores the predictions' own variance from the training noise and the correlation
+// that shared training noise gives the two models' predictions, and treats an experiment's
+// observables as independent; with kMissingZ terms (a metric missing) no Gaussian claim applies.
+// sample_se = sqrt(n) sd(d_i) (sample sd, n - 1), Vuong's (1989) paired statistic and the
 // "one standard error" of cross-validation, which treats the d_i as draws of one distribution and
 // so also counts the spread of their means (an effect seen in a few observations): reported, not
 // used (docs/explain.md, "The held-out rule, measured"). Throws std::invalid_argument for sizes
@@ -161,6 +167,18 @@ struct PairedDifference {
   double sample_se = 0;   // sqrt(n) sd(za_i^2 - zb_i^2)
 };
 PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb);
+
+// The held-out rule's floor in chi-square units: what the fold refits can resolve. A fold's refit
+// stops when a sweep lowers its training cost by at most kFoldSweepTol (0.1), so each fold's cost
+// is resolved to no better than that; a difference of two models' held-out costs, each a sum over
+// n_folds folds, to no better than 2 n_folds kFoldSweepTol (0.6 for 3 folds). A resolution, not a
+// bound on a refit's held-out error (an unmoved refit's bias is not bounded by it).
+double holdout_floor(std::size_t n_folds);
+
+// The one paired-difference decision (beats-baseline and the rivals' rule): the first model's
+// held-out cost is lower by D = p.difference > max(holdout_sd p.se, min_difference), min_difference
+// being holdout_floor(n_folds).
+bool holdout_gain(const PairedDifference& p, double holdout_sd, double min_difference);
 
 // The report of docs/architecture.md "Explain report": baseline {cost, residuals, calibrated, holdout_cost,
 // holdout_z, bic}, holdout_observations (the order of every holdout_z: [experiment id, observable]),
