@@ -362,8 +362,11 @@ TEST(ExplainFolds, AFoldOptimumNearerThanTheProbesCostsTheHeldOutRuleLittle) {
     exact += offset_cost(data, analytic, at, k, true);
     at_full_fit += offset_cost(data, analytic, d0, k, true);
   }
-  // The held-out rule's margin for it: holdout_sd paired standard errors of its gain over the baseline.
-  const double margin = r["criteria"]["holdout_sd"].get<double>() * c["holdout_paired_baseline"]["se"].get<double>();
+  // The held-out rule's margin for it: holdout_sd paired standard errors of its gain over the baseline,
+  // at least the floor.
+  const double margin =
+      std::max(r["criteria"]["holdout_sd"].get<double>() * c["holdout_paired_baseline"]["se"].get<double>(),
+               r["criteria"]["holdout_floor"].get<double>());
   EXPECT_NEAR(c["holdout_cost"].get<double>(), c["train_cost"].get<double>(), 1e-9) << "held-out == train";
   EXPECT_NEAR(c["holdout_cost"].get<double>(), at_full_fit, 1e-9);
   // The bias is one-sided and, on this smooth cost, small: 0 < exact - reported < 0.1 margin.
@@ -799,10 +802,14 @@ TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerI
     if (after_best) {
       if (all[id]["bic"].get<double>() - all[best]["bic"].get<double>() >= ambiguity)
         outside[id] = "bic ";
-      else if (all[id]["holdout_paired_best"]["best"] == best &&
-               all[id]["holdout_paired_best"]["difference"].get<double>() >
-                   every["criteria"]["holdout_sd"].get<double>() * all[id]["holdout_paired_best"]["se"].get<double>())
-        outside[id] = "held-out cost ";
+      else {
+        const auto& pb = all[id]["holdout_paired_best"];
+        EXPECT_EQ(pb["best"], best) << id << ": paired with another fit than the best eligible";
+        if (pb["difference"].get<double>() >
+            std::max(every["criteria"]["holdout_sd"].get<double>() * pb["se"].get<double>(),
+                     every["criteria"]["holdout_floor"].get<double>()))
+          outside[id] = "held-out cost ";
+      }
     }
     after_best = after_best || id == best;
   }
@@ -958,7 +965,10 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
   const auto r = explain(data, library(), settings(), analytic);
   ASSERT_EQ(r["holdout_observations"].size(), 9u);
   EXPECT_EQ(r["holdout_observations"][4].dump(), R"(["c2","bounce"])");
-  EXPECT_EQ(r["criteria"]["holdout_rule"], "paired: D > holdout_sd SE, SE = 2 sqrt(sum (za_i - zb_i)^2)");
+  EXPECT_EQ(
+      r["criteria"]["holdout_rule"],
+      "paired: D > max(holdout_sd SE, floor), SE = 2 sqrt(sum (za_i - zb_i)^2), floor = 2 folds kFoldSweepTol (0.1)");
+  EXPECT_NEAR(r["criteria"]["holdout_floor"].get<double>(), 2.0 * r["criteria"]["folds"].get<double>() * 0.1, 1e-12);
   const std::vector<double> zb = r["baseline"]["holdout_z"].get<std::vector<double>>();
   ASSERT_EQ(zb.size(), 9u);
   for (const auto& c : r["candidates"]) {
@@ -967,10 +977,26 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
     double sum = 0;
     for (double v : z) sum += v * v;
     EXPECT_NEAR(sum, c["holdout_cost"].get<double>(), 1e-9);
-    const PairedDifference p = paired_difference(zb, z);
-    EXPECT_EQ(c["holdout_paired_baseline"]["difference"].get<double>(), p.difference);
-    EXPECT_EQ(c["holdout_paired_baseline"]["se"].get<double>(), p.se);
-    EXPECT_EQ(c["holdout_paired_baseline"]["sample_se"].get<double>(), p.sample_se);
+    // The report's paired statistics against the baseline, computed here by hand from holdout_z.
+    double d = 0, dz2 = 0;
+    std::vector<double> di;
+    for (std::size_t i = 0; i < z.size(); ++i) {
+      di.push_back(zb[i] * zb[i] - z[i] * z[i]);
+      d += di.back();
+      dz2 += (zb[i] - z[i]) * (zb[i] - z[i]);
+    }
+    double ss = 0;
+    for (double v : di) ss += (v - d / 9.0) * (v - d / 9.0);
+    const auto& pb = c["holdout_paired_baseline"];
+    const double tol = 1e-9 * (1.0 + std::abs(d));
+    EXPECT_NEAR(pb["difference"].get<double>(), d, tol) << c["id"];
+    EXPECT_NEAR(pb["difference"].get<double>(), r["baseline"]["holdout_cost"].get<double>() - sum, tol) << c["id"];
+    EXPECT_NEAR(pb["se"].get<double>(), 2.0 * std::sqrt(dz2), 1e-9) << c["id"];
+    EXPECT_NEAR(pb["sample_se"].get<double>(), std::sqrt(9.0 * ss / 8.0), 1e-9) << c["id"];
+    if (dz2 > 0)
+      EXPECT_NEAR(pb["ratio"].get<double>(), d / (2.0 * std::sqrt(dz2)), 1e-9) << c["id"];
+    else
+      EXPECT_TRUE(pb["ratio"].is_null()) << c["id"];
   }
   // The drag's gain, 214.5 over 9 observations seen in 3 (speed): 7.4 noise SE. The sample SE
   // (125.4) also counts the spread of the gain over the observations, and would not pass it.
@@ -998,6 +1024,31 @@ TEST(ExplainHeldOut, AFitWorseThanTheOldMarginButWithinTheNoiseIsARival) {
   EXPECT_GT(pb["difference"].get<double>(), 2.0 * std::sqrt(2.0 * 9.0)) << "beyond the old margin";
   EXPECT_LT(pb["difference"].get<double>(), 2.0 * pb["se"].get<double>()) << "within the noise";
   EXPECT_GT(pb["ratio"].get<double>(), 1.5) << "so ComboCase's holdout_sd 1.5 keeps it out";
+}
+
+// The floor: two near-identical models differ by many SE for a tiny D. A gain of 0.3 with SE 0.01
+// (30 SE) is below what 3 fold refits resolve, 2 x 3 x kFoldSweepTol = 0.6: not a gain; the
+// same with D 0.7 is; a large SE still decides when it is above the floor.
+TEST(ExplainHeldOut, ATinyDifferenceBelowTheFloorIsNotAGainHowEverManySE) {
+  EXPECT_DOUBLE_EQ(holdout_floor(3), 0.6);
+  EXPECT_DOUBLE_EQ(holdout_floor(5), 1.0);
+  PairedDifference p;
+  p.difference = 0.3;
+  p.se = 0.01;
+  EXPECT_GT(p.difference / p.se, 2.0 * 10) << "many SE";
+  EXPECT_FALSE(holdout_gain(p, 2.0, holdout_floor(3)));
+  EXPECT_TRUE(holdout_gain(p, 2.0, 0.0)) << "without the floor the noise SE alone would pass it";
+  p.difference = 0.7;
+  EXPECT_TRUE(holdout_gain(p, 2.0, holdout_floor(3)));
+  p.difference = 5.0;
+  p.se = 3.0;
+  EXPECT_FALSE(holdout_gain(p, 2.0, holdout_floor(3))) << "5 < 2 SE = 6";
+  // From z-scores: two models that differ by 0.01 sigma in one observation, at z 15 there.
+  const std::vector<double> za{15.0, 0.5, -0.3}, zb{14.99, 0.5, -0.3};
+  const PairedDifference q = paired_difference(za, zb);
+  EXPECT_NEAR(q.difference, 0.2999, 1e-9);
+  EXPECT_NEAR(q.se, 0.02, 1e-12);
+  EXPECT_FALSE(holdout_gain(q, 2.0, holdout_floor(3)));
 }
 
 // q 1.4 (nothing hidden) moves speed exactly as a drag of 0.4 does at c = 1, 2, 3: the shift of q
