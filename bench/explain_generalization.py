@@ -381,8 +381,8 @@ def summarize(rows, g, selected, total):
 def paired_rows(case_id, rep):
     """The held-out rule's statistics of one report (docs/explain.md, "The held-out rule, measured"): per fit,
     dBIC, the old margin 2 sqrt(2n), the gain D over the baseline, its noise standard error and its sample one;
-    then the lowest-BIC fit against each fit within ambiguity_bic of it (D = the other's held-out cost minus
-    the best's)."""
+    then the best eligible fit (the report's holdout_paired_best) against each fit within ambiguity_bic of it
+    (D = the other's held-out cost minus the best's)."""
     b = rep.get("baseline") or {}
     bz = b.get("holdout_z")
     if not bz:
@@ -402,12 +402,20 @@ def paired_rows(case_id, rep):
                      "z": d / se if se > 0 else None, "z_sample": d / sse if sse > 0 else None,
                      "beats": c.get("beats_baseline")})
     rivals = []
-    if fits:
-        best = min(fits, key=lambda c: c["bic"])
+    # The rivals' rule pairs with the best ELIGIBLE fit (beats the baseline, profile excludes no effect), which
+    # the report names in every other fit's holdout_paired_best; not the lowest-BIC fit, which may be ineligible.
+    names = {c["holdout_paired_best"]["best"] for c in fits if c.get("holdout_paired_best")}
+    if len(names) > 1:
+        bad("%s: holdout_paired_best names %s: expected one best eligible fit" % (case_id, sorted(names)))
+    best = next((c for c in fits if c["id"] in names), None)
+    if best is not None:
         for c in fits:
             if c is best or c["bic"] - best["bic"] >= crit.get("ambiguity_bic", 6.0):
                 continue
             d, se, sse = paired(c["holdout_z"], best["holdout_z"])
+            rep_p = c.get("holdout_paired_best") or {}
+            if rep_p and abs(rep_p["difference"] - d) > 1e-6 * max(1.0, abs(d)):
+                bad("%s: %s: holdout_paired_best %g, recomputed %g" % (case_id, c["id"], rep_p["difference"], d))
             rivals.append({"case": case_id, "best": best["id"], "fit": c["id"], "dbic": c["bic"] - best["bic"],
                            "best_delta_bic": best["delta_bic"], "old_margin": sd * math.sqrt(2 * n), "D": d,
                            "se": se, "sample_se": sse, "z": d / se if se > 0 else None,
@@ -425,7 +433,7 @@ def paired_text(rows, rivals):
         out.append("| `%s` | `%s` | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             r["case"], r["fit"], f(r["delta_bic"], "%.1f"), f(r["old_margin"]), f(r["D"]), f(r["se"]), f(r["z"]),
             f(r["sample_se"]), f(r["z_sample"]), "yes" if r["beats"] else "no"))
-    out += ["", "| case | best (lowest BIC; its dBIC) | other fit | BIC above best | old margin | D (other - best) | "
+    out += ["", "| case | best eligible (its dBIC) | other fit | BIC above best | old margin | D (other - best) | "
             "noise SE | D / SE | sample SE | D / sample SE |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rivals:
         out.append("| `%s` | `%s` (%s) | `%s` | %s | %s | %s | %s | %s | %s | %s |" % (
