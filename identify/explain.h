@@ -111,7 +111,8 @@ struct ExplainSettings {
   // asks of it against the baseline: a candidate whose interval at that level contains the
   // no-effect value is not named (its gain came from refitting the uncertain parameters).
   // Profiled lazily in BIC order, an exact cut: only the fits that could be the best eligible fit
-  // or its rival (within ambiguity_bic of it and not worse on held-out cost by the noise); the
+  // or its rival (within ambiguity_bic of it and its held-out cost not worse by more than the
+  // paired rule's margin, holdout_gain in explain.cpp); the
   // others are reported with `profile: null` and `profile_skipped` (the reason). A profile the
   // time limit stops ends the rounds: the fits not yet settled are unfinished, none skipped.
   double bic_min = 10.0;
