@@ -3,7 +3,7 @@
 
 Reads map journals of `sprawl doe data/studies/needle_*.json` (DIR/runs.jsonl), takes the points
 that beat the grid there (bench/needle_map.py's criterion: status ok, period1_residual <= 0.05,
-speed >= the grid's 0.4581830745 m/s; not loosened here) and any --point given, and writes a
+speed >= the grid's 0.4581830744958576 m/s; not loosened here) and any --point given, and writes a
 matrix study of exactly those points with the maps' own settings (base design, hip damping
 coupled to K, 6 s runs analysed after 4 s) and `simulation.dt` = --dt (default 5e-5 s, half the
 design's 1e-4 s): OUT/points.csv and OUT/study.json. It runs that study with

@@ -5,7 +5,7 @@ Reads the journal of `sprawl doe data/studies/needle_neighbourhood.json` (DIR/ru
 reports, by the optimizer's own criterion (status ok and period1_residual <= 0.05, core/metrics.h;
 not loosened here):
   * the feasible set, the points that "beat" the grid (feasible and at least as fast as its
-    0.4581830745 m/s, the grid's best itself among them), the fastest feasible point;
+    0.4581830744958576 m/s, the grid's best itself among them), the fastest feasible point;
   * the volume of the "beats the grid" set, estimated as lattice cells (each map point stands for
     the cell dK x dx x dz around it; the sheet is 1-2 cells across, so the estimate is good to
     about a factor 2 inside the mapped boxes, and unmapped parts add to it), as a fraction p of
@@ -29,7 +29,10 @@ import os
 import subprocess
 import sys
 
-GRID_BEST = 0.4581830745  # m/s, the grid's best (docs/optimize.md "The grid's best"); a point "beats" it at >=
+# m/s, the grid's best (docs/optimize.md "The grid's best", 0.4581830745 to 10 digits) as the coarse map
+# reruns it bit for bit at K 0.075, (0.06, 0.20) m; a point "beats" it at >=, so the grid's best itself
+# counts (against the 10-digit value, which rounds up, it would not)
+GRID_BEST = 0.4581830744958576
 PERIOD1_TOL = 0.05  # core/metrics.h period1_tol, the optimizer's constraint
 BOX = {"hip.stiffness": (0.05, 0.25), "legs.intersection.x": (-0.06, 0.14), "legs.intersection.z": (0.04, 0.24)}
 KEYS = ["hip.stiffness", "legs.intersection.x", "legs.intersection.z"]
@@ -102,7 +105,7 @@ def figure(runs, lv, png, study):
     dz = lv[KEYS[2]][1] - lv[KEYS[2]][0]
     with open(dat, "w") as f:
         f.write("# needle neighbourhood, from bench/needle_map.py; one index per stiffness level\n")
-        f.write("# x z category(0 nose dive,1 other failure,2 ok not period-1,3 feasible,4 feasible >= %.10g) speed residual\n"
+        f.write("# x z category(0 nose dive,1 other failure,2 ok not period-1,3 feasible,4 feasible >= %.16g) speed residual\n"
                 % GRID_BEST)
         for k in ks:
             f.write("# hip.stiffness %g\n" % k)
@@ -265,7 +268,7 @@ def main():
         if r["status"] != "ok":
             reason = r["failure_reason"].split(":")[0] or r["status"]
             fails[reason] = fails.get(reason, 0) + 1
-    print("ok: %d, feasible (ok and residual <= %g): %d, at least as fast as the grid's %.10g m/s: %d" % (
+    print("ok: %d, feasible (ok and residual <= %g): %d, at least as fast as the grid's %.16g m/s: %d" % (
         len(ok), PERIOD1_TOL, len(feas), GRID_BEST, len(beat)))
     print("not ok by reason: " + ", ".join("%s %d" % kv for kv in sorted(fails.items())))
     okfast = [r for r in ok if r["responses"]["speed"] >= GRID_BEST and not feasible(r)]

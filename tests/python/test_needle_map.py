@@ -58,7 +58,7 @@ def test_gap_between_maps_opens_a_piece(source_dir, tmp_path):
     full = [(i, j, k) for i in range(4) for j in range(4) for k in range(4)]
     first = [p for p in full if p[0] < 2]
     second = [p for p in full if p[0] >= 2 and p != (2, 1, 1)]
-    journal(tmp_path / "a.jsonl", first, {(1, 1, 1)}, 0.4581830745)  # exactly the grid's best: beats
+    journal(tmp_path / "a.jsonl", first, {(1, 1, 1)}, load_map(source_dir).GRID_BEST)  # exactly the grid's best: beats
     journal(tmp_path / "b.jsonl", second, set(), 0.47)
     out = analyse(source_dir, tmp_path / "a.jsonl", tmp_path / "b.jsonl")
     assert "1 lattice points not mapped" in out
