@@ -8,7 +8,7 @@ matrix study of exactly those points with the maps' own settings (base design, h
 coupled to K, 6 s runs analysed after 4 s) and `simulation.dt` = --dt (default 5e-5 s, half the
 design's 1e-4 s): OUT/points.csv and OUT/study.json. It runs that study with
 `sprawl doe OUT/study.json --out OUT/runs` (resumable) and reports each point's verdict at both
-steps: holds (still beats the grid), nose dive, loses period-1, or feasible but slower; the
+steps: holds (still beats the grid), nose dive, not period-1, or feasible but slower; the
 points that hold as cells of the maps' lattice (their estimated volume as a fraction of the
 optimize box, the chance that 150 uniform points hit it, their pieces).
 
@@ -57,7 +57,7 @@ def verdict(r):
     if r["status"] != "ok":
         return "nose dive" if r["failure_reason"].startswith("nose_dive") else r["status"]
     if not feasible(r):
-        return "loses period-1"
+        return "not period-1"
     return "holds" if at_least_grid(r) else "feasible, slower"
 
 
