@@ -17,7 +17,8 @@ Usage:
       --out out/dt5e-5 --sprawl build/sprawl --jobs 2
   python3 bench/needle_dt_check.py out/needle/runs.jsonl --out out/dt5e-5_coarse --sprawl build/sprawl \\
       --point 0.075 0.0575 0.2 --point 0.075 0.06 0.21      # the coarse map's faster point and two neighbours
-  add --dt 2.5e-5 (and another --out) for a quarter step; --no-run only writes the study.
+  add --dt 2.5e-5 (and another --out) for a quarter step, --points-only to rerun only the --point
+  points; --no-run only writes the study.
 Python standard library only.
 """
 import argparse
@@ -70,6 +71,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--point", nargs=3, type=float, action="append", default=[], metavar=("K", "X", "Z"),
                     help="also rerun this map point (N*m/rad, m, m), which must be in the journals")
+    ap.add_argument("--points-only", action="store_true", help="rerun only the --point points, not the beating set")
     ap.add_argument("--no-run", action="store_true", help="write the study, do not run it")
     a = ap.parse_args()
     if not a.dt > 0:
@@ -85,7 +87,7 @@ def main():
         sys.exit("the maps already set simulation.dt; this script reruns at a dt of its own")
 
     by_point = {tuple(r["factors"][k] for k in KEYS): r for r in runs}
-    chosen = [r for r in runs if at_least_grid(r)]
+    chosen = [] if a.points_only else [r for r in runs if at_least_grid(r)]
     for p in a.point:
         match = [r for key, r in by_point.items() if all(abs(key[i] - p[i]) < 1e-12 for i in range(3))]
         if not match:

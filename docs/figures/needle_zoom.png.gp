@@ -1,7 +1,7 @@
 # needle neighbourhood figure, written by bench/needle_map.py; run `gnuplot needle_zoom.png.gp` in its folder
 set terminal pngcairo size 1560,1350 noenhanced font 'Sans,11' background rgb 'white'
 set output 'needle_zoom.png'
-set multiplot layout 3,3 title "Fine map around the v3 grid's best (K 0.075, (0.06, 0.20) m, 0.4582 m/s): study needle_zoom, 567 runs\ngrey x: nose dive, black +: other failure, open circle: ok but not period-1, filled square: feasible (status ok, residual <= 0.05), colour = speed; star: feasible and faster than 0.4582 m/s" font ',12'
+set multiplot layout 3,3 title "Fine map around the v3 grid's best (K 0.075, (0.06, 0.20) m, 0.4582 m/s): study needle_zoom, 567 runs\ngrey x: nose dive, black +: other failure, open circle: ok but not period-1, filled square: feasible (status ok, residual <= 0.05), colour = speed; star: feasible and at least as fast as 0.4582 m/s" font ',12'
 set xrange [0.056875:0.063125]
 set yrange [0.1875:0.2125]
 set cbrange [0.38:0.48]
