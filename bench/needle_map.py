@@ -13,13 +13,17 @@ not loosened here):
     x -0.06-0.14 m, z 0.04-0.24 m), and 1 - (1 - p)^N, the chance that N independent uniform
     points hit it;
   * its connected pieces on the lattice (26-neighbourhood: cells that share a face, edge or
-    corner); a piece with a neighbour cell that no map ran (outside the maps or in a gap between
-    them) is reported "open", with the faces where it is open: it may go on there, so the pieces
-    are lattice facts of the mapped cells, not of the set;
+    corner); a piece with a neighbour cell inside the optimize box that no map ran (outside the
+    maps or in a gap between them) is reported "open", with the faces where it is open: it may go
+    on there, so the pieces are lattice facts of the mapped cells, not of the set; runs outside the
+    optimize box are left out (the search cannot go there);
+  * with --open-cells CSV: those unmapped neighbour cells as a matrix CSV, the points of the next
+    closing round (data/studies/needle_gaps*.json);
   * with --figure PNG: one x-z panel per stiffness level (status, period-1, speed), through gnuplot.
 
 Usage: python3 bench/needle_map.py out/needle/runs.jsonl [--figure docs/figures/needle_neighbourhood.png]
        python3 bench/needle_map.py out/zoom/runs.jsonl out/low/runs.jsonl out/high/runs.jsonl   (one lattice)
+       ... out/gaps1/runs.jsonl ... --open-cells data/studies/needle_gaps2.csv   (the next closing round)
 Python standard library only.
 """
 import argparse
@@ -61,6 +65,12 @@ def at_least_grid(r):
 
 def levels(runs, key):
     return sorted({r["factors"][key] for r in runs})
+
+
+def neighbours(c):
+    """The 26 lattice neighbours of a cell."""
+    return [(c[0] + a, c[1] + b, c[2] + e) for a in (-1, 0, 1) for b in (-1, 0, 1) for e in (-1, 0, 1)
+            if (a, b, e) != (0, 0, 0)]
 
 
 def components(cells):
@@ -178,6 +188,10 @@ class Lattice:
         """Factor value of index i on an axis (also one step beyond the levels)."""
         return self.lv[KEYS[axis]][0] + i * self.step[KEYS[axis]]
 
+    def in_box(self, c):
+        """Whether a cell's point lies in the optimize box (cells outside it are not search space)."""
+        return all(BOX[k][0] - 1e-12 <= self.value(j, c[j]) <= BOX[k][1] + 1e-12 for j, k in enumerate(KEYS))
+
     def open_faces(self, piece):
         """Where a piece touches unmapped cells: {(axis, sign): [cells of the piece there]}.
 
@@ -187,9 +201,9 @@ class Lattice:
         for c in piece:
             for d in ((a, b, e) for a in (-1, 0, 1) for b in (-1, 0, 1) for e in (-1, 0, 1)):
                 n = tuple(c[j] + d[j] for j in range(3))
-                if d == (0, 0, 0) or n in self.mapped:
+                if d == (0, 0, 0) or n in self.mapped or not self.in_box(n):
                     continue
-                axes = [j for j in range(3) if d[j] and tuple(c[i] + (d[j] if i == j else 0) for i in range(3))
+                axes = [j for j in range(3) if d[j] and self.in_box(step(c, j, d[j])) and step(c, j, d[j])
                         not in self.mapped]
                 for j in axes or [None]:
                     key = (j, d[j] if j is not None else 0)
@@ -215,6 +229,14 @@ class Lattice:
         return "OPEN: " + "; ".join(parts)
 
 
+def step(c, j, d):
+    return tuple(c[i] + (d if i == j else 0) for i in range(3))
+
+
+def in_optimize_box(r):
+    return all(BOX[k][0] - 1e-12 <= r["factors"][k] <= BOX[k][1] + 1e-12 for k in KEYS)
+
+
 def rng(values):
     lo, hi = min(values), max(values)
     return "%g" % lo if abs(hi - lo) < 1e-12 else "%g-%g" % (lo, hi)
@@ -229,6 +251,10 @@ def load_maps(paths):
             names.append(json.loads(f.readline()).get("study", "?"))
     if not runs:
         sys.exit("no runs in " + ", ".join(paths))
+    outside = [r for r in runs if not in_optimize_box(r)]
+    if outside:  # the search cannot go there: not part of any set it could hit
+        print("left out: %d runs outside the optimize box" % len(outside))
+        runs = [r for r in runs if in_optimize_box(r)]
     keys = [tuple(r["factors"][k] for k in KEYS) for r in runs]
     if len(set(keys)) != len(keys):
         sys.exit("the journals share points: give maps that do not overlap")
@@ -248,6 +274,9 @@ def main():
                     help="DIR/runs.jsonl of sprawl doe data/studies/needle_*.json; several journals on one common "
                          "spacing (needle_zoom.json and needle_sheet_*.json) are analysed as one lattice")
     ap.add_argument("--figure", help="write this PNG (and .png.gp, .png.dat beside it) through gnuplot")
+    ap.add_argument("--open-cells", metavar="CSV",
+                    help="write the unmapped 26-neighbours of the beating cells as a matrix CSV (the points of a map "
+                         "that closes the open faces: data/studies/needle_gaps*.json)")
     a = ap.parse_args()
     runs, names = load_maps(a.journal)
     study = " + ".join(names)
@@ -300,6 +329,14 @@ def main():
         print("  piece %d: %d cells: %s" % (i + 1, len(piece), "; ".join(
             "(%g, %g, %g)" % tuple(lv[k][c[j]] for j, k in enumerate(KEYS)) for c in piece)))
         print("    " + lat.describe(piece))
+    if a.open_cells:
+        cells = sorted({n for q in pieces for faces in lat.open_faces(q).values() for c in faces
+                        for n in neighbours(c) if n not in lat.mapped and lat.in_box(n)})
+        with open(a.open_cells, "w") as f:
+            f.write(",".join(KEYS) + "\n")
+            for c in cells:
+                f.write(",".join(repr(round(lat.value(j, c[j]), 10)) for j in range(3)) + "\n")
+        print("open cells: %d written to %s" % (len(cells), a.open_cells))
     pieces = components([lat.cell(r) for r in feas])
     print("feasible set: %d pieces on the mapped lattice, sizes %s, %d open" % (
         len(pieces), [len(q) for q in pieces], sum(bool(lat.open_faces(q)) for q in pieces)))
