@@ -64,3 +64,36 @@ def test_gap_between_maps_opens_a_piece(source_dir, tmp_path):
     assert "1 lattice points not mapped" in out
     assert "sizes [1], 1 open" in out
     assert "+K at K 0.071" in out
+
+
+def test_cells_beyond_the_optimize_box_are_not_open(source_dir, tmp_path):
+    # a beating cell on the box's top face (z 0.24 m) is closed there: the search cannot go above
+    m = load_map(source_dir)
+    cube = [(i, j, k) for i in range(3) for j in range(3) for k in range(3)]
+    with open(tmp_path / "top.jsonl", "w") as f:
+        f.write(json.dumps({"journal": "sprawl-doe", "version": 2, "study": "synthetic", "runs": 27}) + "\n")
+        for n, p in enumerate(cube + [(1, 1, 3)]):  # (1, 1, 3) lies above the box: left out
+            fast = p in ((1, 1, 2), (1, 1, 3))
+            f.write(json.dumps({"run_index": n, "factors": {
+                "hip.stiffness": 0.07 + 0.001 * p[0], "legs.intersection.x": 0.06 + 0.001 * p[1],
+                "legs.intersection.z": round(0.22 + 0.01 * p[2], 10)}, "status": "ok", "failure_reason": "",
+                "responses": {"speed": 0.47 if fast else 0.40, "period1_residual": 0.01 if fast else 0.5}}) + "\n")
+    out = analyse(source_dir, tmp_path / "top.jsonl", "--open-cells", tmp_path / "next.csv")
+    assert "left out: 1 runs outside the optimize box" in out
+    assert "sizes [1], 0 open" in out
+    assert "open cells: 0" in out
+    assert m.BOX["legs.intersection.z"][1] == 0.24
+
+
+def test_needle_checks_specs_are_one_point_copies(source_dir, tmp_path):
+    p = subprocess.run([sys.executable, str(source_dir / "bench" / "needle_checks.py"), "--out", str(tmp_path),
+                        "--only", "needle"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    spec = json.loads((tmp_path / "needle" / "spec.json").read_text())
+    assert not spec["base"]["design"].startswith("/")  # relative, so the spec moves with the tree
+    assert (tmp_path / "needle" / spec["base"]["design"]).resolve() == \
+        (source_dir / "data" / "designs" / "outdoor_sprawl.json").resolve()
+    assert [v["start"] for v in spec["variables"]] == [0.075, 0.06, 0.20]
+    assert spec["algorithm"] == "LN_COBYLA" and spec["max_evaluations"] == 1
+    assert "validation_samples" not in spec["uncertainty"] and "screen" not in spec
+    assert spec["uncertainty"]["fresh_samples"] == 50
