@@ -14,8 +14,8 @@ optimize box, the chance that 150 uniform points hit it, their pieces).
 
 Usage:
   python3 bench/needle_dt_check.py out/zoom/runs.jsonl out/low/runs.jsonl out/high/runs.jsonl \\
-      --out out/dt5e-5 --sprawl build/sprawl --jobs 2
-  python3 bench/needle_dt_check.py out/needle/runs.jsonl --out out/dt5e-5_coarse --sprawl build/sprawl \\
+      out/gaps[1-9]/runs.jsonl --out out/dt5e-5 --sprawl build/apps/sprawl --jobs 2
+  python3 bench/needle_dt_check.py out/needle/runs.jsonl --out out/dt5e-5_coarse --sprawl build/apps/sprawl \\
       --point 0.075 0.0575 0.2 --point 0.075 0.06 0.21      # the coarse map's faster point and two neighbours
   add --dt 2.5e-5 (and another --out) for a quarter step, --points-only to rerun only the --point
   points; --no-run only writes the study.
