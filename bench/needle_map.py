@@ -44,13 +44,28 @@ SHORT = {"hip.stiffness": "K", "legs.intersection.x": "x", "legs.intersection.z"
 
 
 def load(path):
+    """The runs of a study journal (sprawl doe's runs.jsonl); a clear exit 2 on a missing or bad file."""
     runs = []
-    with open(path) as f:
-        for line in f:
-            r = json.loads(line)
-            if "run_index" in r:
-                runs.append(r)
+    try:
+        with open(path) as f:
+            for n, line in enumerate(f, 1):
+                try:
+                    r = json.loads(line)
+                except ValueError as e:
+                    fail("%s: line %d is not JSON (%s): give a sprawl doe journal (runs.jsonl)" % (path, n, e))
+                if isinstance(r, dict) and "run_index" in r:
+                    if not all(k in r.get("factors", {}) for k in KEYS) or "status" not in r:
+                        fail("%s: line %d is a run without the factors %s or a status: not a needle map"
+                             % (path, n, ", ".join(KEYS)))
+                    runs.append(r)
+    except OSError as e:
+        fail("cannot read %s: %s" % (path, e.strerror or e))
     return runs
+
+
+def fail(message):
+    print("needle_map: " + message, file=sys.stderr)
+    sys.exit(2)
 
 
 def feasible(r):
@@ -174,6 +189,9 @@ class Lattice:
     def __init__(self, runs):
         self.lv = {k: levels(runs, k) for k in KEYS}
         self.index = {k: {v: i for i, v in enumerate(self.lv[k])} for k in KEYS}
+        for k in KEYS:
+            if len(self.lv[k]) < 2:
+                fail("%s has %d level(s): a map needs at least 2 per variable" % (k, len(self.lv[k])))
         self.step = {k: (self.lv[k][-1] - self.lv[k][0]) / (len(self.lv[k]) - 1) for k in KEYS}
         for k in KEYS:  # a cell count is a volume only on a uniform lattice
             if any(abs(b - a - self.step[k]) > 1e-9 for a, b in zip(self.lv[k], self.lv[k][1:])):
@@ -248,7 +266,8 @@ def load_maps(paths):
     for path in paths:
         runs += load(path)
         with open(path) as f:
-            names.append(json.loads(f.readline()).get("study", "?"))
+            first = json.loads(f.readline() or "{}")
+        names.append(first.get("study", "?") if isinstance(first, dict) else "?")
     if not runs:
         sys.exit("no runs in " + ", ".join(paths))
     outside = [r for r in runs if not in_optimize_box(r)]

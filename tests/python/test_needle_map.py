@@ -97,3 +97,17 @@ def test_needle_checks_specs_are_one_point_copies(source_dir, tmp_path):
     assert spec["algorithm"] == "LN_COBYLA" and spec["max_evaluations"] == 1
     assert "validation_samples" not in spec["uncertainty"] and "screen" not in spec
     assert spec["uncertainty"]["fresh_samples"] == 50
+
+
+def test_bad_input_is_a_clear_error(tmp_path, source_dir):
+    """A missing journal, a line that is not JSON and a one-level axis exit 2 naming the problem."""
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text("not json\n")
+    flat = tmp_path / "flat.jsonl"
+    journal(flat, [(0, x, z) for x in range(4) for z in range(4)], set(), 0.5)
+    for path, words in ((tmp_path / "missing.jsonl", "cannot read"), (bad, "line 1 is not JSON"),
+                        (flat, "hip.stiffness has 1 level")):
+        p = subprocess.run([sys.executable, str(source_dir / "bench" / "needle_map.py"), str(path)],
+                           capture_output=True, text=True, cwd=tmp_path)
+        assert p.returncode == 2, (path, p.stdout, p.stderr)
+        assert words in p.stderr and "Traceback" not in p.stderr, p.stderr
