@@ -209,23 +209,30 @@ def run_case(args, g, case):
     report_path = os.path.join(d, "report.json")
     spec_path = os.path.join(d, "case.json")
     journal = os.path.join(d, "journal.jsonl")
-    if os.path.isfile(spec_path):
+    journal_key_path = os.path.join(d, "journal_key.json")
+    new = json.loads(json.dumps(spec))
+    if os.path.isfile(report_path) and os.path.isfile(spec_path):
         with open(spec_path) as f:
-            old = json.load(f)
-        new = json.loads(json.dumps(spec))
-        if os.path.isfile(report_path):
-            with open(report_path) as f:
-                rep = json.load(f)
-            if old == new and not (args.rerun_incomplete and rep.get("cause") == "incomplete"):
-                return rep, "kept"
-        # explain refuses a journal of another design, experiments or overrides: a case changed in
-        # anything but its time limit starts a new one.
-        old.pop("max_time", None)
-        new.pop("max_time", None)
-        if old != new and os.path.exists(journal):
-            os.remove(journal)
-    # The run journal is kept: a rerun of the same case (a changed rule, or after --max-time) reads
-    # back the simulations it already made (explain --journal; same design and overrides per case).
+            same = json.load(f) == new
+        with open(report_path) as f:
+            rep = json.load(f)
+        if same and not (args.rerun_incomplete and rep.get("cause") == "incomplete"):
+            return rep, "kept"
+    # The run journal is kept for a rerun of the same case (a changed rule, or after --max-time): it
+    # reads back the simulations already made. explain refuses a journal of another design,
+    # experiments or overrides, so the journal's key (the case without its time limit) is written
+    # before explain runs, and a journal without it (a run killed before this rule) or with another
+    # is started anew.
+    key = dict(new)
+    key.pop("max_time", None)
+    old_key = None
+    if os.path.isfile(journal_key_path):
+        with open(journal_key_path) as f:
+            old_key = json.load(f)
+    if old_key != key and os.path.exists(journal):
+        os.remove(journal)
+    with open(journal_key_path, "w") as f:
+        json.dump(key, f, indent=1)
     for p in (report_path, spec_path):
         if os.path.exists(p):
             os.remove(p)
