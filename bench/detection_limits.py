@@ -103,17 +103,19 @@ def main():
                        "named": rep["cause"] == cid, "fitted": c["params"][limit["param"]],
                        "delta_bic": c["delta_bic"], "holdout_gain": c["holdout_gain"],
                        # the held-out rule's paired difference against the baseline and its noise SE
-                       # (docs/explain.md, "The held-out rule"): named only when ratio > holdout_sd
+                       # (docs/explain.md, "The held-out rule"): a held-out gain only when the
+                       # difference > max(holdout_sd SE, holdout_floor)
                        "holdout_sd": rep["criteria"]["holdout_sd"],
+                       "holdout_floor": rep["criteria"]["holdout_floor"],
                        "holdout_se": c["holdout_paired_baseline"]["se"],
                        "holdout_ratio": c["holdout_paired_baseline"]["ratio"], "runs": rep["runs"], "seconds": secs}
                 rows.append(row)
                 ratio = row["holdout_ratio"]
                 print("  %-12s x%g (%.4g) seed %d: cause %-12s fitted %.4g  dBIC %+7.2f  held-out gain %+7.2f "
-                      "(SE %.2f, %s SE; needs > %g)  %d runs %.0f s" %
+                      "(SE %.2f, %s SE; needs > %g SE and > %g)  %d runs %.0f s" %
                       (cid, factor, value, seed, row["cause"], row["fitted"], row["delta_bic"], row["holdout_gain"],
-                       row["holdout_se"], "-" if ratio is None else "%.2f" % ratio, row["holdout_sd"], row["runs"],
-                       secs))
+                       row["holdout_se"], "-" if ratio is None else "%.2f" % ratio, row["holdout_sd"],
+                       row["holdout_floor"], row["runs"], secs))
     with open(os.path.join(args.out, "detection_limits.json"), "w") as f:
         json.dump({"limits": limits, "cases": rows}, f, indent=1)
 

@@ -169,11 +169,13 @@ struct PairedDifference {
 };
 PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb);
 
-// The held-out rule's floor in chi-square units: what the fold refits can resolve. A fold's refit
-// stops when a sweep lowers its training cost by at most kFoldSweepTol (0.1), so each fold's cost
-// is resolved to no better than that; a difference of two models' held-out costs, each a sum over
-// n_folds folds, to no better than 2 n_folds kFoldSweepTol (0.6 for 3 folds). A resolution, not a
-// bound on a refit's held-out error (an unmoved refit's bias is not bounded by it).
+// The held-out rule's floor in chi-square units, an estimate of what the fold refits resolve: a
+// fold's refit stops when a sweep lowers its training cost by at most kFoldSweepTol (0.1), so a
+// difference of two models' held-out costs, each a sum over n_folds folds, is taken as resolved to
+// no better than 2 n_folds kFoldSweepTol (0.6 for 3 folds). Not a bound: a refit also stops after
+// kFoldMaxSweeps sweeps while still improving, or never sweeps (fewer than 3 evaluations per
+// parameter), and the tolerance limits the last sweep's drop in training cost, not the distance to
+// the optimum nor the held-out cost (an unmoved refit's bias is not bounded by it).
 double holdout_floor(std::size_t n_folds);
 
 // The one paired-difference decision (beats-baseline and the rivals' rule): the first model's

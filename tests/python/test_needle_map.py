@@ -100,13 +100,17 @@ def test_needle_checks_specs_are_one_point_copies(source_dir, tmp_path):
 
 
 def test_bad_input_is_a_clear_error(tmp_path, source_dir):
-    """A missing journal, a line that is not JSON and a one-level axis exit 2 naming the problem."""
+    """A missing journal, a line that is not JSON, a run without the map's factors and a one-level axis exit 2
+    naming the problem."""
     bad = tmp_path / "bad.jsonl"
     bad.write_text("not json\n")
     flat = tmp_path / "flat.jsonl"
     journal(flat, [(0, x, z) for x in range(4) for z in range(4)], set(), 0.5)
+    nofactors = tmp_path / "nofactors.jsonl"
+    nofactors.write_text(json.dumps({"study": "s"}) + "\n" +
+                         json.dumps({"run_index": 0, "factors": {"hip.stiffness": 0.07}, "status": "ok"}) + "\n")
     for path, words in ((tmp_path / "missing.jsonl", "cannot read"), (bad, "line 1 is not JSON"),
-                        (flat, "hip.stiffness has 1 level")):
+                        (flat, "hip.stiffness has 1 level"), (nofactors, "line 2 is a run without the factors")):
         p = subprocess.run([sys.executable, str(source_dir / "bench" / "needle_map.py"), str(path)],
                            capture_output=True, text=True, cwd=tmp_path)
         assert p.returncode == 2, (path, p.stdout, p.stderr)
