@@ -1198,12 +1198,19 @@ nlohmann::ordered_json paired_json(const PairedDifference& p) {
           {"sample_se", p.sample_se}};
 }
 
+// The paired held-out rule's margin (holdout_gain below): a paired difference must exceed
+// holdout_sd standard errors and min_difference (the floor, holdout_floor). The one formula, also
+// quoted in the profile skip text.
+double holdout_margin(const PairedDifference& p, double holdout_sd, double min_difference) {
+  return std::max(holdout_sd * p.se, min_difference);
+}
+
 }  // namespace
 
 double holdout_floor(std::size_t n_folds) { return 2.0 * static_cast<double>(n_folds) * kFoldSweepTol; }
 
 bool holdout_gain(const PairedDifference& p, double holdout_sd, double min_difference) {
-  return p.difference > std::max(holdout_sd * p.se, min_difference);
+  return p.difference > holdout_margin(p, holdout_sd, min_difference);
 }
 
 PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb) {
@@ -1518,8 +1525,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                     (fits_unfinished ? ", whatever the fits not finished would give" : "")
               : "held-out cost " + num(results[r].holdout) + " above " + best + num(results[j].holdout) +
                     " by more than max(holdout_sd paired standard errors, the floor) " +
-                    num(std::max(st.holdout_sd * paired_difference(results[r].holdout_z, results[j].holdout_z).se,
-                                 ho_floor)) +
+                    num(holdout_margin(paired_difference(results[r].holdout_z, results[j].holdout_z), st.holdout_sd,
+                                       ho_floor)) +
                     " (" + results[j].id + "): " +
                     (fits_unfinished ? "cannot be named or be " + results[j].id +
                                            "'s rival; it could be the rival of a fit not finished"

@@ -28,12 +28,12 @@ void read_sets(const Sets& sets, double* c, double* lift) {
   *lift = on ? l : 0.0;
 }
 
-Candidate lift_candidate() {
+Candidate lift_candidate(const std::string& id = "lift") {
   Candidate k;
-  k.id = "lift";
-  k.description = "lift";
-  k.fixed.emplace_back("x.lift.enabled", true);
-  k.params.push_back({"x.lift.L", "-", 0, 1, false});
+  k.id = id;
+  k.description = id;
+  k.fixed.emplace_back("x." + id + ".enabled", true);
+  k.params.push_back({"x." + id + ".L", "-", 0, 1, false});
   return k;
 }
 
@@ -156,12 +156,76 @@ TEST(ExplainHeldOut, AGainWithinTheOldMarginButBeyondThePairedNoiseBeatsTheBasel
   const double gain = lift["holdout_gain"].get<double>();
   const double paired_margin = st.holdout_sd * pb["se"].get<double>();
   const double old_margin = st.holdout_sd * std::sqrt(2.0 * n);
-  EXPECT_DOUBLE_EQ(pb["difference"].get<double>(), gain);
+  // The same held-out terms summed in two orders (per observation, and per model then subtracted):
+  // equal to rounding, about 1e-14 relative on sums of 120 terms of at most ~30 here; 1e-9 absolute.
+  EXPECT_NEAR(pb["difference"].get<double>(), gain, 1e-9);
   EXPECT_GT(gain, paired_margin) << "beyond the paired noise";
   EXPECT_LT(gain, old_margin) << "within the old margin: the old rule would not let it beat the baseline";
   EXPECT_GE(r["baseline"]["bic"].get<double>() - lift["bic"].get<double>(), st.bic_min) << "BIC passes too";
   EXPECT_TRUE(lift["beats_baseline"].get<bool>()) << r.dump(1);
   EXPECT_EQ(r["cause"], "lift") << r.dump(1);
+}
+
+// ---- 3. The floor: a held-out difference beyond 2 SE but within what the fold refits resolve ----
+// Two candidates fit y = 1 + L alike (six experiments c = 1..6, sigma 0.1, measured from L = 0.2
+// with small deviates: both beat the baseline and are named by BIC and profile alone). The twin
+// `lift2` also moves w by 0.025 L (0.05 sigma at L = 0.2) in c1 only, where w is measured 5 sigma
+// below the design: its held-out cost there is (5 + 0.05)^2 - 5^2 = 0.50 above lift's, with paired
+// SE about 2 x 0.05 = 0.10 (lift2's L, pulled by w, moves y's terms a little too). Measured
+// 2026-12-24 from the report: D = 0.506, SE = 0.161, so D / SE = 3.1 > holdout_sd = 2 but D < the
+// floor 2 x 3 folds x 0.1 = 0.6; BIC lift2 - lift = 0.50 < ambiguity_bic. The floor keeps lift2
+// lift's rival (cause "ambiguous"); with 0 passed for the floor in explain() lift is named alone
+// (checked by hand: this test then fails on the cause).
+nlohmann::json twin_model(const Sets& sets) {
+  double c = 1.0, l1 = 0, l2 = 0;
+  bool on1 = false, on2 = false;
+  for (const auto& [path, val] : sets) {
+    if (path == "c") c = val.get<double>();
+    if (path == "x.lift.enabled") on1 = val.get<bool>();
+    if (path == "x.lift.L") l1 = val.get<double>();
+    if (path == "x.lift2.enabled") on2 = val.get<bool>();
+    if (path == "x.lift2.L") l2 = val.get<double>();
+  }
+  const double l = (on1 ? l1 : 0.0) + (on2 ? l2 : 0.0);
+  return {{"y", 1 + l}, {"w", 3 + (on2 && c == 1.0 ? 0.025 * l2 : 0.0)}};
+}
+
+MeasuredData twin_data() {
+  MeasuredData m;
+  m.name = "twin";
+  const double dev_y[] = {0.3, -0.2, 0.1, -0.3, 0.2, -0.1};
+  for (int c = 1; c <= 6; ++c) {
+    Experiment e;
+    e.id = "c" + std::to_string(c);
+    e.conditions.emplace_back("c", static_cast<double>(c));
+    e.observations.push_back({"y", 1.2 + dev_y[c - 1] * 0.1, 0.1});
+    e.observations.push_back({"w", c == 1 ? 3.0 - 5 * 0.1 : 3.0, 0.1});
+    m.experiments.push_back(e);
+  }
+  return m;
+}
+
+TEST(ExplainHeldOut, ADifferenceBeyondThePairedNoiseButWithinTheFloorLeavesARival) {
+  ExplainSettings st = fast_settings();
+  st.folds = 3;
+  const auto r = explain(twin_data(), {lift_candidate("lift"), lift_candidate("lift2")}, st, twin_model);
+  const double floor = holdout_floor(3);
+  ASSERT_DOUBLE_EQ(floor, 0.6);
+  ASSERT_EQ(r["candidates"].size(), 2u);
+  const auto& c1 = r["candidates"][0];
+  const auto& c2 = r["candidates"][1];
+  ASSERT_EQ(c1["id"], "lift");
+  ASSERT_EQ(c2["id"], "lift2");
+  const PairedDifference p =
+      paired_difference(c2["holdout_z"].get<std::vector<double>>(), c1["holdout_z"].get<std::vector<double>>());
+  EXPECT_GT(p.difference, st.holdout_sd * p.se) << "beyond holdout_sd paired standard errors";
+  EXPECT_LT(p.difference, floor) << "within the floor";
+  EXPECT_FALSE(holdout_gain(p, st.holdout_sd, floor));
+  EXPECT_TRUE(holdout_gain(p, st.holdout_sd, 0.0)) << "without the floor lift would beat lift2";
+  EXPECT_LT(c2["bic"].get<double>() - c1["bic"].get<double>(), st.ambiguity_bic);
+  EXPECT_TRUE(c1["beats_baseline"].get<bool>()) << r.dump(1);
+  EXPECT_TRUE(c2["beats_baseline"].get<bool>()) << r.dump(1);
+  EXPECT_EQ(r["cause"], "ambiguous") << "the floor keeps lift2 lift's rival: " << r.dump(1);
 }
 
 }  // namespace
