@@ -72,12 +72,18 @@ def quantile(values, q):
     return v[lo] + (h - lo) * (v[hi] - v[lo])
 
 
-def describe(runs):
-    """'S / N stable (F not ok), q10 / q50 / q90, mean' of model runs; a run not ok counts speed 0."""
-    speeds = [r["speed"] if r["status"] == "ok" else 0.0 for r in runs]
+def describe(runs, stats=None):
+    """'S / N stable (F not ok), q10 / q50 / q90, mean' of model runs; a run not ok counts speed 0.
+    `stats`: the optimizer's own statistics of these runs (result.json's reevaluated `fresh`), read
+    instead of recomputed; the search models' runs have none, so theirs are computed here."""
+    if stats is None:
+        speeds = [r["speed"] if r["status"] == "ok" else 0.0 for r in runs]
+        stats = {"stable": sum(r["stable"] for r in runs), "samples": len(runs),
+                 "speed_q10": quantile(speeds, 0.1), "speed_q50": quantile(speeds, 0.5),
+                 "speed_q90": quantile(speeds, 0.9), "speed_mean": sum(speeds) / len(speeds)}
     return "%d / %d stable (%d not ok), speed q10 / q50 / q90 %.3f / %.3f / %.3f, mean %.3f m/s" % (
-        sum(r["stable"] for r in runs), len(runs), sum(r["status"] != "ok" for r in runs),
-        quantile(speeds, 0.1), quantile(speeds, 0.5), quantile(speeds, 0.9), sum(speeds) / len(speeds))
+        stats["stable"], stats["samples"], sum(r["status"] != "ok" for r in runs), stats["speed_q10"],
+        stats["speed_q50"], stats["speed_q90"], stats["speed_mean"])
 
 
 def tau_band(runs):
@@ -114,14 +120,14 @@ def summary(out_dir):
     again = result.get("robust", {}).get("reevaluated", {})
     fresh = again.get("nominal_optimum", {}).get("fresh_runs")
     if fresh:
-        print("  fresh models: " + describe(fresh))
+        print("  fresh models: " + describe(fresh, again["nominal_optimum"].get("fresh")))
         print("  search + fresh: " + tau_band(search + fresh))
     else:
         print("  fresh models: not re-evaluated (the point is not the nominal optimum: not period-1 nominally)")
     comp = again.get("compare")
     if comp:
         print("  compare %s: nominal %.4f m/s; fresh %s" % (json.dumps(comp["point"]), comp["nominal_speed"],
-                                                           describe(comp["fresh_runs"])))
+                                                           describe(comp["fresh_runs"], comp.get("fresh"))))
 
 
 def main():
