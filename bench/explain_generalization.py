@@ -442,6 +442,41 @@ def paired_rows(case_id, rep):
     return rows, rivals
 
 
+def fold_row(case_id, rep):
+    """The fold refits of one report (docs/explain.md "Fold refits: the start"): over the baseline and every fit,
+    how many refits there are, how many moved off the full fit and how many started from another point of the
+    full fit's (start_from_pool; reports before 2026-12-24 have none), and how many models' held-out cost
+    equals their training cost (every refit unmoved: a held-out z that is a training residual)."""
+    models = [rep.get("baseline") or {}] + rep.get("candidates", []) + rep.get("nuisance_shifts", [])
+    models = [m for m in models if m.get("fold_refits")]
+    refits = [f for m in models for f in m["fold_refits"]]
+    def train(m):  # the baseline's training cost is its "cost"
+        return m["train_cost"] if "train_cost" in m else m["cost"]
+
+    same = sum(1 for m in models if abs(m["holdout_cost"] - train(m)) <= 1e-9 * max(1.0, train(m)))
+    return {"case": case_id, "models": len(models), "refits": len(refits),
+            "moved": sum(1 for f in refits if f.get("moved")),
+            "from_pool": sum(1 for f in refits if f.get("start_from_pool")) if all(
+                "start_from_pool" in f for f in refits) else None,
+            "holdout_equals_train": same}
+
+
+def fold_text(frows):
+    out = ["| case | models | fold refits | moved | started from the pool | held-out == train |",
+           "|---|---|---|---|---|---|"]
+    tot = {"models": 0, "refits": 0, "moved": 0, "from_pool": 0, "holdout_equals_train": 0}
+    for r in frows:
+        out.append("| `%s` | %d | %d | %d | %s | %d |" % (r["case"], r["models"], r["refits"], r["moved"],
+                                                       "-" if r["from_pool"] is None else r["from_pool"],
+                                                       r["holdout_equals_train"]))
+        for k in tot:
+            tot[k] = None if tot[k] is None or r[k] is None else tot[k] + r[k]
+    out.append("| all | %d | %d | %d | %s | %d |" % (tot["models"], tot["refits"], tot["moved"],
+                                                     "-" if tot["from_pool"] is None else tot["from_pool"],
+                                                     tot["holdout_equals_train"]))
+    return "\n".join(out)
+
+
 def paired_text(rows, rivals):
     def f(v, fmt="%.2f"):
         return "-" if v is None else fmt % v
@@ -511,7 +546,7 @@ def main():
         return
     if not os.access(args.sprawl, os.X_OK):
         bad("--sprawl: '%s' is not an executable (build it: cmake --build build --target sprawl)" % args.sprawl)
-    rows, prow, privals = [], [], []
+    rows, prow, privals, frows = [], [], [], []
     for i, case in enumerate(sel):
         rep, note = run_case(args, g, case)
         row = score(case, rep)
@@ -520,6 +555,7 @@ def main():
             pr, pv = paired_rows(case["id"], rep)
             prow += pr
             privals += pv
+            frows.append(fold_row(case["id"], rep))
         sys.stderr.write("[%d/%d] %s: %s (%s)\n" % (i + 1, len(sel), case["id"], row["outcome"], note))
     text, agg = summarize(rows, g, len(sel), len(cases))
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")
@@ -532,9 +568,9 @@ def main():
                    "max_time": args.max_time, "jobs": args.jobs, "cases_in_grid": len(cases), "rows": rows, **agg},
                   f, indent=1)
     if args.paired:
-        print("\n" + paired_text(prow, privals))
+        print("\n" + paired_text(prow, privals) + "\n\n" + fold_text(frows))
         with open(os.path.join(args.out, "paired.json"), "w") as f:
-            json.dump({"fits": prow, "rivals": privals}, f, indent=1)
+            json.dump({"fits": prow, "rivals": privals, "folds": frows}, f, indent=1)
     if args.docs:
         write_docs(header + "\n\n" + text)
 

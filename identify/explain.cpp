@@ -379,8 +379,13 @@ struct FitResult {
   int evaluations = 0;
 };
 
+// Told every point (the model's unit box) a fit simulates: the pool a fold's refit starts from
+// (refit_fold).
+using Seen = std::function<void(const std::vector<double>&)>;
+
 struct Objective {
   Evaluator* ev = nullptr;
+  const Seen* seen = nullptr;
   const Model* model = nullptr;
   const std::vector<std::size_t>* experiments = nullptr;
   int evaluations = 0;
@@ -394,6 +399,7 @@ double evaluate(Objective* o, unsigned n, const double* x) {
   std::vector<double> u(x, x + n);
   const double c = o->ev->cost(o->model->sets(u), *o->experiments);
   ++o->evaluations;
+  if (o->seen && *o->seen) (*o->seen)(u);
   if (c < o->best) {
     o->best = c;
     o->best_u = u;
@@ -417,11 +423,12 @@ double objective(unsigned n, const double* x, double*, void* data) {
 // Local least squares in the unit box from u0: golden section on [u0 - step, u0 + step] for one
 // parameter; BOBYQA with initial step step / 2 for several.
 FitResult fit(Evaluator& ev, const Model& m, std::vector<double> u0, const std::vector<std::size_t>& experiments,
-              int max_evaluations, double step) {
+              int max_evaluations, double step, const Seen& seen = {}) {
   FitResult r;
   const unsigned n = static_cast<unsigned>(m.params.size());
   Objective o;
   o.ev = &ev;
+  o.seen = &seen;
   o.model = &m;
   o.experiments = &experiments;
   if (n == 0) {
@@ -479,7 +486,7 @@ FitResult fit(Evaluator& ev, const Model& m, std::vector<double> u0, const std::
 // fit() over the parameters `which` of m only, the others held at u; returns the updated u.
 std::vector<double> fit_block(Evaluator& ev, const Model& m, std::vector<double> u,
                               const std::vector<std::size_t>& which, const std::vector<std::size_t>& experiments,
-                              int max_evaluations, double step, int* evals) {
+                              int max_evaluations, double step, int* evals, const Seen& seen = {}) {
   Model sub;
   sub.fixed = m.fixed;
   for (std::size_t k = 0; k < m.params.size(); ++k)
@@ -500,7 +507,15 @@ std::vector<double> fit_block(Evaluator& ev, const Model& m, std::vector<double>
       for (std::size_t k = 0; k < m.params.size(); ++k)
         if (m.params[k].path == c.of) sub.fixed.emplace_back(c.path, c.factor * to_value(u[k], m.params[k]));
   }
-  const FitResult r = fit(ev, sub, u0, experiments, max_evaluations, step);
+  // The block's points told as points of m (the others at u).
+  Seen lifted;
+  if (seen)
+    lifted = [&](const std::vector<double>& b) {
+      std::vector<double> full = u;
+      for (std::size_t i = 0; i < which.size(); ++i) full[which[i]] = b[i];
+      seen(full);
+    };
+  const FitResult r = fit(ev, sub, u0, experiments, max_evaluations, step, lifted);
   *evals += r.evaluations;
   for (std::size_t i = 0; i < which.size(); ++i) u[which[i]] = r.u[i];
   return u;
@@ -539,16 +554,23 @@ struct StartInfo {
 // One fold's refit (docs/explain.md "Held-out cost: fold refits"): the fold's training cost at the
 // full fit and after the refit, the held-out cost, whether the refit moved off the full fit.
 struct FoldRefit {
-  double train_start = 0, train = 0, holdout = 0;
-  bool moved = false;
+  double train_start = 0, train_pool = 0, train = 0, holdout = 0;
+  bool from_pool = false, moved = false;
   int evaluations = 0, sweeps = 0;
 };
 
 // A fold's refit, the same rule for the baseline, every candidate and every shift, whatever the
-// number of free parameters n: from the full fit u0, sweeps of coordinate descent, each parameter
-// in turn by golden section on u +- 0.1 of its unit box (clipped) with at most `per_param`
-// evaluations (the baseline's one-parameter refit of before is one such sweep); sweeps repeat
-// while one lowers the fold's training cost by more than kFoldSweepTol, at most kFoldMaxSweeps.
+// number of free parameters n (docs/explain.md "Fold refits: the start"):
+// 1. its start is chosen without the held-out data: of the points the full fit simulated (its
+//    scans, starts and descents, `pool`; each one run under every experiment, so its fold cost is
+//    read from the memo at no run) and the full fit itself, the one of lowest training cost of the
+//    fold (the full fit keeps a tie). On a rough cost the full fit is the pool's best under *all*
+//    the data, held-out experiment included: a refit from it that cannot find a lower point (most
+//    could not: 220 of 297 in the 11 cases of 2026-12-24) predicts the held-out experiment with
+//    parameters picked partly by it, so its held-out z-score was a training residual;
+// 2. from there, sweeps of coordinate descent: each parameter in turn by golden section on
+//    u +- 0.1 of its unit box (clipped) with at most `per_param` evaluations; sweeps repeat while
+//    one lowers the fold's training cost by more than kFoldSweepTol, at most kFoldMaxSweeps.
 // A joint BOBYQA refit with the old budget never left its initial design for n >= 2 (its first
 // 2n + 1 evaluations are interpolation points 0.05 from u0): the candidate's held-out cost was
 // its training cost while the baseline's golden section really refitted.
@@ -557,13 +579,23 @@ constexpr double kFoldSweepTol = 0.1;  // chi-square units: 1/160 of the held-ou
                                        // the rule's floor is 2 folds kFoldSweepTol (holdout_floor)
 constexpr int kFoldMaxSweeps = 3;
 
-FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u0,
-                     const std::vector<std::size_t>& train, int per_param, FitResult* out) {
+FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u_full,
+                     const std::vector<std::vector<double>>& pool, const std::vector<std::size_t>& train, int per_param,
+                     FitResult* out) {
   FoldRefit f;
-  std::vector<double> u = u0;
+  std::vector<double> u = u_full;
   double cost = ev.cost(m.sets(u), train);
   f.train_start = cost;
   int evals = 1;
+  for (const std::vector<double>& p : pool) {
+    const double c = ev.cost(m.sets(p), train);  // memoized: simulated by the full fit
+    if (c < cost) {
+      cost = c;
+      u = p;
+      f.from_pool = true;
+    }
+  }
+  f.train_pool = cost;
   // Below 3 evaluations a golden section cannot move a parameter (ExplainSettings): no sweep.
   for (int sweep = 0; sweep < kFoldMaxSweeps && !m.params.empty() && per_param >= 3; ++sweep) {
     const double before = cost;
@@ -577,7 +609,7 @@ FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u
     if (before - cost <= kFoldSweepTol) break;
   }
   f.train = cost;
-  for (std::size_t k = 0; k < u.size(); ++k) f.moved = f.moved || u[k] != u0[k];
+  for (std::size_t k = 0; k < u.size(); ++k) f.moved = f.moved || u[k] != u_full[k];
   f.evaluations = evals;
   out->u = u;
   out->cost = cost;
@@ -589,6 +621,8 @@ nlohmann::ordered_json fold_refits_json(const std::vector<FoldRefit>& v) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (const FoldRefit& f : v)
     a.push_back({{"train_cost_at_full_fit", f.train_start},
+                 {"start_from_pool", f.from_pool},
+                 {"train_cost_at_start", f.train_pool},
                  {"train_cost", f.train},
                  {"holdout_cost", f.holdout},
                  {"moved", f.moved},
@@ -616,13 +650,15 @@ struct Assessment {
 
 // The coarse scan of the first parameter from `start` (the others held): the grid's (u, cost).
 std::vector<std::pair<double, double>> scan_first(Evaluator& ev, const Model& m, const std::vector<double>& start,
-                                                  const std::vector<std::size_t>& all, int points, int* evals) {
+                                                  const std::vector<std::size_t>& all, int points, int* evals,
+                                                  const Seen& seen) {
   std::vector<std::pair<double, double>> grid;
   for (int i = 0; i < points; ++i) {
     std::vector<double> u = start;
     u[0] = static_cast<double>(i) / (points - 1);
     grid.emplace_back(u[0], ev.cost(m.sets(u), all));
     ++*evals;
+    if (seen) seen(u);
   }
   return grid;
 }
@@ -646,6 +682,9 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   int evals = 0;
   const bool scanning = scan && !m.params.empty() && st.scan_points > 1;
   const double step = scan ? 1.0 / std::max(st.scan_points - 1, 1) : 0.2;
+  // Every point the full fit simulates (each under all the experiments): the folds' starts.
+  std::vector<std::vector<double>> pool;
+  const Seen seen = [&pool](const std::vector<double>& u) { pool.push_back(u); };
   // One local fit from `start`.
   auto descend = [&](std::vector<double> start, int* e) {
     if (own < m.params.size() && own > 0) {
@@ -655,14 +694,14 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
       // the uncertain parameters have absorbed part of the effect and the cost is rough.
       std::vector<std::size_t> mine, theirs;
       for (std::size_t k = 0; k < m.params.size(); ++k) (k < own ? mine : theirs).push_back(k);
-      start = fit_block(ev, m, start, mine, all, st.max_evaluations, step, e);
-      start = fit_block(ev, m, start, theirs, all, st.max_evaluations, 0.2, e);
-      start = fit_block(ev, m, start, mine, all, st.max_evaluations, 0.5 * step, e);
-      const FitResult r = fit(ev, m, start, all, std::max(2, st.max_evaluations / 2), 0.25 * step);
+      start = fit_block(ev, m, start, mine, all, st.max_evaluations, step, e, seen);
+      start = fit_block(ev, m, start, theirs, all, st.max_evaluations, 0.2, e, seen);
+      start = fit_block(ev, m, start, mine, all, st.max_evaluations, 0.5 * step, e, seen);
+      const FitResult r = fit(ev, m, start, all, std::max(2, st.max_evaluations / 2), 0.25 * step, seen);
       *e += r.evaluations;
       return r;
     }
-    const FitResult r = fit(ev, m, start, all, st.max_evaluations, step);
+    const FitResult r = fit(ev, m, start, all, st.max_evaluations, step, seen);
     *e += r.evaluations;
     return r;
   };
@@ -677,7 +716,7 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
     starts.push_back({"calibrated", u0, 0, 0});
   } else {
     PhaseScope scan1(label + "/scan calibrated");
-    const auto g1 = scan_first(ev, m, u0, all, st.scan_points, &evals);
+    const auto g1 = scan_first(ev, m, u0, all, st.scan_points, &evals, seen);
     StartInfo s1{"calibrated", u0, 0, 0};
     s1.u[0] = grid_best(g1);
     starts.push_back(s1);
@@ -688,7 +727,7 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
       StartInfo s2{"design", u0, 0, 0};
       for (std::size_t k = 0; k < design_u.size() && own + k < u0.size(); ++k) s2.u[own + k] = design_u[k];
       PhaseScope scan2(label + "/scan design");
-      s2.u[0] = grid_best(scan_first(ev, m, s2.u, all, st.scan_points, &evals));
+      s2.u[0] = grid_best(scan_first(ev, m, s2.u, all, st.scan_points, &evals, seen));
       starts.push_back(s2);
     }
     std::vector<std::size_t> minima, rest;
@@ -734,7 +773,7 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   a.holdout_z.assign(n_obs, 0.0);
   for (std::size_t k = 0; k < folds.train.size(); ++k) {
     FitResult fr;
-    FoldRefit f = refit_fold(ev, m, a.full.u, folds.train[k], st.fold_max_evaluations, &fr);
+    FoldRefit f = refit_fold(ev, m, a.full.u, pool, folds.train[k], st.fold_max_evaluations, &fr);
     evals += fr.evaluations;
     const std::vector<double> z = ev.zs(m.sets(fr.u), folds.test[k]);
     double c = 0;

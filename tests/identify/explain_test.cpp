@@ -333,14 +333,13 @@ double offset_fold_optimum(const MeasuredData& data, std::size_t skip) {
 // 2. The same data on the smooth model: each fold's optimum is a little off the full fit (the held-
 // out experiment's noise pulled it), here 0.0008 to 0.0022 of the unit box, nearer than the 0.0028
 // below which the golden section's probes at B = 6 (+-0.0236, 0.0528, +-0.0056 of the unit box)
-// cannot beat the full fit on a parabola, so every refit keeps the full fit: held-out == train,
-// the lowest it can be. What that miss costs the held-out rule: the exact k-fold held-out cost
-// (each fold at its closed-form optimum) is higher than the reported one (measured 2026-12-20:
-// 3.30 exact, 2.84 reported, against the old margin 8.49; the margin is now holdout_sd paired
-// standard errors of the offset's gain over the baseline), never lower. On the simulator the missed lower points
-// are of another kind (the cost is rough down to 1e-4 of the unit box; docs/explain.md "Fold
-// refits").
-TEST(ExplainFolds, AFoldOptimumNearerThanTheProbesCostsTheHeldOutRuleLittle) {
+// cannot beat the full fit on a parabola. Until 2026-12-24 every refit started from the full fit
+// and kept it: held-out == train, the lowest it can be (2.84 reported against 3.30 exact). A refit
+// now starts from the fold's best of the points the full fit simulated (refit_fold; its golden
+// section's last probes bracket the full optimum, at no new run): each fold starts nearer its own
+// optimum, and the held-out cost moves most of the way to the exact k-fold value, never past the
+// fold optima's.
+TEST(ExplainFolds, AFoldRefitStartsFromTheFullFitsPointBestForItsFold) {
   const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}}, stepped);
   const auto r = explain(data, library(), ExplainSettings{}, analytic);
   const auto c = offset_of(r);
@@ -352,27 +351,21 @@ TEST(ExplainFolds, AFoldOptimumNearerThanTheProbesCostsTheHeldOutRuleLittle) {
     const double at = offset_fold_optimum(data, k);
     EXPECT_GT(std::abs(at - d0) / 2.0, 5e-4) << "fold " << k << ": its optimum must differ from the full fit";
     EXPECT_LT(std::abs(at - d0) / 2.0, 0.0028) << "fold " << k << ": nearer than the probes can resolve";
-    // The premise: the refit keeps the full fit, and its held-out cost is the full fit's.
     const auto& f = c["fold_refits"][k];
-    EXPECT_FALSE(f["moved"].get<bool>()) << "fold " << k << ": " << f.dump();
-    EXPECT_EQ(f["train_cost"].get<double>(), f["train_cost_at_full_fit"].get<double>()) << "fold " << k;
-    EXPECT_NEAR(f["holdout_cost"].get<double>(), offset_cost(data, analytic, d0, k, true), 1e-9) << "fold " << k;
+    EXPECT_TRUE(f["start_from_pool"].get<bool>()) << "fold " << k << ": " << f.dump();
+    EXPECT_TRUE(f["moved"].get<bool>()) << "fold " << k;
+    EXPECT_LT(f["train_cost_at_start"].get<double>(), f["train_cost_at_full_fit"].get<double>()) << "fold " << k;
+    EXPECT_LE(f["train_cost"].get<double>(), f["train_cost_at_start"].get<double>()) << "fold " << k;
     EXPECT_GE(f["train_cost"].get<double>(), offset_cost(data, analytic, at, k) - 1e-6)
         << "fold " << k << ": a refit cannot beat the fold's optimum";
     exact += offset_cost(data, analytic, at, k, true);
     at_full_fit += offset_cost(data, analytic, d0, k, true);
   }
-  // The held-out rule's margin for it: holdout_sd paired standard errors of its gain over the baseline,
-  // at least the floor.
-  const double margin =
-      std::max(r["criteria"]["holdout_sd"].get<double>() * c["holdout_paired_baseline"]["se"].get<double>(),
-               r["criteria"]["holdout_floor"].get<double>());
-  EXPECT_NEAR(c["holdout_cost"].get<double>(), c["train_cost"].get<double>(), 1e-9) << "held-out == train";
-  EXPECT_NEAR(c["holdout_cost"].get<double>(), at_full_fit, 1e-9);
-  // The bias is one-sided and, on this smooth cost, small: 0 < exact - reported < 0.1 margin.
-  EXPECT_GT(exact - c["holdout_cost"].get<double>(), 0.1) << "refitted folds predict their held-out experiment worse";
-  EXPECT_LT(exact - c["holdout_cost"].get<double>(), 0.1 * margin)
-      << "reported " << c["holdout_cost"] << ", exact " << exact << ", margin " << margin;
+  const double reported = c["holdout_cost"].get<double>();
+  EXPECT_GT(reported, c["train_cost"].get<double>() + 0.1) << "held-out > train";
+  // Measured 2026-12-24: 3.247 reported, 3.303 exact, 2.843 at the full fit (88 % of the way).
+  EXPECT_GT(reported - at_full_fit, 0.8 * (exact - at_full_fit)) << "most of the way to the exact value";
+  EXPECT_LT(reported, exact + 1e-6) << "never past it on this parabola";
 }
 
 // 3. The converse: the third experiment's pitch 8 sigma off pulls its fold's optimum (the fold
@@ -680,9 +673,14 @@ TEST(ExplainProfile, AnIntervalContainingTheNoEffectValueIsNotNamed) {
               c["profile"]["level"].get<double>());
     EXPECT_NEAR(c["profile"]["level"].get<double>(), 10.0 + std::log(9.0), 1e-9);
   }
-  EXPECT_GE(beat, 1) << "the case must be one the BIC and held-out rules get wrong without fold refits";
+  EXPECT_GE(beat, 1) << "the case must be one the BIC and held-out rules get wrong without fold refits' sweeps";
+  // Below 3 evaluations no sweep: a fold keeps the best of the full fit's points (no new run).
   for (const auto& c : r["candidates"])
-    for (const auto& f : c["fold_refits"]) EXPECT_FALSE(f["moved"].get<bool>()) << c["id"];
+    for (const auto& f : c["fold_refits"]) {
+      EXPECT_EQ(f["sweeps"], 0) << c["id"];
+      EXPECT_EQ(f["evaluations"], 1) << c["id"];
+      EXPECT_EQ(f["train_cost"], f["train_cost_at_start"]) << c["id"];
+    }
   // With the fold refits on (the test settings' budget), the held-out rule alone stops every one.
   st.fold_max_evaluations = settings().fold_max_evaluations;
   const auto refit = explain(data, library(), st, analytic);
@@ -713,9 +711,10 @@ TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
 // `quad`: speed - 0.2 (a c^2 + o), a drag of the wrong shape. At c = 1, 2, 3 its two parameters
 // fit a drag's -0.08 c nearly as well (chi-square about 1 more, BIC about 3 more with its second
 // parameter's ln 9: within ambiguity_bic 6 of the drag), but a parabola through two of the three
-// points misses the third by 1 to 2.4 sigma: held-out chi-square 12.3 more than the drag's, 1.92
-// paired standard errors (SE 6.42). With holdout_sd 1.5 (ComboCase) it fails the rivals' held-out
-// rule only; with the default 2 it is a rival (ExplainHeldOut below).
+// points misses the third by 1 to 2.4 sigma: held-out chi-square 16.1 more than the drag's, 2.16
+// paired standard errors (SE 7.44; 12.3 and 1.92 SE before the folds' refits started from the full
+// fit's best point for the fold, 2026-12-24). With holdout_sd 1.5 (ComboCase) it fails the rivals'
+// held-out rule only; with 2.5 it is a rival (ExplainHeldOut below).
 nlohmann::json with_combo(const Sets& sets);
 nlohmann::json with_combo(const Sets& sets) {
   nlohmann::json out = analytic(sets);
@@ -745,7 +744,7 @@ struct ComboCase {
   std::vector<Candidate> lib;
   ExplainSettings st = settings();
   ComboCase() {
-    st.holdout_sd = 1.5;  // quad 1.92 paired SE worse than the drag held out: not a rival
+    st.holdout_sd = 1.5;  // quad 2.16 paired SE worse than the drag held out: not a rival
     lib = library(/*with_twin=*/true);
     Candidate combo = cand("combo", "m", 0, 1);
     combo.params.push_back({"x.combo.k", "-", 0, 1, false});
@@ -1006,12 +1005,12 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
   EXPECT_EQ(r["cause"], "drag");
 }
 
-// Where the old margin and the paired rule disagree: with the default holdout_sd 2, quad (the
-// combo case) is 12.3 worse than the drag held out, beyond the old margin 2 sqrt(2 n) = 8.49 (not a
-// rival then) but within 2 paired standard errors (SE 6.42): a rival now, and the answer lists it.
+// Where the old margin and the paired rule disagree: with holdout_sd 2.5, quad (the combo case) is
+// 16.1 worse than the drag held out, beyond the old margin 2 sqrt(2 n) = 8.49 (not a rival then) but
+// within 2.5 paired standard errors (SE 7.44): a rival now, and the answer lists it.
 TEST(ExplainHeldOut, AFitWorseThanTheOldMarginButWithinTheNoiseIsARival) {
   ComboCase k;
-  k.st.holdout_sd = 2.0;
+  k.st.holdout_sd = 2.5;
   const auto r = explain(k.data, k.lib, k.st, with_combo);
   ASSERT_EQ(r["cause"], "ambiguous") << r.dump(1);
   std::set<std::string> listed;
@@ -1022,7 +1021,7 @@ TEST(ExplainHeldOut, AFitWorseThanTheOldMarginButWithinTheNoiseIsARival) {
   const auto& pb = quad["holdout_paired_best"];
   EXPECT_EQ(pb["best"], "drag");
   EXPECT_GT(pb["difference"].get<double>(), 2.0 * std::sqrt(2.0 * 9.0)) << "beyond the old margin";
-  EXPECT_LT(pb["difference"].get<double>(), 2.0 * pb["se"].get<double>()) << "within the noise";
+  EXPECT_LT(pb["difference"].get<double>(), 2.5 * pb["se"].get<double>()) << "within the noise";
   EXPECT_GT(pb["ratio"].get<double>(), 1.5) << "so ComboCase's holdout_sd 1.5 keeps it out";
 }
 
