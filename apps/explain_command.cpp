@@ -604,7 +604,7 @@ void register_explain_commands(CLI::App& app) {
   g_ex_cmd
       ->add_option("--fold-evaluations", g_ex.fold_evals,
                    "cost evaluations per free parameter and sweep of one fold's refit (coordinate golden section; < 3: "
-                   "no refit)")
+                   "no sweep, the fold keeps its start: the full fit's point best for it)")
       ->capture_default_str();
 }
 

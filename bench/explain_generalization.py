@@ -450,13 +450,16 @@ def fold_row(case_id, rep):
     models = [rep.get("baseline") or {}] + rep.get("candidates", []) + rep.get("nuisance_shifts", [])
     models = [m for m in models if m.get("fold_refits")]
     refits = [f for m in models for f in m["fold_refits"]]
+    # A model without free parameters (the baseline with nothing calibrated) has nothing to refit: its
+    # held-out cost is its training cost exactly, not a training residual standing in for a prediction.
+    fitted = [m for m in models if not (m is rep.get("baseline") and not m.get("parameters"))]
     def train(m):  # the baseline's training cost is its "cost"
         return m["train_cost"] if "train_cost" in m else m["cost"]
 
-    same = sum(1 for m in models if abs(m["holdout_cost"] - train(m)) <= 1e-9 * max(1.0, train(m)))
+    same = sum(1 for m in fitted if abs(m["holdout_cost"] - train(m)) <= 1e-9 * max(1.0, train(m)))
     return {"case": case_id, "models": len(models), "refits": len(refits),
             "moved": sum(1 for f in refits if f.get("moved")),
-            "from_pool": sum(1 for f in refits if f.get("start_from_pool")) if all(
+            "from_pool": sum(1 for f in refits if f.get("start_from_pool")) if refits and all(
                 "start_from_pool" in f for f in refits) else None,
             "holdout_equals_train": same}
 

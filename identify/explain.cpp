@@ -551,23 +551,28 @@ struct StartInfo {
   int evaluations = 0;
 };
 
-// One fold's refit (docs/explain.md "Held-out cost: fold refits"): the fold's training cost at the
-// full fit and after the refit, the held-out cost, whether the refit moved off the full fit.
+// One fold's refit (docs/explain.md "Fold refits"): the fold's training cost at the full fit, at the
+// refit's start (from_pool: a point of the full fit's other than the full fit itself) and after the
+// refit, the held-out cost, whether the refit moved off the full fit.
 struct FoldRefit {
   double train_start = 0, train_pool = 0, train = 0, holdout = 0;
   bool from_pool = false, moved = false;
-  int evaluations = 0, sweeps = 0;
+  int evaluations = 0, sweeps = 0;  // evaluations: the refit's own (the pool's reads are not counted)
+  std::size_t pool_points = 0;
 };
 
 // A fold's refit, the same rule for the baseline, every candidate and every shift, whatever the
 // number of free parameters n (docs/explain.md "Fold refits: the start"):
-// 1. its start is chosen without the held-out data: of the points the full fit simulated (its
-//    scans, starts and descents, `pool`; each one run under every experiment, so its fold cost is
-//    read from the memo at no run) and the full fit itself, the one of lowest training cost of the
-//    fold (the full fit keeps a tie). On a rough cost the full fit is the pool's best under *all*
-//    the data, held-out experiment included: a refit from it that cannot find a lower point (most
-//    could not: 220 of 297 in the 11 cases of 2026-12-24) predicts the held-out experiment with
-//    parameters picked partly by it, so its held-out z-score was a training residual;
+// 1. its start is ranked by the fold's training cost only: of the points the full fit simulated
+//    (its scans, starts and descents, `pool`; each one run under every experiment, so its fold cost
+//    is read from the memo at no run) and the full fit itself, the one of lowest training cost of
+//    the fold (the full fit keeps a tie). On a rough cost the full fit is the pool's best under
+//    *all* the data, held-out experiment included: a refit from it that cannot find a lower point
+//    (most could not: 220 of 297 in the 11 cases of 2026-12-24) predicts the held-out experiment
+//    with parameters picked partly by it, so its held-out z-score was a training residual. What
+//    is left: the pool itself was made by searches driven by all the data (it is densest where the
+//    cost of all experiments is low), and a model's pool is as wide as its fit's search (the
+//    baseline's: one local fit; a candidate's: scans and several starts);
 // 2. from there, sweeps of coordinate descent: each parameter in turn by golden section on
 //    u +- 0.1 of its unit box (clipped) with at most `per_param` evaluations; sweeps repeat while
 //    one lowers the fold's training cost by more than kFoldSweepTol, at most kFoldMaxSweeps.
@@ -587,15 +592,21 @@ FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u
   double cost = ev.cost(m.sets(u), train);
   f.train_start = cost;
   int evals = 1;
-  for (const std::vector<double>& p : pool) {
-    const double c = ev.cost(m.sets(p), train);  // memoized: simulated by the full fit
-    if (c < cost) {
-      cost = c;
-      u = p;
-      f.from_pool = true;
+  // Memoized: simulated by the full fit. Its own phase, so that a run here (a memo miss, which
+  // would be a defect) shows in runs_by_phase.
+  {
+    PhaseScope start_phase(t_phase + " start");
+    for (const std::vector<double>& p : pool) {
+      const double c = ev.cost(m.sets(p), train);
+      if (c < cost) {
+        cost = c;
+        u = p;
+        f.from_pool = true;
+      }
     }
   }
   f.train_pool = cost;
+  f.pool_points = pool.size();
   // Below 3 evaluations a golden section cannot move a parameter (ExplainSettings): no sweep.
   for (int sweep = 0; sweep < kFoldMaxSweeps && !m.params.empty() && per_param >= 3; ++sweep) {
     const double before = cost;
@@ -622,6 +633,7 @@ nlohmann::ordered_json fold_refits_json(const std::vector<FoldRefit>& v) {
   for (const FoldRefit& f : v)
     a.push_back({{"train_cost_at_full_fit", f.train_start},
                  {"start_from_pool", f.from_pool},
+                 {"pool_points", f.pool_points},
                  {"train_cost_at_start", f.train_pool},
                  {"train_cost", f.train},
                  {"holdout_cost", f.holdout},

@@ -83,10 +83,11 @@ struct ExplainSettings {
   // `nuisance_shift`; one that fits like a candidate makes the answer `ambiguous`.
   std::vector<FitParam> nuisance_shifts;
   int max_evaluations = 20;  // cost evaluations of one fit (on all experiments)
-  // A fold's refit (docs/explain.md "Fold refits"), from the full fit, the same rule for every
-  // model whatever its number of free parameters: sweeps of coordinate descent, each parameter by
-  // golden section with at most this many cost evaluations (per parameter per sweep; below 3 a
-  // parameter is not moved), up to 3 sweeps while one lowers the fold's training cost by > 0.1.
+  // A fold's refit (docs/explain.md "Fold refits"), the same rule for every model whatever its
+  // number of free parameters: from the point of the full fit's (scans, starts, descents) of lowest
+  // training cost of the fold, sweeps of coordinate descent, each parameter by golden section with
+  // at most this many cost evaluations (per parameter per sweep; below 3 no sweep, the fold keeps
+  // that start), up to 3 sweeps while one lowers the fold's training cost by > 0.1.
   int fold_max_evaluations = 6;
   // Threads simulating at once: candidates are fitted in parallel, and a cost evaluation shares its
   // experiments with the threads left idle (docs/explain.md "Speed").

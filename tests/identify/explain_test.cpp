@@ -193,6 +193,9 @@ TEST(Explain, RunsByPhaseAddUpToTheRuns) {
   for (const char* phase : {"design as given", "baseline/calibration", "baseline/folds", "offset/scan calibrated",
                             "offset/start 1 calibrated", "offset/folds", "detection_limits"})
     EXPECT_TRUE(r["runs_by_phase"].contains(phase)) << phase << " in " << r["runs_by_phase"].dump();
+  // A fold's start is read from the memo (refit_fold): its phase never simulates.
+  for (const auto& [phase, n] : r["runs_by_phase"].items())
+    EXPECT_EQ(phase.find("/folds start"), std::string::npos) << phase << ": " << n.dump();
 }
 
 // The report's speed fields measure something (docs/explain.md "Speed"): with a model of at least
@@ -337,8 +340,8 @@ double offset_fold_optimum(const MeasuredData& data, std::size_t skip) {
 // and kept it: held-out == train, the lowest it can be (2.84 reported against 3.30 exact). A refit
 // now starts from the fold's best of the points the full fit simulated (refit_fold; its golden
 // section's last probes bracket the full optimum, at no new run): each fold starts nearer its own
-// optimum, and the held-out cost moves most of the way to the exact k-fold value, never past the
-// fold optima's.
+// optimum, and the held-out cost moves most of the way to the exact k-fold value (here not past it;
+// a pool point beyond a fold's optimum could be, on another case).
 TEST(ExplainFolds, AFoldRefitStartsFromTheFullFitsPointBestForItsFold) {
   const MeasuredData data = measure({{"x.offset.enabled", true}, {"x.offset.d", -0.3}}, stepped);
   const auto r = explain(data, library(), ExplainSettings{}, analytic);
@@ -365,7 +368,7 @@ TEST(ExplainFolds, AFoldRefitStartsFromTheFullFitsPointBestForItsFold) {
   EXPECT_GT(reported, c["train_cost"].get<double>() + 0.1) << "held-out > train";
   // Measured 2026-12-24: 3.247 reported, 3.303 exact, 2.843 at the full fit (88 % of the way).
   EXPECT_GT(reported - at_full_fit, 0.8 * (exact - at_full_fit)) << "most of the way to the exact value";
-  EXPECT_LT(reported, exact + 1e-6) << "never past it on this parabola";
+  EXPECT_LT(reported, exact + 1e-6) << "measured: not past it on this case";
 }
 
 // 3. The converse: the third experiment's pitch 8 sigma off pulls its fold's optimum (the fold
@@ -650,10 +653,11 @@ TEST(ExplainStarts, TheDesignsOwnValuesFindTheEffectTheCalibrationAbsorbed) {
 // Nothing hidden, p = 1.15 while the baseline's calibration (one golden-section bracket of a fifth
 // of the range around the design's 1.0) stops at 1.08: every candidate's joint fit moves p on to
 // 1.15 with its own magnitude near no effect, and beats the baseline by BIC. Its profile shows it:
-// at no effect, with p refitted, the cost is as low, so none is named. The fold refits here are
-// off (a budget below 3: every fold at the full fit, the held-out drop is the training drop), so
-// that the profile is the only rule left to stop it; with real refits the baseline's folds move p
-// to 1.15 too and the held-out rule stops it as well (checked at the end).
+// at no effect, with p refitted, the cost is as low, so none is named. The fold refits' sweeps here
+// are off (a budget below 3: every fold keeps the full fit's point best for it, at no new run), and
+// the held-out rule lets at least one through, so that the profile is the rule left to stop it;
+// with the sweeps on the baseline's folds move p to 1.15 too and the held-out rule stops it as well
+// (checked at the end).
 TEST(ExplainProfile, AnIntervalContainingTheNoEffectValueIsNotNamed) {
   const MeasuredData data = measure({{"p", 1.15}});
   ExplainSettings st = settings();
@@ -674,13 +678,19 @@ TEST(ExplainProfile, AnIntervalContainingTheNoEffectValueIsNotNamed) {
     EXPECT_NEAR(c["profile"]["level"].get<double>(), 10.0 + std::log(9.0), 1e-9);
   }
   EXPECT_GE(beat, 1) << "the case must be one the BIC and held-out rules get wrong without fold refits' sweeps";
-  // Below 3 evaluations no sweep: a fold keeps the best of the full fit's points (no new run).
+  // Below 3 evaluations no sweep: a fold keeps the best of the full fit's points, read from the
+  // memo (its block fits' points lifted into the model's unit box, p uncertain): no fold phase runs.
+  int from_pool = 0;
   for (const auto& c : r["candidates"])
     for (const auto& f : c["fold_refits"]) {
       EXPECT_EQ(f["sweeps"], 0) << c["id"];
-      EXPECT_EQ(f["evaluations"], 1) << c["id"];
       EXPECT_EQ(f["train_cost"], f["train_cost_at_start"]) << c["id"];
+      EXPECT_GT(f["pool_points"].get<int>(), 10) << c["id"];
+      from_pool += f["start_from_pool"].get<bool>() ? 1 : 0;
     }
+  EXPECT_GT(from_pool, 0);
+  for (const auto& [phase, n] : r["runs_by_phase"].items())
+    EXPECT_EQ(phase.find("/folds"), std::string::npos) << phase << ": " << n.dump();
   // With the fold refits on (the test settings' budget), the held-out rule alone stops every one.
   st.fold_max_evaluations = settings().fold_max_evaluations;
   const auto refit = explain(data, library(), st, analytic);
