@@ -444,9 +444,10 @@ def paired_rows(case_id, rep):
 
 def fold_row(case_id, rep):
     """The fold refits of one report (docs/explain.md "Fold refits: the start"): over the baseline and every fit,
-    how many refits there are, how many moved off the full fit and how many started from another point of the
-    full fit's (start_from_pool; reports before 2026-12-24 have none), and how many models' held-out cost
-    equals their training cost (every refit unmoved: a held-out z that is a training residual)."""
+    how many refits there are, how many moved off the full fit, how many started from another point of the
+    full fit's (start_from_pool; reports before 2026-12-24 have none), how many the sweeps took below their
+    start, and how many fitted models' held-out cost equals their training cost (every refit unmoved: a
+    held-out z that is a training residual; a baseline without parameters is not counted there)."""
     models = [rep.get("baseline") or {}] + rep.get("candidates", []) + rep.get("nuisance_shifts", [])
     models = [m for m in models if m.get("fold_refits")]
     refits = [f for m in models for f in m["fold_refits"]]
@@ -459,24 +460,27 @@ def fold_row(case_id, rep):
     same = sum(1 for m in fitted if abs(m["holdout_cost"] - train(m)) <= 1e-9 * max(1.0, train(m)))
     return {"case": case_id, "models": len(models), "refits": len(refits),
             "moved": sum(1 for f in refits if f.get("moved")),
+            # the sweeps' own work: a training cost below the start's (the full fit's before 2026-12-24)
+            "swept_lower": sum(1 for f in refits if f["train_cost"] < f.get("train_cost_at_start",
+                                                                              f["train_cost_at_full_fit"])),
             "from_pool": sum(1 for f in refits if f.get("start_from_pool")) if refits and all(
                 "start_from_pool" in f for f in refits) else None,
             "holdout_equals_train": same}
 
 
 def fold_text(frows):
-    out = ["| case | models | fold refits | moved | started from the pool | held-out == train |",
-           "|---|---|---|---|---|---|"]
-    tot = {"models": 0, "refits": 0, "moved": 0, "from_pool": 0, "holdout_equals_train": 0}
+    out = ["| case | models | fold refits | moved | started from the pool | sweeps lowered the cost | "
+           "held-out == train |", "|---|---|---|---|---|---|---|"]
+    tot = {"models": 0, "refits": 0, "moved": 0, "from_pool": 0, "swept_lower": 0, "holdout_equals_train": 0}
     for r in frows:
-        out.append("| `%s` | %d | %d | %d | %s | %d |" % (r["case"], r["models"], r["refits"], r["moved"],
-                                                       "-" if r["from_pool"] is None else r["from_pool"],
-                                                       r["holdout_equals_train"]))
+        out.append("| `%s` | %d | %d | %d | %s | %d | %d |" % (
+            r["case"], r["models"], r["refits"], r["moved"], "-" if r["from_pool"] is None else r["from_pool"],
+            r["swept_lower"], r["holdout_equals_train"]))
         for k in tot:
             tot[k] = None if tot[k] is None or r[k] is None else tot[k] + r[k]
-    out.append("| all | %d | %d | %d | %s | %d |" % (tot["models"], tot["refits"], tot["moved"],
-                                                     "-" if tot["from_pool"] is None else tot["from_pool"],
-                                                     tot["holdout_equals_train"]))
+    out.append("| all | %d | %d | %d | %s | %d | %d |" % (
+        tot["models"], tot["refits"], tot["moved"], "-" if tot["from_pool"] is None else tot["from_pool"],
+        tot["swept_lower"], tot["holdout_equals_train"]))
     return "\n".join(out)
 
 

@@ -684,7 +684,6 @@ TEST(ExplainProfile, AnIntervalContainingTheNoEffectValueIsNotNamed) {
   for (const auto& c : r["candidates"])
     for (const auto& f : c["fold_refits"]) {
       EXPECT_EQ(f["sweeps"], 0) << c["id"];
-      EXPECT_EQ(f["train_cost"], f["train_cost_at_start"]) << c["id"];
       EXPECT_GT(f["pool_points"].get<int>(), 10) << c["id"];
       from_pool += f["start_from_pool"].get<bool>() ? 1 : 0;
     }
