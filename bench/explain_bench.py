@@ -74,13 +74,18 @@ def limit_magnitude(limit):
     return limit["delta"]
 
 
-def paired(za, zb):
-    """The paired difference of two models' held-out z-scores (docs/explain.md, "The held-out rule"):
-    (sum(za_i^2 - zb_i^2), the noise's standard error 2 sqrt(sum (za_i - zb_i)^2), the sample one
-    sqrt(n) sd(za_i^2 - zb_i^2)); identify/explain.cpp's paired_difference, recomputed from a report's
-    holdout_z as a cross-check."""
+def paired(za, zb, va=None, vb=None):
+    """The paired difference of two models' held-out z-scores (docs/explain.md, "The held-out rule" and "Fold
+    refits: the pick's noise"): (sum(za_i^2 - zb_i^2), the rule's standard error sqrt(measurement^2 + pick^2),
+    the sample one sqrt(n) sd(za_i^2 - zb_i^2), the measurement noise's 2 sqrt(sum (za_i - zb_i)^2), the fold
+    picks' sqrt(sum 4 za_i^2 va_i + 2 va_i^2 + 4 zb_i^2 vb_i + 2 vb_i^2)); identify/explain.cpp's
+    paired_difference, recomputed from a report's holdout_z and holdout_pick_var (none: 0) as a cross-check."""
+    va = va or [0.0] * len(za)
+    vb = vb or [0.0] * len(zb)
     d = [a * a - b * b for a, b in zip(za, zb)]
     n = len(d)
     mean = sum(d) / n
-    return (sum(d), 2.0 * math.sqrt(sum((a - b) ** 2 for a, b in zip(za, zb))),
-            math.sqrt(n * sum((x - mean) ** 2 for x in d) / (n - 1)))
+    meas = 2.0 * math.sqrt(sum((a - b) ** 2 for a, b in zip(za, zb)))
+    pick = math.sqrt(sum(4 * a * a * x + 2 * x * x + 4 * b * b * y + 2 * y * y for a, b, x, y in zip(za, zb, va, vb)))
+    return (sum(d), math.sqrt(meas * meas + pick * pick), math.sqrt(n * sum((x - mean) ** 2 for x in d) / (n - 1)),
+            meas, pick)

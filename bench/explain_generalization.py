@@ -412,12 +412,15 @@ def paired_rows(case_id, rep):
     fits = [c for c in rep.get("candidates", []) + rep.get("nuisance_shifts", []) if c.get("holdout_z")]
     rows = []
     for c in fits:
-        d, se, sse = paired(bz, c["holdout_z"])
+        d, se, sse, mse, pse = paired(bz, c["holdout_z"], b.get("holdout_pick_var"), c.get("holdout_pick_var"))
         rep_p = c.get("holdout_paired_baseline") or {}
         if rep_p and abs(rep_p["difference"] - d) > 1e-6 * max(1.0, abs(d)):
             bad("%s: %s: holdout_paired_baseline %g, recomputed %g" % (case_id, c["id"], rep_p["difference"], d))
+        if rep_p and abs(rep_p["se"] - se) > 1e-6 * max(1.0, se):
+            bad("%s: %s: holdout_paired_baseline se %g, recomputed %g" % (case_id, c["id"], rep_p["se"], se))
         rows.append({"case": case_id, "fit": c["id"], "n": n, "delta_bic": c["delta_bic"],
-                     "old_margin": sd * math.sqrt(2 * n), "D": d, "se": se, "sample_se": sse,
+                     "old_margin": sd * math.sqrt(2 * n), "D": d, "se": se, "measurement_se": mse, "pick_se": pse,
+                     "sample_se": sse,
                      "z": d / se if se > 0 else None, "z_sample": d / sse if sse > 0 else None,
                      "beats": c.get("beats_baseline")})
     rivals = []
@@ -431,13 +434,16 @@ def paired_rows(case_id, rep):
         for c in fits:
             if c is best or c["bic"] - best["bic"] >= crit.get("ambiguity_bic", 6.0):
                 continue
-            d, se, sse = paired(c["holdout_z"], best["holdout_z"])
+            d, se, sse, mse, pse = paired(c["holdout_z"], best["holdout_z"], c.get("holdout_pick_var"),
+                                          best.get("holdout_pick_var"))
             rep_p = c.get("holdout_paired_best") or {}
             if rep_p and abs(rep_p["difference"] - d) > 1e-6 * max(1.0, abs(d)):
                 bad("%s: %s: holdout_paired_best %g, recomputed %g" % (case_id, c["id"], rep_p["difference"], d))
+            if rep_p and abs(rep_p["se"] - se) > 1e-6 * max(1.0, se):
+                bad("%s: %s: holdout_paired_best se %g, recomputed %g" % (case_id, c["id"], rep_p["se"], se))
             rivals.append({"case": case_id, "best": best["id"], "fit": c["id"], "dbic": c["bic"] - best["bic"],
                            "best_delta_bic": best["delta_bic"], "old_margin": sd * math.sqrt(2 * n), "D": d,
-                           "se": se, "sample_se": sse, "z": d / se if se > 0 else None,
+                           "se": se, "measurement_se": mse, "pick_se": pse, "sample_se": sse, "z": d / se if se > 0 else None,
                            "z_sample": d / sse if sse > 0 else None})
     return rows, rivals
 
@@ -488,18 +494,20 @@ def paired_text(rows, rivals):
     def f(v, fmt="%.2f"):
         return "-" if v is None else fmt % v
 
-    out = ["| case | fit | dBIC | old margin | D (gain) | noise SE | D / SE | sample SE | D / sample SE | beats "
-           "(report) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["| case | fit | dBIC | old margin | D (gain) | measurement SE | pick SE | SE | D / SE | sample SE | "
+           "D / sample SE | beats (report) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        out.append("| `%s` | `%s` | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-            r["case"], r["fit"], f(r["delta_bic"], "%.1f"), f(r["old_margin"]), f(r["D"]), f(r["se"]), f(r["z"]),
-            f(r["sample_se"]), f(r["z_sample"]), "yes" if r["beats"] else "no"))
+        out.append("| `%s` | `%s` | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["case"], r["fit"], f(r["delta_bic"], "%.1f"), f(r["old_margin"]), f(r["D"]), f(r["measurement_se"]),
+            f(r["pick_se"]), f(r["se"]), f(r["z"]), f(r["sample_se"]), f(r["z_sample"]), "yes" if r["beats"] else "no"))
     out += ["", "| case | best eligible (its dBIC) | other fit | BIC above best | old margin | D (other - best) | "
-            "noise SE | D / SE | sample SE | D / sample SE |", "|---|---|---|---|---|---|---|---|---|---|"]
+            "measurement SE | pick SE | SE | D / SE | sample SE | D / sample SE |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rivals:
-        out.append("| `%s` | `%s` (%s) | `%s` | %s | %s | %s | %s | %s | %s | %s |" % (
+        out.append("| `%s` | `%s` (%s) | `%s` | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             r["case"], r["best"], f(r["best_delta_bic"], "%.1f"), r["fit"], f(r["dbic"]), f(r["old_margin"]),
-            f(r["D"]), f(r["se"]), f(r["z"]), f(r["sample_se"]), f(r["z_sample"])))
+            f(r["D"]), f(r["measurement_se"]), f(r["pick_se"]), f(r["se"]), f(r["z"]), f(r["sample_se"]),
+            f(r["z_sample"])))
     return "\n".join(out)
 
 

@@ -559,6 +559,8 @@ struct FoldRefit {
   bool from_pool = false, moved = false;
   int evaluations = 0, sweeps = 0;  // evaluations: the refit's own (the pool's reads are not counted)
   std::size_t pool_points = 0;
+  std::size_t pick_points = 0;  // distinct points of the pick's variance (fold_pick_variance)
+  double pick_effective = 1;    // their Kish effective number, (sum w)^2 / sum w^2
 };
 
 // A fold's refit, the same rule for the baseline, every candidate and every shift, whatever the
@@ -628,6 +630,53 @@ FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u
   return f;
 }
 
+// The variance of a fold's held-out prediction from its refit's pick (docs/explain.md "Fold refits:
+// the pick's noise"), per held-out observation in z units squared: the spread of the held-out
+// z-scores over the distinct points whose held-out experiments were simulated (the refit's, the
+// full fit's and the pool's), each weighted by the fold's training likelihood
+// w = exp(-(c - c_min) / 2), c its training chi-square, c_min the lowest (the refit's), about their
+// weighted mean. The training data cannot tell these points apart by more than their weights say,
+// and on a rough cost their held-out predictions differ (a training cost lower by 1 moved a held-out
+// cost by 39 on 2026-12-24): the refit's pick is one draw of them. The prediction itself stays the
+// refit's: the pool is densest near the full fit, which saw the held-out experiment, so a weighted
+// mean is pulled back to it (tried 2026-12-25: on the analytic parabola the held-out cost fell below
+// the training cost). Read from the memo under the phase "MODEL/folds start": no run.
+std::vector<double> fold_pick_variance(Evaluator& ev, const Model& m, const std::vector<std::vector<double>>& pool,
+                                       const std::vector<double>& u_full, const FitResult& refit,
+                                       const std::vector<double>& z_refit, const std::vector<std::size_t>& train,
+                                       const std::vector<std::size_t>& test, FoldRefit* f) {
+  std::set<std::vector<double>> seen{refit.u};
+  std::vector<std::pair<double, std::vector<double>>> pts{{refit.cost, z_refit}};  // (training cost, held-out z)
+  {
+    PhaseScope start_phase(t_phase + " start");
+    const auto add = [&](const std::vector<double>& p) {
+      if (seen.insert(p).second) pts.emplace_back(ev.cost(m.sets(p), train), ev.zs(m.sets(p), test));
+    };
+    add(u_full);
+    for (const std::vector<double>& p : pool) add(p);
+  }
+  double c_min = refit.cost;
+  for (const auto& pt : pts) c_min = std::min(c_min, pt.first);
+  std::vector<double> w;
+  double sw = 0, sw2 = 0;
+  for (const auto& pt : pts) {
+    w.push_back(std::exp(-0.5 * (pt.first - c_min)));
+    sw += w.back();
+    sw2 += w.back() * w.back();
+  }
+  std::vector<double> mean(z_refit.size(), 0.0), var(z_refit.size(), 0.0);
+  for (std::size_t j = 0; j < pts.size(); ++j)
+    for (std::size_t i = 0; i < mean.size(); ++i) mean[i] += w[j] * pts[j].second[i] / sw;
+  for (std::size_t j = 0; j < pts.size(); ++j)
+    for (std::size_t i = 0; i < var.size(); ++i) {
+      const double d = pts[j].second[i] - mean[i];
+      var[i] += w[j] * d * d / sw;
+    }
+  f->pick_points = pts.size();
+  f->pick_effective = sw * sw / sw2;
+  return var;
+}
+
 nlohmann::ordered_json fold_refits_json(const std::vector<FoldRefit>& v) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (const FoldRefit& f : v)
@@ -637,6 +686,8 @@ nlohmann::ordered_json fold_refits_json(const std::vector<FoldRefit>& v) {
                  {"train_cost_at_start", f.train_pool},
                  {"train_cost", f.train},
                  {"holdout_cost", f.holdout},
+                 {"pick_points", f.pick_points},
+                 {"pick_effective_points", f.pick_effective},
                  {"moved", f.moved},
                  {"evaluations", f.evaluations},
                  {"sweeps", f.sweeps}});
@@ -653,6 +704,7 @@ struct Assessment {
   // experiment; kMissingZ for a metric missing), in the data's order: experiments, then each one's
   // observations. Its squares are the held-out chi-square terms.
   std::vector<double> holdout_z;
+  std::vector<double> holdout_pick_var;  // each observation's pick variance (fold_pick_variance)
   std::vector<FoldRefit> fold_refits;
   int evaluations = 0;
   double bic = 0;
@@ -783,16 +835,19 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   for (std::size_t e = 0; e < n_experiments; ++e)
     first_obs[e + 1] = first_obs[e] + ev.data().experiments[e].observations.size();
   a.holdout_z.assign(n_obs, 0.0);
+  a.holdout_pick_var.assign(n_obs, 0.0);
   for (std::size_t k = 0; k < folds.train.size(); ++k) {
     FitResult fr;
     FoldRefit f = refit_fold(ev, m, a.full.u, pool, folds.train[k], st.fold_max_evaluations, &fr);
     evals += fr.evaluations;
     const std::vector<double> z = ev.zs(m.sets(fr.u), folds.test[k]);
+    const std::vector<double> v = fold_pick_variance(ev, m, pool, a.full.u, fr, z, folds.train[k], folds.test[k], &f);
     double c = 0;
     std::size_t i = 0;
     for (std::size_t e : folds.test[k])
       for (std::size_t o = first_obs[e]; o < first_obs[e + 1]; ++o, ++i) {
         a.holdout_z[o] = z[i];
+        a.holdout_pick_var[o] = v[i];
         c += z[i] * z[i];
       }
     f.holdout = c;
@@ -803,6 +858,12 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   a.evaluations = evals;
   a.bic = a.full.cost + static_cast<double>(m.params.size()) * std::log(static_cast<double>(n_obs));
   return a;
+}
+
+// The paired held-out difference of two models (a's held-out cost minus b's), with their picks'
+// variances.
+PairedDifference paired(const Assessment& a, const Assessment& b) {
+  return paired_difference(a.holdout_z, b.holdout_z, a.holdout_pick_var, b.holdout_pick_var);
 }
 
 // ---- Profiles (docs/explain.md "Profiles") ----
@@ -1245,6 +1306,8 @@ nlohmann::ordered_json limit_json(const Limit& L, const Candidate& c) {
 nlohmann::ordered_json paired_json(const PairedDifference& p) {
   return {{"difference", p.difference},
           {"se", p.se},
+          {"measurement_se", p.measurement_se},
+          {"pick_se", p.pick_se},
           {"ratio", p.se > 0 ? nlohmann::ordered_json(p.difference / p.se) : nlohmann::ordered_json(nullptr)},
           {"sample_se", p.sample_se}};
 }
@@ -1265,17 +1328,31 @@ bool holdout_gain(const PairedDifference& p, double holdout_sd, double min_diffe
 }
 
 PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb) {
+  return paired_difference(za, zb, std::vector<double>(za.size(), 0.0), std::vector<double>(zb.size(), 0.0));
+}
+
+PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb,
+                                   const std::vector<double>& va, const std::vector<double>& vb) {
   if (za.size() != zb.size() || za.size() < 2)
     throw std::invalid_argument("paired_difference: " + std::to_string(za.size()) + " and " +
                                 std::to_string(zb.size()) + " z-scores (expected the same number, at least 2)");
+  if (va.size() != za.size() || vb.size() != zb.size())
+    throw std::invalid_argument("paired_difference: " + std::to_string(va.size()) + " and " +
+                                std::to_string(vb.size()) + " pick variances for " + std::to_string(za.size()) +
+                                " z-scores");
   const double n = static_cast<double>(za.size());
   PairedDifference p;
-  double dz2 = 0;
+  double dz2 = 0, pick = 0;
   for (std::size_t i = 0; i < za.size(); ++i) {
+    if (!(va[i] >= 0) || !(vb[i] >= 0))
+      throw std::invalid_argument("paired_difference: a pick variance is negative or not a number");
     p.difference += za[i] * za[i] - zb[i] * zb[i];
     dz2 += (za[i] - zb[i]) * (za[i] - zb[i]);
+    pick += 4 * za[i] * za[i] * va[i] + 2 * va[i] * va[i] + 4 * zb[i] * zb[i] * vb[i] + 2 * vb[i] * vb[i];
   }
-  p.se = 2.0 * std::sqrt(dz2);
+  p.measurement_se = 2.0 * std::sqrt(dz2);
+  p.pick_se = std::sqrt(pick);
+  p.se = std::sqrt(p.measurement_se * p.measurement_se + pick);
   const double mean = p.difference / n;
   double ss = 0;
   for (std::size_t i = 0; i < za.size(); ++i) {
@@ -1465,7 +1542,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // and by more than the fold refits can resolve (holdout_floor).
   const double ho_floor = holdout_floor(folds.train.size());
   const auto holdout_lower = [&](const Assessment& a, const Assessment& b) {
-    return holdout_gain(paired_difference(b.holdout_z, a.holdout_z), st.holdout_sd, ho_floor);
+    return holdout_gain(paired(b, a), st.holdout_sd, ho_floor);
   };
   auto beats = [&](const Assessment& a) { return baseline.bic - a.bic >= st.bic_min && holdout_lower(a, baseline); };
   // A fit that beats the baseline can be named (or be a rival) only when its profile over its
@@ -1576,9 +1653,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                     (fits_unfinished ? ", whatever the fits not finished would give" : "")
               : "held-out cost " + num(results[r].holdout) + " above " + best + num(results[j].holdout) +
                     " by more than max(holdout_sd paired standard errors, the floor) " +
-                    num(holdout_margin(paired_difference(results[r].holdout_z, results[j].holdout_z), st.holdout_sd,
-                                       ho_floor)) +
-                    " (" + results[j].id + "): " +
+                    num(holdout_margin(paired(results[r], results[j]), st.holdout_sd, ho_floor)) + " (" +
+                    results[j].id + "): " +
                     (fits_unfinished ? "cannot be named or be " + results[j].id +
                                            "'s rival; it could be the rival of a fit not finished"
                                      : std::string("cannot be named or a rival"));
@@ -1751,6 +1827,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   b["fold_holdout_costs"] = baseline.fold_costs;
   b["fold_refits"] = fold_refits_json(baseline.fold_refits);
   b["holdout_z"] = baseline.holdout_z;
+  b["holdout_pick_var"] = baseline.holdout_pick_var;
   b["bic"] = baseline.bic;
   b["parameters"] = st.uncertain.size();
   b["residuals_as_given"] = residual_table(ev, data, {});
@@ -1811,10 +1888,11 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     c["delta_bic"] = baseline.bic - a.bic;
     c["holdout_gain"] = baseline.holdout - a.holdout;
     c["holdout_z"] = a.holdout_z;
-    c["holdout_paired_baseline"] = paired_json(paired_difference(baseline.holdout_z, a.holdout_z));
+    c["holdout_pick_var"] = a.holdout_pick_var;
+    c["holdout_paired_baseline"] = paired_json(paired(baseline, a));
     if (!order.empty() && i != order[0]) {  // against the best eligible fit (the rivals' rule): this one minus it
       nlohmann::ordered_json pb{{"best", results[order[0]].id}};
-      pb.update(paired_json(paired_difference(a.holdout_z, results[order[0]].holdout_z)));
+      pb.update(paired_json(paired(a, results[order[0]])));
       c["holdout_paired_best"] = pb;
     }
     c["beats_baseline"] = beats(a);
@@ -1866,15 +1944,17 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
                            {"profiles_skipped", n_skipped},
                            {"profile_every_fit", st.profile_every_fit},
                            {"profile_fractions", kProfileFractions}};
-  report["criteria"] = {{"bic_min", st.bic_min},
-                        {"holdout_rule",
-                         "paired: D > max(holdout_sd SE, floor), SE = 2 sqrt(sum (za_i - zb_i)^2), floor = 2 folds "
-                         "kFoldSweepTol (0.1)"},
-                        {"holdout_sd", st.holdout_sd},
-                        {"holdout_floor", ho_floor},
-                        {"ambiguity_bic", st.ambiguity_bic},
-                        {"profile_level", "bic_min + k ln n"},
-                        {"folds", folds.train.size()}};
+  report["criteria"] = {
+      {"bic_min", st.bic_min},
+      {"holdout_rule",
+       "paired: D > max(holdout_sd SE, floor), SE = sqrt(4 sum (za_i - zb_i)^2 + sum (4 za_i^2 va_i + "
+       "2 va_i^2 + 4 zb_i^2 vb_i + 2 vb_i^2)), v the fold picks' variances, floor = 2 folds "
+       "kFoldSweepTol (0.1)"},
+      {"holdout_sd", st.holdout_sd},
+      {"holdout_floor", ho_floor},
+      {"ambiguity_bic", st.ambiguity_bic},
+      {"profile_level", "bic_min + k ln n"},
+      {"folds", folds.train.size()}};
   report["detection_limits"] = {{"method", "linearized"},
                                 {"required_delta_chi2", "max(bic_min + k ln n, 4 holdout_sd^2, holdout_floor)"},
                                 {"uncertain_columns", u_data.size()},

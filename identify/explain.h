@@ -163,12 +163,22 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // so also counts the spread of their means (an effect seen in a few observations): reported, not
 // used (docs/explain.md, "The held-out rule, measured"). Throws std::invalid_argument for sizes
 // that differ or fewer than 2 observations.
+//
+// With the predictions' pick variances va_i, vb_i (the fold refits' picks, docs/explain.md "Fold
+// refits: the pick's noise"; each model's per observation, in z units squared) the rule's se adds
+// them as independent: se = sqrt(measurement_se^2 + pick_se^2), pick_se^2 = sum_i (4 za_i^2 va_i +
+// 2 va_i^2 + 4 zb_i^2 vb_i + 2 vb_i^2), the variance of z^2 for z Gaussian about the pick's value.
 struct PairedDifference {
-  double difference = 0;  // sum_i (za_i^2 - zb_i^2)
-  double se = 0;          // 2 sqrt(sum_i (za_i - zb_i)^2): the rule's
-  double sample_se = 0;   // sqrt(n) sd(za_i^2 - zb_i^2)
+  double difference = 0;      // sum_i (za_i^2 - zb_i^2)
+  double measurement_se = 0;  // 2 sqrt(sum_i (za_i - zb_i)^2): the measurement noise's
+  double pick_se = 0;         // the fold picks' (0 without pick variances)
+  double se = 0;              // sqrt(measurement_se^2 + pick_se^2): the rule's
+  double sample_se = 0;       // sqrt(n) sd(za_i^2 - zb_i^2)
 };
 PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb);
+// Throws std::invalid_argument also for variances of another size or negative.
+PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb,
+                                   const std::vector<double>& va, const std::vector<double>& vb);
 
 // The held-out rule's floor in chi-square units, an estimate of what the fold refits resolve: a
 // fold's refit stops when a sweep lowers its training cost by at most kFoldSweepTol (0.1), so a

@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -720,10 +721,12 @@ TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
 // `quad`: speed - 0.2 (a c^2 + o), a drag of the wrong shape. At c = 1, 2, 3 its two parameters
 // fit a drag's -0.08 c nearly as well (chi-square about 1 more, BIC about 3 more with its second
 // parameter's ln 9: within ambiguity_bic 6 of the drag), but a parabola through two of the three
-// points misses the third by 1 to 2.4 sigma: held-out chi-square 16.1 more than the drag's, 2.16
-// paired standard errors (SE 7.44; 12.3 and 1.92 SE before the folds' refits started from the full
-// fit's best point for the fold, 2026-12-24). With holdout_sd 1.5 (ComboCase) it fails the rivals'
-// held-out rule only; with 2.5 it is a rival (ExplainHeldOut below).
+// points misses the third by 1 to 2.4 sigma: held-out chi-square 16.1 more than the drag's, 1.41
+// paired standard errors (SE 11.39: 7.44 the measurement's, 8.62 the fold picks'; 2.16 SE
+// before the picks' noise was counted, 2026-12-25; 12.3 and 1.92 SE before the folds' refits
+// started from the full fit's best point for the fold, 2026-12-24). With holdout_sd 1.25
+// (ComboCase) it fails the rivals' held-out rule only; with 2.5 it is a rival (ExplainHeldOut
+// below).
 nlohmann::json with_combo(const Sets& sets);
 nlohmann::json with_combo(const Sets& sets) {
   nlohmann::json out = analytic(sets);
@@ -753,7 +756,7 @@ struct ComboCase {
   std::vector<Candidate> lib;
   ExplainSettings st = settings();
   ComboCase() {
-    st.holdout_sd = 1.5;  // quad 2.16 paired SE worse than the drag held out: not a rival
+    st.holdout_sd = 1.25;  // quad 1.41 paired SE worse than the drag held out: not a rival
     lib = library(/*with_twin=*/true);
     Candidate combo = cand("combo", "m", 0, 1);
     combo.params.push_back({"x.combo.k", "-", 0, 1, false});
@@ -966,6 +969,41 @@ TEST(ExplainHeldOut, ThePairedDifferenceAndItsStandardErrorsByHand) {
   EXPECT_THROW(paired_difference({1}, {1}), std::invalid_argument);
 }
 
+// With the fold picks' variances (docs/explain.md "Fold refits: the pick's noise"): the pick
+// variance of z^2 for z ~ N(mu, v) is 4 mu^2 v + 2 v^2, summed over both models' observations and
+// added to the measurement's. By hand: 4 x 1 x 0.25 + 2 x 0.0625 + 4 x 1 x 1 + 2 x 1 = 7.125 beside
+// the measurement's 12. Then checked against a sampled D: each model's z drawn about its value with
+// its variance (200 000 draws, fixed seed), the sd of D is pick_se within 1 %.
+TEST(ExplainHeldOut, ThePickVarianceAddsTheVarianceOfEachSquaredZ) {
+  const std::vector<double> za{1, 2, 0, -1}, zb{0, 1, 1, -1}, va{0.25, 0, 0, 0}, vb{0, 0, 1, 0};
+  const PairedDifference p = paired_difference(za, zb, va, vb);
+  EXPECT_DOUBLE_EQ(p.difference, 3.0);
+  EXPECT_DOUBLE_EQ(p.measurement_se, 2.0 * std::sqrt(3.0));
+  EXPECT_DOUBLE_EQ(p.pick_se, std::sqrt(7.125));
+  EXPECT_DOUBLE_EQ(p.se, std::sqrt(12.0 + 7.125));
+  const PairedDifference none = paired_difference(za, zb, {0, 0, 0, 0}, {0, 0, 0, 0});
+  EXPECT_EQ(none.se, paired_difference(za, zb).se) << "no pick variance: the measurement's alone";
+  EXPECT_EQ(none.pick_se, 0.0);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01;
+  double s = 0, s2 = 0;
+  const int draws = 200000;
+  for (int k = 0; k < draws; ++k) {
+    double d = 0;
+    for (std::size_t i = 0; i < za.size(); ++i) {
+      const double a = za[i] + std::sqrt(va[i]) * n01(rng), b = zb[i] + std::sqrt(vb[i]) * n01(rng);
+      d += a * a - b * b;
+    }
+    s += d;
+    s2 += d * d;
+  }
+  const double sd = std::sqrt(s2 / draws - (s / draws) * (s / draws));
+  EXPECT_NEAR(sd / p.pick_se, 1.0, 0.01);
+  EXPECT_THROW(paired_difference(za, zb, {0, 0, 0}, vb), std::invalid_argument);
+  EXPECT_THROW(paired_difference(za, zb, va, {0, -1, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(paired_difference(za, zb, va, {0, std::nan(""), 0, 0}), std::invalid_argument);
+}
+
 // Every model's held-out z-scores, in the order of holdout_observations: their squares add up to its
 // held-out cost, and holdout_paired_baseline is paired_difference(baseline, it).
 TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
@@ -975,37 +1013,52 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
   EXPECT_EQ(r["holdout_observations"][4].dump(), R"(["c2","bounce"])");
   EXPECT_EQ(
       r["criteria"]["holdout_rule"],
-      "paired: D > max(holdout_sd SE, floor), SE = 2 sqrt(sum (za_i - zb_i)^2), floor = 2 folds kFoldSweepTol (0.1)");
+      "paired: D > max(holdout_sd SE, floor), SE = sqrt(4 sum (za_i - zb_i)^2 + sum (4 za_i^2 va_i + 2 va_i^2 + 4 "
+      "zb_i^2 vb_i + 2 vb_i^2)), v the fold picks' variances, floor = 2 folds kFoldSweepTol (0.1)");
   EXPECT_NEAR(r["criteria"]["holdout_floor"].get<double>(), 2.0 * r["criteria"]["folds"].get<double>() * 0.1, 1e-12);
   const std::vector<double> zb = r["baseline"]["holdout_z"].get<std::vector<double>>();
+  const std::vector<double> vb = r["baseline"]["holdout_pick_var"].get<std::vector<double>>();
   ASSERT_EQ(zb.size(), 9u);
+  ASSERT_EQ(vb.size(), 9u);
+  int with_pick = 0;
   for (const auto& c : r["candidates"]) {
     const std::vector<double> z = c["holdout_z"].get<std::vector<double>>();
+    const std::vector<double> v = c["holdout_pick_var"].get<std::vector<double>>();
     ASSERT_EQ(z.size(), 9u);
+    ASSERT_EQ(v.size(), 9u);
     double sum = 0;
     for (double v : z) sum += v * v;
     EXPECT_NEAR(sum, c["holdout_cost"].get<double>(), 1e-9);
     // The report's paired statistics against the baseline, computed here by hand from holdout_z.
-    double d = 0, dz2 = 0;
+    double d = 0, dz2 = 0, pick = 0;
     std::vector<double> di;
     for (std::size_t i = 0; i < z.size(); ++i) {
       di.push_back(zb[i] * zb[i] - z[i] * z[i]);
       d += di.back();
       dz2 += (zb[i] - z[i]) * (zb[i] - z[i]);
+      EXPECT_GE(v[i], 0.0) << c["id"];
+      pick += 4 * zb[i] * zb[i] * vb[i] + 2 * vb[i] * vb[i] + 4 * z[i] * z[i] * v[i] + 2 * v[i] * v[i];
     }
+    with_pick += pick > 0;
+    const double se = std::sqrt(4 * dz2 + pick);
     double ss = 0;
     for (double v : di) ss += (v - d / 9.0) * (v - d / 9.0);
     const auto& pb = c["holdout_paired_baseline"];
     const double tol = 1e-9 * (1.0 + std::abs(d));
     EXPECT_NEAR(pb["difference"].get<double>(), d, tol) << c["id"];
     EXPECT_NEAR(pb["difference"].get<double>(), r["baseline"]["holdout_cost"].get<double>() - sum, tol) << c["id"];
-    EXPECT_NEAR(pb["se"].get<double>(), 2.0 * std::sqrt(dz2), 1e-9) << c["id"];
+    EXPECT_NEAR(pb["measurement_se"].get<double>(), 2.0 * std::sqrt(dz2), 1e-9) << c["id"];
+    EXPECT_NEAR(pb["pick_se"].get<double>(), std::sqrt(pick), 1e-9) << c["id"];
+    EXPECT_NEAR(pb["se"].get<double>(), se, 1e-9) << c["id"];
     EXPECT_NEAR(pb["sample_se"].get<double>(), std::sqrt(9.0 * ss / 8.0), 1e-9) << c["id"];
-    if (dz2 > 0)
-      EXPECT_NEAR(pb["ratio"].get<double>(), d / (2.0 * std::sqrt(dz2)), 1e-9) << c["id"];
+    if (se > 0)
+      EXPECT_NEAR(pb["ratio"].get<double>(), d / se, 1e-9) << c["id"];
     else
       EXPECT_TRUE(pb["ratio"].is_null()) << c["id"];
   }
+  // The fold refits' pools hold points of near-equal training cost whose held-out predictions
+  // differ: the picks' variance is not zero everywhere.
+  EXPECT_GT(with_pick, 0);
   // The drag's gain, 214.5 over 9 observations seen in 3 (speed): 7.4 noise SE. The sample SE
   // (125.4) also counts the spread of the gain over the observations, and would not pass it.
   const auto& drag = r["candidates"][0]["holdout_paired_baseline"];
@@ -1016,7 +1069,8 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
 
 // Where the old margin and the paired rule disagree: with holdout_sd 2.5, quad (the combo case) is
 // 16.1 worse than the drag held out, beyond the old margin 2 sqrt(2 n) = 8.49 (not a rival then) but
-// within 2.5 paired standard errors (SE 7.44): a rival now, and the answer lists it.
+// within 2.5 paired standard errors (SE 11.39, of which the fold picks' 8.62): a rival now, and the
+// answer lists it.
 TEST(ExplainHeldOut, AFitWorseThanTheOldMarginButWithinTheNoiseIsARival) {
   ComboCase k;
   k.st.holdout_sd = 2.5;
@@ -1031,7 +1085,8 @@ TEST(ExplainHeldOut, AFitWorseThanTheOldMarginButWithinTheNoiseIsARival) {
   EXPECT_EQ(pb["best"], "drag");
   EXPECT_GT(pb["difference"].get<double>(), 2.0 * std::sqrt(2.0 * 9.0)) << "beyond the old margin";
   EXPECT_LT(pb["difference"].get<double>(), 2.5 * pb["se"].get<double>()) << "within the noise";
-  EXPECT_GT(pb["ratio"].get<double>(), 1.5) << "so ComboCase's holdout_sd 1.5 keeps it out";
+  EXPECT_GT(pb["ratio"].get<double>(), ComboCase().st.holdout_sd) << "so ComboCase's holdout_sd keeps it out";
+  EXPECT_GT(pb["pick_se"].get<double>(), 0.0) << pb.dump();
 }
 
 // The floor: two near-identical models differ by many SE for a tiny D. A gain of 0.3 with SE 0.01
