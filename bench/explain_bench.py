@@ -74,18 +74,18 @@ def limit_magnitude(limit):
     return limit["delta"]
 
 
-def paired(za, zb, va=None, vb=None):
+def paired(za, zb, va=0.0, vb=0.0):
     """The paired difference of two models' held-out z-scores (docs/explain.md, "The held-out rule" and "Fold
     refits: the pick's noise"): (sum(za_i^2 - zb_i^2), the rule's standard error sqrt(measurement^2 + pick^2),
     the sample one sqrt(n) sd(za_i^2 - zb_i^2), the measurement noise's 2 sqrt(sum (za_i - zb_i)^2), the fold
-    picks' sqrt(sum 4 za_i^2 va_i + 2 va_i^2 + 4 zb_i^2 vb_i + 2 vb_i^2)); identify/explain.cpp's
-    paired_difference, recomputed from a report's holdout_z and holdout_pick_var (none: 0) as a cross-check."""
-    va = va or [0.0] * len(za)
-    vb = vb or [0.0] * len(zb)
+    picks' sqrt(va + vb)); identify/explain.cpp's paired_difference, recomputed from a report's holdout_z and
+    holdout_pick_var (absent: 0) as a cross-check."""
+    if len(za) != len(zb) or len(za) < 2:
+        raise ValueError("paired: %d and %d z-scores (expected the same number, at least 2)" % (len(za), len(zb)))
     d = [a * a - b * b for a, b in zip(za, zb)]
     n = len(d)
     mean = sum(d) / n
     meas = 2.0 * math.sqrt(sum((a - b) ** 2 for a, b in zip(za, zb)))
-    pick = math.sqrt(sum(4 * a * a * x + 2 * x * x + 4 * b * b * y + 2 * y * y for a, b, x, y in zip(za, zb, va, vb)))
+    pick = math.sqrt((va or 0.0) + (vb or 0.0))
     return (sum(d), math.sqrt(meas * meas + pick * pick), math.sqrt(n * sum((x - mean) ** 2 for x in d) / (n - 1)),
             meas, pick)

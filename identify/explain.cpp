@@ -561,6 +561,7 @@ struct FoldRefit {
   std::size_t pool_points = 0;
   std::size_t pick_points = 0;  // distinct points of the pick's variance (fold_pick_variance)
   double pick_effective = 1;    // their Kish effective number, (sum w)^2 / sum w^2
+  double pick_var = 0;          // the held-out cost's variance over them
 };
 
 // A fold's refit, the same rule for the baseline, every candidate and every shift, whatever the
@@ -630,51 +631,37 @@ FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u
   return f;
 }
 
-// The variance of a fold's held-out prediction from its refit's pick (docs/explain.md "Fold refits:
-// the pick's noise"), per held-out observation in z units squared: the spread of the held-out
-// z-scores over the distinct points whose held-out experiments were simulated (the refit's, the
-// full fit's and the pool's), each weighted by the fold's training likelihood
-// w = exp(-(c - c_min) / 2), c its training chi-square, c_min the lowest (the refit's), about their
-// weighted mean. The training data cannot tell these points apart by more than their weights say,
-// and on a rough cost their held-out predictions differ (a training cost lower by 1 moved a held-out
-// cost by 39 on 2026-12-24): the refit's pick is one draw of them. The prediction itself stays the
-// refit's: the pool is densest near the full fit, which saw the held-out experiment, so a weighted
-// mean is pulled back to it (tried 2026-12-25: on the analytic parabola the held-out cost fell below
-// the training cost). Read from the memo under the phase "MODEL/folds start": no run.
-std::vector<double> fold_pick_variance(Evaluator& ev, const Model& m, const std::vector<std::vector<double>>& pool,
-                                       const std::vector<double>& u_full, const FitResult& refit,
-                                       const std::vector<double>& z_refit, const std::vector<std::size_t>& train,
-                                       const std::vector<std::size_t>& test, FoldRefit* f) {
+// The variance of a fold's held-out cost from its refit's pick (docs/explain.md "Fold refits: the
+// pick's noise"), in chi-square units squared: pick_variance over the distinct points whose held-out
+// experiments were simulated (the refit's, the full fit's and the pool's), each point's training
+// chi-square of the fold and held-out cost (the sum of its held-out z^2, so that the observations of
+// one pick vary together). The training data cannot tell these points apart by more than their
+// weights say, and on a rough cost their held-out predictions differ (a training cost lower by 0.56
+// moved a held-out cost by 39.8 on 2026-12-24): the refit's pick is one draw of them. The prediction
+// itself stays the refit's: the pool is densest near the full fit, which saw the held-out
+// experiment, so a weighted mean is pulled back to it (tried 2026-12-25: on the analytic parabola
+// the held-out cost fell below the training cost). Read from the memo under the phase
+// "MODEL/folds start": no run.
+double fold_pick_variance(Evaluator& ev, const Model& m, const std::vector<std::vector<double>>& pool,
+                          const std::vector<double>& u_full, const FitResult& refit, double holdout_refit,
+                          const std::vector<std::size_t>& train, const std::vector<std::size_t>& test, FoldRefit* f) {
   std::set<std::vector<double>> seen{refit.u};
-  std::vector<std::pair<double, std::vector<double>>> pts{{refit.cost, z_refit}};  // (training cost, held-out z)
+  std::vector<double> train_costs{refit.cost}, holdout_costs{holdout_refit};
   {
     PhaseScope start_phase(t_phase + " start");
     const auto add = [&](const std::vector<double>& p) {
-      if (seen.insert(p).second) pts.emplace_back(ev.cost(m.sets(p), train), ev.zs(m.sets(p), test));
+      if (!seen.insert(p).second) return;
+      train_costs.push_back(ev.cost(m.sets(p), train));
+      holdout_costs.push_back(ev.cost(m.sets(p), test));
     };
     add(u_full);
     for (const std::vector<double>& p : pool) add(p);
   }
-  double c_min = refit.cost;
-  for (const auto& pt : pts) c_min = std::min(c_min, pt.first);
-  std::vector<double> w;
-  double sw = 0, sw2 = 0;
-  for (const auto& pt : pts) {
-    w.push_back(std::exp(-0.5 * (pt.first - c_min)));
-    sw += w.back();
-    sw2 += w.back() * w.back();
-  }
-  std::vector<double> mean(z_refit.size(), 0.0), var(z_refit.size(), 0.0);
-  for (std::size_t j = 0; j < pts.size(); ++j)
-    for (std::size_t i = 0; i < mean.size(); ++i) mean[i] += w[j] * pts[j].second[i] / sw;
-  for (std::size_t j = 0; j < pts.size(); ++j)
-    for (std::size_t i = 0; i < var.size(); ++i) {
-      const double d = pts[j].second[i] - mean[i];
-      var[i] += w[j] * d * d / sw;
-    }
-  f->pick_points = pts.size();
-  f->pick_effective = sw * sw / sw2;
-  return var;
+  const PickVariance pv = pick_variance(train_costs, holdout_costs);
+  f->pick_points = train_costs.size();
+  f->pick_effective = pv.effective_points;
+  f->pick_var = pv.variance;
+  return pv.variance;
 }
 
 nlohmann::ordered_json fold_refits_json(const std::vector<FoldRefit>& v) {
@@ -686,6 +673,7 @@ nlohmann::ordered_json fold_refits_json(const std::vector<FoldRefit>& v) {
                  {"train_cost_at_start", f.train_pool},
                  {"train_cost", f.train},
                  {"holdout_cost", f.holdout},
+                 {"holdout_pick_sd", std::sqrt(f.pick_var)},
                  {"pick_points", f.pick_points},
                  {"pick_effective_points", f.pick_effective},
                  {"moved", f.moved},
@@ -704,7 +692,7 @@ struct Assessment {
   // experiment; kMissingZ for a metric missing), in the data's order: experiments, then each one's
   // observations. Its squares are the held-out chi-square terms.
   std::vector<double> holdout_z;
-  std::vector<double> holdout_pick_var;  // each observation's pick variance (fold_pick_variance)
+  double holdout_pick_var = 0;  // the folds' pick variances added up (fold_pick_variance)
   std::vector<FoldRefit> fold_refits;
   int evaluations = 0;
   double bic = 0;
@@ -835,21 +823,19 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   for (std::size_t e = 0; e < n_experiments; ++e)
     first_obs[e + 1] = first_obs[e] + ev.data().experiments[e].observations.size();
   a.holdout_z.assign(n_obs, 0.0);
-  a.holdout_pick_var.assign(n_obs, 0.0);
   for (std::size_t k = 0; k < folds.train.size(); ++k) {
     FitResult fr;
     FoldRefit f = refit_fold(ev, m, a.full.u, pool, folds.train[k], st.fold_max_evaluations, &fr);
     evals += fr.evaluations;
     const std::vector<double> z = ev.zs(m.sets(fr.u), folds.test[k]);
-    const std::vector<double> v = fold_pick_variance(ev, m, pool, a.full.u, fr, z, folds.train[k], folds.test[k], &f);
     double c = 0;
     std::size_t i = 0;
     for (std::size_t e : folds.test[k])
       for (std::size_t o = first_obs[e]; o < first_obs[e + 1]; ++o, ++i) {
         a.holdout_z[o] = z[i];
-        a.holdout_pick_var[o] = v[i];
         c += z[i] * z[i];
       }
+    a.holdout_pick_var += fold_pick_variance(ev, m, pool, a.full.u, fr, c, folds.train[k], folds.test[k], &f);
     f.holdout = c;
     a.fold_refits.push_back(f);
     a.fold_costs.push_back(c);
@@ -1301,8 +1287,8 @@ nlohmann::ordered_json limit_json(const Limit& L, const Candidate& c) {
   return j;
 }
 
-// A paired difference in the report: difference, its two standard errors and the rule's ratio
-// difference / se (null when se is 0).
+// A paired difference in the report: difference, the rule's se and its two parts (the measurement
+// noise's, the fold picks'), the sample se and the rule's ratio difference / se (null when se is 0).
 nlohmann::ordered_json paired_json(const PairedDifference& p) {
   return {{"difference", p.difference},
           {"se", p.se},
@@ -1327,32 +1313,49 @@ bool holdout_gain(const PairedDifference& p, double holdout_sd, double min_diffe
   return p.difference > holdout_margin(p, holdout_sd, min_difference);
 }
 
-PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb) {
-  return paired_difference(za, zb, std::vector<double>(za.size(), 0.0), std::vector<double>(zb.size(), 0.0));
+PickVariance pick_variance(const std::vector<double>& train_costs, const std::vector<double>& holdout_costs) {
+  if (train_costs.empty() || train_costs.size() != holdout_costs.size())
+    throw std::invalid_argument("pick_variance: " + std::to_string(train_costs.size()) + " training and " +
+                                std::to_string(holdout_costs.size()) +
+                                " held-out costs (expected the same number, at least 1)");
+  for (std::size_t j = 0; j < train_costs.size(); ++j)
+    if (!std::isfinite(train_costs[j]) || !std::isfinite(holdout_costs[j]))
+      throw std::invalid_argument("pick_variance: a cost is not finite");
+  const double c_min = *std::min_element(train_costs.begin(), train_costs.end());
+  std::vector<double> w;
+  double sw = 0, sw2 = 0, mean = 0;
+  for (std::size_t j = 0; j < train_costs.size(); ++j) {
+    w.push_back(std::exp(-0.5 * (train_costs[j] - c_min)));
+    sw += w.back();
+    sw2 += w.back() * w.back();
+    mean += w.back() * holdout_costs[j];
+  }
+  mean /= sw;
+  PickVariance pv;
+  for (std::size_t j = 0; j < w.size(); ++j)
+    pv.variance += w[j] * (holdout_costs[j] - mean) * (holdout_costs[j] - mean);
+  pv.variance /= sw;
+  pv.effective_points = sw * sw / sw2;
+  return pv;
 }
 
-PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb,
-                                   const std::vector<double>& va, const std::vector<double>& vb) {
+PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb, double pick_var_a,
+                                   double pick_var_b) {
   if (za.size() != zb.size() || za.size() < 2)
     throw std::invalid_argument("paired_difference: " + std::to_string(za.size()) + " and " +
                                 std::to_string(zb.size()) + " z-scores (expected the same number, at least 2)");
-  if (va.size() != za.size() || vb.size() != zb.size())
-    throw std::invalid_argument("paired_difference: " + std::to_string(va.size()) + " and " +
-                                std::to_string(vb.size()) + " pick variances for " + std::to_string(za.size()) +
-                                " z-scores");
+  if (!(pick_var_a >= 0) || !(pick_var_b >= 0) || !std::isfinite(pick_var_a) || !std::isfinite(pick_var_b))
+    throw std::invalid_argument("paired_difference: a pick variance is negative or not finite");
   const double n = static_cast<double>(za.size());
   PairedDifference p;
-  double dz2 = 0, pick = 0;
+  double dz2 = 0;
   for (std::size_t i = 0; i < za.size(); ++i) {
-    if (!(va[i] >= 0) || !(vb[i] >= 0))
-      throw std::invalid_argument("paired_difference: a pick variance is negative or not a number");
     p.difference += za[i] * za[i] - zb[i] * zb[i];
     dz2 += (za[i] - zb[i]) * (za[i] - zb[i]);
-    pick += 4 * za[i] * za[i] * va[i] + 2 * va[i] * va[i] + 4 * zb[i] * zb[i] * vb[i] + 2 * vb[i] * vb[i];
   }
   p.measurement_se = 2.0 * std::sqrt(dz2);
-  p.pick_se = std::sqrt(pick);
-  p.se = std::sqrt(p.measurement_se * p.measurement_se + pick);
+  p.pick_se = std::sqrt(pick_var_a + pick_var_b);
+  p.se = std::sqrt(p.measurement_se * p.measurement_se + p.pick_se * p.pick_se);
   const double mean = p.difference / n;
   double ss = 0;
   for (std::size_t i = 0; i < za.size(); ++i) {
@@ -1738,6 +1741,9 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // are z_i^2 and the baseline's (z_i + delta_i)^2 (z_i unit noise, sum delta_i^2 = G), so the paired
   // difference d_i = 2 z_i delta_i + delta_i^2 has sum G and standard error 2 sqrt(G); D > holdout_sd
   // SE then reads G > 4 holdout_sd^2, whatever n, and G > the floor (docs/explain.md "Detection limits").
+  // That is the measurement part of the SE only: the fold picks' noise (fold_pick_variance) is a
+  // property of a fit's rough cost, not of the experiments, and is not counted, so a limit set by
+  // the held-out need is optimistic where the picks are noisy.
   const auto required = [&](std::size_t n, std::size_t k) {
     const double dn = static_cast<double>(n);
     return std::max(
@@ -1947,9 +1953,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   report["criteria"] = {
       {"bic_min", st.bic_min},
       {"holdout_rule",
-       "paired: D > max(holdout_sd SE, floor), SE = sqrt(4 sum (za_i - zb_i)^2 + sum (4 za_i^2 va_i + "
-       "2 va_i^2 + 4 zb_i^2 vb_i + 2 vb_i^2)), v the fold picks' variances, floor = 2 folds "
-       "kFoldSweepTol (0.1)"},
+       "paired: D > max(holdout_sd SE, floor), SE = sqrt(4 sum (za_i - zb_i)^2 + va + vb), va, vb the models' "
+       "fold picks' held-out cost variances, floor = 2 folds kFoldSweepTol (0.1)"},
       {"holdout_sd", st.holdout_sd},
       {"holdout_floor", ho_floor},
       {"ambiguity_bic", st.ambiguity_bic},

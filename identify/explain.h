@@ -151,11 +151,12 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // once, by a fold that did not fit it): difference = sum_i (za_i^2 - zb_i^2). Its standard error
 // under the measurement noise *conditional on the fold predictions*: treating an observation's
 // held-out predictions as fixed, za_i^2 - zb_i^2 = (za_i - zb_i)(za_i + zb_i) is linear in its noise
-// eps_i (unit variance in z) with slope -2 (za_i - zb_i), so se = 2 sqrt(sum_i (za_i - zb_i)^2).
-// That is exact only when the predictions do not use the held-out observation, i.e. when the fold
-// refit converged: a refit that did not move leaves the full fit's prediction, whose residual is
-// the observation's own training residual (in the 2026-12-24 reruns 220 of 297 fold refits did
-// not move). It ignores the predictions' own variance from the training noise and the correlation
+// eps_i (unit variance in z) with slope -2 (za_i - zb_i), so measurement_se = 2 sqrt(sum_i (za_i -
+// zb_i)^2). That is exact only when the predictions do not use the held-out observation, i.e. when
+// the fold refit converged: a refit that did not move leaves the full fit's prediction, whose residual
+// is the observation's own training residual (in the 2026-12-24 reruns 220 of 297 fold refits did
+// not move). It ignores the predictions' own variance from the training noise (the pick variances
+// below estimate the part the fold refits' picks give it) and the correlation
 // that shared training noise gives the two models' predictions, and treats an experiment's
 // observables as independent; with kMissingZ terms (a metric missing) no Gaussian claim applies.
 // sample_se = sqrt(n) sd(d_i) (sample sd, n - 1), Vuong's (1989) paired statistic and the
@@ -164,21 +165,33 @@ using ExplainProgress = std::function<void(const std::string& line)>;
 // used (docs/explain.md, "The held-out rule, measured"). Throws std::invalid_argument for sizes
 // that differ or fewer than 2 observations.
 //
-// With the predictions' pick variances va_i, vb_i (the fold refits' picks, docs/explain.md "Fold
-// refits: the pick's noise"; each model's per observation, in z units squared) the rule's se adds
-// them as independent: se = sqrt(measurement_se^2 + pick_se^2), pick_se^2 = sum_i (4 za_i^2 va_i +
-// 2 va_i^2 + 4 zb_i^2 vb_i + 2 vb_i^2), the variance of z^2 for z Gaussian about the pick's value.
+// With the two models' pick variances (pick_var_a, pick_var_b: each model's fold refits' picks'
+// variances of their held-out costs added up over the folds, docs/explain.md "Fold refits: the
+// pick's noise"; chi-square units squared) the rule's se adds them as independent of each other
+// and of the measurement noise: se = sqrt(measurement_se^2 + pick_se^2), pick_se^2 = pick_var_a +
+// pick_var_b.
 struct PairedDifference {
   double difference = 0;      // sum_i (za_i^2 - zb_i^2)
   double measurement_se = 0;  // 2 sqrt(sum_i (za_i - zb_i)^2): the measurement noise's
-  double pick_se = 0;         // the fold picks' (0 without pick variances)
+  double pick_se = 0;         // sqrt(pick_var_a + pick_var_b): the fold picks'
   double se = 0;              // sqrt(measurement_se^2 + pick_se^2): the rule's
   double sample_se = 0;       // sqrt(n) sd(za_i^2 - zb_i^2)
 };
-PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb);
-// Throws std::invalid_argument also for variances of another size or negative.
-PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb,
-                                   const std::vector<double>& va, const std::vector<double>& vb);
+// Throws std::invalid_argument also for a pick variance negative or not finite.
+PairedDifference paired_difference(const std::vector<double>& za, const std::vector<double>& zb, double pick_var_a = 0,
+                                   double pick_var_b = 0);
+
+// The spread of a fold's held-out cost over the points its refit could have picked
+// (docs/explain.md "Fold refits: the pick's noise"): each point j (its fold training chi-square
+// c_j and held-out cost h_j) weighted by the fold's training likelihood w_j = exp(-(c_j - c_min) / 2),
+// variance = sum w_j (h_j - hbar)^2 / sum w_j about the weighted mean hbar (no small-sample
+// correction: with few effective points it is too small, and a correction would let a point far
+// out in training cost with a tiny weight set it), effective_points = (sum w)^2 / sum w^2 (Kish).
+// Throws std::invalid_argument for no points, sizes that differ or a cost not finite.
+struct PickVariance {
+  double variance = 0, effective_points = 1;
+};
+PickVariance pick_variance(const std::vector<double>& train_costs, const std::vector<double>& holdout_costs);
 
 // The held-out rule's floor in chi-square units, an estimate of what the fold refits resolve: a
 // fold's refit stops when a sweep lowers its training cost by at most kFoldSweepTol (0.1), so a

@@ -13,7 +13,6 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -721,8 +720,8 @@ TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
 // `quad`: speed - 0.2 (a c^2 + o), a drag of the wrong shape. At c = 1, 2, 3 its two parameters
 // fit a drag's -0.08 c nearly as well (chi-square about 1 more, BIC about 3 more with its second
 // parameter's ln 9: within ambiguity_bic 6 of the drag), but a parabola through two of the three
-// points misses the third by 1 to 2.4 sigma: held-out chi-square 16.1 more than the drag's, 1.41
-// paired standard errors (SE 11.39: 7.44 the measurement's, 8.62 the fold picks'; 2.16 SE
+// points misses the third by 1 to 2.4 sigma: held-out chi-square 16.1 more than the drag's, 1.52
+// paired standard errors (SE 10.59: 7.44 the measurement's, 7.54 the fold picks'; 2.16 SE
 // before the picks' noise was counted, 2026-12-25; 12.3 and 1.92 SE before the folds' refits
 // started from the full fit's best point for the fold, 2026-12-24). With holdout_sd 1.25
 // (ComboCase) it fails the rivals' held-out rule only; with 2.5 it is a rival (ExplainHeldOut
@@ -756,7 +755,7 @@ struct ComboCase {
   std::vector<Candidate> lib;
   ExplainSettings st = settings();
   ComboCase() {
-    st.holdout_sd = 1.25;  // quad 1.41 paired SE worse than the drag held out: not a rival
+    st.holdout_sd = 1.25;  // quad 1.52 paired SE worse than the drag held out: not a rival
     lib = library(/*with_twin=*/true);
     Candidate combo = cand("combo", "m", 0, 1);
     combo.params.push_back({"x.combo.k", "-", 0, 1, false});
@@ -969,39 +968,42 @@ TEST(ExplainHeldOut, ThePairedDifferenceAndItsStandardErrorsByHand) {
   EXPECT_THROW(paired_difference({1}, {1}), std::invalid_argument);
 }
 
-// With the fold picks' variances (docs/explain.md "Fold refits: the pick's noise"): the pick
-// variance of z^2 for z ~ N(mu, v) is 4 mu^2 v + 2 v^2, summed over both models' observations and
-// added to the measurement's. By hand: 4 x 1 x 0.25 + 2 x 0.0625 + 4 x 1 x 1 + 2 x 1 = 7.125 beside
-// the measurement's 12. Then checked against a sampled D: each model's z drawn about its value with
-// its variance (200 000 draws, fixed seed), the sd of D is pick_se within 1 %.
-TEST(ExplainHeldOut, ThePickVarianceAddsTheVarianceOfEachSquaredZ) {
-  const std::vector<double> za{1, 2, 0, -1}, zb{0, 1, 1, -1}, va{0.25, 0, 0, 0}, vb{0, 0, 1, 0};
-  const PairedDifference p = paired_difference(za, zb, va, vb);
+// The spread of a fold's held-out cost over the points its refit could have picked (docs/explain.md
+// "Fold refits: the pick's noise"), by hand. Two points 2 apart in training cost: weights 1 and e^-1,
+// variance w1 w2 (h1 - h2)^2 / (w1 + w2)^2 = 100 e^-1 / (1 + e^-1)^2 = 19.66, Kish (1 + e^-1)^2 /
+// (1 + e^-2) = 1.648. Equal training costs: the plain (population) variance. A point 60 out in
+// training cost counts for nothing; one point: no spread.
+TEST(ExplainHeldOut, ThePickVarianceByHand) {
+  const double e1 = std::exp(-1.0);
+  const PickVariance two = pick_variance({5, 7}, {10, 20});
+  EXPECT_NEAR(two.variance, 100 * e1 / ((1 + e1) * (1 + e1)), 1e-12);
+  EXPECT_NEAR(two.effective_points, (1 + e1) * (1 + e1) / (1 + e1 * e1), 1e-12);
+  EXPECT_NEAR(pick_variance({7, 5}, {20, 10}).variance, two.variance, 1e-12) << "the order does not matter";
+  const PickVariance flat = pick_variance({3, 3, 3}, {1, 2, 3});
+  EXPECT_NEAR(flat.variance, 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(flat.effective_points, 3.0, 1e-12);
+  EXPECT_LT(pick_variance({3, 63}, {1, 1001}).variance, 1e-6) << "a point far out in training cost";
+  const PickVariance one = pick_variance({4}, {9});
+  EXPECT_EQ(one.variance, 0.0);
+  EXPECT_EQ(one.effective_points, 1.0);
+  EXPECT_THROW(pick_variance({}, {}), std::invalid_argument);
+  EXPECT_THROW(pick_variance({1, 2}, {1}), std::invalid_argument);
+  EXPECT_THROW(pick_variance({1, std::nan("")}, {1, 2}), std::invalid_argument);
+}
+
+// The rule's SE adds the two models' pick variances to the measurement's: measurement 12 (the
+// pairs above), picks 3 + 4.
+TEST(ExplainHeldOut, ThePickVariancesAddToTheMeasurementVariance) {
+  const std::vector<double> za{1, 2, 0, -1}, zb{0, 1, 1, -1};
+  const PairedDifference p = paired_difference(za, zb, 3.0, 4.0);
   EXPECT_DOUBLE_EQ(p.difference, 3.0);
   EXPECT_DOUBLE_EQ(p.measurement_se, 2.0 * std::sqrt(3.0));
-  EXPECT_DOUBLE_EQ(p.pick_se, std::sqrt(7.125));
-  EXPECT_DOUBLE_EQ(p.se, std::sqrt(12.0 + 7.125));
-  const PairedDifference none = paired_difference(za, zb, {0, 0, 0, 0}, {0, 0, 0, 0});
-  EXPECT_EQ(none.se, paired_difference(za, zb).se) << "no pick variance: the measurement's alone";
-  EXPECT_EQ(none.pick_se, 0.0);
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> n01;
-  double s = 0, s2 = 0;
-  const int draws = 200000;
-  for (int k = 0; k < draws; ++k) {
-    double d = 0;
-    for (std::size_t i = 0; i < za.size(); ++i) {
-      const double a = za[i] + std::sqrt(va[i]) * n01(rng), b = zb[i] + std::sqrt(vb[i]) * n01(rng);
-      d += a * a - b * b;
-    }
-    s += d;
-    s2 += d * d;
-  }
-  const double sd = std::sqrt(s2 / draws - (s / draws) * (s / draws));
-  EXPECT_NEAR(sd / p.pick_se, 1.0, 0.01);
-  EXPECT_THROW(paired_difference(za, zb, {0, 0, 0}, vb), std::invalid_argument);
-  EXPECT_THROW(paired_difference(za, zb, va, {0, -1, 0, 0}), std::invalid_argument);
-  EXPECT_THROW(paired_difference(za, zb, va, {0, std::nan(""), 0, 0}), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(p.pick_se, std::sqrt(7.0));
+  EXPECT_DOUBLE_EQ(p.se, std::sqrt(12.0 + 7.0));
+  EXPECT_DOUBLE_EQ(paired_difference(za, zb).se, 2.0 * std::sqrt(3.0)) << "no pick variance: the measurement's";
+  EXPECT_THROW(paired_difference(za, zb, -1.0, 0.0), std::invalid_argument);
+  EXPECT_THROW(paired_difference(za, zb, 0.0, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(paired_difference(za, zb, std::numeric_limits<double>::infinity(), 0.0), std::invalid_argument);
 }
 
 // Every model's held-out z-scores, in the order of holdout_observations: their squares add up to its
@@ -1013,31 +1015,41 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
   EXPECT_EQ(r["holdout_observations"][4].dump(), R"(["c2","bounce"])");
   EXPECT_EQ(
       r["criteria"]["holdout_rule"],
-      "paired: D > max(holdout_sd SE, floor), SE = sqrt(4 sum (za_i - zb_i)^2 + sum (4 za_i^2 va_i + 2 va_i^2 + 4 "
-      "zb_i^2 vb_i + 2 vb_i^2)), v the fold picks' variances, floor = 2 folds kFoldSweepTol (0.1)");
+      "paired: D > max(holdout_sd SE, floor), SE = sqrt(4 sum (za_i - zb_i)^2 + va + vb), va, vb the models' fold "
+      "picks' held-out cost variances, floor = 2 folds kFoldSweepTol (0.1)");
   EXPECT_NEAR(r["criteria"]["holdout_floor"].get<double>(), 2.0 * r["criteria"]["folds"].get<double>() * 0.1, 1e-12);
   const std::vector<double> zb = r["baseline"]["holdout_z"].get<std::vector<double>>();
-  const std::vector<double> vb = r["baseline"]["holdout_pick_var"].get<std::vector<double>>();
   ASSERT_EQ(zb.size(), 9u);
-  ASSERT_EQ(vb.size(), 9u);
+  // A model's pick variance is its folds' added up; each fold's from 1 to all of its points.
+  const auto pick_var = [](const nlohmann::ordered_json& m) {
+    double sum = 0;
+    for (const auto& f : m["fold_refits"]) {
+      const double sd = f["holdout_pick_sd"].get<double>();
+      EXPECT_GE(sd, 0.0);
+      sum += sd * sd;
+      EXPECT_GE(f["pick_effective_points"].get<double>(), 1.0 - 1e-12) << f.dump();
+      EXPECT_LE(f["pick_effective_points"].get<double>(), f["pick_points"].get<double>() + 1e-12) << f.dump();
+    }
+    EXPECT_NEAR(m["holdout_pick_var"].get<double>(), sum, 1e-9 * (1 + sum)) << m.dump();
+    return m["holdout_pick_var"].get<double>();
+  };
+  const double vb = pick_var(r["baseline"]);
   int with_pick = 0;
   for (const auto& c : r["candidates"]) {
     const std::vector<double> z = c["holdout_z"].get<std::vector<double>>();
-    const std::vector<double> v = c["holdout_pick_var"].get<std::vector<double>>();
+    const double v = pick_var(c);
     ASSERT_EQ(z.size(), 9u);
-    ASSERT_EQ(v.size(), 9u);
     double sum = 0;
     for (double v : z) sum += v * v;
     EXPECT_NEAR(sum, c["holdout_cost"].get<double>(), 1e-9);
     // The report's paired statistics against the baseline, computed here by hand from holdout_z.
-    double d = 0, dz2 = 0, pick = 0;
+    double d = 0, dz2 = 0;
+    const double pick = vb + v;
     std::vector<double> di;
     for (std::size_t i = 0; i < z.size(); ++i) {
       di.push_back(zb[i] * zb[i] - z[i] * z[i]);
       d += di.back();
       dz2 += (zb[i] - z[i]) * (zb[i] - z[i]);
-      EXPECT_GE(v[i], 0.0) << c["id"];
-      pick += 4 * zb[i] * zb[i] * vb[i] + 2 * vb[i] * vb[i] + 4 * z[i] * z[i] * v[i] + 2 * v[i] * v[i];
     }
     with_pick += pick > 0;
     const double se = std::sqrt(4 * dz2 + pick);
@@ -1059,7 +1071,7 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
   // The fold refits' pools hold points of near-equal training cost whose held-out predictions
   // differ: the picks' variance is not zero everywhere.
   EXPECT_GT(with_pick, 0);
-  // The drag's gain, 214.5 over 9 observations seen in 3 (speed): 7.4 noise SE. The sample SE
+  // The drag's gain, 214.5 over 9 observations seen in 3 (speed): 7.4 measurement SE. The sample SE
   // (125.4) also counts the spread of the gain over the observations, and would not pass it.
   const auto& drag = r["candidates"][0]["holdout_paired_baseline"];
   EXPECT_GT(drag["ratio"].get<double>(), 2.0);
@@ -1069,8 +1081,8 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
 
 // Where the old margin and the paired rule disagree: with holdout_sd 2.5, quad (the combo case) is
 // 16.1 worse than the drag held out, beyond the old margin 2 sqrt(2 n) = 8.49 (not a rival then) but
-// within 2.5 paired standard errors (SE 11.39, of which the fold picks' 8.62): a rival now, and the
-// answer lists it.
+// within 2.5 paired standard errors (SE 10.59: 7.44 the measurement's, 7.54 the fold picks'): a
+// rival now, and the answer lists it.
 TEST(ExplainHeldOut, AFitWorseThanTheOldMarginButWithinTheNoiseIsARival) {
   ComboCase k;
   k.st.holdout_sd = 2.5;
