@@ -559,9 +559,10 @@ struct FoldRefit {
   bool from_pool = false, moved = false;
   int evaluations = 0, sweeps = 0;  // evaluations: the refit's own (the pool's reads are not counted)
   std::size_t pool_points = 0;
-  std::size_t pick_points = 0;  // distinct points of the pick's variance (fold_pick_variance)
-  double pick_effective = 1;    // their Kish effective number, (sum w)^2 / sum w^2
-  double pick_var = 0;          // the held-out cost's variance over them
+  std::size_t pick_points = 0;   // distinct points of the pick's variance (fold_pick_variance)
+  double pick_effective = 1;     // their Kish effective number, (sum w)^2 / sum w^2
+  double pick_var = 0;           // the held-out cost's variance over them
+  std::size_t pick_missing = 0;  // points left out: a held-out metric missing (kMissingZ)
 };
 
 // A fold's refit, the same rule for the baseline, every candidate and every shift, whatever the
@@ -635,7 +636,9 @@ FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u
 // pick's noise"), in chi-square units squared: pick_variance over the distinct points whose held-out
 // experiments were simulated (the refit's, the full fit's and the pool's), each point's training
 // chi-square of the fold and held-out cost (the sum of its held-out z^2, so that the observations of
-// one pick vary together). The training data cannot tell these points apart by more than their
+// one pick vary together). A point with a held-out metric missing (z = kMissingZ, a stand-in with
+// no Gaussian meaning: its 100^2 per metric would set the variance alone) is left out and counted;
+// the refit's own point is always in. The training data cannot tell these points apart by more than their
 // weights say, and on a rough cost their held-out predictions differ (a training cost lower by 0.56
 // moved a held-out cost by 39.8 on 2026-12-24): the refit's pick is one draw of them. The prediction
 // itself stays the refit's: the pool is densest near the full fit, which saw the held-out
@@ -651,8 +654,15 @@ double fold_pick_variance(Evaluator& ev, const Model& m, const std::vector<std::
     PhaseScope start_phase(t_phase + " start");
     const auto add = [&](const std::vector<double>& p) {
       if (!seen.insert(p).second) return;
+      const std::vector<double> z = ev.zs(m.sets(p), test);
+      if (std::find(z.begin(), z.end(), kMissingZ) != z.end()) {  // no Gaussian claim: left out
+        ++f->pick_missing;
+        return;
+      }
+      double h = 0;
+      for (double v : z) h += v * v;
       train_costs.push_back(ev.cost(m.sets(p), train));
-      holdout_costs.push_back(ev.cost(m.sets(p), test));
+      holdout_costs.push_back(h);
     };
     add(u_full);
     for (const std::vector<double>& p : pool) add(p);
@@ -675,6 +685,7 @@ nlohmann::ordered_json fold_refits_json(const std::vector<FoldRefit>& v) {
                  {"holdout_cost", f.holdout},
                  {"holdout_pick_sd", std::sqrt(f.pick_var)},
                  {"pick_points", f.pick_points},
+                 {"pick_points_missing", f.pick_missing},
                  {"pick_effective_points", f.pick_effective},
                  {"moved", f.moved},
                  {"evaluations", f.evaluations},

@@ -979,6 +979,7 @@ TEST(ExplainHeldOut, ThePickVarianceByHand) {
   EXPECT_NEAR(two.variance, 100 * e1 / ((1 + e1) * (1 + e1)), 1e-12);
   EXPECT_NEAR(two.effective_points, (1 + e1) * (1 + e1) / (1 + e1 * e1), 1e-12);
   EXPECT_NEAR(pick_variance({7, 5}, {20, 10}).variance, two.variance, 1e-12) << "the order does not matter";
+  EXPECT_NEAR(pick_variance({2000, 2002}, {10, 20}).variance, two.variance, 1e-12) << "weights relative to c_min";
   const PickVariance flat = pick_variance({3, 3, 3}, {1, 2, 3});
   EXPECT_NEAR(flat.variance, 2.0 / 3.0, 1e-12);
   EXPECT_NEAR(flat.effective_points, 3.0, 1e-12);
@@ -1098,7 +1099,10 @@ TEST(ExplainHeldOut, AFitWorseThanTheOldMarginButWithinTheNoiseIsARival) {
   EXPECT_GT(pb["difference"].get<double>(), 2.0 * std::sqrt(2.0 * 9.0)) << "beyond the old margin";
   EXPECT_LT(pb["difference"].get<double>(), 2.5 * pb["se"].get<double>()) << "within the noise";
   EXPECT_GT(pb["ratio"].get<double>(), ComboCase().st.holdout_sd) << "so ComboCase's holdout_sd keeps it out";
-  EXPECT_GT(pb["pick_se"].get<double>(), 0.0) << pb.dump();
+  // Measured 2026-12-25: pins the fold picks' variances end to end (their inputs: each point's fold
+  // training and held-out costs, every fold counted).
+  EXPECT_NEAR(pb["measurement_se"].get<double>(), 7.442, 0.01) << pb.dump();
+  EXPECT_NEAR(pb["pick_se"].get<double>(), 7.535, 0.01) << pb.dump();
 }
 
 // The floor: two near-identical models differ by many SE for a tiny D. A gain of 0.3 with SE 0.01
