@@ -102,8 +102,9 @@ def main():
                 row = {"candidate": cid, "factor": factor, "hidden": value, "seed": seed, "cause": rep["cause"],
                        "named": rep["cause"] == cid, "fitted": c["params"][limit["param"]],
                        "delta_bic": c["delta_bic"], "holdout_gain": c["holdout_gain"],
-                       # the held-out rule's paired difference against the baseline and its noise SE
-                       # (docs/explain.md, "The held-out rule"): a held-out gain only when the
+                       # the held-out rule's paired difference against the baseline and the rule's SE
+                       # (measurement and fold picks; docs/explain.md, "The held-out rule", "Fold refits:
+                       # the pick's noise"): a held-out gain only when the
                        # difference > max(holdout_sd SE, holdout_floor)
                        "holdout_sd": rep["criteria"]["holdout_sd"],
                        "holdout_floor": rep["criteria"]["holdout_floor"],

@@ -638,16 +638,24 @@ FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u
 // chi-square of the fold and held-out cost (the sum of its held-out z^2, so that the observations of
 // one pick vary together). A point with a held-out metric missing (z = kMissingZ, a stand-in with
 // no Gaussian meaning: its 100^2 per metric would set the variance alone) is left out and counted;
-// the refit's own point is always in. The training data cannot tell these points apart by more than their
-// weights say, and on a rough cost their held-out predictions differ (a training cost lower by 0.56
-// moved a held-out cost by 39.8 on 2026-12-24): the refit's pick is one draw of them. The prediction
-// itself stays the refit's: the pool is densest near the full fit, which saw the held-out
-// experiment, so a weighted mean is pulled back to it (tried 2026-12-25: on the analytic parabola
-// the held-out cost fell below the training cost). Read from the memo under the phase
-// "MODEL/folds start": no run.
+// when the refit's own point has one, no spread is claimed (variance 0, the refit counted as
+// missing): its held-out cost is then the stand-in's, far beyond any spread. The training data cannot tell these points
+// apart by more than their weights say, and on a rough cost their held-out predictions differ (a training cost lower by
+// 0.56 moved a held-out cost by 39.8 on 2026-12-24): the refit's pick is one draw of them. The prediction itself stays
+// the refit's: the pool is densest near the full fit, which saw the held-out experiment, so a weighted mean is pulled
+// back to it (tried 2026-12-25: on the analytic parabola the held-out cost fell below the training cost). Read from the
+// memo under the phase "MODEL/folds start": no run.
 double fold_pick_variance(Evaluator& ev, const Model& m, const std::vector<std::vector<double>>& pool,
-                          const std::vector<double>& u_full, const FitResult& refit, double holdout_refit,
+                          const std::vector<double>& u_full, const FitResult& refit, const std::vector<double>& z_refit,
                           const std::vector<std::size_t>& train, const std::vector<std::size_t>& test, FoldRefit* f) {
+  const auto missing = [](const std::vector<double>& z) { return std::find(z.begin(), z.end(), kMissingZ) != z.end(); };
+  f->pick_points = 1;
+  if (missing(z_refit)) {  // the refit's own prediction is the stand-in: no spread is claimed
+    f->pick_missing = 1;
+    return 0.0;
+  }
+  double holdout_refit = 0;
+  for (double v : z_refit) holdout_refit += v * v;
   std::set<std::vector<double>> seen{refit.u};
   std::vector<double> train_costs{refit.cost}, holdout_costs{holdout_refit};
   {
@@ -655,7 +663,7 @@ double fold_pick_variance(Evaluator& ev, const Model& m, const std::vector<std::
     const auto add = [&](const std::vector<double>& p) {
       if (!seen.insert(p).second) return;
       const std::vector<double> z = ev.zs(m.sets(p), test);
-      if (std::find(z.begin(), z.end(), kMissingZ) != z.end()) {  // no Gaussian claim: left out
+      if (missing(z)) {  // no Gaussian claim: left out
         ++f->pick_missing;
         return;
       }
@@ -846,7 +854,7 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
         a.holdout_z[o] = z[i];
         c += z[i] * z[i];
       }
-    a.holdout_pick_var += fold_pick_variance(ev, m, pool, a.full.u, fr, c, folds.train[k], folds.test[k], &f);
+    a.holdout_pick_var += fold_pick_variance(ev, m, pool, a.full.u, fr, z, folds.train[k], folds.test[k], &f);
     f.holdout = c;
     a.fold_refits.push_back(f);
     a.fold_costs.push_back(c);

@@ -110,7 +110,7 @@ TEST(ExplainHeldOut, EveryHoldoutZBelongsToItsObservation) {
 // y = 1 + L and 19 flat observables f1..f19 = k + 0.1 c the lift does not move, all with sigma
 // 0.1; six experiments (c = 1..6): n = 120 observations. Measured from L = 0.2 (2 sigma on each
 // y, 6 x 2^2 = 24) with small deviates on y. Computed in the test from the report (measured
-// 2026-12-24): the lift's held-out gain D = 23.90; its paired SE 2 sqrt(sum (za_i - zb_i)^2) = 9.75
+// 2026-12-24): the lift's held-out gain D = 23.90; its measurement SE 2 sqrt(sum (za_i - zb_i)^2) = 9.75
 // (the flat observables cancel), so the paired margin holdout_sd SE = 19.50 < D, while the old
 // margin holdout_sd sqrt(2n) = 2 sqrt(240) = 30.98 > D. BIC: baseline - lift = 19.21 (the fit's
 // cost drop 24.0 less one parameter's ln 120 = 4.8), above bic_min 10; the profile's no-effect
@@ -172,10 +172,11 @@ TEST(ExplainHeldOut, AGainWithinTheOldMarginButBeyondThePairedNoiseBeatsTheBasel
 // `lift2` also moves w by 0.025 L (0.05 sigma at L = 0.2) in c1 only, where w is measured 5 sigma
 // below the design: its held-out cost there is (5 + 0.05)^2 - 5^2 = 0.50 above lift's, with paired
 // SE about 2 x 0.05 = 0.10 (lift2's L, pulled by w, moves y's terms a little too). Measured
-// 2026-12-24 from the report: D = 0.506, SE = 0.161, so D / SE = 3.1 > holdout_sd = 2 but D < the
-// floor 2 x 3 folds x 0.1 = 0.6; BIC lift2 - lift = 0.50 < ambiguity_bic. The floor keeps lift2
-// lift's rival (cause "ambiguous"); with 0 passed for the floor in explain() lift is named alone
-// (checked by hand: this test then fails on the cause).
+// 2026-12-24 from the report: D = 0.506, measurement SE = 0.161, so D / SE = 3.1 > holdout_sd = 2
+// but D < the floor 2 x 3 folds x 0.1 = 0.6; BIC lift2 - lift = 0.50 < ambiguity_bic. With the
+// measurement SE alone the floor keeps lift2 lift's rival (cause "ambiguous"). Since 2026-12-25 the
+// rule's SE also counts the fold picks' noise (pick SE 1.28 here), which keeps lift2 a rival by
+// itself: the floor's own decision is pinned by ATinyDifferenceBelowTheFloorIsNotAGainHowEverManySE.
 nlohmann::json twin_model(const Sets& sets) {
   double c = 1.0, l1 = 0, l2 = 0;
   bool on1 = false, on2 = false;
@@ -216,12 +217,21 @@ TEST(ExplainHeldOut, ADifferenceBeyondThePairedNoiseButWithinTheFloorLeavesARiva
   const auto& c2 = r["candidates"][1];
   ASSERT_EQ(c1["id"], "lift");
   ASSERT_EQ(c2["id"], "lift2");
+  const std::vector<double> z2 = c2["holdout_z"].get<std::vector<double>>(),
+                            z1 = c1["holdout_z"].get<std::vector<double>>();
+  // The measurement part alone: the floor decides.
+  const PairedDifference m = paired_difference(z2, z1);
+  EXPECT_GT(m.difference, st.holdout_sd * m.se) << "beyond holdout_sd measurement standard errors";
+  EXPECT_LT(m.difference, floor) << "within the floor";
+  EXPECT_FALSE(holdout_gain(m, st.holdout_sd, floor));
+  EXPECT_TRUE(holdout_gain(m, st.holdout_sd, 0.0)) << "without the floor lift would beat lift2";
+  // The rule's SE, with the fold picks' noise (measured 2026-12-25: pick SE 1.28): the SE alone
+  // keeps lift2 a rival too, so in explain() the floor is no longer what decides this case.
   const PairedDifference p =
-      paired_difference(c2["holdout_z"].get<std::vector<double>>(), c1["holdout_z"].get<std::vector<double>>());
-  EXPECT_GT(p.difference, st.holdout_sd * p.se) << "beyond holdout_sd paired standard errors";
-  EXPECT_LT(p.difference, floor) << "within the floor";
-  EXPECT_FALSE(holdout_gain(p, st.holdout_sd, floor));
-  EXPECT_TRUE(holdout_gain(p, st.holdout_sd, 0.0)) << "without the floor lift would beat lift2";
+      paired_difference(z2, z1, c2["holdout_pick_var"].get<double>(), c1["holdout_pick_var"].get<double>());
+  EXPECT_NEAR(c2["holdout_paired_best"]["se"].get<double>(), p.se, 1e-9) << c2.dump();
+  EXPECT_GT(p.pick_se, m.se) << "the picks' noise is larger than the measurement's here";
+  EXPECT_FALSE(holdout_gain(p, st.holdout_sd, 0.0));
   EXPECT_LT(c2["bic"].get<double>() - c1["bic"].get<double>(), st.ambiguity_bic);
   EXPECT_TRUE(c1["beats_baseline"].get<bool>()) << r.dump(1);
   EXPECT_TRUE(c2["beats_baseline"].get<bool>()) << r.dump(1);
