@@ -582,18 +582,20 @@ TEST(ExplainDetection, TheNextExperimentIsTheProposalThatRaisesTheSensitivity) {
   EXPECT_EQ(r["candidates"][0]["next_experiment"]["conditions"]["c"], 5.0);  // the drag's -0.2 a c too
 }
 
-// The probe of the drag (0.1, a tenth of its range) takes 0.3 s: the limit of 0.25 s passes during
-// it, and no limit after it is made up.
+// The probe of the drag (0.1, a tenth of its range) takes 2 s: the limit of 1.5 s passes during it,
+// and no limit after it is made up. The fits before it must finish inside the limit: they take
+// about 0.1 s in a release build and were measured over 0.25 s (the limit until 2026-12-25) under
+// the address sanitizer on a loaded machine, hence the margin.
 nlohmann::json slow_probe(const Sets& sets) {
   for (const auto& [path, v] : sets)
-    if (path == "x.drag.a" && v.get<double>() == 0.1) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    if (path == "x.drag.a" && v.get<double>() == 0.1) std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   return analytic(sets);
 }
 
 TEST(ExplainDetection, TheTimeLimitStopsTheLimitsHonestly) {
   const MeasuredData data = measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}});
   ExplainSettings st = settings();
-  st.max_time_s = 0.25;
+  st.max_time_s = 1.5;
   const auto r = explain(data, library(), st, slow_probe);
   EXPECT_EQ(r["cause"], "drag") << "the fits finished before the limit: " << r.dump(1);
   EXPECT_TRUE(r["time_limit_reached"].get<bool>());
@@ -602,7 +604,7 @@ TEST(ExplainDetection, TheTimeLimitStopsTheLimitsHonestly) {
     EXPECT_TRUE(c["detection_limit"].is_null()) << c.dump(1);
     EXPECT_NE(c["detection_limit_reason"].get<std::string>().find("time limit"), std::string::npos);
   }
-  EXPECT_LT(r["elapsed_s"].get<double>(), 1.0);
+  EXPECT_LT(r["elapsed_s"].get<double>(), 4.0) << "the probe's 2 s and nothing after it";
 }
 
 // ---- Several starts, profiles, nuisance shifts (docs/explain.md) ----
