@@ -1043,7 +1043,7 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
     const double v = pick_var(c);
     ASSERT_EQ(z.size(), 9u);
     double sum = 0;
-    for (double v : z) sum += v * v;
+    for (double zi : z) sum += zi * zi;
     EXPECT_NEAR(sum, c["holdout_cost"].get<double>(), 1e-9);
     // The report's paired statistics against the baseline, computed here by hand from holdout_z.
     double d = 0, dz2 = 0;
@@ -1057,7 +1057,7 @@ TEST(ExplainHeldOut, TheReportCarriesEveryModelsHeldOutZScores) {
     with_pick += pick > 0;
     const double se = std::sqrt(4 * dz2 + pick);
     double ss = 0;
-    for (double v : di) ss += (v - d / 9.0) * (v - d / 9.0);
+    for (double dd : di) ss += (dd - d / 9.0) * (dd - d / 9.0);
     const auto& pb = c["holdout_paired_baseline"];
     const double tol = 1e-9 * (1.0 + std::abs(d));
     EXPECT_NEAR(pb["difference"].get<double>(), d, tol) << c["id"];
