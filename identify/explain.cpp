@@ -1169,6 +1169,8 @@ struct Limit {
   int probes = 0;
   std::vector<double> j;  // scaled derivative over the data rows at probe_x
   double information = 0;
+  double need = 0;      // the chi-square drop needed (required in explain)
+  double pick_var = 0;  // the pick variance the held-out need counts
   double value() const { return inverse ? 1.0 / x : m0 + sign * x; }
   double probe_value() const { return inverse ? 1.0 / probe_x : m0 + probe_x; }
 };
@@ -1250,6 +1252,7 @@ Limit detection_limit(Evaluator& ev, const Candidate& c, const ExplainSettings& 
     L.probe_x = x1;
     L.j = j;
     L.information = s;
+    L.need = need;
     L.x = std::sqrt(need / s);
     const double m_pred = to_m(L.sign * L.x);
     const bool inside = m_pred >= p.lo && m_pred <= p.hi;
@@ -1303,6 +1306,8 @@ nlohmann::ordered_json limit_json(const Limit& L, const Candidate& c) {
   j["delta"] = L.inverse ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(L.sign * L.x);
   j["within_bounds"] = L.value() >= p.lo && L.value() <= p.hi;
   j["probes"] = L.probes;
+  j["required_delta_chi2"] = L.need;
+  j["pick_var"] = L.pick_var;
   return j;
 }
 
@@ -1327,6 +1332,13 @@ double holdout_margin(const PairedDifference& p, double holdout_sd, double min_d
 }  // namespace
 
 double holdout_floor(std::size_t n_folds) { return 2.0 * static_cast<double>(n_folds) * kFoldSweepTol; }
+
+double holdout_need(double holdout_sd, double pick_var) {
+  if (!(holdout_sd >= 0) || !std::isfinite(holdout_sd) || !(pick_var >= 0) || !std::isfinite(pick_var))
+    throw std::invalid_argument("holdout_need: holdout_sd and the pick variance must be finite and >= 0");
+  const double h2 = holdout_sd * holdout_sd;
+  return 2.0 * h2 + std::sqrt(4.0 * h2 * h2 + h2 * pick_var);
+}
 
 bool holdout_gain(const PairedDifference& p, double holdout_sd, double min_difference) {
   return p.difference > holdout_margin(p, holdout_sd, min_difference);
@@ -1759,14 +1771,20 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   // with its penalty, and the held-out rule's. For the truth in a linear model the candidate's terms
   // are z_i^2 and the baseline's (z_i + delta_i)^2 (z_i unit noise, sum delta_i^2 = G), so the paired
   // difference d_i = 2 z_i delta_i + delta_i^2 has sum G and standard error 2 sqrt(G); D > holdout_sd
-  // SE then reads G > 4 holdout_sd^2, whatever n, and G > the floor (docs/explain.md "Detection limits").
-  // That is the measurement part of the SE only: the fold picks' noise (fold_pick_variance) is a
-  // property of a fit's rough cost, not of the experiments, and is not counted, so a limit set by
-  // the held-out need is optimistic where the picks are noisy.
-  const auto required = [&](std::size_t n, std::size_t k) {
+  // SE then reads G > 4 holdout_sd^2, whatever n, and G > the floor (docs/explain.md "Detection
+  // limits"), when the predictions are taken as fixed. With the fold picks' noise the rule's SE is
+  // sqrt(4G + V), V = va + vb the two models' pick variances (fold_pick_variance), and D > holdout_sd
+  // SE at D = G reads G > holdout_need(holdout_sd, V). V is not a property of the experiments but of
+  // a fit's rough cost: the plug-in is the baseline's own pick variance plus the candidate's fit's (a
+  // fit not finished: the baseline's twice), measured on these data, where the limit's hypothetical
+  // data would have the candidate at its limit instead (docs/explain.md "Detection limits").
+  const auto pick_var_of = [&](std::size_t i) {
+    return baseline.holdout_pick_var + (unfinished[i] ? baseline.holdout_pick_var : results[i].holdout_pick_var);
+  };
+  const auto required = [&](std::size_t n, std::size_t k, double pick_var) {
     const double dn = static_cast<double>(n);
     return std::max(
-        {st.bic_min + static_cast<double>(k) * std::log(dn), 4.0 * st.holdout_sd * st.holdout_sd, ho_floor});
+        {st.bic_min + static_cast<double>(k) * std::log(dn), holdout_need(st.holdout_sd, pick_var), ho_floor});
   };
   const long runs_before_limits = ev.runs();
   const double t_limits = ev.elapsed_s();
@@ -1783,7 +1801,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     parallel(candidates.size(), [&](std::size_t i) {
       PhaseScope phase("detection_limits");
       limits[i] = detection_limit(ev, candidates[i], st, base_sets, blocks, u_data,
-                                  required(n_obs, candidates[i].params.size()));
+                                  required(n_obs, candidates[i].params.size(), pick_var_of(i)));
+      limits[i].pick_var = pick_var_of(i);
     });
   } else {
     for (Limit& L : limits) {
@@ -1817,7 +1836,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
         if (up.size() != u_data.size()) continue;  // an uncertain parameter's run failed there
         const double s_new = information(j, stack(u_data, up));
         if (!(s_new > 0)) continue;
-        const double x = std::sqrt(required(n_obs + pb.rows.size(), candidates[i].params.size()) / s_new);
+        const double x =
+            std::sqrt(required(n_obs + pb.rows.size(), candidates[i].params.size(), pick_var_of(i)) / s_new);
         ++nx.count;
         if (!nx.ranked || x < nx.x) {
           nx.ranked = true;
@@ -1980,7 +2000,9 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       {"profile_level", "bic_min + k ln n"},
       {"folds", folds.train.size()}};
   report["detection_limits"] = {{"method", "linearized"},
-                                {"required_delta_chi2", "max(bic_min + k ln n, 4 holdout_sd^2, holdout_floor)"},
+                                {"required_delta_chi2",
+                                 "max(bic_min + k ln n, 2 holdout_sd^2 + sqrt(4 holdout_sd^4 + holdout_sd^2 V), "
+                                 "holdout_floor), V = the baseline's and the candidate's pick variances"},
                                 {"uncertain_columns", u_data.size()},
                                 {"runs", limit_runs},
                                 {"next_experiment_runs", proposal_runs},

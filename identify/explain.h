@@ -193,6 +193,13 @@ struct PickVariance {
 };
 PickVariance pick_variance(const std::vector<double>& train_costs, const std::vector<double>& holdout_costs);
 
+// The chi-square drop G at which a linear model's held-out gain D = G passes the paired rule, D >
+// holdout_sd SE with SE = sqrt(4 G + pick_var) (measurement part 2 sqrt(G), docs/explain.md
+// "Detection limits"; pick_var the two models' pick variances): G = 2 h^2 + sqrt(4 h^4 + h^2 pick_var),
+// h = holdout_sd; 4 h^2 with no pick noise. Throws std::invalid_argument for a negative or non-finite
+// argument.
+double holdout_need(double holdout_sd, double pick_var);
+
 // The held-out rule's floor in chi-square units, an estimate of what the fold refits resolve: a
 // fold's refit stops when a sweep lowers its training cost by at most kFoldSweepTol (0.1), so a
 // difference of two models' held-out costs, each a sum over n_folds folds, is taken as resolved to

@@ -513,7 +513,8 @@ TEST(Explain, AGenerousWallClockLimitChangesNothing) {
 // The limit of drag a and delay b on data with nothing hidden, no uncertain parameter: speed and
 // bounce are linear in a and b (d speed / da = -0.2 c, d bounce / db = 0.1 c^2), so the
 // linearization is exact and the limit is sqrt(need / S), S = sum (J_i / sigma_i)^2, need =
-// max(bic_min + 1 ln n, 4 holdout_sd^2) with n = 9 (the held-out rule's G, docs/explain.md "Detection
+// max(bic_min + 1 ln n, holdout_need(holdout_sd, V)) with n = 9 and V the baseline's and the
+// candidate's pick variances from the report (the held-out rule's G, docs/explain.md "Detection
 // limits").
 TEST(ExplainDetection, TheLinearizedLimitIsTheClosedFormOnALinearModel) {
   const MeasuredData data = measure({});
@@ -525,14 +526,25 @@ TEST(ExplainDetection, TheLinearizedLimitIsTheClosedFormOnALinearModel) {
     s_drag += std::pow(0.2 * c / e.observations[0].sigma, 2);
     s_delay += std::pow(0.1 * c * c / e.observations[1].sigma, 2);
   }
-  const double need = std::max(10.0 + std::log(9.0), 4.0 * 2.0 * 2.0);
   const auto& drag = r["candidates"][0]["detection_limit"];
   const auto& delay = r["candidates"][1]["detection_limit"];
   ASSERT_TRUE(drag.is_object()) << r["candidates"][0].dump(1);
   EXPECT_EQ(drag["param"], "x.drag.a");
   EXPECT_EQ(drag["method"], "linearized");
-  EXPECT_NEAR(drag["value"].get<double>(), std::sqrt(need / s_drag), 1e-9);
-  EXPECT_NEAR(delay["value"].get<double>(), std::sqrt(need / s_delay), 1e-9);
+  const auto need = [&](std::size_t i) {
+    const double v =
+        r["baseline"]["holdout_pick_var"].get<double>() + r["candidates"][i]["holdout_pick_var"].get<double>();
+    const auto& limit = r["candidates"][i]["detection_limit"];
+    EXPECT_NEAR(limit["pick_var"].get<double>(), v, 1e-9 * (1 + v));
+    const double g = std::max(10.0 + std::log(9.0), holdout_need(2.0, v));
+    EXPECT_NEAR(limit["required_delta_chi2"].get<double>(), g, 1e-9 * g);
+    return g;
+  };
+  EXPECT_NEAR(drag["value"].get<double>(), std::sqrt(need(0) / s_drag), 1e-9);
+  EXPECT_NEAR(delay["value"].get<double>(), std::sqrt(need(1) / s_delay), 1e-9);
+  // Measured 2026-12-25: the fold picks' noise of the delay's fit and the baseline's raises the
+  // delay's held-out need above the measurement's 16, and its limit with it.
+  EXPECT_GT(need(1), 16.0 + 1.0);
   EXPECT_TRUE(drag["within_bounds"].get<bool>());
   EXPECT_EQ(r["detection_limits"]["complete"], true);
   // The limit costs at most 2 runs per experiment per candidate.
@@ -576,7 +588,8 @@ TEST(ExplainDetection, TheNextExperimentIsTheProposalThatRaisesTheSensitivity) {
   }
   std::sort(sb.begin(), sb.end());
   s += std::pow(0.1 * 25 / sb[1], 2);
-  const double need = std::max(10.0 + std::log(12.0), 4.0 * 2.0 * 2.0);
+  // The same pick variances as the limit's: the proposal adds rows, not a fit.
+  const double need = std::max(10.0 + std::log(12.0), holdout_need(2.0, delay["detection_limit"]["pick_var"]));
   EXPECT_NEAR(delay["next_experiment"]["detection_limit"].get<double>(), std::sqrt(need / s), 1e-9);
   EXPECT_LT(delay["next_experiment"]["limit_ratio"].get<double>(), 0.5);
   EXPECT_EQ(r["candidates"][0]["next_experiment"]["conditions"]["c"], 5.0);  // the drag's -0.2 a c too
@@ -992,6 +1005,22 @@ TEST(ExplainHeldOut, ThePickVarianceByHand) {
   EXPECT_THROW(pick_variance({}, {}), std::invalid_argument);
   EXPECT_THROW(pick_variance({1, 2}, {1}), std::invalid_argument);
   EXPECT_THROW(pick_variance({1, std::nan("")}, {1, 2}), std::invalid_argument);
+}
+
+// The held-out need of a linear model (docs/explain.md "Detection limits"): G = holdout_sd SE at
+// D = G, SE = sqrt(4 G + V). No pick noise: 4 holdout_sd^2 = 16; V = 48: 8 + sqrt(64 + 192) = 24
+// (sqrt(4 * 24 + 48) = 12, 2 * 12 = 24).
+TEST(ExplainHeldOut, TheHeldOutNeedSolvesTheRuleAtItsEdge) {
+  EXPECT_DOUBLE_EQ(holdout_need(2.0, 0.0), 16.0);
+  EXPECT_DOUBLE_EQ(holdout_need(2.0, 48.0), 24.0);
+  EXPECT_DOUBLE_EQ(holdout_need(0.0, 48.0), 0.0);
+  for (double v : {0.0, 3.0, 1e4}) {
+    const double g = holdout_need(1.5, v);
+    EXPECT_NEAR(g, 1.5 * std::sqrt(4 * g + v), 1e-9 * g) << v;
+  }
+  EXPECT_THROW(holdout_need(2.0, -1.0), std::invalid_argument);
+  EXPECT_THROW(holdout_need(-2.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(holdout_need(2.0, std::nan("")), std::invalid_argument);
 }
 
 // The rule's SE adds the two models' pick variances to the measurement's: measurement 12 (the
