@@ -344,6 +344,9 @@ def summarize(rows, g, selected, total):
     for k in ("realistic", "small", "null", "nuisance"):
         rs = [r for r in rows if r["kind"] == k]
         stats[k] = {"cases": len(rs), "right": sum(r["right"] for r in rs),
+                    # of them `none` with the hidden effect under the report's limit (small cases): no
+                    # detection, the limit covers it
+                    "none_under_limit": sum(bool(r.get("none_covered_by_limit")) for r in rs),
                     "false_cause": sum(r["false_cause"] for r in rs),
                     "incomplete": sum(r["outcome"] == "incomplete" for r in rs)}
     errs = [r["param_rel_error"] for r in rows if r.get("param_rel_error") is not None]
@@ -359,11 +362,11 @@ def summarize(rows, g, selected, total):
                                "met": bool(errs) and all(e <= 0.25 for e in errs)},
     }
     out.append("")
-    out.append("| class | cases | right | false cause | incomplete |")
-    out.append("|---|---|---|---|---|")
+    out.append("| class | cases | right | of them `none` under the limit | false cause | incomplete |")
+    out.append("|---|---|---|---|---|---|")
     for k, s in stats.items():
-        out.append("| %s | %d | %s | %d | %d |" % (k, s["cases"], pct(s["right"], s["cases"]), s["false_cause"],
-                                                  s["incomplete"]))
+        out.append("| %s | %d | %s | %d | %d | %d |" % (k, s["cases"], pct(s["right"], s["cases"]),
+                                                       s["none_under_limit"], s["false_cause"], s["incomplete"]))
     out.append("")
     def verdict(t):
         return "not measured (no case)" if not t["of"] else ("met" if t["met"] else "not met")

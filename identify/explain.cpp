@@ -584,8 +584,9 @@ struct FoldRefit {
 // 2n + 1 evaluations are interpolation points 0.05 from u0): the candidate's held-out cost was
 // its training cost while the baseline's golden section really refitted.
 constexpr double kFoldStep = 0.1;
-constexpr double kFoldSweepTol = 0.1;  // chi-square units: 1/160 of the held-out rule's G at its limit, 4 holdout_sd^2;
-                                       // the rule's floor is 2 folds kFoldSweepTol (holdout_floor)
+// kFoldSweepTol in chi-square units: at most 1/160 of the held-out rule's G at its limit (>= 4 holdout_sd^2 = 16);
+// the rule's floor is 2 folds kFoldSweepTol (holdout_floor).
+constexpr double kFoldSweepTol = 0.1;
 constexpr int kFoldMaxSweeps = 3;
 
 FoldRefit refit_fold(Evaluator& ev, const Model& m, const std::vector<double>& u_full,

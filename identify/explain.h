@@ -223,7 +223,8 @@ bool holdout_gain(const PairedDifference& p, double holdout_sd, double min_diffe
 // points read back from ExplainSettings::journaled), runs_simulated (runs - runs_journaled), run_seconds_by_phase
 // (phase -> seconds spent in its simulations, summed over threads: not reproducible), refused_runs, first_refusal,
 // complete, time_limit_s, time_limit_reached, incomplete_candidates, elapsed_s. Every candidate also has
-// `detection_limit` (the smallest magnitude the experiments and sigmas would detect by the rules above, linearized; or
+// `detection_limit` (the smallest magnitude the experiments and sigmas would detect by the rules above, linearized, the
+// held-out need with the fits' pick variances measured on these data; or
 // null with `detection_limit_reason`) and, when it is neither the cause nor ambiguous, `next_experiment` (the proposal
 // that lowers that limit most); `detection_limits` sums up their rule and runs. Every fitted candidate has `starts`
 // (label, start, train_cost, evaluations, best) and, when it beats the baseline, `profile` (points, interval at the
