@@ -545,7 +545,7 @@ Folds make_folds(std::size_t n, int requested) {
 
 // One start of a candidate's fit (docs/explain.md "Several starts").
 struct StartInfo {
-  std::string label;      // calibrated | design | scan minimum | scan point
+  std::string label;      // calibrated | design | scan minimum | scan point | scanned (a baseline of 2+ parameters)
   std::vector<double> u;  // unit-box start (after its scan)
   double cost = 0;        // training cost reached from it
   int evaluations = 0;
@@ -576,7 +576,8 @@ struct FoldRefit {
 //    with parameters picked partly by it, so its held-out z-score was a training residual. What
 //    is left: the pool itself was made by searches driven by all the data (it is densest where the
 //    cost of all experiments is low), and a model's pool is as wide as its fit's search (the
-//    baseline's: one local fit; a candidate's: scans and several starts);
+//    baseline's: one local fit, with coordinate scans first for 2+ parameters; a candidate's: scans and several
+//    starts);
 // 2. from there, sweeps of coordinate descent: each parameter in turn by golden section on
 //    u +- 0.1 of its unit box (clipped) with at most `per_param` evaluations; sweeps repeat while
 //    one lowers the fold's training cost by more than kFoldSweepTol, at most kFoldMaxSweeps.
@@ -720,15 +721,15 @@ struct Assessment {
   std::size_t best_start = 0;
 };
 
-// The coarse scan of the first parameter from `start` (the others held): the grid's (u, cost).
-std::vector<std::pair<double, double>> scan_first(Evaluator& ev, const Model& m, const std::vector<double>& start,
-                                                  const std::vector<std::size_t>& all, int points, int* evals,
-                                                  const Seen& seen) {
+// The coarse scan of parameter j from `start` (the others held): the grid's (u, cost).
+std::vector<std::pair<double, double>> scan_param(Evaluator& ev, const Model& m, const std::vector<double>& start,
+                                                  std::size_t j, const std::vector<std::size_t>& all, int points,
+                                                  int* evals, const Seen& seen) {
   std::vector<std::pair<double, double>> grid;
   for (int i = 0; i < points; ++i) {
     std::vector<double> u = start;
-    u[0] = static_cast<double>(i) / (points - 1);
-    grid.emplace_back(u[0], ev.cost(m.sets(u), all));
+    u[j] = static_cast<double>(i) / (points - 1);
+    grid.emplace_back(u[j], ev.cost(m.sets(u), all));
     ++*evals;
     if (seen) seen(u);
   }
@@ -784,11 +785,32 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   // magnitude at the first scan's other local minima by cost, then at its other points by cost,
   // each at least two grid steps from the magnitudes already started from.
   std::vector<StartInfo> starts;
-  if (!scanning) {
+  if (!scanning && own == 0 && m.params.size() >= 2 && st.scan_points > 1) {
+    // The baseline's calibration of two or more uncertain parameters (docs/explain.md "Measured:
+    // the pressure time constant calibrated instead of shifted"): a coordinate scan of each in
+    // turn, the others at the best point so far, then the local fit from the best point. A local
+    // fit alone from the design's values was measured to stop in a local minimum on these rough
+    // costs (tau and p_max: 125.5 against the 20.9 a scan of tau finds, with 20, 40 or 80
+    // evaluations). With one parameter the calibration stays the local fit it was.
+    PhaseScope scan_phase("baseline/calibration");
+    StartInfo s{"scanned", u0, 0, 0};
+    double best = ev.cost(m.sets(s.u), all);  // the point so far is kept unless a grid point is lower
+    ++evals;
+    seen(s.u);
+    for (std::size_t j = 0; j < m.params.size(); ++j) {
+      const auto g = scan_param(ev, m, s.u, j, all, st.scan_points, &evals, seen);
+      for (const auto& [uj, c] : g)
+        if (c < best) {
+          best = c;
+          s.u[j] = uj;
+        }
+    }
+    starts.push_back(s);
+  } else if (!scanning) {
     starts.push_back({"calibrated", u0, 0, 0});
   } else {
     PhaseScope scan1(label + "/scan calibrated");
-    const auto g1 = scan_first(ev, m, u0, all, st.scan_points, &evals, seen);
+    const auto g1 = scan_param(ev, m, u0, 0, all, st.scan_points, &evals, seen);
     StartInfo s1{"calibrated", u0, 0, 0};
     s1.u[0] = grid_best(g1);
     starts.push_back(s1);
@@ -799,7 +821,7 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
       StartInfo s2{"design", u0, 0, 0};
       for (std::size_t k = 0; k < design_u.size() && own + k < u0.size(); ++k) s2.u[own + k] = design_u[k];
       PhaseScope scan2(label + "/scan design");
-      s2.u[0] = grid_best(scan_first(ev, m, s2.u, all, st.scan_points, &evals, seen));
+      s2.u[0] = grid_best(scan_param(ev, m, s2.u, 0, all, st.scan_points, &evals, seen));
       starts.push_back(s2);
     }
     std::vector<std::size_t> minima, rest;

@@ -640,6 +640,37 @@ nlohmann::json basin(const Sets& sets) {
   return {{"speed", (p + 0.2 * a) * (1 + 0.5 * c)}, {"bounce", 2 + 0.3 * c + 0.5 * a * c * w}, {"pitch", 1 + 0.05 * p}};
 }
 
+// A cost with a trap for a local fit: bounce moves with r as g(r) = (r - 0.8)^2 - 0.3 exp(-((r -
+// 0.2) / 0.05)^2), a dip at the design's r = 0.2 (g = 0.06) beside the truth's r = 0.8 (g = 0).
+nlohmann::json trapped(const Sets& sets) {
+  double p = 1.0, r = 0.2, c = 1.0;
+  for (const auto& [path, val] : sets) {
+    if (path == "p") p = val.get<double>();
+    if (path == "r") r = val.get<double>();
+    if (path == "c") c = val.get<double>();
+  }
+  const double g = (r - 0.8) * (r - 0.8) - 0.3 * std::exp(-std::pow((r - 0.2) / 0.05, 2));
+  return {{"speed", p * (1 + 0.5 * c)}, {"bounce", 2 + 0.3 * c + c * g}, {"pitch", 1 + 0.05 * p}};
+}
+
+// The baseline's calibration of two or more uncertain parameters scans each in turn before its
+// local fit (docs/explain.md "Measured: the pressure time constant calibrated instead of
+// shifted"): here it finds r = 0.8; with r its only uncertain parameter the calibration is the
+// local fit it was, and it stays in the dip at the design's 0.2.
+TEST(ExplainStarts, ABaselineOfTwoUncertainParametersIsScannedBeforeItsLocalFit) {
+  const MeasuredData data = measure({{"r", 0.8}}, trapped);
+  ExplainSettings st = settings();
+  st.uncertain = {{"p", "-", 0.8, 1.2, false, 1.0}, {"r", "-", 0.0, 1.0, false, 0.2}};
+  const auto two = explain(data, library(), st, trapped);
+  EXPECT_NEAR(two["baseline"]["calibrated"]["r"].get<double>(), 0.8, 0.02) << two["baseline"].dump(1);
+  EXPECT_LT(two["baseline"]["cost"].get<double>(), 9.0) << "the truth with noise of at most one sigma";
+  EXPECT_EQ(two["cause"], "none");
+  st.uncertain = {{"r", "-", 0.0, 1.0, false, 0.2}};
+  const auto one = explain(data, library(), st, trapped);
+  EXPECT_NEAR(one["baseline"]["calibrated"]["r"].get<double>(), 0.2, 0.05) << one["baseline"].dump(1);
+  EXPECT_GT(one["baseline"]["cost"].get<double>(), 10 * two["baseline"]["cost"].get<double>());
+}
+
 TEST(ExplainStarts, TheDesignsOwnValuesFindTheEffectTheCalibrationAbsorbed) {
   const MeasuredData data = measure({{"x.hump.enabled", true}, {"x.hump.a", 0.4}}, basin);
   ExplainSettings st = settings();
