@@ -545,7 +545,7 @@ Folds make_folds(std::size_t n, int requested) {
 
 // One start of a candidate's fit (docs/explain.md "Several starts").
 struct StartInfo {
-  std::string label;      // calibrated | design | scan minimum | scan point | scanned (a baseline of 2+ parameters)
+  std::string label;  // calibrated | design | scan minimum | scan point | scan of PATH (a baseline of 2+ parameters)
   std::vector<double> u;  // unit-box start (after its scan)
   double cost = 0;        // training cost reached from it
   int evaluations = 0;
@@ -787,25 +787,27 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   std::vector<StartInfo> starts;
   if (!scanning && own == 0 && m.params.size() >= 2 && st.scan_points > 1) {
     // The baseline's calibration of two or more uncertain parameters (docs/explain.md "Measured:
-    // the pressure time constant calibrated instead of shifted"): a coordinate scan of each in
-    // turn, the others at the best point so far, then the local fit from the best point. A local
+    // the pressure time constant calibrated instead of shifted"): each parameter scanned alone from
+    // the design's values (the others held there), and a local fit from each scan's best point (the
+    // design's own point kept where no grid point is lower); the best fit is the baseline. A local
     // fit alone from the design's values was measured to stop in a local minimum on these rough
     // costs (tau and p_max: 125.5 against the 20.9 a scan of tau finds, with 20, 40 or 80
-    // evaluations). With one parameter the calibration stays the local fit it was.
+    // evaluations), and scans in turn (p_max first, then tau at the p_max found) missed tau too:
+    // p_max had absorbed part of its error. With one parameter the calibration stays the local fit.
     PhaseScope scan_phase("baseline/calibration");
-    StartInfo s{"scanned", u0, 0, 0};
-    double best = ev.cost(m.sets(s.u), all);  // the point so far is kept unless a grid point is lower
+    const double c0 = ev.cost(m.sets(u0), all);
     ++evals;
-    seen(s.u);
+    seen(u0);
     for (std::size_t j = 0; j < m.params.size(); ++j) {
-      const auto g = scan_param(ev, m, s.u, j, all, st.scan_points, &evals, seen);
-      for (const auto& [uj, c] : g)
+      StartInfo s{"scan of " + m.params[j].path, u0, 0, 0};
+      double best = c0;
+      for (const auto& [uj, c] : scan_param(ev, m, u0, j, all, st.scan_points, &evals, seen))
         if (c < best) {
           best = c;
           s.u[j] = uj;
         }
+      starts.push_back(s);
     }
-    starts.push_back(s);
   } else if (!scanning) {
     starts.push_back({"calibrated", u0, 0, 0});
   } else {
