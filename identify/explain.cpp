@@ -576,7 +576,7 @@ struct FoldRefit {
 //    with parameters picked partly by it, so its held-out z-score was a training residual. What
 //    is left: the pool itself was made by searches driven by all the data (it is densest where the
 //    cost of all experiments is low), and a model's pool is as wide as its fit's search (the
-//    baseline's: one local fit, with coordinate scans first for 2+ parameters; a candidate's: scans and several
+//    baseline's: one local fit, from one-at-a-time scans for 2+ parameters; a candidate's: scans and several
 //    starts);
 // 2. from there, sweeps of coordinate descent: each parameter in turn by golden section on
 //    u +- 0.1 of its unit box (clipped) with at most `per_param` evaluations; sweeps repeat while

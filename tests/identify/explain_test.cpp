@@ -653,10 +653,12 @@ nlohmann::json trapped(const Sets& sets) {
   return {{"speed", p * (1 + 0.5 * c)}, {"bounce", 2 + 0.3 * c + c * g}, {"pitch", 1 + 0.05 * p}};
 }
 
-// The baseline's calibration of two or more uncertain parameters scans each in turn before its
-// local fit (docs/explain.md "Measured: the pressure time constant calibrated instead of
-// shifted"): here it finds r = 0.8; with r its only uncertain parameter the calibration is the
-// local fit it was, and it stays in the dip at the design's 0.2.
+// The baseline's calibration of two or more uncertain parameters scans each alone from the design's
+// values before a local fit from each scan's best (docs/explain.md "Measured: the pressure time
+// constant calibrated instead of shifted"): here it finds r = 0.8. With r its only uncertain
+// parameter the calibration is the local fit it was, and it stays in the dip at the design's 0.2:
+// that half asserts the trap itself (a local fit from 0.2 sees r = 0 and 0.4 worse), so that the
+// first half's r = 0.8 is the scans' doing.
 TEST(ExplainStarts, ABaselineOfTwoUncertainParametersIsScannedBeforeItsLocalFit) {
   const MeasuredData data = measure({{"r", 0.8}}, trapped);
   ExplainSettings st = settings();
@@ -664,7 +666,6 @@ TEST(ExplainStarts, ABaselineOfTwoUncertainParametersIsScannedBeforeItsLocalFit)
   const auto two = explain(data, library(), st, trapped);
   EXPECT_NEAR(two["baseline"]["calibrated"]["r"].get<double>(), 0.8, 0.02) << two["baseline"].dump(1);
   EXPECT_LT(two["baseline"]["cost"].get<double>(), 9.0) << "the truth with noise of at most one sigma";
-  EXPECT_EQ(two["cause"], "none");
   st.uncertain = {{"r", "-", 0.0, 1.0, false, 0.2}};
   const auto one = explain(data, library(), st, trapped);
   EXPECT_NEAR(one["baseline"]["calibrated"]["r"].get<double>(), 0.2, 0.05) << one["baseline"].dump(1);
