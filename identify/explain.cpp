@@ -800,12 +800,9 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
     seen(u0);
     for (std::size_t j = 0; j < m.params.size(); ++j) {
       StartInfo s{"scan of " + m.params[j].path, u0, 0, 0};
-      double best = c0;
-      for (const auto& [uj, c] : scan_param(ev, m, u0, j, all, st.scan_points, &evals, seen))
-        if (c < best) {
-          best = c;
-          s.u[j] = uj;
-        }
+      auto g = scan_param(ev, m, u0, j, all, st.scan_points, &evals, seen);
+      g.insert(g.begin(), {u0[j], c0});  // first of equals: the design's point unless a grid point is lower
+      s.u[j] = grid_best(g);
       starts.push_back(s);
     }
   } else if (!scanning) {
@@ -1825,9 +1822,10 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   if (columns_done) {
     parallel(candidates.size(), [&](std::size_t i) {
       PhaseScope phase("detection_limits");
+      const double v = pick_var_of(i);
       limits[i] = detection_limit(ev, candidates[i], st, base_sets, blocks, u_data,
-                                  required(n_obs, candidates[i].params.size(), pick_var_of(i)));
-      limits[i].pick_var = pick_var_of(i);
+                                  required(n_obs, candidates[i].params.size(), v));
+      limits[i].pick_var = v;
     });
   } else {
     for (Limit& L : limits) {
