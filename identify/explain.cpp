@@ -803,7 +803,9 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
       auto g = scan_param(ev, m, u0, j, all, st.scan_points, &evals, seen);
       g.insert(g.begin(), {u0[j], c0});  // first of equals: the design's point unless a grid point is lower
       s.u[j] = grid_best(g);
-      starts.push_back(s);
+      // A start identical to an earlier one (both scans kept the design's point) is not fitted again.
+      const bool repeat = std::any_of(starts.begin(), starts.end(), [&](const StartInfo& t) { return t.u == s.u; });
+      if (!repeat) starts.push_back(s);
     }
   } else if (!scanning) {
     starts.push_back({"calibrated", u0, 0, 0});
@@ -887,6 +889,21 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   return a;
 }
 
+// A fit's starts as reported (docs/explain.md "Several starts"): each start's label, its point in
+// the model's values, the training cost its descent reached, its evaluations, and which is kept.
+nlohmann::ordered_json starts_json(const Assessment& a) {
+  nlohmann::ordered_json starts = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < a.starts.size(); ++k) {
+    const StartInfo& si = a.starts[k];
+    starts.push_back({{"label", si.label},
+                      {"start", a.model.values(si.u)},
+                      {"train_cost", si.cost},
+                      {"evaluations", si.evaluations},
+                      {"best", k == a.best_start}});
+  }
+  return starts;
+}
+
 // The paired held-out difference of two models (a's held-out cost minus b's), with their picks'
 // variances.
 PairedDifference paired(const Assessment& a, const Assessment& b) {
@@ -915,6 +932,10 @@ struct Profile {
   std::string reason;  // when not computed
   std::vector<ProfilePoint> points;
   double null_cost = 0, min_cost = 0, level = 0;
+  // The no-effect point's own local refit, and whether the baseline's fit, a point of the same
+  // model, was lower and so taken as the no-effect cost.
+  double null_refit_cost = 0;
+  bool null_from_baseline = false;
   Interval interval, interval95;
   bool contains_null = false;
   int evaluations = 0;
@@ -950,11 +971,16 @@ Interval interval_at(const std::vector<ProfilePoint>& pts, double min_cost, doub
 
 // The profile of a fitted candidate (its assessment a, `own` of a.model.params its own) at the
 // fitted magnitude times kProfileFractions; `level` is the naming rule's chi-square margin.
+// `baseline_cost`: the baseline's training cost. When the candidate has no own parameter but its
+// magnitude (or, a stiffness, is rigid: switched off), its no-effect model is the baseline's model,
+// whose fit is one of its points: the no-effect cost is the lower of the local refit from the
+// candidate's values and the baseline's (a refit was measured at 1017 against the baseline's 432.5
+// on 2026-12-25: a local refit from the candidate's point on a rough cost).
 constexpr double kProfileFractions[] = {0.0, 0.5, 0.8, 1.0, 1.25, 2.0};
 constexpr double kChi2OneDof95 = 3.841;  // the 95 % point of a chi-square with one degree of freedom
 
 Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::size_t own, const ExplainSettings& st,
-                std::size_t n_experiments, double level) {
+                std::size_t n_experiments, double level, double baseline_cost) {
   Profile pr;
   pr.level = level;
   const FitParam& p0 = a.model.params[0];
@@ -970,6 +996,12 @@ Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::siz
   const int budget = std::max(4, st.max_evaluations / 2);
   std::vector<std::size_t> others;
   for (std::size_t k = 1; k < a.model.params.size(); ++k) others.push_back(k);
+  // The no-effect point's cost: its refit's, or the baseline's when lower and the same model.
+  const auto null_cost = [&](double refit, bool baseline_model) {
+    pr.null_refit_cost = refit;
+    pr.null_from_baseline = baseline_model && baseline_cost < refit;
+    return pr.null_from_baseline ? baseline_cost : refit;
+  };
   for (double f : kProfileFractions) {
     if (f != 0.0 && xhat == 0.0) continue;  // fitted at the no-effect value: that point alone
     ProfilePoint pt;
@@ -992,7 +1024,7 @@ Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::siz
       pt.value = std::numeric_limits<double>::infinity();
       const FitResult r = fit(ev, off, u, all, budget, 0.2);
       pr.evaluations += r.evaluations;
-      pt.cost = r.cost;
+      pt.cost = null_cost(r.cost, true);
       pr.points.push_back(pt);
       continue;
     }
@@ -1013,7 +1045,7 @@ Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::siz
       u.erase(u.begin());
       const FitResult r = fit(ev, m, u, all, budget, 0.2);
       pr.evaluations += r.evaluations;
-      pt.cost = r.cost;
+      pt.cost = null_cost(r.cost, own == 1);
       pr.points.push_back(pt);
       continue;
     }
@@ -1021,6 +1053,7 @@ Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::siz
     if (!others.empty()) u = fit_block(ev, m, u, others, all, budget, 0.2, &e);
     pr.evaluations += e + 1;
     pt.cost = ev.cost(m.sets(u), all);  // memoized when the refit saw it
+    if (pt.null) pt.cost = null_cost(pt.cost, own == 1);
     pr.points.push_back(pt);
   }
   std::stable_sort(pr.points.begin(), pr.points.end(),
@@ -1059,6 +1092,8 @@ nlohmann::ordered_json profile_json(const Profile& pr, const Candidate& c) {
         {"magnitude_lo", i.lo}, {"magnitude_hi", i.hi}, {"lo_open", i.lo_open}, {"hi_open", i.hi_open}};
   };
   j["null_cost"] = pr.null_cost;
+  j["null_refit_cost"] = pr.null_refit_cost;
+  j["null_cost_from_baseline"] = pr.null_from_baseline;
   j["min_cost"] = pr.min_cost;
   j["level"] = pr.level;
   j["interval"] = iv(pr.interval);
@@ -1643,7 +1678,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
       try {
         const double k = static_cast<double>(fits[i].params.size());
         profiles[i] = profile(ev, results[i], fits[i], fits[i].params.size(), st, n_exp,
-                              st.bic_min + k * std::log(static_cast<double>(n_obs)));
+                              st.bic_min + k * std::log(static_cast<double>(n_obs)), baseline.full.cost);
         profiled[i] = 1;
       } catch (const TimeUp&) {
         unfinished[i] = 1;  // its profile not finished: it cannot be named
@@ -1898,6 +1933,8 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
   b["holdout_pick_var"] = baseline.holdout_pick_var;
   b["bic"] = baseline.bic;
   b["parameters"] = st.uncertain.size();
+  b["evaluations"] = baseline.evaluations;
+  b["starts"] = starts_json(baseline);
   b["residuals_as_given"] = residual_table(ev, data, {});
   b["residuals"] = residual_table(ev, data, base_sets);
   report["baseline"] = b;
@@ -1965,16 +2002,7 @@ nlohmann::ordered_json explain(const MeasuredData& data, const std::vector<Candi
     }
     c["beats_baseline"] = beats(a);
     c["evaluations"] = a.evaluations;
-    nlohmann::ordered_json starts = nlohmann::ordered_json::array();
-    for (std::size_t k = 0; k < a.starts.size(); ++k) {
-      const StartInfo& si = a.starts[k];
-      starts.push_back({{"label", si.label},
-                        {"start", a.model.values(si.u)},
-                        {"train_cost", si.cost},
-                        {"evaluations", si.evaluations},
-                        {"best", k == a.best_start}});
-    }
-    c["starts"] = starts;
+    c["starts"] = starts_json(a);
     if (profiled[i]) {
       c["profile"] = profile_json(profiles[i], fits[i]);
       c["named_eligible"] = eligible(i);

@@ -227,8 +227,10 @@ bool holdout_gain(const PairedDifference& p, double holdout_sd, double min_diffe
 // held-out need with the fits' pick variances measured on these data; or
 // null with `detection_limit_reason`) and, when it is neither the cause nor ambiguous, `next_experiment` (the proposal
 // that lowers that limit most); `detection_limits` sums up their rule and runs. Every fitted candidate has `starts`
-// (label, start, train_cost, evaluations, best) and, when it beats the baseline, `profile` (points, interval at the
-// naming level, interval_95, contains_null) and `named_eligible`, or, when no profile of it could change the answer,
+// (label, start, train_cost, evaluations, best), as the baseline has (with its evaluations), and, when it beats the
+// baseline, `profile` (points, null_cost: the lower of null_refit_cost and the baseline's cost when the no-effect model
+// is the baseline's, null_cost_from_baseline, interval at the naming level, interval_95, contains_null) and
+// `named_eligible`, or, when no profile of it could change the answer,
 // `profile: null`, `named_eligible: null` and `profile_skipped` (why); the nuisance shifts are in `nuisance_shifts`
 // (same fields, no limits), the best one in `nuisance_shift` when it alone explains the data; `multi_start` has the
 // starts setting, the fit and profile runs and the fits profiled and skipped. When the time limit stops the baseline's

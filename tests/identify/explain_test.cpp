@@ -761,6 +761,49 @@ TEST(ExplainProfile, ANamedCauseHasAnIntervalExcludingNoEffect) {
   EXPECT_LE(pr["interval"]["magnitude_lo"].get<double>(), pr["interval_95"]["magnitude_lo"].get<double>());
 }
 
+// The drag's magnitude aliases with an uncertain r in bounce (bounce = 2 + 0.3 c + 0.3 (r + a - 0.5)):
+// the truth is a = 0.4 with r = 0.1, the design's r is 0.5. The baseline (a = 0) keeps r = 0.5 and
+// misses speed; the drag's fit reaches a = 0.4, r = 0.1. Its profile's no-effect point refits r
+// locally from the drag's 0.1, a golden section on [0, 0.3], and stops at 0.3, short of the
+// baseline's 0.5 (bounce about 2 sigma off in each experiment): a cost above the baseline's, which
+// is a point of the same model. The no-effect cost is the baseline's (docs/explain.md "Profiles").
+nlohmann::json ridge(const Sets& sets) {
+  double r = 0.5, c = 1.0, a = 0;
+  bool on = false;
+  for (const auto& [path, val] : sets) {
+    if (path == "x.drag.enabled") on = val.get<bool>();
+    if (path == "r") r = val.get<double>();
+    if (path == "c") c = val.get<double>();
+    if (path == "x.drag.a") a = val.get<double>();
+  }
+  if (!on) a = 0;
+  return {{"speed", 1 + 0.5 * c - 0.2 * a * c}, {"bounce", 2 + 0.3 * c + 0.3 * (r + a - 0.5)}, {"pitch", 1.0}};
+}
+
+TEST(ExplainProfile, TheNoEffectCostIsTheBaselinesWhenItsLocalRefitIsWorse) {
+  const MeasuredData data = measure({{"x.drag.enabled", true}, {"x.drag.a", 0.4}, {"r", 0.1}}, ridge);
+  ExplainSettings st = settings();
+  st.uncertain = {{"r", "-", 0.0, 1.0, false, 0.5}};
+  const auto r = explain(data, {cand("drag", "a", 0, 1)}, st, ridge);
+  ASSERT_EQ(r["cause"], "drag") << r.dump(1);
+  EXPECT_NEAR(r["baseline"]["calibrated"]["r"].get<double>(), 0.5, 0.05);  // the noise moves it
+  const auto& c = r["candidates"][0];
+  EXPECT_NEAR(c["params"]["r"].get<double>(), 0.1, 0.02) << c.dump(1);
+  const auto& pr = c["profile"];
+  ASSERT_TRUE(pr.is_object()) << c.dump(1);
+  const double base = r["baseline"]["cost"].get<double>();
+  EXPECT_GT(pr["null_refit_cost"].get<double>(), base + 5.0) << pr.dump(1);
+  EXPECT_TRUE(pr["null_cost_from_baseline"].get<bool>());
+  EXPECT_EQ(pr["null_cost"].get<double>(), base);
+  for (const auto& pt : pr["points"])
+    if (pt["no_effect"].get<bool>()) EXPECT_EQ(pt["cost"].get<double>(), base);
+  // The baseline's starts are reported like a candidate's: one local fit from the design's r.
+  ASSERT_EQ(r["baseline"]["starts"].size(), 1u) << r["baseline"].dump(1);
+  EXPECT_EQ(r["baseline"]["starts"][0]["label"], "calibrated");
+  EXPECT_EQ(r["baseline"]["starts"][0]["train_cost"].get<double>(), base);
+  EXPECT_GT(r["baseline"]["evaluations"].get<int>(), 0);
+}
+
 // The analytic model with two more candidates. `combo`: its magnitude m acts on nothing, its other
 // two parameters act as the drag (k) and the delay (j) do. With both hidden it fits best, and its
 // profile over m contains no effect (m changes no cost): it beats the baseline and is never named.
