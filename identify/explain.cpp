@@ -785,30 +785,33 @@ Assessment assess(Evaluator& ev, const Model& m, const std::vector<double>& u0, 
   // magnitude at the first scan's other local minima by cost, then at its other points by cost,
   // each at least two grid steps from the magnitudes already started from.
   std::vector<StartInfo> starts;
-  if (!scanning && own == 0 && m.params.size() >= 2 && st.scan_points > 1) {
-    // The baseline's calibration of two or more uncertain parameters (docs/explain.md "Measured:
-    // the pressure time constant calibrated instead of shifted"): each parameter scanned alone from
-    // the design's values (the others held there), and a local fit from each scan's best point (the
-    // design's own point kept where no grid point is lower); the best fit is the baseline. A local
-    // fit alone from the design's values was measured to stop in a local minimum on these rough
-    // costs (tau and p_max: 125.5 against the 20.9 a scan of tau finds, with 20, 40 or 80
-    // evaluations), and scans in turn (p_max first, then tau at the p_max found) missed tau too:
-    // p_max had absorbed part of its error. With one parameter the calibration stays the local fit.
+  if (!scanning && own == 0 && !m.params.empty() && st.scan_points > 1 && st.baseline_scan) {
+    // The baseline's calibration (docs/explain.md "The baseline's calibration: a scan first"): a
+    // local fit from the design's values (the calibration of before), and each uncertain parameter
+    // scanned alone from the design's values (the others held there) with a local fit from each
+    // scan's best point where it is not the design's; the best fit is the baseline (on a tie, the
+    // design's start), so its cost is never above the local fit's alone: a scan's best grid point
+    // can lie in a worse basin (137.0 against the local fit's 122.7, the shipped valve delay). A local fit alone from
+    // the design's values was measured to stop in a local minimum on these rough costs: with tau and p_max, 125.5
+    // against the 20.9 a scan of tau finds (with 20, 40 or 80 evaluations); with p_max alone, 4 983 where p_max alone
+    // reaches 459 from another start (2026-12-25). Scans in turn (p_max first, then tau at the p_max
+    // found) missed tau too: p_max had absorbed part of its error.
     PhaseScope scan_phase("baseline/calibration");
     const double c0 = ev.cost(m.sets(u0), all);
     ++evals;
     seen(u0);
+    starts.push_back({"design", u0, 0, 0});
     for (std::size_t j = 0; j < m.params.size(); ++j) {
       StartInfo s{"scan of " + m.params[j].path, u0, 0, 0};
       auto g = scan_param(ev, m, u0, j, all, st.scan_points, &evals, seen);
       g.insert(g.begin(), {u0[j], c0});  // first of equals: the design's point unless a grid point is lower
       s.u[j] = grid_best(g);
-      // A start identical to an earlier one (both scans kept the design's point) is not fitted again.
+      // A start identical to an earlier one (a scan kept the design's point) is not fitted again.
       const bool repeat = std::any_of(starts.begin(), starts.end(), [&](const StartInfo& t) { return t.u == s.u; });
       if (!repeat) starts.push_back(s);
     }
   } else if (!scanning) {
-    starts.push_back({"calibrated", u0, 0, 0});
+    starts.push_back({"design", u0, 0, 0});  // the baseline's local fit from the design's values
   } else {
     PhaseScope scan1(label + "/scan calibrated");
     const auto g1 = scan_param(ev, m, u0, 0, all, st.scan_points, &evals, seen);

@@ -70,6 +70,11 @@ struct ExplainSettings {
   std::vector<FitParam> uncertain;  // the design's uncertain parameters (step 2)
   int folds = 0;                    // k of the k-fold held-out cost; 0 = leave one out (at most 5)
   int scan_points = 9;              // coarse scan of a candidate's first parameter before BOBYQA
+  // The baseline's calibration scans each uncertain parameter alone from the design's values and
+  // fits locally from each scan's best (docs/explain.md "The baseline's calibration: a scan
+  // first"); false: one local fit from the design's values (the rule for one parameter until
+  // 2026-12-25), which the tests of later stages use to set up a calibration stuck where it started.
+  bool baseline_scan = true;
   // Starts of each candidate's joint fit (docs/explain.md "Several starts"), the best kept: 1. the
   // uncertain parameters at their calibrated values, the magnitude at the scan's best; 2. the
   // uncertain parameters at their own values before the calibration (FitParam::start), the

@@ -653,28 +653,48 @@ nlohmann::json trapped(const Sets& sets) {
   return {{"speed", p * (1 + 0.5 * c)}, {"bounce", 2 + 0.3 * c + c * g}, {"pitch", 1 + 0.05 * p}};
 }
 
-// The baseline's calibration of two or more uncertain parameters scans each alone from the design's
-// values before a local fit from each scan's best (docs/explain.md "Measured: the pressure time
-// constant calibrated instead of shifted"): here it finds r = 0.8. With r its only uncertain
-// parameter the calibration is the local fit it was, and it stays in the dip at the design's 0.2:
-// that half asserts the trap itself (a local fit from 0.2 sees r = 0 and 0.4 worse), so that the
-// first half's r = 0.8 is the scans' doing.
-TEST(ExplainStarts, ABaselineOfTwoUncertainParametersIsScannedBeforeItsLocalFit) {
+// The baseline's calibration scans each uncertain parameter alone from the design's values before a
+// local fit from each scan's best (docs/explain.md "The baseline's calibration: a scan first"): it
+// finds r = 0.8 with two uncertain parameters and with r alone. Without the scans
+// (baseline_scan false: one local fit from the design's values) it stays in the dip at the
+// design's 0.2: that half asserts the trap itself (a local fit from 0.2 sees r = 0 and 0.4 worse),
+// so that the other halves' r = 0.8 is the scans' doing.
+TEST(ExplainStarts, TheBaselinesCalibrationIsScannedBeforeItsLocalFit) {
   const MeasuredData data = measure({{"r", 0.8}}, trapped);
   ExplainSettings st = settings();
   st.uncertain = {{"p", "-", 0.8, 1.2, false, 1.0}, {"r", "-", 0.0, 1.0, false, 0.2}};
   const auto two = explain(data, library(), st, trapped);
   EXPECT_NEAR(two["baseline"]["calibrated"]["r"].get<double>(), 0.8, 0.02) << two["baseline"].dump(1);
   EXPECT_LT(two["baseline"]["cost"].get<double>(), 9.0) << "the truth with noise of at most one sigma";
+  const auto best_label = [](const nlohmann::json& r) {
+    for (const auto& s : r["baseline"]["starts"])
+      if (s["best"] == true) return s["label"].get<std::string>();
+    return std::string("none");
+  };
+  EXPECT_EQ(two["baseline"]["starts"][0]["label"], "design") << two["baseline"].dump(1);
+  EXPECT_EQ(best_label(two), "scan of r");
   st.uncertain = {{"r", "-", 0.0, 1.0, false, 0.2}};
   const auto one = explain(data, library(), st, trapped);
-  EXPECT_NEAR(one["baseline"]["calibrated"]["r"].get<double>(), 0.2, 0.05) << one["baseline"].dump(1);
-  EXPECT_GT(one["baseline"]["cost"].get<double>(), 10 * two["baseline"]["cost"].get<double>());
+  EXPECT_NEAR(one["baseline"]["calibrated"]["r"].get<double>(), 0.8, 0.02) << one["baseline"].dump(1);
+  EXPECT_LT(one["baseline"]["cost"].get<double>(), 9.0);
+  EXPECT_EQ(best_label(one), "scan of r");
+  st.baseline_scan = false;
+  const auto local = explain(data, library(), st, trapped);
+  EXPECT_NEAR(local["baseline"]["calibrated"]["r"].get<double>(), 0.2, 0.05) << local["baseline"].dump(1);
+  EXPECT_GT(local["baseline"]["cost"].get<double>(), 10 * one["baseline"]["cost"].get<double>());
+  ASSERT_EQ(local["baseline"]["starts"].size(), 1u);
+  EXPECT_EQ(local["baseline"]["starts"][0]["label"], "design");
+  // The scans add starts and never lose the local fit: its cost is the design start's of `one`.
+  EXPECT_EQ(one["baseline"]["starts"][0]["train_cost"].get<double>(), local["baseline"]["cost"].get<double>());
 }
 
+// The calibration absorbs the hump when it is one local fit from the design's p (baseline_scan
+// false); its scan would find p = 1 with the hump's bounce left over (this test is of the candidates'
+// starts, not of the baseline's).
 TEST(ExplainStarts, TheDesignsOwnValuesFindTheEffectTheCalibrationAbsorbed) {
   const MeasuredData data = measure({{"x.hump.enabled", true}, {"x.hump.a", 0.4}}, basin);
   ExplainSettings st = settings();
+  st.baseline_scan = false;
   st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
   const std::vector<Candidate> lib{cand("hump", "a", 0, 1)};
   st.starts = 1;  // the calibrated values alone: the wrong basin
@@ -697,7 +717,7 @@ TEST(ExplainStarts, TheDesignsOwnValuesFindTheEffectTheCalibrationAbsorbed) {
   EXPECT_GT(three["multi_start"]["fit_runs"].get<long>(), 0);
 }
 
-// Nothing hidden, p = 1.15 while the baseline's calibration (one golden-section bracket of a fifth
+// Nothing hidden, p = 1.15 while the baseline's calibration (baseline_scan false: one golden-section bracket of a fifth
 // of the range around the design's 1.0) stops at 1.08: every candidate's joint fit moves p on to
 // 1.15 with its own magnitude near no effect, and beats the baseline by BIC. Its profile shows it:
 // at no effect, with p refitted, the cost is as low, so none is named. The fold refits' sweeps here
@@ -708,6 +728,7 @@ TEST(ExplainStarts, TheDesignsOwnValuesFindTheEffectTheCalibrationAbsorbed) {
 TEST(ExplainProfile, AnIntervalContainingTheNoEffectValueIsNotNamed) {
   const MeasuredData data = measure({{"p", 1.15}});
   ExplainSettings st = settings();
+  st.baseline_scan = false;  // the calibration stuck short of the truth, as a local fit can be
   st.uncertain.push_back({"p", "-", 0.8, 1.2, false, 1.0});
   st.fold_max_evaluations = 1;
   const auto r = explain(data, library(), st, analytic);
@@ -797,9 +818,10 @@ TEST(ExplainProfile, TheNoEffectCostIsTheBaselinesWhenItsLocalRefitIsWorse) {
   EXPECT_EQ(pr["null_cost"].get<double>(), base);
   for (const auto& pt : pr["points"])
     if (pt["no_effect"].get<bool>()) EXPECT_EQ(pt["cost"].get<double>(), base);
-  // The baseline's starts are reported like a candidate's: one local fit from the design's r.
+  // The baseline's starts are reported like a candidate's: one, the scan of r kept the design's 0.5.
   ASSERT_EQ(r["baseline"]["starts"].size(), 1u) << r["baseline"].dump(1);
-  EXPECT_EQ(r["baseline"]["starts"][0]["label"], "calibrated");
+  EXPECT_EQ(r["baseline"]["starts"][0]["label"], "design");
+  EXPECT_EQ(r["baseline"]["starts"][0]["start"]["r"].get<double>(), 0.5);
   EXPECT_EQ(r["baseline"]["starts"][0]["train_cost"].get<double>(), base);
   EXPECT_GT(r["baseline"]["evaluations"].get<int>(), 0);
 }
