@@ -576,8 +576,8 @@ struct FoldRefit {
 //    with parameters picked partly by it, so its held-out z-score was a training residual. What
 //    is left: the pool itself was made by searches driven by all the data (it is densest where the
 //    cost of all experiments is low), and a model's pool is as wide as its fit's search (the
-//    baseline's: one local fit, from one-at-a-time scans for 2+ parameters; a candidate's: scans and several
-//    starts);
+//    baseline's: a local fit from the design's values and one from each uncertain parameter's scan;
+//    a candidate's: scans and several starts);
 // 2. from there, sweeps of coordinate descent: each parameter in turn by golden section on
 //    u +- 0.1 of its unit box (clipped) with at most `per_param` evaluations; sweeps repeat while
 //    one lowers the fold's training cost by more than kFoldSweepTol, at most kFoldMaxSweeps.
@@ -975,7 +975,7 @@ Interval interval_at(const std::vector<ProfilePoint>& pts, double min_cost, doub
 // The profile of a fitted candidate (its assessment a, `own` of a.model.params its own) at the
 // fitted magnitude times kProfileFractions; `level` is the naming rule's chi-square margin.
 // `baseline_cost`: the baseline's training cost. When the candidate has no own parameter but its
-// magnitude (or, a stiffness, is rigid: switched off), its no-effect model is the baseline's model,
+// magnitude and none coupled (or, a stiffness, is rigid: switched off), its no-effect model is the baseline's model,
 // whose fit is one of its points: the no-effect cost is the lower of the local refit from the
 // candidate's values and the baseline's (a refit was measured at 1017 against the baseline's 432.5
 // on 2026-12-25: a local refit from the candidate's point on a rough cost).
@@ -999,6 +999,11 @@ Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::siz
   const int budget = std::max(4, st.max_evaluations / 2);
   std::vector<std::size_t> others;
   for (std::size_t k = 1; k < a.model.params.size(); ++k) others.push_back(k);
+  // Whether the no-effect point with everything else refitted is the baseline's model: no own
+  // parameter but the magnitude, and no coupled one (a coupling sets, e.g., a damping to factor x
+  // the no-effect value, which need not be the design's damping when the design enables the
+  // candidate). The rigid branch below switches the candidate off and is the baseline's model always.
+  const bool baseline_model = own == 1 && c.coupled.empty();
   // The no-effect point's cost: its refit's, or the baseline's when lower and the same model.
   const auto null_cost = [&](double refit, bool baseline_model) {
     pr.null_refit_cost = refit;
@@ -1048,7 +1053,7 @@ Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::siz
       u.erase(u.begin());
       const FitResult r = fit(ev, m, u, all, budget, 0.2);
       pr.evaluations += r.evaluations;
-      pt.cost = null_cost(r.cost, own == 1);
+      pt.cost = null_cost(r.cost, baseline_model);
       pr.points.push_back(pt);
       continue;
     }
@@ -1056,7 +1061,7 @@ Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::siz
     if (!others.empty()) u = fit_block(ev, m, u, others, all, budget, 0.2, &e);
     pr.evaluations += e + 1;
     pt.cost = ev.cost(m.sets(u), all);  // memoized when the refit saw it
-    if (pt.null) pt.cost = null_cost(pt.cost, own == 1);
+    if (pt.null) pt.cost = null_cost(pt.cost, baseline_model);
     pr.points.push_back(pt);
   }
   std::stable_sort(pr.points.begin(), pr.points.end(),

@@ -2,7 +2,7 @@
 //
 //   1. residuals of the design against every observation (z-scores);
 //   2. the design's uncertain parameters calibrated within their bounds (so that a parameter
-//      error is not blamed on missing physics; two or more are each scanned first);
+//      error is not blamed on missing physics; each is also scanned alone first);
 //   3. each candidate extension fitted (its parameters and the uncertain ones, NLopt BOBYQA from
 //      the best point of a coarse scan), with its training cost, held-out cost (k-fold over
 //      experiments) and BIC, from several starts (the calibrated values, the design's own values), and each nuisance

@@ -688,6 +688,36 @@ TEST(ExplainStarts, TheBaselinesCalibrationIsScannedBeforeItsLocalFit) {
   EXPECT_EQ(one["baseline"]["starts"][0]["train_cost"].get<double>(), local["baseline"]["cost"].get<double>());
 }
 
+// Two basins in r: g = min(-1 + 20 (r - 0.56)^2, -0.99 + 50 (r - 0.125)^2), the truth at r = 0.56
+// (g = -1). The scan's grid (0, 0.125, ..., 1) sees the narrow basin's floor at 0.125 (-0.99) but
+// only the wide one's sides (0.5: -0.928, 0.625: -0.9155), so its best point lies in the worse
+// basin; the local fit from the design's 0.5 finds 0.56. The baseline keeps the design start's fit.
+nlohmann::json two_basins(const Sets& sets) {
+  double r = 0.5, c = 1.0;
+  for (const auto& [path, val] : sets) {
+    if (path == "r") r = val.get<double>();
+    if (path == "c") c = val.get<double>();
+  }
+  const double g = std::min(-1 + 20 * (r - 0.56) * (r - 0.56), -0.99 + 50 * (r - 0.125) * (r - 0.125));
+  return {{"speed", 1 + 0.5 * c}, {"bounce", 3 + 0.3 * c + 5 * c * (g + 1)}, {"pitch", 1.0}};
+}
+
+TEST(ExplainStarts, TheBaselineKeepsItsLocalFitWhereTheScansBestLiesInAWorseBasin) {
+  const MeasuredData data = measure({{"r", 0.56}}, two_basins);
+  ExplainSettings st = settings();
+  st.uncertain = {{"r", "-", 0.0, 1.0, false, 0.5}};
+  const auto r = explain(data, library(), st, two_basins);
+  const auto& b = r["baseline"];
+  ASSERT_EQ(b["starts"].size(), 2u) << b.dump(1);
+  EXPECT_EQ(b["starts"][0]["label"], "design");
+  EXPECT_EQ(b["starts"][0]["best"], true);
+  EXPECT_EQ(b["starts"][1]["label"], "scan of r");
+  EXPECT_NEAR(b["starts"][1]["start"]["r"].get<double>(), 0.125, 1e-12) << "the scan's best grid point";
+  EXPECT_GT(b["starts"][1]["train_cost"].get<double>(), b["starts"][0]["train_cost"].get<double>() + 20);
+  EXPECT_NEAR(b["calibrated"]["r"].get<double>(), 0.56, 0.02);
+  EXPECT_EQ(b["cost"].get<double>(), b["starts"][0]["train_cost"].get<double>());
+}
+
 // The calibration absorbs the hump when it is one local fit from the design's p (baseline_scan
 // false); its scan would find p = 1 with the hump's bounce left over (this test is of the candidates'
 // starts, not of the baseline's).
@@ -952,6 +982,10 @@ TEST(ExplainProfile, OnlyTheFitsThatCouldBeNamedOrRivalsAreProfiledAndTheAnswerI
     } else if (c["beats_baseline"] == true) {
       EXPECT_EQ(c["profile"].dump(), all[id]["profile"].dump()) << id;
       EXPECT_EQ(c["named_eligible"], all[id]["named_eligible"]) << id;
+      if (id == "combo") {  // its own k and j stay free at no effect: not the baseline's model
+        EXPECT_FALSE(c["profile"]["null_cost_from_baseline"].get<bool>());
+        EXPECT_EQ(c["profile"]["null_cost"], c["profile"]["null_refit_cost"]);
+      }
     }
     // Every other field is the all-profiles report's.
     nlohmann::ordered_json a = c, b = all[id];
