@@ -1005,9 +1005,9 @@ Profile profile(Evaluator& ev, const Assessment& a, const Candidate& c, std::siz
   // candidate). The rigid branch below switches the candidate off and is the baseline's model always.
   const bool baseline_model = own == 1 && c.coupled.empty();
   // The no-effect point's cost: its refit's, or the baseline's when lower and the same model.
-  const auto null_cost = [&](double refit, bool baseline_model) {
+  const auto null_cost = [&](double refit, bool same_model) {
     pr.null_refit_cost = refit;
-    pr.null_from_baseline = baseline_model && baseline_cost < refit;
+    pr.null_from_baseline = same_model && baseline_cost < refit;
     return pr.null_from_baseline ? baseline_cost : refit;
   };
   for (double f : kProfileFractions) {
